@@ -1,0 +1,98 @@
+// Google Benchmark: one controller step, one plant step, one min-max allocation (spec targets:
+// controller step ≤ 2 µs median, plant step ≤ 300 ns on the project's 2-core machine).
+#include <benchmark/benchmark.h>
+
+#include "auv/core/allocation.hpp"
+#include "auv/core/controller.hpp"
+#include "auv/core/plant.hpp"
+#include "auv/core/scenario.hpp"
+
+namespace {
+
+auv::ScenarioConfig paper_config() { return auv::ScenarioConfig{}; }
+
+void BM_ControllerStep(benchmark::State& st) {
+  const auv::ScenarioConfig c = paper_config();
+  auv::ApismController ctl(auv::nominal_model(c), auv::thruster_matrix(c), c.controller);
+  auv::VehicleState x = c.plant.initial;
+  double t = 0.0;
+  for (auto _ : st) {
+    const auv::ReferenceSample ref = auv::sample_reference(c.reference, t);
+    x.t = t;
+    auv::ControlOutput out = ctl.step(0.01, x, ref);
+    benchmark::DoNotOptimize(out);
+    t += 0.01;
+    if (t > 100.0) { t = 0.0; ctl.reset(); }
+  }
+}
+BENCHMARK(BM_ControllerStep);
+
+void BM_ControllerStepMinMax(benchmark::State& st) {
+  const auv::ScenarioConfig c = paper_config();
+  auv::ApismController ctl(auv::nominal_model(c), auv::thruster_matrix(c), c.controller);
+  ctl.allocator().set_strategy(auv::AllocationStrategy::kMinMax);
+  auv::VehicleState x = c.plant.initial;
+  double t = 0.0;
+  for (auto _ : st) {
+    const auv::ReferenceSample ref = auv::sample_reference(c.reference, t);
+    auv::ControlOutput out = ctl.step(0.01, x, ref);
+    benchmark::DoNotOptimize(out);
+    t += 0.01;
+    if (t > 100.0) { t = 0.0; ctl.reset(); }
+  }
+}
+BENCHMARK(BM_ControllerStepMinMax);
+
+void BM_PlantStep(benchmark::State& st) {
+  const auv::ScenarioConfig c = paper_config();
+  auv::PlantSimulator plant(auv::true_plant_model(c), c.plant.initial, auv::FaultSchedule{});
+  auv::Vec8 u;
+  u << 20, -10, 5, 15, 40, 38, 41, 39;
+  plant.set_command(u);
+  long k = 0;
+  for (auto _ : st) {
+    plant.step(0.001);
+    benchmark::DoNotOptimize(plant.state().eta);
+    if (++k == 100000) {
+      st.PauseTiming();
+      plant = auv::PlantSimulator(auv::true_plant_model(c), c.plant.initial, auv::FaultSchedule{});
+      plant.set_command(u);
+      k = 0;
+      st.ResumeTiming();
+    }
+  }
+}
+BENCHMARK(BM_PlantStep);
+
+void BM_Rk4Only(benchmark::State& st) {
+  const auv::ScenarioConfig c = paper_config();
+  const auv::PlantModel m = auv::true_plant_model(c);
+  auv::Vec12 x;
+  x << c.plant.initial.eta, c.plant.initial.nu;
+  auv::Vec6 tau;
+  tau << 1, 2, 130, 0.5, 0.2, 0.1;
+  double t = 0;
+  for (auto _ : st) {
+    auv::Vec12 y = auv::rk4_step(m, x, tau, t, 0.001);
+    benchmark::DoNotOptimize(y);
+    t += 0.001;
+  }
+}
+BENCHMARK(BM_Rk4Only);
+
+void BM_MinMaxAllocate(benchmark::State& st) {
+  const auv::ScenarioConfig c = paper_config();
+  const auv::Allocator a(auv::thruster_matrix(c), auv::AllocationStrategy::kMinMax);
+  auv::Vec6 tau;
+  tau << 30, -20, 125, 3, -2, 5;
+  for (auto _ : st) {
+    auv::Vec8 u = a.allocate(tau);
+    benchmark::DoNotOptimize(u);
+    tau(0) += 1e-9;
+  }
+}
+BENCHMARK(BM_MinMaxAllocate);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,44 @@
+// The whole offline fault1 run (simulation, metrics, physical limits, run-folder files), printed
+// as a real-time factor (target ≥ 2000×).
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include <spdlog/spdlog.h>
+
+#include "offline_run.hpp"
+
+namespace {
+
+void BM_OfflineFault1(benchmark::State& st) {
+  spdlog::set_level(spdlog::level::warn);
+  const auv::io::RunConfig rc = auv::io::load_run_config("fault1");
+  const std::string dir = (std::filesystem::temp_directory_path() / "auv_bench_offline").string();
+  double simulated = 0.0;
+  for (auto _ : st) {
+    auv::io::RunSummary s = auv::sim::run_offline(rc, dir, false);
+    benchmark::DoNotOptimize(s);
+    simulated += rc.scenario.duration_s;
+  }
+  st.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+  std::filesystem::remove_all(dir);
+}
+BENCHMARK(BM_OfflineFault1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_SimulationOnly(benchmark::State& st) {
+  const auv::io::RunConfig rc = auv::io::load_run_config("fault1");
+  double simulated = 0.0;
+  for (auto _ : st) {
+    auv::Simulation sim(rc.scenario);
+    double acc = 0.0;
+    sim.run([&](const auv::StepRecord& r) { acc += r.control.u(0); });
+    benchmark::DoNotOptimize(acc);
+    simulated += rc.scenario.duration_s;
+  }
+  st.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SimulationOnly)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();

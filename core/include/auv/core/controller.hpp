@@ -1,0 +1,112 @@
+#pragma once
+/// APISM-FTC: adaptive PI sliding mode with an RBF estimate of the lumped uncertainty (spec §3).
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "auv/core/allocation.hpp"
+#include "auv/core/rbf.hpp"
+#include "auv/core/reference.hpp"
+#include "auv/core/rigid_body.hpp"
+
+namespace auv {
+
+/// Which law runs.
+enum class ControllerMode : std::uint8_t {
+  kApismPaper,  ///< the paper's law exactly (20): τ1+τ2+τ3+τ4, no project switches
+  kApism,       ///< [project] the paper's law plus the reaching term τ5 = −M̄K3⁻¹Ks s (default)
+};
+
+/// Gains and switches of the controller (Table 1 defaults).
+struct ApismParams {
+  ControllerMode mode = ControllerMode::kApism;  ///< law variant
+  Vec6 k1 = (Vec6() << 1, 1, 1, 3, 3, 3).finished();                 ///< K1 (1/s)
+  Vec6 k2 = (Vec6() << 0.01, 0.01, 0.01, 0.5, 0.5, 0.5).finished();  ///< K2 (1/s²)
+  Vec6 k3 = (Vec6() << 0.5, 0.5, 0.5, 0.25, 0.25, 0.25).finished();  ///< K3 (s)
+  std::array<double, 5> alpha{1.0, 1.0, 0.5, 0.5, 0.001};            ///< α1..α5 of (25)–(26)
+  Vec6 ks = Vec6::Ones();          ///< [project] reaching gain Ks (1/s), apism mode only
+  double boundary_layer = 0.0;     ///< [project] δ: Ξᵀ/max(‖Ξ‖, δ); 0 = off (paper)
+  double leakage = 0.0;            ///< [project] σ: β̂̇ = α5(‖Ξ‖ − σβ̂); 0 = off (paper)
+  double min_width = 0.05;         ///< [project] projection floor of b̂j
+  std::uint64_t seed = 1;          ///< seed of Ŵ, Ĥ's initial values
+  double initial_weight_max = 0.1; ///< Ŵ, Ĥ uniform in [0, this]
+  double umax_n = 150.0;           ///< the controller clips its own command at ±umax (N)
+};
+
+/// Why a step produced no usable command.
+enum class ControlStatus : std::uint8_t {
+  kOk,                ///< command valid
+  kNonFiniteInput,    ///< state or reference held NaN/Inf: zero thrust commanded
+  kSingularAttitude,  ///< |cos θ| below kMinCosPitch: J⁻¹ undefined, zero thrust commanded
+  kNonFiniteOutput,   ///< the law produced NaN/Inf (diverged): zero thrust, adaptation frozen
+};
+
+/// Everything one step computed (for the command topic, the status topic and the run folder).
+struct ControlOutput {
+  ControlStatus status = ControlStatus::kOk;  ///< kOk or the reason for zero thrust
+  Vec6 eta_err = Vec6::Zero();   ///< η̃ = η − ηd, angles wrapped (m, rad)
+  Vec6 nu_c = Vec6::Zero();      ///< virtual velocity ν_c (12) (body)
+  Vec6 nu_c_dot = Vec6::Zero();  ///< its analytic derivative
+  Vec6 nu_err = Vec6::Zero();    ///< ν̃ = ν − ν_c (13)
+  Vec6 s = Vec6::Zero();         ///< sliding variable (14)
+  Vec6 tau_model = Vec6::Zero();  ///< τ1, model compensation
+  Vec6 tau_pi = Vec6::Zero();     ///< τ2
+  Vec6 tau_switch = Vec6::Zero(); ///< τ3, adaptive switching term
+  Vec6 tau_nn = Vec6::Zero();     ///< τ4 = −f̂
+  Vec6 tau_reach = Vec6::Zero();  ///< τ5 [project], zero in apism-paper mode
+  Vec6 tau = Vec6::Zero();        ///< τu = Σ, the requested generalized force (body, N and N·m)
+  Vec8 u_raw = Vec8::Zero();      ///< allocated thrust before clipping (N)
+  Vec8 u = Vec8::Zero();          ///< the command, clipped to ±umax (N)
+  std::array<bool, kThrusters> clipped{};  ///< thrusters whose command was clipped
+  double beta_hat = 0.0;          ///< β̂ after this step
+  double xi_norm = 0.0;           ///< ‖Ξ‖
+};
+
+/// The controller: state = integrals, RBF weights, β̂. step() never allocates nor throws.
+class ApismController {
+ public:
+  /// Builds the controller on the nominal model and the thruster matrix B.
+  ApismController(const RigidBodyParams& nominal, const Mat68& b, const ApismParams& params);
+  /// Back to the initial state (integrals zero, initial weights, β̂ = 0).
+  void reset();
+  /// One control step at time t (s) from the measured state, advancing the adaptation by dt (s).
+  ControlOutput step(double dt, const VehicleState& measured, const ReferenceSample& ref);
+  /// Uses Ê for the allocation (active FTC); std::nullopt returns to the passive B⁺.
+  void set_effectiveness_estimate(const std::optional<Vec8>& e_hat);
+  /// The parameters.
+  const ApismParams& params() const { return params_; }
+  /// The RBF weights now.
+  const RbfWeights& weights() const { return weights_; }
+  /// β̂ now.
+  double beta_hat() const { return beta_hat_; }
+  /// The allocator (strategy and its state).
+  const Allocator& allocator() const { return allocator_; }
+  /// The allocator, to choose a strategy before the run.
+  Allocator& allocator() { return allocator_; }
+
+ private:
+  RigidBodyParams nominal_;
+  ApismParams params_;
+  Mat6 m_;          // M̄
+  Mat6 m_inv_;      // M̄⁻¹
+  Mat6 m_k3_inv_;   // M̄ K3⁻¹
+  Allocator allocator_;
+  Vec6 eta_err_int_ = Vec6::Zero();  // ∫η̃ dt
+  Vec6 nu_err_int_ = Vec6::Zero();   // ∫ν̃ dt
+  RbfWeights weights_;
+  double beta_hat_ = 0.0;
+};
+
+/// The controller's analytic ν̇_c: −J⁻¹J̇J⁻¹a + J⁻¹ȧ with a = η̇d − K1η̃ − K2∫η̃ and
+/// ȧ = η̈d − K1(Jν − η̇d) − K2η̃. Exposed so tests can compare it with a finite difference.
+Vec6 virtual_velocity_rate(const Vec6& eta, const Vec6& nu, const ReferenceSample& ref, const Vec6& eta_err,
+                           const Vec6& eta_err_int, const Vec6& k1, const Vec6& k2);
+
+/// ν_c of (12).
+Vec6 virtual_velocity(const Vec6& eta, const ReferenceSample& ref, const Vec6& eta_err, const Vec6& eta_err_int,
+                      const Vec6& k1, const Vec6& k2);
+
+/// η̃ = η − ηd with the three angles wrapped to (−π, π].
+Vec6 pose_error(const Vec6& eta, const Vec6& eta_d);
+
+}  // namespace auv

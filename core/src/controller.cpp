@@ -1,0 +1,145 @@
+#include "auv/core/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/LU>
+
+#include "auv/core/angles.hpp"
+#include "auv/core/kinematics.hpp"
+#include "auv/core/thrusters.hpp"
+
+namespace auv {
+
+Vec6 pose_error(const Vec6& eta, const Vec6& eta_d) {
+  Vec6 e = eta - eta_d;
+  for (int i = 3; i < 6; ++i) e(i) = wrap_angle(e(i));
+  return e;
+}
+
+namespace {
+
+/// ν_c (12) and its analytic derivative from one evaluation of the Euler-angle trigonometry.
+struct VirtualVelocity {
+  Vec6 nu_c;
+  Vec6 nu_c_dot;
+};
+
+VirtualVelocity virtual_velocity_and_rate(const EulerTrig& trig, const Vec6& nu, const ReferenceSample& ref,
+                                          const Vec6& eta_err, const Vec6& eta_err_int, const Vec6& k1,
+                                          const Vec6& k2) {
+  const Mat6 j = kinematics_matrix(trig);
+  const Mat6 j_inv = kinematics_matrix_inverse(trig);
+  const Mat6 j_dot = kinematics_matrix_derivative(trig, nu);
+  // a = η̇d − K1η̃ − K2∫η̃, so ν_c = J⁻¹a (12)
+  const Vec6 a = ref.eta_dot - k1.cwiseProduct(eta_err) - k2.cwiseProduct(eta_err_int);
+  // ȧ = η̈d − K1(Jν − η̇d) − K2η̃, since dη̃/dt = Jν − η̇d
+  const Vec6 a_dot = ref.eta_ddot - k1.cwiseProduct(j * nu - ref.eta_dot) - k2.cwiseProduct(eta_err);
+  const Vec6 nu_c = j_inv * a;
+  // d/dt(J⁻¹a) = −J⁻¹J̇J⁻¹a + J⁻¹ȧ
+  return {nu_c, j_inv * (a_dot - j_dot * nu_c)};
+}
+
+}  // namespace
+
+Vec6 virtual_velocity(const Vec6& eta, const ReferenceSample& ref, const Vec6& eta_err, const Vec6& eta_err_int,
+                      const Vec6& k1, const Vec6& k2) {
+  const Vec6 a = ref.eta_dot - k1.cwiseProduct(eta_err) - k2.cwiseProduct(eta_err_int);
+  return kinematics_matrix_inverse(eta) * a;
+}
+
+Vec6 virtual_velocity_rate(const Vec6& eta, const Vec6& nu, const ReferenceSample& ref, const Vec6& eta_err,
+                           const Vec6& eta_err_int, const Vec6& k1, const Vec6& k2) {
+  return virtual_velocity_and_rate(EulerTrig(eta), nu, ref, eta_err, eta_err_int, k1, k2).nu_c_dot;
+}
+
+ApismController::ApismController(const RigidBodyParams& nominal, const Mat68& b, const ApismParams& params)
+    : nominal_(nominal), params_(params), allocator_(b) {
+  m_ = mass_matrix(nominal_);
+  m_inv_ = m_.inverse();
+  m_k3_inv_ = m_ * params_.k3.cwiseInverse().asDiagonal();
+  reset();
+}
+
+void ApismController::reset() {
+  eta_err_int_.setZero();
+  nu_err_int_.setZero();
+  weights_ = initial_rbf_weights(params_.seed, params_.initial_weight_max);
+  beta_hat_ = 0.0;
+}
+
+void ApismController::set_effectiveness_estimate(const std::optional<Vec8>& e_hat) {
+  allocator_.set_effectiveness(e_hat);
+}
+
+ControlOutput ApismController::step(double dt, const VehicleState& x, const ReferenceSample& ref) {
+  ControlOutput out;
+  out.beta_hat = beta_hat_;
+  if (!x.eta.allFinite() || !x.nu.allFinite() || !ref.eta.allFinite() || !ref.eta_dot.allFinite() ||
+      !ref.eta_ddot.allFinite() || !std::isfinite(dt) || dt <= 0.0) {
+    out.status = ControlStatus::kNonFiniteInput;
+    return out;
+  }
+  if (!attitude_is_regular(x.eta)) {
+    out.status = ControlStatus::kSingularAttitude;
+    return out;
+  }
+  const bool paper = params_.mode == ControllerMode::kApismPaper;
+  const Vec6& k1 = params_.k1;
+  const Vec6& k2 = params_.k2;
+  const Vec6& k3 = params_.k3;
+
+  out.eta_err = pose_error(x.eta, ref.eta);
+  const EulerTrig trig(x.eta);
+  const VirtualVelocity vc = virtual_velocity_and_rate(trig, x.nu, ref, out.eta_err, eta_err_int_, k1, k2);
+  out.nu_c = vc.nu_c;  // (12)
+  out.nu_c_dot = vc.nu_c_dot;
+  out.nu_err = x.nu - out.nu_c;                                                         // (13)
+  out.s = nu_err_int_ + k3.cwiseProduct(out.nu_err);                                    // (14)
+
+  // Ξᵀ = (sᵀK3M̄⁻¹)ᵀ = M̄⁻¹K3 s (M̄ symmetric, K3 diagonal)
+  const Vec6 xi = m_inv_ * k3.cwiseProduct(out.s);
+  const double xi_norm = xi.norm();
+  out.xi_norm = xi_norm;
+  const double delta = paper ? 0.0 : params_.boundary_layer;
+  const double denom = std::max(xi_norm, delta);
+  const Vec6 xi_dir = denom < 1e-12 ? Vec6::Zero() : Vec6(xi / denom);
+
+  const RbfEvaluation rbf = evaluate_rbf(weights_, out.s);
+  out.tau_model = m_ * out.nu_c_dot + coriolis_force(nominal_, x.nu) + damping_force(nominal_, x.nu) +
+                  restoring_force(nominal_, trig);  // τ1
+  out.tau_pi = -m_k3_inv_ * out.nu_err;            // τ2
+  out.tau_switch = -xi_dir * beta_hat_;            // τ3
+  out.tau_nn = -weights_.w * rbf.phi;              // τ4 = −f̂
+  out.tau_reach = paper ? Vec6::Zero() : Vec6(-m_k3_inv_ * params_.ks.cwiseProduct(out.s));  // τ5
+  out.tau = out.tau_model + out.tau_pi + out.tau_switch + out.tau_nn + out.tau_reach;        // (20)
+
+  out.u_raw = allocator_.allocate(out.tau);
+  out.u = saturate(out.u_raw, params_.umax_n);
+  out.clipped = saturated_flags(out.u_raw, params_.umax_n);
+  if (!out.u_raw.allFinite()) {
+    out.status = ControlStatus::kNonFiniteOutput;
+    out.u.setZero();
+    out.u_raw.setZero();
+    return out;  // adaptation frozen: no update from a diverged step
+  }
+
+  // Adaptive laws (25)–(26), forward Euler at the controller rate.
+  const Eigen::Matrix<double, 1, kRbfNodes> xi_w = xi.transpose() * weights_.w;  // Ξ Ŵ
+  const auto& a = params_.alpha;
+  weights_.w += dt * a[0] * xi * rbf.phi.transpose();
+  weights_.h += dt * a[1] * xi_w.transpose().cwiseProduct(rbf.phi_z) * out.s.transpose();
+  weights_.c += dt * a[2] * xi_w.transpose().cwiseProduct(rbf.phi_c);
+  weights_.b += dt * a[3] * xi_w.transpose().cwiseProduct(rbf.phi_b);
+  weights_.b = weights_.b.cwiseMax(params_.min_width);  // projection keeps b̂j ≥ b_min
+  const double sigma = paper ? 0.0 : params_.leakage;
+  beta_hat_ += dt * a[4] * (xi_norm - sigma * beta_hat_);
+  if (beta_hat_ < 0.0) beta_hat_ = 0.0;
+  out.beta_hat = beta_hat_;
+
+  eta_err_int_ += dt * out.eta_err;
+  nu_err_int_ += dt * out.nu_err;
+  return out;
+}
+
+}  // namespace auv

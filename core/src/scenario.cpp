@@ -1,0 +1,37 @@
+#include "auv/core/scenario.hpp"
+
+#include "auv/core/plant.hpp"
+#include "auv/core/thrusters.hpp"
+
+namespace auv {
+
+RigidBodyParams nominal_model(const ScenarioConfig& c) { return nominal_params(c.vehicle); }
+
+Mat68 thruster_matrix(const ScenarioConfig& c) {
+  return configuration_matrix(odin_geometry(c.thrusters.vertical_radius_m, c.thrusters.horizontal_radius_m));
+}
+
+PlantModel true_plant_model(const ScenarioConfig& c) {
+  return make_plant_model(scaled_params(nominal_model(c), c.plant.scaling),
+                          odin_geometry(c.thrusters.vertical_radius_m, c.thrusters.horizontal_radius_m),
+                          c.thrusters.umax_n, c.plant.disturbance);
+}
+
+const char* to_string(ControllerMode m) { return m == ControllerMode::kApismPaper ? "apism-paper" : "apism"; }
+
+const char* to_string(AllocationStrategy s) {
+  return s == AllocationStrategy::kMinMax ? "minmax" : "pseudo_inverse";
+}
+
+const char* to_string(FaultKind k) {
+  switch (k) {
+    case FaultKind::kEffectiveness: return "effectiveness";
+    case FaultKind::kBias: return "bias";
+    case FaultKind::kStuck: return "stuck";
+    case FaultKind::kDead: return "dead";
+    case FaultKind::kIntermittent: return "intermittent";
+  }
+  return "unknown";
+}
+
+}  // namespace auv

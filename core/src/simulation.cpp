@@ -1,0 +1,36 @@
+#include "auv/core/simulation.hpp"
+
+#include <cmath>
+
+namespace auv {
+
+Simulation::Simulation(const ScenarioConfig& c)
+    : config_(c),
+      plant_(true_plant_model(c), c.plant.initial, c.faults),
+      controller_(nominal_model(c), thruster_matrix(c), c.controller),
+      substeps_(static_cast<int>(std::lround(c.plant_rate_hz / c.controller_rate_hz))),
+      h_(1.0 / c.plant_rate_hz),
+      dt_(1.0 / c.controller_rate_hz) {
+  controller_.allocator().set_strategy(c.allocation);
+}
+
+void Simulation::advance(StepRecord& rec) {
+  rec.state = plant_.state();
+  rec.reference = sample_reference(config_.reference, rec.state.t);
+  rec.control = controller_.step(dt_, rec.state, rec.reference);
+  plant_.set_command(rec.control.u);
+  for (int k = 0; k < substeps_; ++k) plant_.step(h_);
+  rec.applied = plant_.applied();
+  rec.effectiveness = plant_.fault_state().effectiveness;
+}
+
+void Simulation::run(const std::function<void(const StepRecord&)>& sink) {
+  const long steps = std::lround(config_.duration_s * config_.controller_rate_hz);
+  StepRecord rec;
+  for (long k = 0; k <= steps; ++k) {
+    advance(rec);
+    sink(rec);
+  }
+}
+
+}  // namespace auv

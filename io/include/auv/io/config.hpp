@@ -1,0 +1,76 @@
+#pragma once
+/// Loading, validating and writing run configurations (YAML). Errors name the file, the key and
+/// the reason; nothing is simulated or published from a configuration that did not validate.
+#include <stdexcept>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "auv/core/scenario.hpp"
+
+namespace auv::io {
+
+/// A configuration that does not validate: "FILE: KEY: REASON".
+class ConfigError : public std::runtime_error {
+ public:
+  /// Builds the message from its three parts.
+  ConfigError(std::string file, std::string key, std::string reason);
+  /// The file the error is in.
+  const std::string& file() const { return file_; }
+  /// The dotted key path (e.g. "controller.k1[3]").
+  const std::string& key() const { return key_; }
+  /// Why the value was refused.
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string file_, key_, reason_;
+};
+
+/// Settings of the multi-process stack (the `stack:` section); unused offline.
+struct StackParams {
+  int vehicle_id = 1;                  ///< key of every topic instance this vehicle publishes
+  double state_rate_hz = 100.0;        ///< VehicleState publication rate (Hz)
+  double command_timeout_s = 0.1;      ///< plant failsafe: zero thrust when commands are older (s)
+  double state_max_age_s = 0.05;       ///< controller rejects state older than this (wall s, realtime)
+  int missing_state_periods = 5;       ///< controller commands zero thrust after this many periods without state
+  double liveliness_lease_s = 0.2;     ///< controller's manual liveliness lease (s)
+  double deadline_periods = 5.0;       ///< state/command topic deadline, in controller periods
+  double lockstep_timeout_s = 2.0;     ///< plant's bounded wait for the answering command (s)
+  double alarm_position_error_m = 0.1;     ///< monitor: tracking alarm when ‖η̃₁..₃‖ exceeds this (m)
+  double alarm_saturation_fraction = 0.5;  ///< monitor: alarm when this share of a 1 s window saturates
+  double health_rate_hz = 10.0;        ///< HealthStatus publication rate (Hz)
+};
+
+/// A complete run configuration: the scenario and the stack settings.
+struct RunConfig {
+  ScenarioConfig scenario;  ///< model, plant, controller, reference, faults, metrics
+  StackParams stack;        ///< process settings
+  std::string source;       ///< where it was loaded from ("fault1 (built-in)", a path…)
+};
+
+/// Directory that holds the shipped scenarios (deploy/scenarios), overridable with AUV_SCENARIO_DIR.
+std::string scenario_directory();
+
+/// A scenario name ("fault1") or a path ("my.yaml") → the YAML file to load.
+std::string resolve_scenario_path(const std::string& name_or_path);
+
+/// Loads a file: defaults (the paper's setup), overlaid by every key in the file; then validates.
+/// Throws ConfigError.
+RunConfig load_run_config(const std::string& name_or_path);
+
+/// Loads from YAML text (tests); `file` names it in errors.
+RunConfig load_run_config_from_string(const std::string& yaml, const std::string& file);
+
+/// Semantic checks on a whole configuration; throws ConfigError naming the key.
+void validate(const RunConfig& config, const std::string& file);
+
+/// The complete resolved configuration as YAML (loadable again with load_run_config).
+std::string to_yaml(const RunConfig& config);
+
+/// Parses one fault event from a YAML map (shared by configs and the fault service's timelines).
+FaultEvent parse_fault_event(const YAML::Node& node, const std::string& file, const std::string& key);
+
+/// Parses a fault kind name; throws ConfigError.
+FaultKind parse_fault_kind(const std::string& name, const std::string& file, const std::string& key);
+
+}  // namespace auv::io

@@ -1,0 +1,82 @@
+#pragma once
+/// The run folder (docs/run-folder.md): timeseries.csv, metrics.json and config.yaml, written the
+/// same way by the offline simulator and by the stack's monitor.
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "auv/core/metrics.hpp"
+#include "auv/core/simulation.hpp"
+#include "auv/io/config.hpp"
+
+namespace auv::io {
+
+/// One row of timeseries.csv (one controller step).
+struct TimeseriesRow {
+  double t = 0.0;                     ///< simulated time (s)
+  Vec6 eta = Vec6::Zero();            ///< η (NED)
+  Vec6 eta_d = Vec6::Zero();          ///< ηd
+  Vec6 eta_err = Vec6::Zero();        ///< η̃
+  Vec6 nu = Vec6::Zero();             ///< ν (body)
+  Vec6 nu_err = Vec6::Zero();         ///< ν̃ (13)
+  Vec8 cmd = Vec8::Zero();            ///< commanded thrust (N)
+  Vec8 applied = Vec8::Zero();        ///< delivered thrust (N)
+  Vec8 effectiveness = Vec8::Ones();  ///< eᵢ
+  double beta_hat = 0.0;              ///< β̂
+};
+
+/// The row of one offline simulation step.
+TimeseriesRow to_row(const StepRecord& rec);
+
+/// Appends [","]x in the shortest form that reads back to the same double.
+void append_csv_number(std::string& buffer, double x, bool comma = true);
+
+/// The header line of timeseries.csv (no newline).
+std::string timeseries_header();
+
+/// Streams rows into timeseries.csv with shortest round-trip doubles.
+class TimeseriesWriter {
+ public:
+  /// Opens (truncates) the file and writes the header; throws std::runtime_error on failure.
+  explicit TimeseriesWriter(const std::string& path);
+  ~TimeseriesWriter();
+  TimeseriesWriter(const TimeseriesWriter&) = delete;
+  TimeseriesWriter& operator=(const TimeseriesWriter&) = delete;
+  /// Appends one row.
+  void write(const TimeseriesRow& row);
+  /// Flushes and closes; throws std::runtime_error when the data did not reach the disk.
+  void close();
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::string path_;
+  std::string buf_;
+};
+
+/// Reads a timeseries.csv back (tests and comparisons); throws std::runtime_error naming the line.
+std::vector<TimeseriesRow> read_timeseries(const std::string& path);
+
+/// What metrics.json holds: the spec §5 figures plus the run's identity and allocation limits.
+struct RunSummary {
+  std::string scenario;                     ///< scenario name
+  std::string controller;                   ///< controller mode name
+  std::string allocation;                   ///< allocation strategy name
+  double duration_s = 0.0;                  ///< last sample's time (s)
+  std::optional<double> fault_onset_s;      ///< first fault onset, if any
+  double epsilon = 0.01;                    ///< the pose band
+  RunMetrics metrics;                       ///< spec §5
+  std::optional<double> limit_pseudo_inverse_s;  ///< physical limit with B⁺ (null: none in the run)
+  std::optional<double> limit_minmax_s;          ///< physical limit with min-max allocation
+};
+
+/// Metrics of recorded rows under a configuration (also computes the allocation limits).
+RunSummary summarize_run(const std::vector<TimeseriesRow>& rows, const ScenarioConfig& config);
+
+/// metrics.json text.
+std::string to_json(const RunSummary& s);
+
+/// Writes text to a file atomically (temp + rename); throws std::runtime_error on failure.
+void write_text_file(const std::string& path, const std::string& text);
+
+}  // namespace auv::io

@@ -1,0 +1,227 @@
+#include "auv/io/run_folder.hpp"
+
+#include <charconv>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "auv/core/limits.hpp"
+
+namespace auv::io {
+namespace {
+
+const char* const kEtaNames[6] = {"x", "y", "z", "phi", "theta", "psi"};
+const char* const kNuNames[6] = {"u", "v", "w", "p", "q", "r"};
+
+void append_number(std::string& b, double x, bool comma = true) { append_csv_number(b, x, comma); }
+
+template <typename V>
+void append(std::string& b, const V& v, int n) {
+  for (int i = 0; i < n; ++i) append_number(b, v(i));
+}
+
+std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
+
+std::string json_opt(const std::optional<double>& v) { return v ? json_number(*v) : "null"; }
+
+std::string json_array(const std::optional<std::array<double, 6>>& a) {
+  if (!a) return "null";
+  std::string s = "[";
+  for (std::size_t i = 0; i < 6; ++i) s += (i ? ", " : "") + json_number((*a)[i]);
+  return s + "]";
+}
+
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+}  // namespace
+
+void append_csv_number(std::string& b, double x, bool comma) {
+  char tmp[32];
+  char* p = tmp;
+  if (comma) *p++ = ',';
+  p = std::to_chars(p, tmp + sizeof tmp, x).ptr;  // shortest round-trip form
+  b.append(tmp, static_cast<std::size_t>(p - tmp));
+}
+
+TimeseriesRow to_row(const StepRecord& r) {
+  TimeseriesRow row;
+  row.t = r.state.t;
+  row.eta = r.state.eta;
+  row.eta_d = r.reference.eta;
+  row.eta_err = r.control.eta_err;
+  row.nu = r.state.nu;
+  row.nu_err = r.control.nu_err;
+  row.cmd = r.control.u;
+  row.applied = r.applied;
+  row.effectiveness = r.effectiveness;
+  row.beta_hat = r.control.beta_hat;
+  return row;
+}
+
+std::string timeseries_header() {
+  std::string h = "t";
+  for (auto n : kEtaNames) h += std::string(",") + n;
+  for (auto n : kEtaNames) h += std::string(",") + n + "d";
+  for (auto n : kEtaNames) h += std::string(",err_") + n;
+  for (auto n : kNuNames) h += std::string(",") + n;
+  for (auto n : kNuNames) h += std::string(",err_") + n;
+  for (int i = 1; i <= 8; ++i) h += ",cmd" + std::to_string(i);
+  for (int i = 1; i <= 8; ++i) h += ",app" + std::to_string(i);
+  for (int i = 1; i <= 8; ++i) h += ",e" + std::to_string(i);
+  return h + ",beta_hat";
+}
+
+TimeseriesWriter::TimeseriesWriter(const std::string& path) : path_(path) {
+  f_ = std::fopen(path.c_str(), "w");
+  if (!f_) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+  buf_.reserve(1 << 16);
+  buf_ = timeseries_header() + "\n";
+}
+
+TimeseriesWriter::~TimeseriesWriter() {
+  if (f_) {
+    std::fwrite(buf_.data(), 1, buf_.size(), f_);
+    std::fclose(f_);
+  }
+}
+
+void TimeseriesWriter::write(const TimeseriesRow& r) {
+  append_number(buf_, r.t, false);
+  append(buf_, r.eta, 6);
+  append(buf_, r.eta_d, 6);
+  append(buf_, r.eta_err, 6);
+  append(buf_, r.nu, 6);
+  append(buf_, r.nu_err, 6);
+  append(buf_, r.cmd, 8);
+  append(buf_, r.applied, 8);
+  append(buf_, r.effectiveness, 8);
+  append_number(buf_, r.beta_hat);
+  buf_ += '\n';
+  if (buf_.size() > (1u << 16)) {
+    if (std::fwrite(buf_.data(), 1, buf_.size(), f_) != buf_.size())
+      throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
+    buf_.clear();
+  }
+}
+
+void TimeseriesWriter::close() {
+  if (!f_) return;
+  const bool ok = std::fwrite(buf_.data(), 1, buf_.size(), f_) == buf_.size();
+  buf_.clear();
+  const bool closed = std::fclose(f_) == 0;
+  f_ = nullptr;
+  if (!ok || !closed) throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
+}
+
+std::vector<TimeseriesRow> read_timeseries(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line) || line != timeseries_header())
+    throw std::runtime_error(path + ":1: not a timeseries.csv header");
+  std::vector<TimeseriesRow> rows;
+  std::vector<double> v;
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    v.clear();
+    const char* p = line.c_str();
+    while (*p) {
+      char* end = nullptr;
+      v.push_back(std::strtod(p, &end));
+      if (end == p) throw std::runtime_error(path + ":" + std::to_string(lineno) + ": not a number");
+      p = end;
+      if (*p == ',') ++p;
+    }
+    if (v.size() != 1 + 5 * 6 + 3 * 8 + 1)
+      throw std::runtime_error(path + ":" + std::to_string(lineno) + ": expected 56 columns, got " +
+                               std::to_string(v.size()));
+    TimeseriesRow r;
+    std::size_t k = 0;
+    r.t = v[k++];
+    for (Vec6* x : {&r.eta, &r.eta_d, &r.eta_err, &r.nu, &r.nu_err})
+      for (int i = 0; i < 6; ++i) (*x)(i) = v[k++];
+    for (Vec8* x : {&r.cmd, &r.applied, &r.effectiveness})
+      for (int i = 0; i < 8; ++i) (*x)(i) = v[k++];
+    r.beta_hat = v[k++];
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+RunSummary summarize_run(const std::vector<TimeseriesRow>& rows, const ScenarioConfig& c) {
+  RunSummary s;
+  s.scenario = c.name;
+  s.controller = to_string(c.controller.mode);
+  s.allocation = to_string(c.allocation);
+  s.epsilon = c.metrics.epsilon;
+  s.duration_s = rows.empty() ? 0.0 : rows.back().t;
+  if (c.faults.size() > 0) s.fault_onset_s = c.faults.first_onset_s();
+  std::vector<MetricsSample> samples;
+  samples.reserve(rows.size());
+  for (const auto& r : rows) samples.push_back(MetricsSample{r.t, r.eta_err, r.nu_err, r.cmd, r.beta_hat});
+  MetricsParams mp = c.metrics;
+  mp.umax_n = c.thrusters.umax_n;
+  s.metrics = compute_metrics(samples, s.fault_onset_s, mp);
+  if (c.faults.size() > 0) {
+    const PlantModel plant = true_plant_model(c);
+    s.limit_pseudo_inverse_s =
+        physical_limit_time(plant, c.reference, c.faults, AllocationStrategy::kPseudoInverse, s.duration_s);
+    s.limit_minmax_s = physical_limit_time(plant, c.reference, c.faults, AllocationStrategy::kMinMax, s.duration_s);
+  }
+  return s;
+}
+
+std::string to_json(const RunSummary& s) {
+  const RunMetrics& m = s.metrics;
+  std::string o = "{\n";
+  o += "  \"scenario\": " + json_string(s.scenario) + ",\n";
+  o += "  \"controller\": " + json_string(s.controller) + ",\n";
+  o += "  \"allocation\": " + json_string(s.allocation) + ",\n";
+  o += "  \"duration_s\": " + json_number(s.duration_s) + ",\n";
+  o += "  \"fault_onset_s\": " + json_opt(s.fault_onset_s) + ",\n";
+  o += "  \"epsilon\": " + json_number(s.epsilon) + ",\n";
+  o += "  \"settle_time_s\": " + json_opt(m.settle_time_s) + ",\n";
+  o += "  \"hold_until_s\": " + json_opt(m.hold_until_s) + ",\n";
+  o += "  \"recovery_time_s\": " + json_opt(m.recovery_time_s) + ",\n";
+  o += "  \"max_abs_eta_error_after_recovery\": " + json_array(m.max_abs_eta_error_after_recovery) + ",\n";
+  o += "  \"max_abs_nu_error_after_recovery\": " + json_array(m.max_abs_nu_error_after_recovery) + ",\n";
+  o += "  \"rms_position_error_m\": " + json_number(m.rms_position_error_m) + ",\n";
+  o += "  \"rms_attitude_error_rad\": " + json_number(m.rms_attitude_error_rad) + ",\n";
+  o += "  \"saturation_fraction\": " + json_number(m.saturation_fraction) + ",\n";
+  o += "  \"chatter_sign_changes_per_s\": " + json_number(m.chatter_sign_changes_per_s) + ",\n";
+  o += "  \"beta_hat_end\": " + json_number(m.beta_hat_end) + ",\n";
+  o += "  \"physical_limit_s\": {\"pseudo_inverse\": " + json_opt(s.limit_pseudo_inverse_s) +
+       ", \"minmax\": " + json_opt(s.limit_minmax_s) + "}\n";
+  return o + "}\n";
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot open for writing");
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(path + ": write failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot rename: " + ec.message());
+}
+
+}  // namespace auv::io

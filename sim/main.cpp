@@ -1,0 +1,86 @@
+// auv-sim: the offline closed-loop simulation of the paper's experiment, and an open-loop replay
+// of the true plant for cross-checking the model against other implementations.
+#include <cstdio>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "offline_run.hpp"
+
+namespace {
+
+constexpr int kExitConfig = 2;
+
+std::string fmt_opt(const std::optional<double>& v, const char* unit) {
+  return v ? fmt::format("{:.2f} {}", *v, unit) : std::string("never");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"auv-sim: offline simulation of APISM-FTC on the ODIN AUV (no DDS)"};
+  app.require_subcommand(1);
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
+
+  auto* run = app.add_subcommand("run", "Closed-loop run of a scenario; writes a run folder");
+  std::string scenario = "fault1", controller, allocation, out_dir;
+  double duration = 0.0, rate = 0.0;
+  bool quiet = false;
+  run->add_option("--scenario", scenario, "healthy | fault1 | fault2 | stuck | dead | bias | intermittent | FILE.yaml")
+      ->capture_default_str();
+  run->add_option("--controller", controller, "apism (default, with the project's reaching term) | apism-paper")
+      ->check(CLI::IsMember({"apism", "apism-paper"}));
+  run->add_option("--allocation", allocation, "pseudo_inverse (the paper's B⁺) | minmax (project)")
+      ->check(CLI::IsMember({"pseudo_inverse", "minmax"}));
+  run->add_option("--out", out_dir, "run folder to write")->required();
+  run->add_option("--duration", duration, "simulated seconds (default: the scenario's, 150 s)")->check(CLI::PositiveNumber);
+  run->add_option("--rate", rate, "controller rate in Hz (default 100; the plant runs at 1 kHz)")
+      ->check(CLI::Range(1.0, 1000.0));
+  run->add_flag("--quiet", quiet, "no progress lines");
+
+  auto* replay = app.add_subcommand("replay", "Open-loop replay of a thrust table through the default true plant");
+  std::string thrust_csv, replay_out, replay_scenario = "healthy";
+  replay->add_option("--thrust", thrust_csv, "input CSV: t,u1,…,u8 (s, N), zero-order hold")->required()->check(CLI::ExistingFile);
+  replay->add_option("--out", replay_out, "output CSV: t,x,y,z,phi,theta,psi,u,v,w,p,q,r per plant step")->required();
+  replay->add_option("--scenario", replay_scenario, "configuration whose plant is used (faults ignored)")->capture_default_str();
+
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::from_str(log_level));
+
+  try {
+    if (*run) {
+      auv::io::RunConfig rc = auv::io::load_run_config(scenario);
+      if (!controller.empty())
+        rc.scenario.controller.mode =
+            controller == "apism-paper" ? auv::ControllerMode::kApismPaper : auv::ControllerMode::kApism;
+      if (!allocation.empty())
+        rc.scenario.allocation =
+            allocation == "minmax" ? auv::AllocationStrategy::kMinMax : auv::AllocationStrategy::kPseudoInverse;
+      if (duration > 0.0) rc.scenario.duration_s = duration;
+      if (rate > 0.0) rc.scenario.controller_rate_hz = rate;
+      auv::io::validate(rc, rc.source + " (with command-line overrides)");
+      spdlog::info("running {} with {} ({}), {:.0f} s at {:.0f} Hz", rc.scenario.name,
+                   auv::to_string(rc.scenario.controller.mode), auv::to_string(rc.scenario.allocation),
+                   rc.scenario.duration_s, rc.scenario.controller_rate_hz);
+      const auv::io::RunSummary s = auv::sim::run_offline(rc, out_dir, !quiet);
+      const auto& m = s.metrics;
+      spdlog::info("settled {}, held until {}, recovery {}, rms position {:.4f} m, attitude {:.4f} rad",
+                   fmt_opt(m.settle_time_s, "s"), fmt_opt(m.hold_until_s, "s"), fmt_opt(m.recovery_time_s, "s"),
+                   m.rms_position_error_m, m.rms_attitude_error_rad);
+      std::printf("run folder: %s\n", out_dir.c_str());
+      return 0;
+    }
+    auv::io::RunConfig rc = auv::io::load_run_config(replay_scenario);
+    const long rows = auv::sim::replay_open_loop(rc, thrust_csv, replay_out);
+    spdlog::info("replayed {} plant steps into {}", rows, replay_out);
+    return 0;
+  } catch (const auv::io::ConfigError& e) {
+    spdlog::error("invalid configuration: {}", e.what());
+    return kExitConfig;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}
