@@ -1,0 +1,55 @@
+#pragma once
+/// The QoS of every topic of the stack, in one place, with topic names. Readers and writers of a
+/// topic use the same profile, which is always compatible with itself.
+#include <chrono>
+
+#include "auv/dds/qos.hpp"
+
+namespace auv::dds {
+
+/// Topic names (one per IDL type).
+inline constexpr const char* kVehicleStateTopic = "auv_VehicleState";
+inline constexpr const char* kThrusterCommandTopic = "auv_ThrusterCommand";
+inline constexpr const char* kThrusterStatusTopic = "auv_ThrusterStatus";
+inline constexpr const char* kFaultCommandTopic = "auv_FaultCommand";
+inline constexpr const char* kControllerStatusTopic = "auv_ControllerStatus";
+inline constexpr const char* kHealthStatusTopic = "auv_HealthStatus";
+
+/// Nominal control period (100 Hz).
+inline constexpr std::chrono::milliseconds kDefaultControlPeriod{10};
+/// Deadline = this many periods: one late sample is tolerated, three in a row are not.
+inline constexpr int kDeadlinePeriods = 3;
+/// Controller liveliness lease: a hung control loop is seen lost within about this time.
+inline constexpr std::chrono::milliseconds kControllerLease{200};
+/// Plant (state writer) liveliness lease, AUTOMATIC: catches a dead plant process before the participant lease.
+inline constexpr std::chrono::milliseconds kPlantLease{500};
+
+/// periods × period, the deadline the periodic topics use.
+std::chrono::nanoseconds deadline_for(std::chrono::nanoseconds period, int periods = kDeadlinePeriods);
+
+/// VehicleState: RELIABLE + KEEP_LAST 1 — lockstep needs every state answered, and keep-last 1 means a writer
+/// never blocks and a repair only ever resends the newest state (no stale backlog); VOLATILE, deadline, AUTOMATIC lease.
+Qos vehicle_state_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaultControlPeriod),
+                      std::chrono::nanoseconds lease = kPlantLease);
+
+/// ThrusterCommand: as the state (reliable keep-last 1, deadline) plus MANUAL_BY_PARTICIPANT liveliness so a
+/// controller whose loop hangs (process alive, Cyclone threads still running) is seen lost after `lease`.
+Qos thruster_command_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaultControlPeriod),
+                         std::chrono::nanoseconds lease = kControllerLease);
+
+/// ThrusterStatus: plant telemetry for the monitor; reliable keep-last 1 with a deadline, like the state.
+Qos thruster_status_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaultControlPeriod));
+
+/// ControllerStatus: controller telemetry; keep-last 1 and MANUAL_BY_PARTICIPANT like the command, so the monitor
+/// sees a hung controller loop on this topic too (one write on either topic asserts the whole participant).
+Qos controller_status_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaultControlPeriod),
+                          std::chrono::nanoseconds lease = kControllerLease);
+
+/// FaultCommand: RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1 per (vehicle_id, event_id) instance, so a late-joining
+/// plant receives the whole current fault set, one sample per event.
+Qos fault_command_qos();
+
+/// HealthStatus: RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1 so a (re)started controller gets the latest verdict at once.
+Qos health_status_qos();
+
+}  // namespace auv::dds

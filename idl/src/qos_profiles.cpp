@@ -1,0 +1,51 @@
+#include "auv/dds/qos_profiles.hpp"
+
+#include <stdexcept>
+
+namespace auv::dds {
+
+std::chrono::nanoseconds deadline_for(std::chrono::nanoseconds period, int periods) {
+  if (period.count() <= 0 || periods < 1) throw std::invalid_argument("deadline_for: period and count must be > 0");
+  return period * periods;
+}
+
+Qos vehicle_state_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease) {
+  Qos q;
+  q.reliable().durability_volatile().keep_last(1).deadline(deadline).liveliness(DDS_LIVELINESS_AUTOMATIC, lease);
+  return q;
+}
+
+Qos thruster_command_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease) {
+  Qos q;
+  q.reliable().durability_volatile().keep_last(1).deadline(deadline).liveliness(DDS_LIVELINESS_MANUAL_BY_PARTICIPANT,
+                                                                                 lease);
+  return q;
+}
+
+Qos thruster_status_qos(std::chrono::nanoseconds deadline) {
+  Qos q;
+  q.reliable().durability_volatile().keep_last(1).deadline(deadline);
+  return q;
+}
+
+Qos controller_status_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease) {
+  Qos q;
+  q.reliable().durability_volatile().keep_last(1).deadline(deadline).liveliness(DDS_LIVELINESS_MANUAL_BY_PARTICIPANT,
+                                                                                 lease);
+  return q;
+}
+
+Qos fault_command_qos() {
+  Qos q;
+  // No deadline: fault events are sporadic. Keep-last 1 is per (vehicle_id, event_id) instance.
+  q.reliable().transient_local().keep_last(1);
+  return q;
+}
+
+Qos health_status_qos() {
+  Qos q;
+  q.reliable().transient_local().keep_last(1);
+  return q;
+}
+
+}  // namespace auv::dds

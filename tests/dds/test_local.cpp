@@ -1,0 +1,204 @@
+// In-process tests of the auv::dds layer: QoS builder and profiles, two participants in one process,
+// waitsets, listeners and QoS incompatibility.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <set>
+#include <stdexcept>
+
+#include "auv/dds/conversion.hpp"
+#include "test_support.hpp"
+
+using namespace std::chrono_literals;
+using namespace auv::dds;
+using auv::dds::test::domain_for;
+using auv::dds::test::wait_until;
+
+namespace {
+auv_msgs_VehicleState state_msg(std::int32_t vehicle, std::uint64_t seq) {
+  auv_msgs_VehicleState m{};
+  m.vehicle_id = vehicle;
+  m.seq = seq;
+  m.sim_time = 0.1 * static_cast<double>(seq);
+  for (int i = 0; i < 6; ++i) m.eta[i] = vehicle + 0.01 * i;
+  return m;
+}
+}  // namespace
+
+TEST_CASE("Qos builder copies deeply and profiles hold their policies", "[dds][qos]") {
+  Qos a;
+  a.reliable().keep_last(1);
+  Qos b = a;
+  b.best_effort();
+  dds_reliability_kind_t kind{};
+  dds_duration_t blocking = 0;
+  REQUIRE(dds_qget_reliability(a.get(), &kind, &blocking));
+  CHECK(kind == DDS_RELIABILITY_RELIABLE);
+  REQUIRE(dds_qget_reliability(b.get(), &kind, &blocking));
+  CHECK(kind == DDS_RELIABILITY_BEST_EFFORT);
+  Qos c = std::move(b);
+  CHECK(b.get() == nullptr);
+  b.keep_all();  // a moved-from builder is usable again
+  CHECK(b.get() != nullptr);
+
+  const Qos cmd = thruster_command_qos();
+  dds_liveliness_kind_t lk{};
+  dds_duration_t lease = 0;
+  REQUIRE(dds_qget_liveliness(cmd.get(), &lk, &lease));
+  CHECK(lk == DDS_LIVELINESS_MANUAL_BY_PARTICIPANT);
+  CHECK(lease == DDS_MSECS(200));
+  dds_duration_t deadline = 0;
+  REQUIRE(dds_qget_deadline(cmd.get(), &deadline));
+  CHECK(deadline == DDS_MSECS(30));
+
+  const Qos faults = fault_command_qos();
+  dds_durability_kind_t dk{};
+  REQUIRE(dds_qget_durability(faults.get(), &dk));
+  CHECK(dk == DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_history_kind_t hk{};
+  int32_t depth = 0;
+  REQUIRE(dds_qget_history(faults.get(), &hk, &depth));
+  CHECK(hk == DDS_HISTORY_KEEP_LAST);
+  CHECK(depth == 1);
+  REQUIRE(dds_qget_reliability(health_status_qos().get(), &kind, &blocking));
+  CHECK(kind == DDS_RELIABILITY_RELIABLE);
+  CHECK(deadline_for(10ms, 3) == 30ms);
+  CHECK_THROWS(deadline_for(0ms));
+}
+
+TEST_CASE("Setup failures throw with the DDS return code", "[dds]") {
+  DomainParticipant p(domain_for(8));
+  try {
+    Topic<auv_msgs_VehicleState> bad(p, "");
+    FAIL("an empty topic name was accepted");
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    CHECK(what.find("dds_create_topic: ") == 0);
+    CHECK(what.size() > std::string("dds_create_topic: ").size());
+  }
+}
+
+TEST_CASE("Two participants exchange keyed samples, waitset, read condition, disposal", "[dds]") {
+  const auto domain = domain_for(0);
+  DomainParticipant pub(domain);
+  DomainParticipant sub(domain);
+  Topic<auv_msgs_VehicleState> pt(pub, kVehicleStateTopic);
+  Topic<auv_msgs_VehicleState> st(sub, kVehicleStateTopic);
+  DataWriter<auv_msgs_VehicleState> writer(pub, pt, vehicle_state_qos(1s));
+  DataReader<auv_msgs_VehicleState> reader(sub, st, vehicle_state_qos(1s));
+  REQUIRE(writer.wait_for_readers(1, 10s));
+  REQUIRE(reader.wait_for_writers(1, 10s));
+
+  WaitSet ws(sub);
+  ReadCondition unread(reader, DDS_NOT_READ_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ANY_INSTANCE_STATE);
+  GuardCondition guard(sub);
+  ws.attach(unread, 5);
+  ws.attach(guard, 6);
+
+  for (int v = 1; v <= 3; ++v) writer.write_or_throw(state_msg(v, 10 + static_cast<std::uint64_t>(v)));
+  std::set<std::int32_t> seen;
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (seen.size() < 3 && std::chrono::steady_clock::now() < until) {
+    const auto fired = ws.wait(1s);
+    if (fired.empty()) continue;
+    CHECK(fired.front() == 5);
+    for (const auto& m : reader.take_all()) {
+      CHECK(m.seq == 10 + static_cast<std::uint64_t>(m.vehicle_id));
+      CHECK(m.eta[2] == Approx(m.vehicle_id + 0.02));
+      seen.insert(m.vehicle_id);
+    }
+  }
+  CHECK(seen == std::set<std::int32_t>{1, 2, 3});
+
+  // KEEP_LAST 1 per instance: of two samples of one vehicle only the newest is kept.
+  writer.write_or_throw(state_msg(2, 100));
+  writer.write_or_throw(state_msg(2, 101));
+  std::optional<auv_msgs_VehicleState> latest;
+  REQUIRE(wait_until([&] { return (latest = reader.take_latest()) && latest->seq == 101; }, 10s));
+
+  // A disposal arrives as an invalid_data sample: take_each skips it.
+  ReadCondition disposed(reader, DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_NOT_ALIVE_DISPOSED_INSTANCE_STATE);
+  ws.attach(disposed, 7);
+  REQUIRE(writer.dispose(state_msg(1, 0)) == DDS_RETCODE_OK);
+  bool got_disposal = false;
+  const auto until2 = std::chrono::steady_clock::now() + 10s;
+  while (!got_disposal && std::chrono::steady_clock::now() < until2) {
+    for (auto token : ws.wait(1s)) got_disposal = got_disposal || token == 7;
+  }
+  REQUIRE(got_disposal);
+  CHECK(reader.take_all().empty());
+
+  guard.set(true);
+  const auto fired = ws.wait(1s);
+  CHECK(std::find(fired.begin(), fired.end(), 6) != fired.end());
+  CHECK(guard.take());
+}
+
+TEST_CASE("Listener callbacks run and exceptions are contained", "[dds]") {
+  const auto domain = domain_for(1);
+  std::atomic<int> data_calls{0};
+  std::atomic<int> matched_calls{0};
+  Listener listener;
+  listener
+      .on_data_available([&](dds_entity_t rd) {
+        if (data_calls.fetch_add(1) == 0) throw std::runtime_error("must not escape into C");
+        void* buf[4] = {};
+        dds_sample_info_t info[4];
+        const dds_return_t n = dds_take(rd, buf, info, 4, 4);
+        if (n > 0) dds_return_loan(rd, buf, n);
+      })
+      .on_subscription_matched([&](dds_entity_t, const dds_subscription_matched_status_t& s) {
+        if (s.current_count_change > 0) ++matched_calls;
+      });
+  DomainParticipant pub(domain);
+  DomainParticipant sub(domain);
+  Topic<auv_msgs_VehicleState> pt(pub, kVehicleStateTopic);
+  Topic<auv_msgs_VehicleState> st(sub, kVehicleStateTopic);
+  DataReader<auv_msgs_VehicleState> reader(sub, st, vehicle_state_qos(1s), &listener);
+  DataWriter<auv_msgs_VehicleState> writer(pub, pt, vehicle_state_qos(1s));
+  REQUIRE(writer.wait_for_readers(1, 10s));
+  REQUIRE(wait_until([&] { return matched_calls.load() >= 1; }, 10s));
+  std::uint64_t seq = 0;
+  // Keep publishing (each write is a new event) until the callback ran twice: once throwing, once normally.
+  REQUIRE(wait_until(
+      [&] {
+        writer.write_or_throw(state_msg(1, ++seq));
+        return data_calls.load() >= 2;
+      },
+      10s));
+  CHECK(listener.callback_errors() >= 1);
+}
+
+TEST_CASE("Reliable reader vs best-effort writer is requested_incompatible_qos", "[dds]") {
+  const auto domain = domain_for(2);
+  DomainParticipant pub(domain);
+  DomainParticipant sub(domain);
+  Topic<auv_msgs_VehicleState> pt(pub, kVehicleStateTopic);
+  Topic<auv_msgs_VehicleState> st(sub, kVehicleStateTopic);
+  Qos reliable;
+  reliable.reliable().keep_last(1);
+  Qos best_effort;
+  best_effort.best_effort().keep_last(1);
+
+  DataReader<auv_msgs_VehicleState> reader(sub, st, reliable);
+  WaitSet ws(sub);
+  ws.attach_status(reader, DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS, 1);
+  DataWriter<auv_msgs_VehicleState> writer(pub, pt, best_effort);
+
+  dds_requested_incompatible_qos_status_t s{};
+  REQUIRE(wait_until(
+      [&] {
+        (void)ws.wait(100ms);
+        s = reader.requested_incompatible_qos_status();
+        return s.total_count >= 1;
+      },
+      10s));
+  CHECK(s.last_policy_id == DDS_RELIABILITY_QOS_POLICY_ID);
+  CHECK(reader.subscription_matched_status().current_count == 0);
+  CHECK(wait_until([&] { return writer.offered_incompatible_qos_status().total_count >= 1; }, 5s));
+
+  // The reverse pairing (best-effort reader, reliable writer) matches.
+  DataReader<auv_msgs_VehicleState> be_reader(sub, st, best_effort);
+  DataWriter<auv_msgs_VehicleState> rel_writer(pub, pt, reliable);
+  CHECK(be_reader.wait_for_writers(2, 10s));  // both writers: best-effort and reliable
+}
