@@ -46,10 +46,39 @@ int main(int argc, char** argv) {
   replay->add_option("--out", replay_out, "output CSV: t,x,y,z,phi,theta,psi,u,v,w,p,q,r per plant step")->required();
   replay->add_option("--scenario", replay_scenario, "configuration whose plant is used (faults ignored)")->capture_default_str();
 
+  auto* check = app.add_subcommand("check", "Validate a configuration (with overrides) and write it fully resolved");
+  std::string check_scenario = "fault1", check_write, check_controller, check_allocation;
+  double check_duration = 0.0, check_rate = 0.0;
+  check->add_option("--scenario", check_scenario, "scenario name or FILE.yaml")->capture_default_str();
+  check->add_option("--controller", check_controller, "apism | apism-paper")->check(CLI::IsMember({"apism", "apism-paper"}));
+  check->add_option("--allocation", check_allocation, "pseudo_inverse | minmax")
+      ->check(CLI::IsMember({"pseudo_inverse", "minmax"}));
+  check->add_option("--duration", check_duration, "simulated seconds")->check(CLI::PositiveNumber);
+  check->add_option("--rate", check_rate, "controller rate (Hz)")->check(CLI::Range(1.0, 1000.0));
+  check->add_option("--write", check_write, "write the resolved configuration to this file");
+
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::from_str(log_level));
 
   try {
+    if (*check) {
+      auv::io::RunConfig rc = auv::io::load_run_config(check_scenario);
+      if (!check_controller.empty())
+        rc.scenario.controller.mode =
+            check_controller == "apism-paper" ? auv::ControllerMode::kApismPaper : auv::ControllerMode::kApism;
+      if (!check_allocation.empty())
+        rc.scenario.allocation =
+            check_allocation == "minmax" ? auv::AllocationStrategy::kMinMax : auv::AllocationStrategy::kPseudoInverse;
+      if (check_duration > 0.0) rc.scenario.duration_s = check_duration;
+      if (check_rate > 0.0) rc.scenario.controller_rate_hz = check_rate;
+      auv::io::validate(rc, rc.source + " (with command-line overrides)");
+      if (!check_write.empty()) auv::io::write_text_file(check_write, auv::io::to_yaml(rc));
+      // One machine-readable line for scripts.
+      std::printf("ok scenario=%s duration_s=%g faults=%d controller=%s allocation=%s\n", rc.scenario.name.c_str(),
+                  rc.scenario.duration_s, rc.scenario.faults.size(), auv::to_string(rc.scenario.controller.mode),
+                  auv::to_string(rc.scenario.allocation));
+      return 0;
+    }
     if (*run) {
       auv::io::RunConfig rc = auv::io::load_run_config(scenario);
       if (!controller.empty())

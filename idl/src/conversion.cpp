@@ -234,6 +234,10 @@ std::optional<FaultSample> from_msg(const auv_msgs_FaultCommand& m, std::string*
   FaultSample s;
   s.vehicle_id = m.vehicle_id;
   s.event_id = m.event_id;
+  if (m.timeline_size < 0 || m.timeline_size > kMaxFaultEvents)
+    return reject.operator()<FaultSample>("FaultCommand: timeline_size " + std::to_string(m.timeline_size) +
+                                          " outside 0.." + std::to_string(kMaxFaultEvents));
+  s.timeline_size = m.timeline_size;
   s.event.thruster = m.thruster;
   s.event.kind = *kind;
   s.event.value = m.value;
@@ -257,6 +261,7 @@ std::optional<auv_msgs_FaultCommand> to_msg(const FaultSample& s, std::string* r
   auv_msgs_FaultCommand m{};
   m.vehicle_id = s.vehicle_id;
   m.event_id = s.event_id;
+  m.timeline_size = s.timeline_size;
   m.thruster = s.event.thruster;
   m.kind = to_msg(s.event.kind);
   m.value = s.event.value;

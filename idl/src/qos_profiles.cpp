@@ -35,6 +35,16 @@ Qos controller_status_qos(std::chrono::nanoseconds deadline, std::chrono::nanose
   return q;
 }
 
+Qos recorded_writer_qos(Qos profile) {
+  profile.keep_last(kRecorderDepth);
+  return profile;
+}
+
+Qos recorder_reader_qos(Qos profile) {
+  profile.keep_all();
+  return profile;
+}
+
 Qos fault_command_qos() {
   Qos q;
   // No deadline: fault events are sporadic. Keep-last 1 is per (vehicle_id, event_id) instance.

@@ -45,6 +45,17 @@ Qos thruster_status_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaul
 Qos controller_status_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaultControlPeriod),
                           std::chrono::nanoseconds lease = kControllerLease);
 
+/// Writer history kept for the recorder: keep-last still never blocks the writer, but a monitor
+/// that falls behind for up to this many samples (tens of seconds at 100 Hz) loses none of them.
+inline constexpr std::int32_t kRecorderDepth = 4096;
+
+/// A periodic-topic writer profile with kRecorderDepth history (the same policies otherwise).
+Qos recorded_writer_qos(Qos profile);
+
+/// The monitor's (recorder's) reader profile on a periodic topic: KEEP_ALL, every sample kept.
+/// History is not part of request/offer matching, so it matches the writer's profile.
+Qos recorder_reader_qos(Qos profile);
+
 /// FaultCommand: RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1 per (vehicle_id, event_id) instance, so a late-joining
 /// plant receives the whole current fault set, one sample per event.
 Qos fault_command_qos();

@@ -1,0 +1,78 @@
+#pragma once
+/// What every process of the stack shares: shutdown signals, clocks, logging and the common CLI.
+#include <atomic>
+#include <cstdint>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace auv::node {
+
+/// Installs SIGINT/SIGTERM handlers that only set a flag (async-signal-safe).
+void install_signal_handlers();
+/// True once SIGINT or SIGTERM arrived.
+bool stop_requested();
+/// Sets the stop flag (tests, fatal errors).
+void request_stop();
+
+/// CLOCK_MONOTONIC now (ns): loop timing.
+std::int64_t monotonic_ns();
+/// CLOCK_REALTIME now (ns): stamps that cross processes.
+std::int64_t wall_ns();
+/// Sleeps until the absolute CLOCK_MONOTONIC time (ns); returns early on a signal.
+void sleep_until_monotonic(std::int64_t deadline_ns);
+
+/// Options every process takes.
+struct CommonOptions {
+  std::string scenario = "fault1";  ///< scenario name or YAML file
+  int domain = -1;                  ///< DDS domain id; -1: $AUV_DOMAIN or 0
+  std::string log_level = "info";   ///< spdlog level
+};
+
+/// Adds --scenario, --domain and --log-level to app.
+void add_common_options(CLI::App& app, CommonOptions& options);
+
+/// Sets up spdlog (stderr, "[time] [name] [level] msg") and returns the resolved domain id.
+int setup_process(const std::string& name, const CommonOptions& options);
+
+/// Lets through at most one event per interval; counts the ones it held back.
+class RateLimiter {
+ public:
+  /// interval_ns between events let through.
+  explicit RateLimiter(std::int64_t interval_ns = 1'000'000'000) : interval_ns_(interval_ns) {}
+  /// True when this event may be logged; suppressed() tells how many were held back before it.
+  bool allow();
+  /// Events held back since the last one allowed.
+  std::uint64_t suppressed() const { return suppressed_; }
+
+ private:
+  std::int64_t interval_ns_;
+  std::int64_t last_ns_ = -1;
+  std::uint64_t suppressed_ = 0;
+  std::uint64_t held_ = 0;
+};
+
+/// Running statistics of a loop period (Welford): mean, standard deviation (jitter), max.
+class PeriodStats {
+ public:
+  /// Adds one measured period (ns).
+  void add(std::int64_t period_ns);
+  /// Mean period (ns).
+  std::int64_t mean_ns() const { return static_cast<std::int64_t>(mean_); }
+  /// Standard deviation (ns).
+  std::int64_t jitter_ns() const;
+  /// Longest period (ns).
+  std::int64_t max_ns() const { return max_; }
+  /// Periods added.
+  std::uint64_t count() const { return n_; }
+
+ private:
+  std::uint64_t n_ = 0;
+  double mean_ = 0.0;
+  double m2_ = 0.0;
+  std::int64_t max_ = 0;
+};
+
+}  // namespace auv::node

@@ -1,0 +1,99 @@
+#include "auv/node/runtime.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <ctime>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+namespace auv::node {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+std::int64_t clock_ns(clockid_t id) {
+  timespec ts{};
+  clock_gettime(id, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+}  // namespace
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: blocking waits return so loops see the flag
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
+bool stop_requested() { return g_stop.load(std::memory_order_relaxed); }
+
+void request_stop() { g_stop.store(true); }
+
+std::int64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
+
+std::int64_t wall_ns() { return clock_ns(CLOCK_REALTIME); }
+
+void sleep_until_monotonic(std::int64_t deadline_ns) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+    if (stop_requested()) return;
+  }
+}
+
+void add_common_options(CLI::App& app, CommonOptions& o) {
+  app.add_option("--scenario", o.scenario, "scenario name (deploy/scenarios/NAME.yaml) or a YAML file")
+      ->capture_default_str();
+  app.add_option("--domain", o.domain, "DDS domain id (default: $AUV_DOMAIN, else 0)")->check(CLI::Range(0, 232));
+  app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")->capture_default_str();
+}
+
+int setup_process(const std::string& name, const CommonOptions& o) {
+  auto logger = spdlog::stderr_color_mt(name);
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%n] [%^%l%$] %v");
+  spdlog::set_level(spdlog::level::from_str(o.log_level));
+  int domain = o.domain;
+  if (domain < 0) {
+    const char* env = std::getenv("AUV_DOMAIN");
+    domain = env && *env ? std::atoi(env) : 0;
+  }
+  return domain;
+}
+
+bool RateLimiter::allow() {
+  const std::int64_t now = monotonic_ns();
+  if (last_ns_ >= 0 && now - last_ns_ < interval_ns_) {
+    ++held_;
+    return false;
+  }
+  last_ns_ = now;
+  suppressed_ = held_;
+  held_ = 0;
+  return true;
+}
+
+void PeriodStats::add(std::int64_t p) {
+  ++n_;
+  const double d = static_cast<double>(p) - mean_;
+  mean_ += d / static_cast<double>(n_);
+  m2_ += d * (static_cast<double>(p) - mean_);
+  if (p > max_) max_ = p;
+}
+
+std::int64_t PeriodStats::jitter_ns() const {
+  return n_ > 1 ? static_cast<std::int64_t>(std::sqrt(m2_ / static_cast<double>(n_ - 1))) : 0;
+}
+
+}  // namespace auv::node

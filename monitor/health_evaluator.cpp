@@ -1,0 +1,59 @@
+#include "health_evaluator.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace auv::monitor {
+
+HealthEvaluator::HealthEvaluator(const io::StackParams& p, double umax) : params_(p), umax_(umax) {}
+
+void HealthEvaluator::observe(const dds::ControllerStatusSample& s) {
+  position_error_m_ = s.eta_err.head<3>().norm();
+  controller_failsafe_ = s.timing.zero_thrust_failsafe;
+}
+
+void HealthEvaluator::observe(const dds::ThrusterStatusSample& s) {
+  int n = 0;
+  for (int i = 0; i < kThrusters; ++i)
+    if (std::abs(s.commanded(i)) >= umax_ - 1e-9) ++n;
+  window_.emplace_back(s.sim_time, n);
+  window_saturated_ += n;
+  while (!window_.empty() && window_.front().first < s.sim_time - 1.0) {
+    window_saturated_ -= window_.front().second;
+    window_.pop_front();
+  }
+  plant_failsafe_ = s.failsafe;
+}
+
+double HealthEvaluator::saturation_share() const {
+  return window_.empty() ? 0.0
+                         : static_cast<double>(window_saturated_) / static_cast<double>(window_.size() * kThrusters);
+}
+
+dds::HealthSample HealthEvaluator::evaluate(const Liveliness& l) {
+  dds::HealthSample h;
+  h.vehicle_id = params_.vehicle_id;
+  h.controller_alive = l.controller_alive;
+  h.plant_alive = l.plant_alive;
+  h.faults_alive = l.faults_alive;
+  h.deadline_misses = l.deadline_misses;
+  std::string msg;
+  auto raise = [&](std::uint32_t bit, const std::string& what) {
+    h.alarms |= bit;
+    msg += (msg.empty() ? "" : "; ") + what;
+  };
+  if (!l.controller_alive) raise(dds::kAlarmControllerLost, "controller lost");
+  if (!l.plant_alive) raise(dds::kAlarmPlantLost, "plant lost");
+  if (l.deadline_misses > 0) raise(dds::kAlarmDeadlineMissed, fmt::format("{} deadline misses", l.deadline_misses));
+  if (position_error_m_ > params_.alarm_position_error_m)
+    raise(dds::kAlarmTracking, fmt::format("position error {:.3f} m", position_error_m_));
+  if (saturation_share() > params_.alarm_saturation_fraction)
+    raise(dds::kAlarmSaturation, fmt::format("{:.0f}% of thrust saturated", 100.0 * saturation_share()));
+  if (l.rejected > 0) raise(dds::kAlarmNonFinite, fmt::format("{} samples rejected", l.rejected));
+  if (controller_failsafe_ || plant_failsafe_) raise(dds::kAlarmFailsafe, "zero-thrust failsafe");
+  h.message = msg.empty() ? "ok" : msg;
+  return h;
+}
+
+}  // namespace auv::monitor

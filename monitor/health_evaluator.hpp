@@ -1,0 +1,46 @@
+#pragma once
+/// Turns what the monitor sees into a HealthStatus: liveliness, deadline misses and alarms.
+/// Pure logic (no DDS), so its thresholds can be tested without processes.
+#include <cstdint>
+#include <deque>
+#include <string>
+
+#include "auv/dds/conversion.hpp"
+#include "auv/io/config.hpp"
+
+namespace auv::monitor {
+
+/// What the DDS statuses said at evaluation time.
+struct Liveliness {
+  bool controller_alive = false;  ///< a live ThrusterCommand/ControllerStatus writer
+  bool plant_alive = false;       ///< a live VehicleState writer
+  bool faults_alive = false;      ///< a live FaultCommand writer
+  std::uint64_t deadline_misses = 0;  ///< requested deadline misses so far (all periodic topics)
+  std::uint64_t rejected = 0;     ///< samples refused by validation so far
+};
+
+/// Alarm logic with thresholds from the configuration.
+class HealthEvaluator {
+ public:
+  /// Thresholds from the stack section; umax for the saturation alarm.
+  HealthEvaluator(const io::StackParams& params, double umax_n);
+  /// Tracking error and the controller's own failsafe flag.
+  void observe(const dds::ControllerStatusSample& s);
+  /// Saturation over a sliding 1 s of simulated time; plant failsafe.
+  void observe(const dds::ThrusterStatusSample& s);
+  /// The verdict now; seq and stamp are the caller's.
+  dds::HealthSample evaluate(const Liveliness& l);
+  /// Share of thruster samples at ±umax over the last second of simulated time.
+  double saturation_share() const;
+
+ private:
+  io::StackParams params_;
+  double umax_;
+  double position_error_m_ = 0.0;
+  bool controller_failsafe_ = false;
+  bool plant_failsafe_ = false;
+  std::deque<std::pair<double, int>> window_;  // (sim time, thrusters at the limit)
+  int window_saturated_ = 0;
+};
+
+}  // namespace auv::monitor

@@ -1,0 +1,29 @@
+// auv-monitor: the health monitor and run recorder. It only listens and judges: it never commands thrust.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "auv/node/runtime.hpp"
+#include "monitor_node.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"auv-monitor: liveliness, deadlines and alarms (HealthStatus), and the run's recording and metrics"};
+  auv::node::CommonOptions common;
+  auv::node::add_common_options(app, common);
+  std::string out_dir;
+  app.add_option("--out", out_dir, "run folder to write (timeseries.csv, metrics.json, config.yaml, topics/)")->required();
+  CLI11_PARSE(app, argc, argv);
+  const int domain = auv::node::setup_process("monitor", common);
+  auv::node::install_signal_handlers();
+  try {
+    const auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
+    auv::dds::DomainParticipant participant(domain);
+    auv::monitor::MonitorNode node(rc, participant, out_dir);
+    return node.run();
+  } catch (const auv::io::ConfigError& e) {
+    spdlog::error("invalid configuration: {}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,203 @@
+#include "monitor_node.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include <spdlog/spdlog.h>
+
+#include "auv/dds/conversion.hpp"
+#include "auv/node/runtime.hpp"
+
+namespace auv::monitor {
+namespace {
+
+using std::chrono::nanoseconds;
+
+constexpr std::int64_t kDrainPeriodNs = 20'000'000;  // 50 Hz batches
+
+nanoseconds seconds(double s) { return nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
+
+nanoseconds topic_deadline(const io::RunConfig& c) {
+  return dds::deadline_for(seconds(1.0 / c.scenario.controller_rate_hz),
+                           static_cast<int>(std::ceil(c.stack.deadline_periods)));
+}
+
+std::string alarm_names(std::uint32_t a) {
+  static const char* const kNames[] = {"controller-lost", "plant-lost", "faults-lost", "deadline",
+                                       "tracking", "saturation", "rejected-data", "failsafe"};
+  std::string s;
+  for (int i = 0; i < 8; ++i)
+    if (a & (1u << i)) s += (s.empty() ? "" : ",") + std::string(kNames[i]);
+  return s.empty() ? "none" : s;
+}
+
+}  // namespace
+
+MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir)
+    : config_(config),
+      out_dir_(std::move(out_dir)),
+      state_topic_(participant, dds::kVehicleStateTopic),
+      command_topic_(participant, dds::kThrusterCommandTopic),
+      thruster_topic_(participant, dds::kThrusterStatusTopic),
+      controller_topic_(participant, dds::kControllerStatusTopic),
+      fault_topic_(participant, dds::kFaultCommandTopic),
+      health_topic_(participant, dds::kHealthStatusTopic),
+      // KEEP_ALL readers: the recorder must see every sample, not just the latest.
+      state_reader_(participant, state_topic_, dds::recorder_reader_qos(dds::vehicle_state_qos(topic_deadline(config)))),
+      command_reader_(participant, command_topic_,
+                      dds::recorder_reader_qos(dds::thruster_command_qos(topic_deadline(config),
+                                                                         seconds(config.stack.liveliness_lease_s)))),
+      thruster_reader_(participant, thruster_topic_,
+                       dds::recorder_reader_qos(dds::thruster_status_qos(topic_deadline(config)))),
+      controller_reader_(participant, controller_topic_,
+                         dds::recorder_reader_qos(dds::controller_status_qos(
+                             topic_deadline(config), seconds(config.stack.liveliness_lease_s)))),
+      fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
+      health_writer_(participant, health_topic_, dds::health_status_qos()),
+      evaluator_(config.stack, config.scenario.thrusters.umax_n) {
+}
+
+void MonitorNode::drain() {
+  const int vid = config_.stack.vehicle_id;
+  auto refuse = [&](const std::string& why) {
+    ++rejected_;
+    spdlog::warn("refused a sample: {}", why);
+  };
+  state_reader_.take_each([&](const auv_msgs_VehicleState& m, const dds_sample_info_t&) {
+    std::string why;
+    if (auto s = dds::from_msg(m, &why)) {
+      if (s->vehicle_id == vid) recorder_.add(*s);
+    } else {
+      refuse(why);
+    }
+  });
+  command_reader_.take_each([&](const auv_msgs_ThrusterCommand& m, const dds_sample_info_t&) {
+    std::string why;
+    if (auto s = dds::from_msg(m, &why)) {
+      if (s->vehicle_id == vid) recorder_.add(*s);
+    } else {
+      refuse(why);
+    }
+  });
+  thruster_reader_.take_each([&](const auv_msgs_ThrusterStatus& m, const dds_sample_info_t&) {
+    std::string why;
+    if (auto s = dds::from_msg(m, &why)) {
+      if (s->vehicle_id != vid) return;
+      recorder_.add(*s);
+      evaluator_.observe(*s);
+    } else {
+      refuse(why);
+    }
+  });
+  controller_reader_.take_each([&](const auv_msgs_ControllerStatus& m, const dds_sample_info_t&) {
+    std::string why;
+    if (auto s = dds::from_msg(m, &why)) {
+      if (s->vehicle_id != vid) return;
+      recorder_.add(*s);
+      evaluator_.observe(*s);
+    } else {
+      refuse(why);
+    }
+  });
+  fault_reader_.take_each([&](const auv_msgs_FaultCommand& m, const dds_sample_info_t&) {
+    std::string why;
+    if (auto s = dds::from_msg(m, &why)) {
+      if (s->vehicle_id != vid) return;
+      spdlog::info("fault event {}: thruster {} {} {} from t = {} s", s->event_id, s->event.thruster,
+                   to_string(s->event.kind), s->event.value, s->event.start_s);
+      recorder_.add(*s);
+    } else {
+      refuse(why);
+    }
+  });
+}
+
+void MonitorNode::publish_health() {
+  Liveliness l;
+  l.controller_alive = command_reader_.liveliness_changed_status().alive_count > 0 ||
+                       controller_reader_.liveliness_changed_status().alive_count > 0;
+  l.plant_alive = state_reader_.liveliness_changed_status().alive_count > 0;
+  l.faults_alive = fault_reader_.liveliness_changed_status().alive_count > 0;
+  l.deadline_misses = state_reader_.requested_deadline_missed_status().total_count +
+                      command_reader_.requested_deadline_missed_status().total_count;
+  l.rejected = rejected_;
+  // Before a process first appears it is "not yet", not "lost": no alarm for it yet.
+  seen_controller_ = seen_controller_ || l.controller_alive;
+  seen_plant_ = seen_plant_ || l.plant_alive;
+  dds::HealthSample h = evaluator_.evaluate(l);
+  if (!seen_controller_) h.alarms &= ~static_cast<std::uint32_t>(dds::kAlarmControllerLost);
+  if (!seen_plant_) h.alarms &= ~static_cast<std::uint32_t>(dds::kAlarmPlantLost);
+  h.seq = ++health_seq_;
+  h.stamp_ns = node::wall_ns();
+  if (h.alarms != last_alarms_) {
+    const auto log = h.alarms & ~last_alarms_ ? spdlog::level::warn : spdlog::level::info;
+    spdlog::log(log, "health: alarms {} ({})", alarm_names(h.alarms), h.message);
+    last_alarms_ = h.alarms;
+  }
+  if (const dds_return_t rc = health_writer_.write(dds::to_msg(h)); rc != DDS_RETCODE_OK)
+    spdlog::error("HealthStatus write failed: {}", dds_strretcode(rc));
+  recorder_.add(h);
+}
+
+int MonitorNode::run() {
+  const auto health_period_ns = static_cast<std::int64_t>(1e9 / config_.stack.health_rate_hz);
+  std::int64_t next_health = node::monotonic_ns();
+  std::int64_t next_drain = next_health;
+  spdlog::info("monitoring vehicle {}; recording into {}", config_.stack.vehicle_id, out_dir_);
+  while (!node::stop_requested()) {
+    // The readers keep every sample (KEEP_ALL), so draining in batches loses nothing and leaves
+    // the CPU to the control loop: a wake-up per sample would cost a lockstep run a third of its speed.
+    next_drain += kDrainPeriodNs;
+    node::sleep_until_monotonic(next_drain);
+    drain();
+    if (node::monotonic_ns() >= next_health) {
+      publish_health();
+      next_health += health_period_ns;
+      if (next_health < node::monotonic_ns()) next_health = node::monotonic_ns() + health_period_ns;
+    }
+  }
+  drain();  // whatever arrived before the stop
+  publish_health();
+  return write_run_folder();
+}
+
+int MonitorNode::write_run_folder() {
+  namespace fs = std::filesystem;
+  try {
+    fs::create_directories(out_dir_);
+    spdlog::info("recorded {}", recorder_.summary());
+    // Metrics come from what was recorded, faults included: the run as the vehicle lived it.
+    io::RunConfig recorded = config_;
+    recorded.scenario.faults = recorder_.fault_schedule();
+    std::size_t incomplete = 0;
+    const std::vector<io::TimeseriesRow> rows = recorder_.rows(recorded.scenario.reference, &incomplete);
+    if (incomplete > 0) spdlog::warn("{} control steps lacked their state or thruster status and were left out", incomplete);
+    if (rows.empty()) {
+      spdlog::error("nothing to write: no complete control step was recorded");
+      recorder_.write_topics((fs::path(out_dir_) / "topics").string());
+      return 1;
+    }
+    recorded.scenario.duration_s = rows.back().t;
+    io::write_text_file((fs::path(out_dir_) / "config.yaml").string(), io::to_yaml(recorded));
+    {
+      io::TimeseriesWriter csv((fs::path(out_dir_) / "timeseries.csv").string());
+      for (const auto& r : rows) csv.write(r);
+      csv.close();
+    }
+    const io::RunSummary summary = io::summarize_run(rows, recorded.scenario);
+    io::write_text_file((fs::path(out_dir_) / "metrics.json").string(), io::to_json(summary));
+    recorder_.write_topics((fs::path(out_dir_) / "topics").string());
+    const auto& m = summary.metrics;
+    spdlog::info("wrote {} rows; settle {} s, hold until {} s, recovery {} s, rms position {:.4f} m",
+                 rows.size(), m.settle_time_s ? fmt::format("{:.2f}", *m.settle_time_s) : "never",
+                 m.hold_until_s ? fmt::format("{:.2f}", *m.hold_until_s) : "never",
+                 m.recovery_time_s ? fmt::format("{:.2f}", *m.recovery_time_s) : "never", m.rms_position_error_m);
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("writing the run folder failed: {}", e.what());
+    return 1;
+  }
+}
+
+}  // namespace auv::monitor

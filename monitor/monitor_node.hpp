@@ -1,0 +1,48 @@
+#pragma once
+/// The health monitor: listens to every topic, judges liveliness and alarms, publishes
+/// HealthStatus, and at the end writes the run folder (timeseries, metrics, raw topics).
+#include <string>
+
+#include "auv/dds/dds.hpp"
+#include "auv/io/config.hpp"
+#include "health_evaluator.hpp"
+#include "recorder.hpp"
+
+namespace auv::monitor {
+
+/// The monitor process's node.
+class MonitorNode {
+ public:
+  /// Creates the readers and the health writer; throws std::runtime_error on DDS setup failure.
+  MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir);
+  /// Runs until a stop signal, then writes the run folder; returns the exit status.
+  int run();
+
+ private:
+  void drain();
+  void publish_health();
+  int write_run_folder();
+
+  io::RunConfig config_;
+  std::string out_dir_;
+  dds::Topic<auv_msgs_VehicleState> state_topic_;
+  dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
+  dds::Topic<auv_msgs_ThrusterStatus> thruster_topic_;
+  dds::Topic<auv_msgs_ControllerStatus> controller_topic_;
+  dds::Topic<auv_msgs_FaultCommand> fault_topic_;
+  dds::Topic<auv_msgs_HealthStatus> health_topic_;
+  dds::DataReader<auv_msgs_VehicleState> state_reader_;
+  dds::DataReader<auv_msgs_ThrusterCommand> command_reader_;
+  dds::DataReader<auv_msgs_ThrusterStatus> thruster_reader_;
+  dds::DataReader<auv_msgs_ControllerStatus> controller_reader_;
+  dds::DataReader<auv_msgs_FaultCommand> fault_reader_;
+  dds::DataWriter<auv_msgs_HealthStatus> health_writer_;
+  Recorder recorder_;
+  HealthEvaluator evaluator_;
+  std::uint64_t rejected_ = 0;
+  std::uint64_t health_seq_ = 0;
+  std::uint32_t last_alarms_ = 0;
+  bool seen_controller_ = false, seen_plant_ = false;
+};
+
+}  // namespace auv::monitor

@@ -1,0 +1,47 @@
+// auv-plant: the plant emulator process (stands in for the thruster hardware).
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "auv/node/runtime.hpp"
+#include "plant_node.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"auv-plant: the ODIN true plant at 1 kHz behind DDS (VehicleState out, ThrusterCommand in)"};
+  auv::node::CommonOptions common;
+  auv::node::add_common_options(app, common);
+  std::string mode = "lockstep";
+  double duration = 0.0;
+  auv::plant::PlantOptions opt;
+  app.add_option("--mode", mode, "lockstep (deterministic, as fast as possible) | realtime (wall clock)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
+  app.add_option("--duration", duration, "simulated seconds (default: the scenario's)")->check(CLI::PositiveNumber);
+  app.add_option("--expect-readers", opt.expect_readers, "state readers to wait for before starting")
+      ->check(CLI::Range(0, 64))
+      ->capture_default_str();
+  app.add_flag("--expect-faults", opt.expect_faults, "wait for a whole fault timeline before starting");
+  app.add_option("--startup-timeout", opt.startup_timeout_s, "bound on the startup waits (s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  const int domain = auv::node::setup_process("plant", common);
+  auv::node::install_signal_handlers();
+  opt.mode = mode == "realtime" ? auv::plant::TimingMode::kRealtime : auv::plant::TimingMode::kLockstep;
+  try {
+    auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
+    if (duration > 0.0) rc.scenario.duration_s = duration;
+    auv::io::validate(rc, rc.source);
+    spdlog::info("{} on domain {}, {} mode, {:.0f} s at {:.0f} Hz (state at {:.0f} Hz)", rc.scenario.name, domain,
+                 mode, rc.scenario.duration_s, rc.scenario.plant_rate_hz,
+                 opt.mode == auv::plant::TimingMode::kLockstep ? rc.scenario.controller_rate_hz : rc.stack.state_rate_hz);
+    auv::dds::DomainParticipant participant(domain);
+    auv::plant::PlantNode node(rc, participant, opt);
+    return node.run();
+  } catch (const auv::io::ConfigError& e) {
+    spdlog::error("invalid configuration: {}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

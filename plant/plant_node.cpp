@@ -1,0 +1,293 @@
+#include "plant_node.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "auv/dds/conversion.hpp"
+#include "auv/node/runtime.hpp"
+
+namespace auv::plant {
+namespace {
+
+using std::chrono::nanoseconds;
+
+constexpr dds_attach_t kCommandToken = 1;
+constexpr std::int64_t kSpinNs = 300'000;  // lockstep: poll this long before blocking
+
+nanoseconds seconds(double s) { return nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
+
+nanoseconds control_period(const io::RunConfig& c) { return seconds(1.0 / c.scenario.controller_rate_hz); }
+
+nanoseconds topic_deadline(const io::RunConfig& c) {
+  return dds::deadline_for(control_period(c), static_cast<int>(std::ceil(c.stack.deadline_periods)));
+}
+
+}  // namespace
+
+PlantNode::PlantNode(const io::RunConfig& config, dds::DomainParticipant& participant, const PlantOptions& options)
+    : config_(config),
+      options_(options),
+      participant_(participant),
+      state_topic_(participant, dds::kVehicleStateTopic),
+      command_topic_(participant, dds::kThrusterCommandTopic),
+      status_topic_(participant, dds::kThrusterStatusTopic),
+      fault_topic_(participant, dds::kFaultCommandTopic),
+      state_writer_(participant, state_topic_, dds::recorded_writer_qos(dds::vehicle_state_qos(topic_deadline(config)))),
+      status_writer_(participant, status_topic_,
+                     dds::recorded_writer_qos(dds::thruster_status_qos(topic_deadline(config)))),
+      command_reader_(participant, command_topic_,
+                      dds::thruster_command_qos(topic_deadline(config), seconds(config.stack.liveliness_lease_s))),
+      fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
+      waitset_(participant),
+      plant_(true_plant_model(config.scenario), config.scenario.plant.initial, FaultSchedule{}) {
+  waitset_.attach_status(command_reader_, DDS_DATA_AVAILABLE_STATUS, kCommandToken);
+}
+
+void PlantNode::poll_faults() {
+  bool changed = false;
+  fault_reader_.take_each([&](const auv_msgs_FaultCommand& msg, const dds_sample_info_t&) {
+    std::string why;
+    const auto f = dds::from_msg(msg, &why);
+    if (!f) {
+      spdlog::error("rejected a fault command: {}", why);
+      return;
+    }
+    if (f->vehicle_id != config_.stack.vehicle_id) return;
+    faults_[f->event_id] = f->event;
+    timeline_size_ = std::max(timeline_size_, f->timeline_size);
+    changed = true;
+    spdlog::info("fault event {} received: thruster {} {} value {} from t = {} s (ramp {} s, duration {} s){}",
+                 f->event_id, f->event.thruster == 0 ? std::string("all") : std::to_string(f->event.thruster),
+                 to_string(f->event.kind), f->event.value, f->event.start_s, f->event.ramp_s, f->event.duration_s,
+                 f->event.announced ? "" : ", silent");
+  });
+  if (!changed) return;
+  FaultSchedule& s = plant_.faults();
+  s.clear();
+  for (const auto& [id, e] : faults_)
+    if (!s.add(e)) spdlog::error("fault event {} dropped: the schedule holds at most {} events", id, kMaxFaultEvents);
+  report_.faults_known = static_cast<int>(faults_.size());
+}
+
+void PlantNode::publish_state() {
+  const auto msg = dds::to_msg(plant_.state(), config_.stack.vehicle_id, ++state_seq_, node::wall_ns());
+  if (const dds_return_t rc = state_writer_.write(msg); rc != DDS_RETCODE_OK)
+    spdlog::error("VehicleState write failed: {}", dds_strretcode(rc));
+  ++report_.states_published;
+}
+
+void PlantNode::publish_thruster_status(double sim_time, const Vec8& commanded, bool failsafe) {
+  dds::ThrusterStatusSample s;
+  s.vehicle_id = config_.stack.vehicle_id;
+  s.seq = ++status_seq_;
+  s.sim_time = sim_time;
+  s.commanded = commanded;
+  s.applied = plant_.applied();
+  s.effectiveness = plant_.fault_state().effectiveness;
+  s.failsafe = failsafe;
+  if (const dds_return_t rc = status_writer_.write(dds::to_msg(s)); rc != DDS_RETCODE_OK)
+    spdlog::error("ThrusterStatus write failed: {}", dds_strretcode(rc));
+}
+
+bool PlantNode::wait_for_peers() {
+  const auto timeout = seconds(options_.startup_timeout_s);
+  const auto start = std::chrono::steady_clock::now();
+  auto remaining = [&] {
+    return std::max(nanoseconds(0), timeout - std::chrono::duration_cast<nanoseconds>(
+                                                  std::chrono::steady_clock::now() - start));
+  };
+  spdlog::info("waiting for {} state reader(s) and a command writer (up to {:.0f} s)", options_.expect_readers,
+               options_.startup_timeout_s);
+  if (!state_writer_.wait_for_readers(static_cast<std::uint32_t>(options_.expect_readers), remaining()) ||
+      !status_writer_.wait_for_readers(static_cast<std::uint32_t>(std::max(0, options_.expect_readers - 1)), remaining()) ||
+      !command_reader_.wait_for_writers(1, remaining())) {
+    spdlog::error("peers did not appear within {:.0f} s: state readers {}, command writers {}",
+                  options_.startup_timeout_s, state_writer_.publication_matched_status().current_count,
+                  command_reader_.subscription_matched_status().current_count);
+    return false;
+  }
+  if (options_.expect_faults) {
+    spdlog::info("waiting for the fault timeline");
+    if (!fault_reader_.wait_for_writers(1, remaining())) {
+      spdlog::error("no fault service appeared within {:.0f} s", options_.startup_timeout_s);
+      return false;
+    }
+    // Transient-local history arrives shortly after matching; timeline_size says when it is whole.
+    dds::WaitSet ws(participant_);
+    ws.attach_status(fault_reader_, DDS_DATA_AVAILABLE_STATUS, 1);
+    for (;;) {
+      poll_faults();
+      if (timeline_size_ > 0 && static_cast<int>(faults_.size()) >= timeline_size_) break;
+      if (remaining() <= nanoseconds(0) || node::stop_requested()) {
+        spdlog::error("fault timeline incomplete: {} of {} events", faults_.size(), timeline_size_);
+        return false;
+      }
+      ws.wait(std::min(remaining(), nanoseconds(std::chrono::milliseconds(100))));
+    }
+    spdlog::info("fault timeline complete: {} event(s)", faults_.size());
+  }
+  return true;
+}
+
+int PlantNode::run() {
+  if (!wait_for_peers()) return 1;
+  const int rc = options_.mode == TimingMode::kLockstep ? run_lockstep() : run_realtime();
+  flush();
+  spdlog::info("plant done at t = {:.3f} s: {} steps, {} states, {} commands applied, {} rejected, {} failsafe "
+               "periods, {} lockstep timeouts, {} overruns, {} fault events",
+               plant_.state().t, report_.steps, report_.states_published, report_.commands_applied,
+               report_.commands_rejected, report_.failsafe_periods, report_.lockstep_timeouts, report_.overruns,
+               report_.faults_known);
+  return rc;
+}
+
+int PlantNode::run_lockstep() {
+  const ScenarioConfig& sc = config_.scenario;
+  const int substeps = static_cast<int>(std::lround(sc.plant_rate_hz / sc.controller_rate_hz));
+  const double h = 1.0 / sc.plant_rate_hz;
+  const long periods = std::lround(sc.duration_s * sc.controller_rate_hz);
+  const nanoseconds wait = seconds(config_.stack.lockstep_timeout_s);
+  int consecutive_timeouts = 0;
+  node::RateLimiter reject_log;
+  const std::int64_t wall0 = node::monotonic_ns();
+  double next_progress = sc.duration_s / 4.0;
+  // Same sequence as the offline Simulation: state at t_k, the command answering it, then one
+  // control period of plant steps — so a lockstep run reproduces auv-sim exactly.
+  for (long k = 0; k <= periods && !node::stop_requested(); ++k) {
+    poll_faults();
+    const double t = plant_.state().t;
+    publish_state();
+    const std::uint64_t expected = state_seq_;
+    std::optional<Vec8> command;
+    const std::int64_t waited_from = node::monotonic_ns();
+    const std::int64_t until = waited_from + wait.count();
+    while (!command && !node::stop_requested()) {
+      command_reader_.take_each([&](const auv_msgs_ThrusterCommand& msg, const dds_sample_info_t&) {
+        std::string why;
+        const auto c = dds::from_msg(msg, &why);
+        if (!c) {
+          ++report_.commands_rejected;
+          if (reject_log.allow()) spdlog::warn("rejected a thruster command: {} ({} more held back)", why, reject_log.suppressed());
+          return;
+        }
+        if (c->vehicle_id == config_.stack.vehicle_id && c->state_seq == expected) command = c->u;
+      });
+      if (command) break;
+      const std::int64_t now = node::monotonic_ns();
+      const std::int64_t left = until - now;
+      if (left <= 0) break;
+      // The answer usually comes within ~100 µs: yield-polling that long beats a waitset wake-up.
+      if (now - waited_from < kSpinNs) {
+        std::this_thread::yield();
+        continue;
+      }
+      dds_attach_t token = 0;
+      if (waitset_.wait(&token, 1, nanoseconds(std::min<std::int64_t>(left, 100'000'000))) < 0)
+        spdlog::error("waitset failed");
+    }
+    if (node::stop_requested()) break;
+    bool failsafe = false;
+    if (!command) {
+      ++report_.lockstep_timeouts;
+      ++report_.failsafe_periods;
+      failsafe = true;
+      spdlog::error("no command answered state {} (t = {:.3f} s) within {:.2f} s: zero thrust for this period",
+                    expected, t, config_.stack.lockstep_timeout_s);
+      if (++consecutive_timeouts >= options_.max_lockstep_timeouts) {
+        spdlog::error("{} consecutive lockstep timeouts: the controller is gone, stopping", consecutive_timeouts);
+        return 1;
+      }
+      command = Vec8::Zero();
+    } else {
+      consecutive_timeouts = 0;
+      ++report_.commands_applied;
+    }
+    plant_.set_command(*command);
+    for (int s = 0; s < substeps; ++s) plant_.step(h);
+    report_.steps += static_cast<std::uint64_t>(substeps);
+    publish_thruster_status(t, *command, failsafe);
+    if (t >= next_progress) {
+      const double wall = static_cast<double>(node::monotonic_ns() - wall0) * 1e-9;
+      spdlog::info("t = {:.0f} / {:.0f} s simulated, {:.0f}× real time", t, sc.duration_s, wall > 0 ? t / wall : 0.0);
+      next_progress += sc.duration_s / 4.0;
+    }
+  }
+  const double wall = static_cast<double>(node::monotonic_ns() - wall0) * 1e-9;
+  spdlog::info("lockstep: {:.1f} s simulated in {:.2f} s wall ({:.0f}× real time)", plant_.state().t, wall,
+               wall > 0 ? plant_.state().t / wall : 0.0);
+  return 0;
+}
+
+int PlantNode::run_realtime() {
+  const ScenarioConfig& sc = config_.scenario;
+  const double h = 1.0 / sc.plant_rate_hz;
+  const auto h_ns = static_cast<std::int64_t>(std::llround(h * 1e9));
+  const long state_div = std::max(1L, std::lround(sc.plant_rate_hz / config_.stack.state_rate_hz));
+  const long steps = std::lround(sc.duration_s * sc.plant_rate_hz);
+  const auto timeout_ns = static_cast<std::int64_t>(config_.stack.command_timeout_s * 1e9);
+  Vec8 command = Vec8::Zero();
+  std::int64_t command_rx_ns = -1;
+  bool failsafe = true;
+  bool was_failsafe = false;
+  node::RateLimiter reject_log;
+  const std::int64_t t0 = node::monotonic_ns();
+  double next_progress = sc.duration_s / 4.0;
+  for (long n = 0; n <= steps && !node::stop_requested(); ++n) {
+    const std::int64_t deadline = t0 + n * h_ns;
+    node::sleep_until_monotonic(deadline);
+    const std::int64_t now = node::monotonic_ns();
+    if (now - deadline > h_ns) ++report_.overruns;
+    command_reader_.take_each([&](const auv_msgs_ThrusterCommand& msg, const dds_sample_info_t&) {
+      std::string why;
+      const auto c = dds::from_msg(msg, &why);
+      if (!c) {
+        ++report_.commands_rejected;
+        if (reject_log.allow()) spdlog::warn("rejected a thruster command: {} ({} more held back)", why, reject_log.suppressed());
+        return;
+      }
+      if (c->vehicle_id != config_.stack.vehicle_id) return;
+      command = c->u;
+      command_rx_ns = now;
+      ++report_.commands_applied;
+    });
+    // Failsafe: a command older than the timeout (or none yet) never reaches the thrusters.
+    failsafe = command_rx_ns < 0 || now - command_rx_ns > timeout_ns;
+    if (failsafe != was_failsafe) {
+      if (failsafe && command_rx_ns >= 0)
+        spdlog::warn("commands stale for more than {:.3f} s at t = {:.3f} s: zero thrust (failsafe)",
+                     config_.stack.command_timeout_s, plant_.state().t);
+      else if (!failsafe)
+        spdlog::info("commands arriving at t = {:.3f} s: failsafe cleared", plant_.state().t);
+      was_failsafe = failsafe;
+    }
+    if (n % state_div == 0) {
+      poll_faults();
+      if (failsafe) ++report_.failsafe_periods;
+      publish_state();
+    }
+    const double t = plant_.state().t;
+    const Vec8 applied_cmd = failsafe ? Vec8::Zero() : command;
+    plant_.set_command(applied_cmd);
+    plant_.step(h);
+    ++report_.steps;
+    if (n % state_div == 0) publish_thruster_status(t, applied_cmd, failsafe);
+    if (t >= next_progress) {
+      spdlog::info("t = {:.0f} / {:.0f} s simulated", t, sc.duration_s);
+      next_progress += sc.duration_s / 4.0;
+    }
+  }
+  return 0;
+}
+
+void PlantNode::flush() {
+  // Every sample must reach the recorder before this process goes: wait for the acknowledgements.
+  for (dds_entity_t w : {state_writer_.handle(), status_writer_.handle()}) {
+    const dds_return_t rc = dds_wait_for_acks(w, DDS_SECS(5));
+    if (rc != DDS_RETCODE_OK) spdlog::warn("not every sample was acknowledged: {}", dds_strretcode(rc));
+  }
+}
+
+}  // namespace auv::plant

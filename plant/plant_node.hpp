@@ -1,0 +1,79 @@
+#pragma once
+/// The plant emulator: the true plant of the core behind the DDS topics, standing in for the
+/// thruster hardware. It owns simulated time.
+#include <cstdint>
+#include <map>
+
+#include "auv/core/plant.hpp"
+#include "auv/dds/dds.hpp"
+#include "auv/io/config.hpp"
+
+namespace auv::plant {
+
+/// How simulated time advances.
+enum class TimingMode {
+  kLockstep,  ///< publish state, wait for the command answering it, integrate one control period
+  kRealtime,  ///< integrate against the wall clock at the plant rate, holding the latest command
+};
+
+/// Process options beyond the configuration.
+struct PlantOptions {
+  TimingMode mode = TimingMode::kLockstep;  ///< timing mode
+  int expect_readers = 2;                   ///< state readers to wait for before starting (controller, monitor)
+  bool expect_faults = false;               ///< wait for a whole fault timeline before starting
+  double startup_timeout_s = 30.0;          ///< bound on those waits (s)
+  int max_lockstep_timeouts = 3;            ///< consecutive missing commands before giving up (lockstep)
+};
+
+/// Counters the plant reports at the end.
+struct PlantReport {
+  std::uint64_t steps = 0;               ///< plant steps integrated
+  std::uint64_t states_published = 0;    ///< VehicleState samples
+  std::uint64_t commands_applied = 0;    ///< commands received and applied
+  std::uint64_t commands_rejected = 0;   ///< non-finite or malformed commands refused
+  std::uint64_t failsafe_periods = 0;    ///< control periods (or state periods) at zero thrust
+  std::uint64_t lockstep_timeouts = 0;   ///< bounded waits that expired
+  std::uint64_t overruns = 0;            ///< realtime steps that started late by more than one step
+  int faults_known = 0;                  ///< fault events held
+};
+
+/// The plant process's node: topics in, topics out, the core plant in between.
+class PlantNode {
+ public:
+  /// Creates the topics, readers and writers (throws std::runtime_error on DDS setup failure).
+  PlantNode(const io::RunConfig& config, dds::DomainParticipant& participant, const PlantOptions& options);
+  /// Runs to the scenario's end (or a stop signal); returns the process exit status.
+  int run();
+  /// What happened.
+  const PlantReport& report() const { return report_; }
+
+ private:
+  bool wait_for_peers();
+  void poll_faults();
+  void publish_state();
+  void publish_thruster_status(double sim_time, const Vec8& commanded, bool failsafe);
+  int run_lockstep();
+  int run_realtime();
+  void flush();
+
+  io::RunConfig config_;
+  PlantOptions options_;
+  dds::DomainParticipant& participant_;
+  dds::Topic<auv_msgs_VehicleState> state_topic_;
+  dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
+  dds::Topic<auv_msgs_ThrusterStatus> status_topic_;
+  dds::Topic<auv_msgs_FaultCommand> fault_topic_;
+  dds::DataWriter<auv_msgs_VehicleState> state_writer_;
+  dds::DataWriter<auv_msgs_ThrusterStatus> status_writer_;
+  dds::DataReader<auv_msgs_ThrusterCommand> command_reader_;
+  dds::DataReader<auv_msgs_FaultCommand> fault_reader_;
+  dds::WaitSet waitset_;
+  PlantSimulator plant_;
+  std::map<int, FaultEvent> faults_;  // by event_id: the timeline is rebuilt in id order
+  int timeline_size_ = 0;
+  std::uint64_t state_seq_ = 0;
+  std::uint64_t status_seq_ = 0;
+  PlantReport report_;
+};
+
+}  // namespace auv::plant
