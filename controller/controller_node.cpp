@@ -186,6 +186,9 @@ int ControllerNode::run_realtime() {
       const dds::StateSample s = *latest_;
       latest_.reset();
       control(s, wake);
+    } else if (last_used_seq_ == 0) {
+      // No state yet is "not started", not "lost": nothing to command, nothing to alarm about.
+      (void)participant_.assert_liveliness();
     } else if (++periods_without_state_ >= config_.stack.missing_state_periods) {
       // No fresh state for too long: whatever the law would say is a guess. Stop pushing.
       command_zero("no fresh vehicle state for too many periods");

@@ -157,7 +157,7 @@ name_of() { local n; for n in "${procs[@]}"; do [ "${pid[$n]}" = "$1" ] && echo 
 while [ $interrupted -eq 0 ]; do
   done_pid=""
   wait -n -p done_pid; r=$?
-  [ -n "$done_pid" ] || continue           # a trapped signal woke us
+  [ -n "${done_pid:-}" ] || continue       # a trapped signal woke us
   name=$(name_of "$done_pid")
   rc[$name]=$r
   [ "$name" = plant ] && break

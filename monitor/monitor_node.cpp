@@ -189,10 +189,9 @@ int MonitorNode::write_run_folder() {
     io::write_text_file((fs::path(out_dir_) / "metrics.json").string(), io::to_json(summary));
     recorder_.write_topics((fs::path(out_dir_) / "topics").string());
     const auto& m = summary.metrics;
-    spdlog::info("wrote {} rows; settle {} s, hold until {} s, recovery {} s, rms position {:.4f} m",
-                 rows.size(), m.settle_time_s ? fmt::format("{:.2f}", *m.settle_time_s) : "never",
-                 m.hold_until_s ? fmt::format("{:.2f}", *m.hold_until_s) : "never",
-                 m.recovery_time_s ? fmt::format("{:.2f}", *m.recovery_time_s) : "never", m.rms_position_error_m);
+    auto opt = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("null"); };
+    spdlog::info("wrote {} rows; settle {} s, hold until {} s, recovery {} s, rms position {} m", rows.size(),
+                 opt(m.settle_time_s), opt(m.hold_until_s), opt(m.recovery_time_s), opt(m.rms_position_error_m));
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("writing the run folder failed: {}", e.what());

@@ -4,6 +4,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "offline_run.hpp"
@@ -13,7 +14,7 @@ namespace {
 constexpr int kExitConfig = 2;
 
 std::string fmt_opt(const std::optional<double>& v, const char* unit) {
-  return v ? fmt::format("{:.2f} {}", *v, unit) : std::string("never");
+  return v ? fmt::format("{:.4g} {}", *v, unit) : std::string("never");
 }
 
 }  // namespace
@@ -58,6 +59,8 @@ int main(int argc, char** argv) {
   check->add_option("--write", check_write, "write the resolved configuration to this file");
 
   CLI11_PARSE(app, argc, argv);
+  // Logs go to stderr: stdout carries only results ("run folder: …", check's summary line).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("auv-sim"));
   spdlog::set_level(spdlog::level::from_str(log_level));
 
   try {
@@ -95,9 +98,9 @@ int main(int argc, char** argv) {
                    rc.scenario.duration_s, rc.scenario.controller_rate_hz);
       const auv::io::RunSummary s = auv::sim::run_offline(rc, out_dir, !quiet);
       const auto& m = s.metrics;
-      spdlog::info("settled {}, held until {}, recovery {}, rms position {:.4f} m, attitude {:.4f} rad",
+      spdlog::info("settled {}, held until {}, recovery {}, rms position {}, attitude {}",
                    fmt_opt(m.settle_time_s, "s"), fmt_opt(m.hold_until_s, "s"), fmt_opt(m.recovery_time_s, "s"),
-                   m.rms_position_error_m, m.rms_attitude_error_rad);
+                   fmt_opt(m.rms_position_error_m, "m"), fmt_opt(m.rms_attitude_error_rad, "rad"));
       std::printf("run folder: %s\n", out_dir.c_str());
       return 0;
     }

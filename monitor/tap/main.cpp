@@ -1,0 +1,107 @@
+// auv-tap: look at the stack's topics from outside, like `ros2 topic` (list, echo, hz).
+// Thin main: parse, resolve the topic, run the Tap command. Exit 0 ok, 1 DDS failure, 2 bad input,
+// 3 (kExitTimedOut) when --count samples / --wait-for's writer did not arrive within --duration.
+#include <chrono>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "auv/node/runtime.hpp"
+#include "tap.hpp"
+#include "topics.hpp"
+
+namespace {
+
+constexpr int kExitDdsError = 1;
+constexpr int kExitBadInput = 2;
+constexpr double kListDefaultS = 2.0;
+constexpr double kDefaultWindowS = 10.0;
+
+std::chrono::nanoseconds seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
+}
+
+// --domain and --log-level on every subcommand, so they go where users type them (after the command).
+void add_process_options(CLI::App& cmd, auv::node::CommonOptions& o) {
+  cmd.add_option("--domain", o.domain, "DDS domain id (default: $AUV_DOMAIN, else 0)")->check(CLI::Range(0, 232));
+  cmd.add_option("--log-level", o.log_level, "trace, debug, info, warn, error");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"auv-tap: inspect the AUV stack's DDS topics (list, echo, hz). Topics: " + auv::tap::topic_names()};
+  app.require_subcommand(1);
+  auv::node::CommonOptions common;
+  common.log_level = "warn";  // stderr stays quiet unless something is wrong; data goes to stdout
+
+  std::string topic_name;
+  double duration_s = -1.0;
+  std::uint64_t count = 0;
+  double window_s = kDefaultWindowS;
+  bool source_time = false;
+  std::string wait_for_name;
+
+  auto* list = app.add_subcommand("list", "the six topics, their types and QoS, and which have writers now");
+  add_process_options(*list, common);
+  list->add_option("--duration", duration_s, "discovery time (s, default 2)")->check(CLI::PositiveNumber);
+  list->add_option("--wait-for", wait_for_name, "end as soon as this topic has a writer (exit 3 if none in time)");
+
+  auto* echo = app.add_subcommand("echo", "print every sample of a topic, one line each");
+  add_process_options(*echo, common);
+  echo->add_option("topic", topic_name, "topic: full name (auv_VehicleState) or short (state)")->required();
+  auto* count_opt = echo->add_option("--count", count, "stop after N samples (exit 3 if --duration ends first)")
+                        ->check(CLI::PositiveNumber);
+  echo->add_option("--duration", duration_s, "stop after S seconds (default: until Ctrl-C)")
+      ->check(CLI::PositiveNumber);
+
+  auto* hz = app.add_subcommand("hz", "print a topic's arrival rate every second");
+  add_process_options(*hz, common);
+  hz->add_option("topic", topic_name, "topic: full name or short")->required();
+  hz->add_option("--window", window_s, "statistics over the last S seconds")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  hz->add_option("--duration", duration_s, "stop after S seconds (default: until Ctrl-C)")->check(CLI::PositiveNumber);
+  hz->add_flag("--source-time", source_time, "use the writers' source timestamps instead of reception time");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : kExitBadInput;
+  }
+  const int domain = auv::node::setup_process("tap", common);
+  auv::node::install_signal_handlers();
+
+  auto resolve = [](const std::string& name, const char* what) -> std::optional<auv::tap::TopicId> {
+    const auto id = auv::tap::find_topic(name);
+    if (!id) spdlog::error("{}: unknown topic '{}' (expected one of {})", what, name, auv::tap::topic_names());
+    return id;
+  };
+  std::optional<std::chrono::nanoseconds> duration;
+  if (duration_s > 0.0) duration = seconds(duration_s);
+
+  try {
+    if (list->parsed()) {
+      std::optional<auv::tap::TopicId> wait_for;
+      if (!wait_for_name.empty() && !(wait_for = resolve(wait_for_name, "--wait-for"))) return kExitBadInput;
+      auv::tap::Tap tap(domain);
+      return tap.list(duration.value_or(seconds(kListDefaultS)), wait_for, stdout);
+    }
+    const auto topic = resolve(topic_name, "topic");
+    if (!topic) return kExitBadInput;
+    auv::tap::Tap tap(domain);
+    if (echo->parsed()) {
+      std::optional<std::uint64_t> n;
+      if (count_opt->count() > 0) n = count;
+      return tap.echo(*topic, n, duration, stdout);
+    }
+    return tap.hz(*topic, seconds(window_s), duration, source_time, stdout);
+  } catch (const std::exception& e) {
+    spdlog::error("DDS failure: {}", e.what());
+    return kExitDdsError;
+  }
+}

@@ -1,0 +1,25 @@
+# Multi-process tests (label `stack`): the four processes on loopback through deploy/launch.sh.
+# Each case has its own DDS domain id, so they may run in parallel with each other and the dds tests.
+set(_stack_bin ${CMAKE_BINARY_DIR}/bin)
+set(_stack_cases
+  "lockstep_fault1 211 300"
+  "lockstep_fault2 212 300"
+  "realtime_healthy 213 180"
+  "bad_config 214 60"
+  "stop 215 120")
+foreach(_case IN LISTS _stack_cases)
+  separate_arguments(_parts UNIX_COMMAND "${_case}")
+  list(GET _parts 0 _name)
+  list(GET _parts 1 _domain)
+  list(GET _parts 2 _timeout)
+  add_test(NAME stack_${_name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stack_test.sh ${_name} ${_stack_bin} ${PROJECT_SOURCE_DIR}
+                   ${_domain} ${CMAKE_CURRENT_BINARY_DIR}/work_${_name})
+  set_tests_properties(stack_${_name} PROPERTIES LABELS stack TIMEOUT ${_timeout})
+endforeach()
+# A realtime run measures the loop against the wall clock: give it the machine to itself.
+set_tests_properties(stack_realtime_healthy stack_stop PROPERTIES RUN_SERIAL TRUE)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/faults_tap.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/faults_tap.cmake)
+endif()

@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# Multi-process tests of the stack through deploy/launch.sh. Each case uses its own DDS domain and
+# waits on the processes (the plant ends the run at the scenario's simulated end), never on sleeps.
+#   stack_test.sh CASE BIN_DIR REPO DOMAIN WORK_DIR
+set -uo pipefail
+case_name=$1 bin=$2 repo=$3 domain=$4 work=$5
+launch="$repo/deploy/launch.sh"
+compare="/usr/bin/python3 $repo/tests/stack/compare_metrics.py"
+export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
+rm -rf "$work"; mkdir -p "$work"
+passed=0 failed=0
+check() {  # description, command...
+  local what=$1; shift
+  if "$@"; then passed=$((passed + 1)); echo "PASS $what"; else failed=$((failed + 1)); echo "FAIL $what"; fi
+}
+no_process_left() {  # every pid the launcher recorded is gone
+  local f=$1/stack.pids
+  [ -f "$f" ] || return 0
+  while read -r name pid; do
+    if kill -0 "$pid" 2>/dev/null; then echo "  $name (pid $pid) is still running"; return 1; fi
+  done < "$f"
+}
+json() {  # file key: prints the value (python, for nulls and lists)
+  /usr/bin/python3 -c "import json,sys; v=json.load(open(sys.argv[1]))[sys.argv[2]]; print('null' if v is None else v)" "$1" "$2"
+}
+finish() {
+  echo "$passed passed, $failed failed"
+  [ "$failed" -eq 0 ]
+  exit $?
+}
+
+lockstep_vs_offline() {  # scenario duration
+  local sc=$1 dur=$2
+  check "launch.sh runs $sc in lockstep and exits 0" \
+    "$launch" --scenario "$sc" --mode lockstep --duration "$dur" --out "$work/stack" --domain "$domain" --bin "$bin"
+  check "no process is left behind" no_process_left "$work/stack"
+  for f in metrics.json timeseries.csv config.yaml logs/controller.log logs/plant.log logs/faults.log logs/monitor.log \
+           topics/vehicle_state.csv topics/fault_command.csv; do
+    check "run folder has $f" test -s "$work/stack/$f"
+  done
+  check "offline auv-sim runs $sc" "$bin/auv-sim" run --scenario "$sc" --duration "$dur" --out "$work/offline" --quiet
+  # Lockstep is deterministic: the recorded run must give the offline figures.
+  check "stack metrics equal offline metrics (rel 1e-9)" $compare "$work/stack/metrics.json" "$work/offline/metrics.json" 1e-9 1e-12
+  check "stack timeseries has the offline row count" \
+    test "$(wc -l < "$work/stack/timeseries.csv")" -eq "$(wc -l < "$work/offline/timeseries.csv")"
+  check "the plant held the whole fault timeline" grep -q "fault timeline complete\|0 fault events" "$work/stack/logs/plant.log"
+}
+
+case "$case_name" in
+  lockstep_fault1)
+    lockstep_vs_offline fault1 150
+    check "fault1 recovered within 15 s" /usr/bin/python3 -c \
+      "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['recovery_time_s'] is not None and m['recovery_time_s'] <= 15 else 1)" \
+      "$work/stack/metrics.json"
+    ;;
+  lockstep_fault2)
+    lockstep_vs_offline fault2 150
+    check "fault2 holds the pose band to the end (150 s)" /usr/bin/python3 -c \
+      "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['hold_until_s'] is not None and m['hold_until_s'] >= 149.9 else 1)" \
+      "$work/stack/metrics.json"
+    ;;
+  realtime_healthy)
+    check "launch.sh runs healthy in realtime for 25 s" \
+      "$launch" --scenario healthy --mode realtime --duration 25 --out "$work/stack" --domain "$domain" --bin "$bin"
+    check "no process is left behind" no_process_left "$work/stack"
+    settle=$(json "$work/stack/metrics.json" settle_time_s)
+    hold=$(json "$work/stack/metrics.json" hold_until_s)
+    echo "  realtime: settle $settle s, hold until $hold s"
+    check "realtime run settles within the band" test "$settle" != null
+    check "realtime run settles before 15 s" /usr/bin/python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= 15 else 1)" "$settle"
+    check "realtime run holds the band to its end" /usr/bin/python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) >= 24 else 1)" "$hold"
+    check "controller reported its loop timing" grep -q "period mean" "$work/stack/logs/controller.log"
+    ;;
+  bad_config)
+    printf 'scenario: bad\nduration_s: 20\ncontroller:\n  k1: [1, 1, 1, 3, 3, 3]\n  k2: [0.01, 0.01, 0.01, 0.5, 0.5, 5.0]\n' > "$work/bad.yaml"
+    "$launch" --scenario "$work/bad.yaml" --mode lockstep --out "$work/stack" --domain "$domain" --bin "$bin" 2> "$work/err.txt"
+    r=$?
+    cat "$work/err.txt"
+    check "an invalid config exits with status 2" test "$r" -eq 2
+    check "the error names the file" grep -q "bad.yaml" "$work/err.txt"
+    check "the error names the key" grep -q "controller.k2\[5\]" "$work/err.txt"
+    check "the error gives the reason" grep -q "k1² − 4·k2 must be >= 0" "$work/err.txt"
+    check "no process was started" test ! -e "$work/stack/stack.pids"
+    check "no process log was written" test ! -e "$work/stack/logs/plant.log"
+    "$launch" --scenario no-such-scenario --mode lockstep --out "$work/stack2" --domain "$domain" --bin "$bin" 2> "$work/err2.txt"
+    check "an unknown scenario exits with status 2" test "$?" -eq 2
+    check "the error names the scenario" grep -q "no such scenario 'no-such-scenario'" "$work/err2.txt"
+    ;;
+  stop)
+    # A realtime stack started in the background, seen by `status`, stopped by `stop`.
+    "$launch" --scenario healthy --mode realtime --duration 600 --out "$work/stack" --domain "$domain" --bin "$bin" \
+      > "$work/launch.out" 2>&1 &
+    lp=$!
+    # Wait (bounded) until the plant reports simulated progress: the stack is up.
+    for _ in $(seq 1 300); do
+      grep -q "commands arriving" "$work/stack/logs/plant.log" 2>/dev/null && break
+      kill -0 $lp 2>/dev/null || break
+      sleep 0.1
+    done
+    check "status reports a running stack" "$launch" status --out "$work/stack"
+    check "stop stops it" "$launch" stop --out "$work/stack"
+    wait $lp; r=$?
+    echo "  launcher exited with $r"
+    check "the launcher reports an interrupted run (130) with every process ended well" test "$r" -eq 130
+    check "no process is left behind" no_process_left "$work/stack"
+    check "the monitor still wrote the run folder" test -s "$work/stack/metrics.json"
+    check "status now reports nothing running" bash -c "! '$launch' status --out '$work/stack'"
+    ;;
+  *) echo "unknown case $case_name"; exit 2 ;;
+esac
+finish
