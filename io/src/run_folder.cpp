@@ -200,8 +200,8 @@ std::string to_json(const RunSummary& s) {
   o += "  \"recovery_time_s\": " + json_opt(m.recovery_time_s) + ",\n";
   o += "  \"max_abs_eta_error_after_recovery\": " + json_array(m.max_abs_eta_error_after_recovery) + ",\n";
   o += "  \"max_abs_nu_error_after_recovery\": " + json_array(m.max_abs_nu_error_after_recovery) + ",\n";
-  o += "  \"rms_position_error_m\": " + json_number(m.rms_position_error_m) + ",\n";
-  o += "  \"rms_attitude_error_rad\": " + json_number(m.rms_attitude_error_rad) + ",\n";
+  o += "  \"rms_position_error_m\": " + json_opt(m.rms_position_error_m) + ",\n";
+  o += "  \"rms_attitude_error_rad\": " + json_opt(m.rms_attitude_error_rad) + ",\n";
   o += "  \"saturation_fraction\": " + json_number(m.saturation_fraction) + ",\n";
   o += "  \"chatter_sign_changes_per_s\": " + json_number(m.chatter_sign_changes_per_s) + ",\n";
   o += "  \"beta_hat_end\": " + json_number(m.beta_hat_end) + ",\n";

@@ -34,8 +34,8 @@ struct RunMetrics {
   std::optional<double> recovery_time_s;  ///< s from fault onset until both bands hold to the end
   std::optional<std::array<double, 6>> max_abs_eta_error_after_recovery;  ///< from recovery to the end
   std::optional<std::array<double, 6>> max_abs_nu_error_after_recovery;   ///< from recovery to the end
-  double rms_position_error_m = 0.0;      ///< RMS ‖η̃₁..₃‖ from settling (or 30 s) to the end
-  double rms_attitude_error_rad = 0.0;    ///< RMS ‖η̃₄..₆‖ over the same window
+  std::optional<double> rms_position_error_m;    ///< RMS ‖η̃₁..₃‖ from settling (or 30 s) to the end; empty window: null
+  std::optional<double> rms_attitude_error_rad;  ///< RMS ‖η̃₄..₆‖ over the same window
   double saturation_fraction = 0.0;       ///< share of thruster samples at ±umax
   double chatter_sign_changes_per_s = 0.0;  ///< busiest thruster's sign changes per second
   double beta_hat_end = 0.0;              ///< β̂ at the end
