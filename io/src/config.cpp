@@ -400,6 +400,14 @@ void validate(const RunConfig& rc, const std::string& f) {
   require(c.plant.scaling.mass > 0.0, f, "plant.mass_scale", "must be > 0");
   require(c.plant.scaling.inertia > 0.0, f, "plant.inertia_scale", "must be > 0");
   require(c.plant.scaling.damping >= 0.0, f, "plant.damping_scale", "must be >= 0");
+  {
+    // The true plant integrates M⁻¹(…): its scaled M must be positive definite as well.
+    const Mat6 m = mass_matrix(scaled_params(nominal_params(h), c.plant.scaling));
+    const double min_eig = Eigen::SelfAdjointEigenSolver<Mat6>(m).eigenvalues().minCoeff();
+    require(min_eig > 0.0, f, "plant",
+            "the true plant's mass matrix is not positive definite (smallest eigenvalue " + fmt_double(min_eig) +
+                "): check mass_scale and inertia_scale");
+  }
   require(std::abs(std::cos(c.plant.initial.eta(4))) >= 1e-3, f, "plant.initial.eta[4]",
           "pitch at ±π/2 makes the kinematics singular");
   const ApismParams& p = c.controller;

@@ -1,0 +1,98 @@
+#include "fault_service.hpp"
+
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "auv/dds/conversion.hpp"
+#include "auv/node/runtime.hpp"
+#include "timeline.hpp"
+
+namespace auv::faults {
+namespace {
+
+// How often the idle loop looks at the stop flag and the matched-reader count.
+constexpr std::chrono::milliseconds kPollInterval{50};
+
+dds::Qos writer_qos() {
+  dds::Qos q = dds::fault_command_qos();
+  // Cyclone's default auto-disposes a writer's instances when it is deleted; readers would then see every
+  // event as disposed, as if the fault had been cleared. Ending the injector does not clear a fault, so
+  // keep the instances alive-until-unregistered (readers see NOT_ALIVE_NO_WRITERS, the events stand).
+  // Qos has no setter for this policy; its dds_qos_t is owned and mutable, only the accessor is const.
+  dds_qset_writer_data_lifecycle(const_cast<dds_qos_t*>(q.get()), false);
+  return q;
+}
+
+}  // namespace
+
+FaultService::FaultService(int domain, std::int32_t vehicle_id)
+    : vehicle_id_(vehicle_id),
+      participant_(static_cast<dds_domainid_t>(domain)),
+      topic_(participant_, dds::kFaultCommandTopic),
+      writer_(participant_, topic_, writer_qos()) {}
+
+bool FaultService::wait_for_readers(std::uint32_t count, std::chrono::nanoseconds timeout) {
+  spdlog::info("waiting up to {:.1f} s for {} reader(s) of {}", std::chrono::duration<double>(timeout).count(),
+               count, dds::kFaultCommandTopic);
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (matched_readers() < count) {
+    if (node::stop_requested() || std::chrono::steady_clock::now() >= until) {
+      spdlog::warn("{} of {} reader(s) matched; publishing anyway (TRANSIENT_LOCAL serves late joiners)",
+                   matched_readers(), count);
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  spdlog::info("{} reader(s) matched", matched_readers());
+  return true;
+}
+
+void FaultService::publish(const std::vector<FaultEvent>& events, std::int32_t first_event_id) {
+  const auto size = static_cast<std::int32_t>(events.size());
+  std::vector<auv_msgs_FaultCommand> msgs;
+  msgs.reserve(events.size());
+  for (std::int32_t i = 0; i < size; ++i) {
+    dds::FaultSample s;
+    s.vehicle_id = vehicle_id_;
+    s.event_id = first_event_id + i;
+    s.timeline_size = size;
+    s.event = events[static_cast<std::size_t>(i)];
+    std::string why;
+    auto m = dds::to_msg(s, &why);
+    // main validated already; this is the last line of defence before anything reaches the wire.
+    if (!m) throw std::runtime_error("event " + std::to_string(s.event_id) + ": " + why);
+    msgs.push_back(*m);
+  }
+  for (std::size_t i = 0; i < msgs.size(); ++i) {
+    writer_.write_or_throw(msgs[i]);
+    spdlog::info("published event_id {} ({}/{}, vehicle {}): {}", msgs[i].event_id, i + 1, size, vehicle_id_,
+                 describe(events[i]));
+  }
+}
+
+void FaultService::hold(std::optional<std::chrono::nanoseconds> exit_after) {
+  const auto start = std::chrono::steady_clock::now();
+  std::uint32_t readers = matched_readers();
+  spdlog::info("holding the timeline for late joiners ({} reader(s) now){}", readers,
+               exit_after ? fmt::format(", exiting after {:.1f} s", std::chrono::duration<double>(*exit_after).count())
+                          : std::string(" until SIGINT/SIGTERM"));
+  while (!node::stop_requested()) {
+    if (exit_after && std::chrono::steady_clock::now() - start >= *exit_after) {
+      spdlog::info("--exit-after elapsed");
+      break;
+    }
+    // Idle wait, not a synchronisation: nothing is waiting on this loop but the stop flag.
+    std::this_thread::sleep_for(kPollInterval);
+    const std::uint32_t now = matched_readers();
+    if (now != readers) spdlog::info("readers matched: {} (was {})", now, readers);
+    readers = now;
+  }
+  if (node::stop_requested()) spdlog::info("stop requested");
+}
+
+std::uint32_t FaultService::matched_readers() const { return writer_.publication_matched_status().current_count; }
+
+}  // namespace auv::faults

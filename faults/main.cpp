@@ -1,0 +1,152 @@
+// auv-faults: plays a fault timeline (scenario, timeline file and/or one ad hoc event) on auv_FaultCommand.
+// Thin main: parse, validate everything, wire the FaultService, run. Exit 0 ok, 1 DDS failure, 2 bad input.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "auv/io/config.hpp"
+#include "auv/node/runtime.hpp"
+#include "fault_service.hpp"
+#include "input_error.hpp"
+#include "timeline.hpp"
+
+namespace {
+
+constexpr int kExitDdsError = 1;
+constexpr int kExitBadInput = 2;
+
+// Reads a numeric option into an optional only when it was given, so "absent" and "0" stay distinct.
+struct NumberOption {
+  double value = 0.0;
+  CLI::Option* option = nullptr;
+  std::optional<double> get() const { return option->count() > 0 ? std::optional<double>(value) : std::nullopt; }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"auv-faults: publish a thruster fault timeline on " + std::string(auv::dds::kFaultCommandTopic) +
+               " (reliable, transient-local: late joiners get every event). Sources: --scenario, --timeline and one ad "
+               "hoc event (appended); with neither --timeline nor an ad hoc event, the --scenario default is played"};
+  auv::node::CommonOptions common;
+  auv::node::add_common_options(app, common);
+
+  std::string timeline_file;
+  app.add_option("--timeline", timeline_file, "YAML file: a scenario, or just a faults: list")->check(CLI::ExistingFile);
+  int vehicle_id = -1;
+  app.add_option("--vehicle-id", vehicle_id, "vehicle id key (default: the scenario's stack.vehicle_id, else 1)")
+      ->check(CLI::NonNegativeNumber);
+  int first_event_id = 1;
+  app.add_option("--first-event-id", first_event_id,
+                 "event_id of the first event (a second injector on the same vehicle must not reuse ids)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+
+  auv::faults::AdHocOptions adhoc;
+  std::string thruster;
+  auto* thruster_opt = app.add_option("--thruster", thruster, "ad hoc fault: thruster 1..8 or 'all'")->group("Ad hoc");
+  NumberOption eff, bias, stuck, inter, period, at, ramp, dur;
+  eff.option = app.add_option("--effectiveness", eff.value, "ad hoc: effectiveness E in [0, 1]")->group("Ad hoc");
+  bias.option = app.add_option("--bias", bias.value, "ad hoc: thrust bias (N)")->group("Ad hoc");
+  stuck.option = app.add_option("--stuck", stuck.value, "ad hoc: output stuck at thrust (N)")->group("Ad hoc");
+  app.add_flag("--dead", adhoc.dead, "ad hoc: thruster dead (effectiveness 0)")->group("Ad hoc");
+  inter.option = app.add_option("--intermittent", inter.value, "ad hoc: effectiveness E during the first half of every "
+                                                               "--period")->group("Ad hoc");
+  period.option = app.add_option("--period", period.value, "ad hoc: intermittent on/off period (s)")->group("Ad hoc");
+  at.option = app.add_option("--at", at.value, "ad hoc: onset, simulated s (default 0)")->group("Ad hoc");
+  ramp.option = app.add_option("--ramp", ramp.value, "ad hoc: linear ramp time (s, default 0 = abrupt)")->group("Ad hoc");
+  dur.option = app.add_option("--for", dur.value, "ad hoc: duration (s, default 0 = permanent)")->group("Ad hoc");
+  app.add_flag("--silent", adhoc.silent, "ad hoc: silent fault (announced = false)")->group("Ad hoc");
+
+  double exit_after_s = -1.0;
+  app.add_option("--exit-after", exit_after_s, "exit after this many wall seconds (default: run until SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  unsigned wait_readers = 0;
+  app.add_option("--wait-readers", wait_readers, "wait (bounded by --wait-timeout) for N matched readers first");
+  double wait_timeout_s = 10.0;
+  app.add_option("--wait-timeout", wait_timeout_s, "bound of --wait-readers (s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  bool dry_run = false;
+  app.add_flag("--dry-run", dry_run, "validate and print the timeline, publish nothing");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints help (rc 0) or the error
+    return rc == 0 ? 0 : kExitBadInput;
+  }
+
+  const int domain = auv::node::setup_process("faults", common);
+  auv::node::install_signal_handlers();
+
+  if (thruster_opt->count() > 0) adhoc.thruster = thruster;
+  adhoc.effectiveness = eff.get();
+  adhoc.bias = bias.get();
+  adhoc.stuck = stuck.get();
+  adhoc.intermittent = inter.get();
+  adhoc.period_s = period.get();
+  adhoc.at_s = at.get();
+  adhoc.ramp_s = ramp.get();
+  adhoc.for_s = dur.get();
+
+  // Validate everything before the first DDS call: bad input publishes nothing.
+  auv::faults::Timeline timeline;
+  try {
+    const bool scenario_given = app.count("--scenario") > 0;
+    // With no source at all, play the (default) scenario, like every other process of the stack.
+    if (scenario_given || (timeline_file.empty() && !adhoc.any()))
+      auv::faults::append(timeline, auv::faults::load_scenario_timeline(common.scenario));
+    if (!timeline_file.empty()) auv::faults::append(timeline, auv::faults::load_timeline_file(timeline_file));
+    if (adhoc.any()) {
+      auv::faults::Timeline one;
+      one.events.push_back(auv::faults::make_ad_hoc_event(adhoc));
+      one.sources.emplace_back("command line");
+      auv::faults::append(timeline, one);
+    }
+    if (first_event_id > INT32_MAX - static_cast<int>(timeline.events.size()))
+      throw auv::faults::InputError("--first-event-id", "too large for the timeline's event ids");
+  } catch (const auv::io::ConfigError& e) {
+    spdlog::error("invalid timeline: {}: {}: {}", e.file(), e.key(), e.reason());
+    return kExitBadInput;
+  } catch (const auv::faults::InputError& e) {
+    spdlog::error("invalid option {}: {}", e.option(), e.reason());
+    return kExitBadInput;
+  }
+  const std::int32_t vid = vehicle_id >= 0 ? vehicle_id : timeline.vehicle_id.value_or(auv::io::StackParams{}.vehicle_id);
+
+  std::string sources;
+  for (const auto& s : timeline.sources) sources += (sources.empty() ? "" : ", ") + s;
+  spdlog::info("timeline of {} event(s) for vehicle {} from {}", timeline.events.size(), vid, sources);
+  if (timeline.events.empty()) spdlog::warn("the timeline is empty: nothing to publish");
+
+  if (dry_run) {
+    for (std::size_t i = 0; i < timeline.events.size(); ++i)
+      std::printf("event %zu/%zu vehicle %d: %s\n", first_event_id + i, timeline.events.size(), vid,
+                  auv::faults::describe(timeline.events[i]).c_str());
+    return 0;
+  }
+
+  try {
+    auv::faults::FaultService service(domain, vid);
+    spdlog::info("domain {}, topic {}", domain, auv::dds::kFaultCommandTopic);
+    if (wait_readers > 0)
+      service.wait_for_readers(wait_readers, std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                 std::chrono::duration<double>(wait_timeout_s)));
+    service.publish(timeline.events, first_event_id);
+    std::optional<std::chrono::nanoseconds> exit_after;
+    if (exit_after_s >= 0.0)
+      exit_after = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(exit_after_s));
+    service.hold(exit_after);
+  } catch (const std::exception& e) {
+    spdlog::error("DDS failure: {}", e.what());
+    return kExitDdsError;
+  }
+  spdlog::info("exiting");
+  return 0;
+}

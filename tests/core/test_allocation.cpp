@@ -1,0 +1,125 @@
+// Allocation (spec §2): B⁺, the [project] min-max (ℓ∞) allocation and its optimality, Ê weighting.
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <catch2/catch.hpp>
+
+#include "auv/core/allocation.hpp"
+#include "auv/core/thrusters.hpp"
+#include "test_helpers.hpp"
+
+using namespace auv;
+using auv::test::max_abs_diff;
+using auv::test::random_vec;
+
+namespace {
+Mat68 odin_b() { return configuration_matrix(odin_geometry()); }
+}  // namespace
+
+TEST_CASE("null_space_basis is an orthonormal basis of ker B", "[allocation]") {
+  const Mat68 b = odin_b();
+  const Mat82 n = null_space_basis(b);
+  CHECK((b * n).cwiseAbs().maxCoeff() < 1e-14);
+  CHECK(max_abs_diff(Eigen::Matrix2d(n.transpose() * n), Eigen::Matrix2d::Identity()) < 1e-14);
+}
+
+TEST_CASE("minmax_allocate: B u = tau, never worse than B+, and optimal over the null space", "[allocation]") {
+  const Mat68 b = odin_b();
+  const Mat86 bp = pseudo_inverse(b);
+  const Mat82 n = null_space_basis(b);
+  std::mt19937_64 g(77);
+  int strictly_better = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const Vec6 tau = random_vec<6>(g, -100.0, 100.0);
+    const Vec8 u = minmax_allocate(bp, n, tau);
+    const Vec8 u_pinv = bp * tau;
+    const double t = u.cwiseAbs().maxCoeff();
+    INFO("tau = " << tau.transpose());
+    CHECK(max_abs_diff(Vec6(b * u), tau) < 1e-9);
+    CHECK(t <= u_pinv.cwiseAbs().maxCoeff() + 1e-12);
+    if (t < u_pinv.cwiseAbs().maxCoeff() - 1e-6) ++strictly_better;
+    // Brute force: u(z) = B⁺τ + N z over a grid around the optimum and random points far away.
+    const Eigen::Vector2d z_star = n.transpose() * (u - u_pinv);
+    double best = std::numeric_limits<double>::infinity();
+    const double R = 2.0 * (1.0 + u_pinv.cwiseAbs().maxCoeff());
+    for (int i = -60; i <= 60; ++i)
+      for (int j = -60; j <= 60; ++j) {
+        const Eigen::Vector2d z = z_star + Eigen::Vector2d(i, j) * (R / 60.0);
+        best = std::min(best, (u_pinv + n * z).cwiseAbs().maxCoeff());
+      }
+    for (int i = -20; i <= 20; ++i)  // a fine grid right at the optimum
+      for (int j = -20; j <= 20; ++j) {
+        const Eigen::Vector2d z = z_star + Eigen::Vector2d(i, j) * 1e-3;
+        best = std::min(best, (u_pinv + n * z).cwiseAbs().maxCoeff());
+      }
+    std::uniform_real_distribution<double> d(-3 * R, 3 * R);
+    for (int k = 0; k < 2000; ++k) {
+      const Eigen::Vector2d z(d(g), d(g));
+      best = std::min(best, (u_pinv + n * z).cwiseAbs().maxCoeff());
+    }
+    CHECK(best >= t - 1e-9);
+  }
+  CHECK(strictly_better > 30);  // the ℓ∞ optimum usually beats the ℓ₂ one
+}
+
+TEST_CASE("minmax on a pure vertical force spreads it evenly", "[allocation]") {
+  const Mat68 b = odin_b();
+  Vec6 tau = Vec6::Zero();
+  tau(2) = 100.0;
+  const Vec8 u = minmax_allocate(pseudo_inverse(b), null_space_basis(b), tau);
+  for (int i = 4; i < 8; ++i) CHECK(u(i) == Approx(25.0).margin(1e-9));
+  CHECK(u.head<4>().cwiseAbs().maxCoeff() < 1e-9);
+}
+
+TEST_CASE("Allocator: strategies, weighted allocation with E-hat and fallback on rank loss", "[allocation]") {
+  const Mat68 b = odin_b();
+  Allocator a(b);
+  CHECK(a.strategy() == AllocationStrategy::kPseudoInverse);
+  CHECK_FALSE(a.weighted());
+  CHECK(max_abs_diff(a.inverse(), pseudo_inverse(b)) < 1e-15);
+  std::mt19937_64 g(9);
+  const Vec6 tau = random_vec<6>(g, -50, 50);
+  CHECK(max_abs_diff(a.allocate(tau), Vec8(pseudo_inverse(b) * tau)) < 1e-12);
+
+  // Weighted: (B Ê) u = τ.
+  Vec8 e_hat;
+  e_hat << 0.83, 1, 0.83, 1, 0.5, 1, 1, 0.9;
+  REQUIRE(a.set_effectiveness(e_hat));
+  CHECK(a.weighted());
+  const Mat68 be = b * e_hat.asDiagonal();
+  CHECK(max_abs_diff(a.inverse(), pseudo_inverse(be)) < 1e-12);
+  CHECK(max_abs_diff(Vec6(be * a.allocate(tau)), tau) < 1e-10);
+  a.set_strategy(AllocationStrategy::kMinMax);
+  const Vec8 um = a.allocate(tau);
+  CHECK(max_abs_diff(Vec6(be * um), tau) < 1e-9);
+  CHECK(um.cwiseAbs().maxCoeff() <= Vec8(pseudo_inverse(be) * tau).cwiseAbs().maxCoeff() + 1e-12);
+  a.set_strategy(AllocationStrategy::kPseudoInverse);
+
+  // Rank lost: every vertical thruster dead → false, back to plain B⁺.
+  Vec8 lost;
+  lost << 1, 1, 1, 1, 0, 0, 0, 0;
+  CHECK_FALSE(a.set_effectiveness(lost));
+  CHECK_FALSE(a.weighted());
+  CHECK(max_abs_diff(a.inverse(), pseudo_inverse(b)) < 1e-15);
+  CHECK(max_abs_diff(Vec6(b * a.allocate(tau)), tau) < 1e-10);
+  // T1 and T3 dead: T2 and T4 are antiparallel, x/y/yaw keep only two directions → rank 5.
+  Vec8 lost2;
+  lost2 << 0, 1, 0, 1, 1, 1, 1, 1;
+  CHECK_FALSE(a.set_effectiveness(lost2));
+  // Non-finite estimate.
+  Vec8 nan = Vec8::Ones();
+  nan(2) = std::numeric_limits<double>::quiet_NaN();
+  CHECK_FALSE(a.set_effectiveness(nan));
+  CHECK_FALSE(a.weighted());
+  // One dead thruster keeps rank 6 (nullity 2 of B Ê).
+  Vec8 one_dead = Vec8::Ones();
+  one_dead(0) = 0.0;
+  CHECK(a.set_effectiveness(one_dead));
+  CHECK(a.weighted());
+  CHECK(max_abs_diff(Vec6(b * one_dead.asDiagonal() * a.allocate(tau)), tau) < 1e-10);
+  // Back to passive.
+  CHECK(a.set_effectiveness(std::nullopt));
+  CHECK_FALSE(a.weighted());
+  CHECK(max_abs_diff(a.inverse(), pseudo_inverse(b)) < 1e-15);
+}

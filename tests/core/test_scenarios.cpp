@@ -1,0 +1,172 @@
+// Closed-loop scenario tests (label: scenario): the paper's acceptance figures for the `apism`
+// mode [project: with the reaching term τ5], `apism-paper` reported (never asserted to pass),
+// determinism. Uses the shipped deploy/scenarios through auv_io's loader.
+#define CATCH_CONFIG_MAIN
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <optional>
+#include <cstring>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "auv/core/simulation.hpp"
+#include "auv/io/config.hpp"
+#include "auv/io/run_folder.hpp"
+
+using namespace auv;
+
+/// The RMS figures as numbers, whether RunMetrics holds them as double or as optional (null when
+/// the window is empty): an empty optional reads as NaN, so a comparison with it fails.
+inline double value_of(double v) { return v; }
+inline double value_of(const std::optional<double>& v) { return v ? *v : std::nan(""); }
+
+namespace {
+
+std::vector<io::TimeseriesRow> run_rows(const ScenarioConfig& c) {
+  std::vector<io::TimeseriesRow> rows;
+  rows.reserve(static_cast<std::size_t>(c.duration_s * c.controller_rate_hz) + 2);
+  Simulation sim(c);
+  sim.run([&](const StepRecord& r) { rows.push_back(io::to_row(r)); });
+  return rows;
+}
+
+std::string opt(const std::optional<double>& v) {
+  std::ostringstream o;
+  if (v) o << *v;
+  else o << "null";
+  return o.str();
+}
+
+std::string describe(const io::RunSummary& s) {
+  const RunMetrics& m = s.metrics;
+  std::ostringstream o;
+  o << s.scenario << " / " << s.controller << " (" << s.allocation << "), " << s.duration_s << " s: settle "
+    << opt(m.settle_time_s) << ", hold until " << opt(m.hold_until_s) << ", recovery " << opt(m.recovery_time_s)
+    << ", rms pos " << value_of(m.rms_position_error_m) << " m, rms att " << value_of(m.rms_attitude_error_rad) << " rad, saturation "
+    << m.saturation_fraction << ", chatter " << m.chatter_sign_changes_per_s << "/s, beta_hat " << m.beta_hat_end;
+  if (m.max_abs_eta_error_after_recovery) {
+    o << "\n  max|eta~| after recovery:";
+    for (double v : *m.max_abs_eta_error_after_recovery) o << ' ' << v;
+  }
+  if (m.max_abs_nu_error_after_recovery) {
+    o << "\n  max|nu~|  after recovery:";
+    for (double v : *m.max_abs_nu_error_after_recovery) o << ' ' << v;
+  }
+  o << "\n  physical limit: B+ " << opt(s.limit_pseudo_inverse_s) << " s, minmax " << opt(s.limit_minmax_s) << " s";
+  return o.str();
+}
+
+bool all_finite(const std::vector<io::TimeseriesRow>& rows) {
+  for (const auto& r : rows)
+    if (!std::isfinite(r.t) || !r.eta.allFinite() || !r.nu.allFinite() || !r.eta_err.allFinite() ||
+        !r.nu_err.allFinite() || !r.cmd.allFinite() || !r.applied.allFinite() || !std::isfinite(r.beta_hat))
+      return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("apism passes the paper's fault1 figure", "[scenario]") {
+  io::RunConfig rc = io::load_run_config("fault1");
+  REQUIRE(rc.scenario.controller.mode == ControllerMode::kApism);
+  const auto rows = run_rows(rc.scenario);
+  REQUIRE(rows.size() == 15001);
+  CHECK(rows.back().t == Approx(150.0));
+  REQUIRE(all_finite(rows));
+  const io::RunSummary s = io::summarize_run(rows, rc.scenario);
+  INFO(describe(s));
+  std::cout << "[project mode apism, with the reaching term] " << describe(s) << "\n";
+  REQUIRE(s.fault_onset_s);
+  CHECK(*s.fault_onset_s == 20.0);
+  REQUIRE(s.metrics.recovery_time_s);
+  CHECK(*s.metrics.recovery_time_s <= 15.0);
+  REQUIRE(s.metrics.max_abs_eta_error_after_recovery);
+  REQUIRE(s.metrics.max_abs_nu_error_after_recovery);
+  for (int i = 0; i < 6; ++i) {
+    INFO("dof " << i);
+    CHECK((*s.metrics.max_abs_eta_error_after_recovery)[static_cast<std::size_t>(i)] <= 0.01);
+    CHECK((*s.metrics.max_abs_nu_error_after_recovery)[static_cast<std::size_t>(i)] <= (i == 5 ? 0.2 : 0.01));
+  }
+  // The fault really is in force after 20 s.
+  CHECK(rows.back().effectiveness(0) == Approx(0.83));
+  CHECK(rows.back().effectiveness(2) == Approx(0.83));
+  CHECK(rows.back().effectiveness(1) == 1.0);
+}
+
+TEST_CASE("apism holds the pose band under fault2 far past the paper's 95 s", "[scenario]") {
+  io::RunConfig rc = io::load_run_config("fault2");
+  rc.scenario.duration_s = 300.0;
+  io::validate(rc, "fault2 (300 s)");
+  const auto rows = run_rows(rc.scenario);
+  REQUIRE(all_finite(rows));
+  const io::RunSummary s = io::summarize_run(rows, rc.scenario);
+  INFO(describe(s));
+  std::cout << "[project mode apism, with the reaching term] " << describe(s) << "\n";
+  REQUIRE(s.metrics.settle_time_s);
+  REQUIRE(s.metrics.hold_until_s);
+  CHECK(*s.metrics.hold_until_s >= 290.0);
+  // The ramp is in force: a row's E is the one of the last plant step of its hold (t + 9 ms).
+  CHECK(rows.back().effectiveness(4) == Approx(1.0 - (300.009 - 20.0) / 600.0).epsilon(1e-9));
+  CHECK(rows.back().effectiveness.minCoeff() == rows.back().effectiveness.maxCoeff());
+}
+
+TEST_CASE("apism-paper runs fault1 and fault2 to the end (figures reported, not asserted)", "[scenario]") {
+  for (const char* name : {"fault1", "fault2"}) {
+    io::RunConfig rc = io::load_run_config(name);
+    rc.scenario.controller.mode = ControllerMode::kApismPaper;
+    rc.scenario.duration_s = 150.0;
+    const auto rows = run_rows(rc.scenario);
+    REQUIRE(rows.size() == 15001);
+    CHECK(rows.back().t == Approx(150.0));
+    CHECK(all_finite(rows));
+    const io::RunSummary s = io::summarize_run(rows, rc.scenario);
+    CHECK(s.controller == "apism-paper");
+    CHECK(std::isfinite(value_of(s.metrics.rms_position_error_m)));
+    CHECK(std::isfinite(value_of(s.metrics.rms_attitude_error_rad)));
+    WARN("[paper-faithful mode apism-paper] " << describe(s));
+  }
+}
+
+TEST_CASE("the same configuration run twice gives bit-identical results", "[scenario]") {
+  io::RunConfig rc = io::load_run_config("fault1");
+  rc.scenario.duration_s = 40.0;
+  const auto a = run_rows(rc.scenario);
+  const auto b = run_rows(rc.scenario);
+  REQUIRE(a.size() == b.size());
+  std::size_t differing = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const auto& x = a[k];
+    const auto& y = b[k];
+    const bool same = x.t == y.t && std::memcmp(x.eta.data(), y.eta.data(), sizeof(double) * 6) == 0 &&
+                      std::memcmp(x.nu.data(), y.nu.data(), sizeof(double) * 6) == 0 &&
+                      std::memcmp(x.nu_err.data(), y.nu_err.data(), sizeof(double) * 6) == 0 &&
+                      std::memcmp(x.cmd.data(), y.cmd.data(), sizeof(double) * 8) == 0 &&
+                      std::memcmp(x.applied.data(), y.applied.data(), sizeof(double) * 8) == 0 &&
+                      std::memcmp(&x.beta_hat, &y.beta_hat, sizeof(double)) == 0;
+    if (!same) ++differing;
+  }
+  CHECK(differing == 0);
+  // A different seed of the RBF weights gives a different run (the seed is really used).
+  rc.scenario.controller.seed = 2;
+  const auto c = run_rows(rc.scenario);
+  REQUIRE(c.size() == a.size());
+  CHECK((c.back().cmd - a.back().cmd).cwiseAbs().maxCoeff() > 0.0);
+}
+
+TEST_CASE("apism tracks the healthy helix and settles", "[scenario]") {
+  io::RunConfig rc = io::load_run_config("healthy");
+  const auto rows = run_rows(rc.scenario);
+  REQUIRE(all_finite(rows));
+  const io::RunSummary s = io::summarize_run(rows, rc.scenario);
+  INFO(describe(s));
+  std::cout << "[project mode apism, with the reaching term] " << describe(s) << "\n";
+  CHECK_FALSE(s.fault_onset_s);
+  REQUIRE(s.metrics.settle_time_s);
+  CHECK(*s.metrics.settle_time_s < 60.0);
+  REQUIRE(s.metrics.hold_until_s);
+  CHECK(*s.metrics.hold_until_s == Approx(150.0));
+  CHECK(s.metrics.saturation_fraction < 0.05);
+}

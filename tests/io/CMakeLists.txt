@@ -1,0 +1,17 @@
+# Tests of auv_io and auv-sim (label: io).
+add_executable(io_tests test_main.cpp test_config.cpp test_run_folder.cpp)
+target_link_libraries(io_tests PRIVATE auv_io auv_sim_lib Catch2::Catch2)
+target_compile_definitions(io_tests PRIVATE
+  AUV_TEST_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"
+  AUV_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+catch_discover_tests(io_tests PROPERTIES LABELS io)
+
+# The auv-sim command line, driven by a CMake script.
+if(TARGET auv-sim)
+  add_test(NAME test_auv_sim_cli
+           COMMAND ${CMAKE_COMMAND}
+                   -DAUV_SIM=$<TARGET_FILE:auv-sim>
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/cli_work
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/test_auv_sim_cli.cmake)
+  set_tests_properties(test_auv_sim_cli PROPERTIES LABELS io TIMEOUT 120)
+endif()
