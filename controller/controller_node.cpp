@@ -1,6 +1,7 @@
 #include "controller_node.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <thread>
 
@@ -27,6 +28,7 @@ const char* status_text(ControlStatus s) {
     case ControlStatus::kNonFiniteInput: return "non-finite input";
     case ControlStatus::kSingularAttitude: return "singular attitude (|cos θ| too small)";
     case ControlStatus::kNonFiniteOutput: return "non-finite output";
+    case ControlStatus::kNoFreshState: return "no fresh state";
   }
   return "?";
 }
@@ -113,7 +115,13 @@ void ControllerNode::publish(const ControlOutput& out, std::uint64_t state_seq, 
 
 void ControllerNode::control(const dds::StateSample& s, std::int64_t loop_start_ns) {
   const ReferenceSample ref = sample_reference(config_.scenario.reference, s.state.t);
-  const ControlOutput out = law_.step(dt_, s.state, ref);
+  // Lockstep: the nominal period, exactly as offline (bit-identical runs). Realtime: the simulated
+  // time between the states actually used, so a scheduling stall does not mis-integrate the
+  // integrals and the adaptation (bounded, so one outlier cannot kick them).
+  double dt = dt_;
+  if (mode_ == TimingMode::kRealtime && last_state_t_) dt = std::clamp(s.state.t - *last_state_t_, 0.2 * dt_, 5.0 * dt_);
+  last_state_t_ = s.state.t;
+  const ControlOutput out = law_.step(dt, s.state, ref);
   if (out.status != ControlStatus::kOk && invalid_log_.allow())
     spdlog::error("control step at t = {:.3f} s: {}: zero thrust", s.state.t, status_text(out.status));
   last_used_seq_ = s.seq;
@@ -125,7 +133,7 @@ void ControllerNode::control(const dds::StateSample& s, std::int64_t loop_start_
 
 void ControllerNode::command_zero(const char* why) {
   ControlOutput out;  // zero thrust; the status carries the reason
-  out.status = ControlStatus::kNonFiniteInput;
+  out.status = ControlStatus::kNoFreshState;
   out.beta_hat = law_.beta_hat();
   if (!timing_.zero_thrust_failsafe) spdlog::error("{}: commanding zero thrust", why);
   timing_.zero_thrust_failsafe = true;

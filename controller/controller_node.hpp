@@ -54,7 +54,8 @@ class ControllerNode {
   dds::DataWriter<auv_msgs_ControllerStatus> status_writer_;
   dds::WaitSet waitset_;
   ApismController law_;
-  double dt_;
+  double dt_;                            // nominal control period (s)
+  std::optional<double> last_state_t_;   // simulated time of the last state used
   std::optional<dds::StateSample> latest_;   // newest valid sample not yet used
   std::uint64_t last_used_seq_ = 0;
   std::uint64_t command_seq_ = 0;

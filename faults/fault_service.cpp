@@ -21,8 +21,7 @@ dds::Qos writer_qos() {
   // Cyclone's default auto-disposes a writer's instances when it is deleted; readers would then see every
   // event as disposed, as if the fault had been cleared. Ending the injector does not clear a fault, so
   // keep the instances alive-until-unregistered (readers see NOT_ALIVE_NO_WRITERS, the events stand).
-  // Qos has no setter for this policy; its dds_qos_t is owned and mutable, only the accessor is const.
-  dds_qset_writer_data_lifecycle(const_cast<dds_qos_t*>(q.get()), false);
+  q.autodispose(false);
   return q;
 }
 

@@ -66,6 +66,7 @@ std::optional<ControlStatus> status_from(int s) {
     case auv_msgs_STATUS_NON_FINITE_INPUT: return ControlStatus::kNonFiniteInput;
     case auv_msgs_STATUS_SINGULAR_ATTITUDE: return ControlStatus::kSingularAttitude;
     case auv_msgs_STATUS_NON_FINITE_OUTPUT: return ControlStatus::kNonFiniteOutput;
+    case auv_msgs_STATUS_NO_FRESH_STATE: return ControlStatus::kNoFreshState;
     default: return std::nullopt;
   }
 }
@@ -95,6 +96,7 @@ auv_msgs_ControlStatus to_msg(ControlStatus status) {
     case ControlStatus::kNonFiniteInput: return auv_msgs_STATUS_NON_FINITE_INPUT;
     case ControlStatus::kSingularAttitude: return auv_msgs_STATUS_SINGULAR_ATTITUDE;
     case ControlStatus::kNonFiniteOutput: return auv_msgs_STATUS_NON_FINITE_OUTPUT;
+    case ControlStatus::kNoFreshState: return auv_msgs_STATUS_NO_FRESH_STATE;
   }
   return auv_msgs_STATUS_NON_FINITE_OUTPUT;  // unreachable for valid enums; the safe "no thrust" reading
 }

@@ -134,6 +134,10 @@ Qos& Qos::lifespan(std::chrono::nanoseconds duration) {
   dds_qset_lifespan(ensure(qos_), to_duration(duration));
   return *this;
 }
+Qos& Qos::autodispose(bool dispose_on_delete) {
+  dds_qset_writer_data_lifecycle(ensure(qos_), dispose_on_delete);
+  return *this;
+}
 Qos& Qos::resource_limits(std::int32_t max_samples, std::int32_t max_instances, std::int32_t max_samples_per_instance) {
   dds_qset_resource_limits(ensure(qos_), max_samples, max_instances, max_samples_per_instance);
   return *this;

@@ -20,9 +20,9 @@
 namespace auv::dds::test {
 
 /// Domain of test number index (0..9): distinct per test, and varied by pid so two concurrent ctest runs on
-/// one machine rarely share one. Range 1..230, inside Cyclone's valid 0..232.
+/// one machine rarely share one. Range 1..190: 200 and above belong to the multi-process stack tests.
 inline dds_domainid_t domain_for(int index) {
-  return static_cast<dds_domainid_t>(1 + (getpid() % 23) * 10 + index);
+  return static_cast<dds_domainid_t>(1 + (getpid() % 19) * 10 + index);
 }
 
 /// Polls pred every 2 ms until it holds or timeout passes (a bounded wait on an event, not a fixed sleep).

@@ -39,6 +39,7 @@ enum class ControlStatus : std::uint8_t {
   kNonFiniteInput,    ///< state or reference held NaN/Inf: zero thrust commanded
   kSingularAttitude,  ///< |cos θ| below kMinCosPitch: J⁻¹ undefined, zero thrust commanded
   kNonFiniteOutput,   ///< the law produced NaN/Inf (diverged): zero thrust, adaptation frozen
+  kNoFreshState,      ///< (set by the controller process) no fresh state for too long: zero thrust
 };
 
 /// Everything one step computed (for the command topic, the status topic and the run folder).

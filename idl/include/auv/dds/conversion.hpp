@@ -60,7 +60,7 @@ struct ThrusterStatusSample {
 struct FaultSample {
   std::int32_t vehicle_id = 0;  ///< key
   std::int32_t event_id = 0;    ///< key
-  std::int32_t timeline_size = 0;  ///< events in its timeline (0: ad hoc)
+  std::int32_t timeline_size = 0;  ///< events in its timeline (an ad hoc event is a timeline of one)
   FaultEvent event;             ///< the event
 };
 

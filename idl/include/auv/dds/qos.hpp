@@ -40,6 +40,8 @@ class Qos {
   Qos& liveliness(dds_liveliness_kind_t kind, std::chrono::nanoseconds lease);
   /// LIFESPAN: samples older than this are dropped.
   Qos& lifespan(std::chrono::nanoseconds duration);
+  /// WRITER_DATA_LIFECYCLE: whether deleting the writer disposes its instances (DDS default: true).
+  Qos& autodispose(bool dispose_on_delete);
   /// RESOURCE_LIMITS (DDS_LENGTH_UNLIMITED = -1 for no limit).
   Qos& resource_limits(std::int32_t max_samples, std::int32_t max_instances, std::int32_t max_samples_per_instance);
 

@@ -30,9 +30,9 @@ class ConfigError : public std::runtime_error {
 struct StackParams {
   int vehicle_id = 1;                  ///< key of every topic instance this vehicle publishes
   double state_rate_hz = 100.0;        ///< VehicleState publication rate (Hz)
-  double command_timeout_s = 0.1;      ///< plant failsafe: zero thrust when commands are older (s)
-  double state_max_age_s = 0.05;       ///< controller rejects state older than this (wall s, realtime)
-  int missing_state_periods = 5;       ///< controller commands zero thrust after this many periods without state
+  double command_timeout_s = 0.25;     ///< plant failsafe: zero thrust when commands are older (s)
+  double state_max_age_s = 0.1;        ///< controller rejects state older than this (wall s, realtime)
+  int missing_state_periods = 10;      ///< controller commands zero thrust after this many periods without state
   double liveliness_lease_s = 0.2;     ///< controller's manual liveliness lease (s)
   double deadline_periods = 5.0;       ///< state/command topic deadline, in controller periods
   double lockstep_timeout_s = 2.0;     ///< plant's bounded wait for the answering command (s)
