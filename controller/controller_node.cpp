@@ -15,11 +15,8 @@ using std::chrono::nanoseconds;
 constexpr dds_attach_t kStateToken = 1;
 constexpr std::int64_t kSpinNs = 300'000;  // lockstep: poll this long before blocking
 
-nanoseconds seconds(double s) { return nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
-
 nanoseconds topic_deadline(const io::RunConfig& c) {
-  return dds::deadline_for(seconds(1.0 / c.scenario.controller_rate_hz),
-                           static_cast<int>(std::ceil(c.stack.deadline_periods)));
+  return dds::periodic_deadline(c.scenario.controller_rate_hz, c.stack.deadline_periods);
 }
 
 const char* status_text(ControlStatus s) {
@@ -46,10 +43,10 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
       state_reader_(participant, state_topic_, dds::vehicle_state_qos(topic_deadline(config))),
       command_writer_(participant, command_topic_,
                       dds::recorded_writer_qos(
-                          dds::thruster_command_qos(topic_deadline(config), seconds(config.stack.liveliness_lease_s)))),
+                          dds::thruster_command_qos(topic_deadline(config), dds::from_seconds(config.stack.liveliness_lease_s)))),
       status_writer_(participant, status_topic_,
                      dds::recorded_writer_qos(dds::controller_status_qos(topic_deadline(config),
-                                                                         seconds(config.stack.liveliness_lease_s)))),
+                                                                         dds::from_seconds(config.stack.liveliness_lease_s)))),
       waitset_(participant),
       law_(nominal_model(config.scenario), thruster_matrix(config.scenario), config.scenario.controller),
       dt_(1.0 / config.scenario.controller_rate_hz) {

@@ -16,11 +16,8 @@ using std::chrono::nanoseconds;
 
 constexpr std::int64_t kDrainPeriodNs = 20'000'000;  // 50 Hz batches
 
-nanoseconds seconds(double s) { return nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
-
 nanoseconds topic_deadline(const io::RunConfig& c) {
-  return dds::deadline_for(seconds(1.0 / c.scenario.controller_rate_hz),
-                           static_cast<int>(std::ceil(c.stack.deadline_periods)));
+  return dds::periodic_deadline(c.scenario.controller_rate_hz, c.stack.deadline_periods);
 }
 
 std::string alarm_names(std::uint32_t a) {
@@ -47,69 +44,46 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
       state_reader_(participant, state_topic_, dds::recorder_reader_qos(dds::vehicle_state_qos(topic_deadline(config)))),
       command_reader_(participant, command_topic_,
                       dds::recorder_reader_qos(dds::thruster_command_qos(topic_deadline(config),
-                                                                         seconds(config.stack.liveliness_lease_s)))),
+                                                                         dds::from_seconds(config.stack.liveliness_lease_s)))),
       thruster_reader_(participant, thruster_topic_,
                        dds::recorder_reader_qos(dds::thruster_status_qos(topic_deadline(config)))),
       controller_reader_(participant, controller_topic_,
                          dds::recorder_reader_qos(dds::controller_status_qos(
-                             topic_deadline(config), seconds(config.stack.liveliness_lease_s)))),
+                             topic_deadline(config), dds::from_seconds(config.stack.liveliness_lease_s)))),
       fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
       health_writer_(participant, health_topic_, dds::health_status_qos()),
       evaluator_(config.stack, config.scenario.thrusters.umax_n) {
 }
 
+template <class Msg, class F>
+void MonitorNode::take_valid(dds::DataReader<Msg>& reader, F&& on_sample) {
+  reader.take_each([&](const Msg& m, const dds_sample_info_t&) {
+    std::string why;
+    auto s = dds::from_msg(m, &why);
+    if (!s) {
+      ++rejected_;  // counted and raised as an alarm; never recorded
+      spdlog::warn("refused a sample: {}", why);
+      return;
+    }
+    if (s->vehicle_id == config_.stack.vehicle_id) on_sample(*s);
+  });
+}
+
 void MonitorNode::drain() {
-  const int vid = config_.stack.vehicle_id;
-  auto refuse = [&](const std::string& why) {
-    ++rejected_;
-    spdlog::warn("refused a sample: {}", why);
-  };
-  state_reader_.take_each([&](const auv_msgs_VehicleState& m, const dds_sample_info_t&) {
-    std::string why;
-    if (auto s = dds::from_msg(m, &why)) {
-      if (s->vehicle_id == vid) recorder_.add(*s);
-    } else {
-      refuse(why);
-    }
+  take_valid(state_reader_, [&](const dds::StateSample& s) { recorder_.add(s); });
+  take_valid(command_reader_, [&](const dds::CommandSample& s) { recorder_.add(s); });
+  take_valid(thruster_reader_, [&](const dds::ThrusterStatusSample& s) {
+    recorder_.add(s);
+    evaluator_.observe(s);
   });
-  command_reader_.take_each([&](const auv_msgs_ThrusterCommand& m, const dds_sample_info_t&) {
-    std::string why;
-    if (auto s = dds::from_msg(m, &why)) {
-      if (s->vehicle_id == vid) recorder_.add(*s);
-    } else {
-      refuse(why);
-    }
+  take_valid(controller_reader_, [&](const dds::ControllerStatusSample& s) {
+    recorder_.add(s);
+    evaluator_.observe(s);
   });
-  thruster_reader_.take_each([&](const auv_msgs_ThrusterStatus& m, const dds_sample_info_t&) {
-    std::string why;
-    if (auto s = dds::from_msg(m, &why)) {
-      if (s->vehicle_id != vid) return;
-      recorder_.add(*s);
-      evaluator_.observe(*s);
-    } else {
-      refuse(why);
-    }
-  });
-  controller_reader_.take_each([&](const auv_msgs_ControllerStatus& m, const dds_sample_info_t&) {
-    std::string why;
-    if (auto s = dds::from_msg(m, &why)) {
-      if (s->vehicle_id != vid) return;
-      recorder_.add(*s);
-      evaluator_.observe(*s);
-    } else {
-      refuse(why);
-    }
-  });
-  fault_reader_.take_each([&](const auv_msgs_FaultCommand& m, const dds_sample_info_t&) {
-    std::string why;
-    if (auto s = dds::from_msg(m, &why)) {
-      if (s->vehicle_id != vid) return;
-      spdlog::info("fault event {}: thruster {} {} {} from t = {} s", s->event_id, s->event.thruster,
-                   to_string(s->event.kind), s->event.value, s->event.start_s);
-      recorder_.add(*s);
-    } else {
-      refuse(why);
-    }
+  take_valid(fault_reader_, [&](const dds::FaultSample& s) {
+    spdlog::info("fault event {}: thruster {} {} {} from t = {} s", s.event_id, s.event.thruster,
+                 to_string(s.event.kind), s.event.value, s.event.start_s);
+    recorder_.add(s);
   });
 }
 

@@ -20,6 +20,9 @@ class MonitorNode {
 
  private:
   void drain();
+  /// Takes every sample of reader; valid ones of this vehicle go to on_sample, the rest are counted.
+  template <class Msg, class F>
+  void take_valid(dds::DataReader<Msg>& reader, F&& on_sample);
   void publish_health();
   int write_run_folder();
 

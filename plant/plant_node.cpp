@@ -17,12 +17,8 @@ using std::chrono::nanoseconds;
 constexpr dds_attach_t kCommandToken = 1;
 constexpr std::int64_t kSpinNs = 300'000;  // lockstep: poll this long before blocking
 
-nanoseconds seconds(double s) { return nanoseconds(static_cast<std::int64_t>(s * 1e9)); }
-
-nanoseconds control_period(const io::RunConfig& c) { return seconds(1.0 / c.scenario.controller_rate_hz); }
-
 nanoseconds topic_deadline(const io::RunConfig& c) {
-  return dds::deadline_for(control_period(c), static_cast<int>(std::ceil(c.stack.deadline_periods)));
+  return dds::periodic_deadline(c.scenario.controller_rate_hz, c.stack.deadline_periods);
 }
 
 }  // namespace
@@ -39,7 +35,7 @@ PlantNode::PlantNode(const io::RunConfig& config, dds::DomainParticipant& partic
       status_writer_(participant, status_topic_,
                      dds::recorded_writer_qos(dds::thruster_status_qos(topic_deadline(config)))),
       command_reader_(participant, command_topic_,
-                      dds::thruster_command_qos(topic_deadline(config), seconds(config.stack.liveliness_lease_s))),
+                      dds::thruster_command_qos(topic_deadline(config), dds::from_seconds(config.stack.liveliness_lease_s))),
       fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
       waitset_(participant),
       plant_(true_plant_model(config.scenario), config.scenario.plant.initial, FaultSchedule{}) {
@@ -72,6 +68,22 @@ void PlantNode::poll_faults() {
   report_.faults_known = static_cast<int>(faults_.size());
 }
 
+template <class F>
+void PlantNode::take_commands(F&& on_command) {
+  command_reader_.take_each([&](const auv_msgs_ThrusterCommand& msg, const dds_sample_info_t&) {
+    std::string why;
+    const auto c = dds::from_msg(msg, &why);
+    if (!c) {
+      // Malformed or non-finite: counted and logged, never applied.
+      ++report_.commands_rejected;
+      if (reject_log_.allow())
+        spdlog::warn("rejected a thruster command: {} ({} more held back)", why, reject_log_.suppressed());
+      return;
+    }
+    if (c->vehicle_id == config_.stack.vehicle_id) on_command(*c);
+  });
+}
+
 void PlantNode::publish_state() {
   const auto msg = dds::to_msg(plant_.state(), config_.stack.vehicle_id, ++state_seq_, node::wall_ns());
   if (const dds_return_t rc = state_writer_.write(msg); rc != DDS_RETCODE_OK)
@@ -93,7 +105,7 @@ void PlantNode::publish_thruster_status(double sim_time, const Vec8& commanded, 
 }
 
 bool PlantNode::wait_for_peers() {
-  const auto timeout = seconds(options_.startup_timeout_s);
+  const auto timeout = dds::from_seconds(options_.startup_timeout_s);
   const auto start = std::chrono::steady_clock::now();
   auto remaining = [&] {
     return std::max(nanoseconds(0), timeout - std::chrono::duration_cast<nanoseconds>(
@@ -149,9 +161,8 @@ int PlantNode::run_lockstep() {
   const int substeps = static_cast<int>(std::lround(sc.plant_rate_hz / sc.controller_rate_hz));
   const double h = 1.0 / sc.plant_rate_hz;
   const long periods = std::lround(sc.duration_s * sc.controller_rate_hz);
-  const nanoseconds wait = seconds(config_.stack.lockstep_timeout_s);
+  const nanoseconds wait = dds::from_seconds(config_.stack.lockstep_timeout_s);
   int consecutive_timeouts = 0;
-  node::RateLimiter reject_log;
   const std::int64_t wall0 = node::monotonic_ns();
   double next_progress = sc.duration_s / 4.0;
   // Same sequence as the offline Simulation: state at t_k, the command answering it, then one
@@ -165,15 +176,8 @@ int PlantNode::run_lockstep() {
     const std::int64_t waited_from = node::monotonic_ns();
     const std::int64_t until = waited_from + wait.count();
     while (!command && !node::stop_requested()) {
-      command_reader_.take_each([&](const auv_msgs_ThrusterCommand& msg, const dds_sample_info_t&) {
-        std::string why;
-        const auto c = dds::from_msg(msg, &why);
-        if (!c) {
-          ++report_.commands_rejected;
-          if (reject_log.allow()) spdlog::warn("rejected a thruster command: {} ({} more held back)", why, reject_log.suppressed());
-          return;
-        }
-        if (c->vehicle_id == config_.stack.vehicle_id && c->state_seq == expected) command = c->u;
+      take_commands([&](const dds::CommandSample& c) {
+        if (c.state_seq == expected) command = c.u;
       });
       if (command) break;
       const std::int64_t now = node::monotonic_ns();
@@ -232,7 +236,6 @@ int PlantNode::run_realtime() {
   std::int64_t command_rx_ns = -1;
   bool failsafe = true;
   bool was_failsafe = false;
-  node::RateLimiter reject_log;
   const std::int64_t t0 = node::monotonic_ns();
   double next_progress = sc.duration_s / 4.0;
   for (long n = 0; n <= steps && !node::stop_requested(); ++n) {
@@ -240,16 +243,8 @@ int PlantNode::run_realtime() {
     node::sleep_until_monotonic(deadline);
     const std::int64_t now = node::monotonic_ns();
     if (now - deadline > h_ns) ++report_.overruns;
-    command_reader_.take_each([&](const auv_msgs_ThrusterCommand& msg, const dds_sample_info_t&) {
-      std::string why;
-      const auto c = dds::from_msg(msg, &why);
-      if (!c) {
-        ++report_.commands_rejected;
-        if (reject_log.allow()) spdlog::warn("rejected a thruster command: {} ({} more held back)", why, reject_log.suppressed());
-        return;
-      }
-      if (c->vehicle_id != config_.stack.vehicle_id) return;
-      command = c->u;
+    take_commands([&](const dds::CommandSample& c) {
+      command = c.u;
       command_rx_ns = now;
       ++report_.commands_applied;
     });

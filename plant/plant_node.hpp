@@ -7,6 +7,7 @@
 #include "auv/core/plant.hpp"
 #include "auv/dds/dds.hpp"
 #include "auv/io/config.hpp"
+#include "auv/node/runtime.hpp"
 
 namespace auv::plant {
 
@@ -50,6 +51,9 @@ class PlantNode {
  private:
   bool wait_for_peers();
   void poll_faults();
+  /// Takes every command sample; calls on_command for each valid one of this vehicle.
+  template <class F>
+  void take_commands(F&& on_command);
   void publish_state();
   void publish_thruster_status(double sim_time, const Vec8& commanded, bool failsafe);
   int run_lockstep();
@@ -74,6 +78,7 @@ class PlantNode {
   std::uint64_t state_seq_ = 0;
   std::uint64_t status_seq_ = 0;
   PlantReport report_;
+  node::RateLimiter reject_log_;
 };
 
 }  // namespace auv::plant

@@ -1,8 +1,18 @@
 #include "auv/dds/qos_profiles.hpp"
 
+#include <cmath>
+
 #include <stdexcept>
 
 namespace auv::dds {
+
+std::chrono::nanoseconds from_seconds(double s) {
+  return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(s * 1e9)));
+}
+
+std::chrono::nanoseconds periodic_deadline(double rate_hz, double periods) {
+  return deadline_for(from_seconds(1.0 / rate_hz), static_cast<int>(std::ceil(periods)));
+}
 
 std::chrono::nanoseconds deadline_for(std::chrono::nanoseconds period, int periods) {
   if (period.count() <= 0 || periods < 1) throw std::invalid_argument("deadline_for: period and count must be > 0");

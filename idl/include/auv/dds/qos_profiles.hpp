@@ -24,6 +24,12 @@ inline constexpr std::chrono::milliseconds kControllerLease{200};
 /// Plant (state writer) liveliness lease, AUTOMATIC: catches a dead plant process before the participant lease.
 inline constexpr std::chrono::milliseconds kPlantLease{500};
 
+/// A duration in seconds as nanoseconds (configuration values are in seconds).
+std::chrono::nanoseconds from_seconds(double s);
+
+/// The periodic topics' deadline for a control rate (Hz) and a number of periods (rounded up).
+std::chrono::nanoseconds periodic_deadline(double rate_hz, double periods);
+
 /// periods × period, the deadline the periodic topics use.
 std::chrono::nanoseconds deadline_for(std::chrono::nanoseconds period, int periods = kDeadlinePeriods);
 
