@@ -1,5 +1,6 @@
 #include "auv/core/allocation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -55,11 +56,92 @@ Vec8 minmax_allocate(const Mat86& b_pinv, const Mat82& n, const Vec6& tau) {
   return u0 + n * best_z;
 }
 
-Allocator::Allocator(const Mat68& b, AllocationStrategy strategy) : b_(b), strategy_(strategy) { rebuild(b); }
+SeparableMinMax::SeparableMinMax(const Mat68& b, const Mat82& null_basis) {
+  group_of_.fill(-1);
+  // Thrusters i and j belong together when some row of B involves both (union-find by relabelling).
+  constexpr double kTol = 1e-12;
+  std::array<int, kThrusters> label{};
+  for (int i = 0; i < kThrusters; ++i) label[static_cast<std::size_t>(i)] = i;
+  for (int r = 0; r < kDof; ++r) {
+    int first = -1;
+    for (int i = 0; i < kThrusters; ++i) {
+      if (std::abs(b(r, i)) <= kTol) continue;
+      if (first < 0) {
+        first = i;
+        continue;
+      }
+      const int from = label[static_cast<std::size_t>(i)], to = label[static_cast<std::size_t>(first)];
+      for (auto& l : label)
+        if (l == from) l = to;
+    }
+  }
+  // Each group's share of the null space must be (at most) one direction, and together they must
+  // span it: then the LP separates.
+  int rank_sum = 0;
+  std::array<bool, kThrusters> done{};
+  for (int g = 0; g < kThrusters; ++g) {
+    if (done[static_cast<std::size_t>(label[static_cast<std::size_t>(g)])]) continue;
+    const int lab = label[static_cast<std::size_t>(g)];
+    done[static_cast<std::size_t>(lab)] = true;
+    Mat82 part = Mat82::Zero();
+    for (int i = 0; i < kThrusters; ++i)
+      if (label[static_cast<std::size_t>(i)] == lab) part.row(i) = null_basis.row(i);
+    const Eigen::JacobiSVD<Mat82> svd(part, Eigen::ComputeFullV);
+    const auto sv = svd.singularValues();
+    if (sv(0) <= 1e-9) continue;                     // no freedom in this group
+    if (sv(1) > 1e-9 * sv(0) || groups_ >= 2) return;  // two directions in one group: not separable
+    directions_.col(groups_) = part * svd.matrixV().col(0);
+    for (int i = 0; i < kThrusters; ++i)
+      if (label[static_cast<std::size_t>(i)] == lab) group_of_[static_cast<std::size_t>(i)] = groups_;
+    ++groups_;
+    ++rank_sum;
+  }
+  valid_ = rank_sum == 2;
+}
+
+Vec8 SeparableMinMax::solve(const Vec8& u0) const {
+  Vec8 u = u0;
+  for (int g = 0; g < groups_; ++g) {
+    const auto n = directions_.col(g);
+    // max over the group of |aᵢ + nᵢz| at z
+    auto worst = [&](double z) {
+      double w = 0.0;
+      for (int i = 0; i < kThrusters; ++i)
+        if (group_of_[static_cast<std::size_t>(i)] == g) w = std::max(w, std::abs(u0(i) + n(i) * z));
+      return w;
+    };
+    double best_z = 0.0, best = worst(0.0);
+    // The convex piecewise-linear optimum sits where two of the lines ±(aᵢ + nᵢz) cross.
+    for (int i = 0; i < kThrusters; ++i) {
+      if (group_of_[static_cast<std::size_t>(i)] != g) continue;
+      for (int j = i + 1; j < kThrusters; ++j) {
+        if (group_of_[static_cast<std::size_t>(j)] != g) continue;
+        for (const double sign : {1.0, -1.0}) {  // aᵢ + nᵢz = ±(aⱼ + nⱼz)
+          const double den = n(i) - sign * n(j);
+          if (std::abs(den) < 1e-15) continue;
+          const double z = (sign * u0(j) - u0(i)) / den;
+          const double w = worst(z);
+          if (w < best) {
+            best = w;
+            best_z = z;
+          }
+        }
+      }
+    }
+    u += best_z * n;
+  }
+  return u;
+}
+
+Allocator::Allocator(const Mat68& b, AllocationStrategy strategy)
+    : b_(b), separable_(b, null_space_basis(b)), strategy_(strategy) {
+  rebuild(b);
+}
 
 void Allocator::rebuild(const Mat68& b_eff) {
   pinv_ = pseudo_inverse(b_eff);
   null_ = null_space_basis(b_eff);
+  separable_ = SeparableMinMax(b_eff, null_);
 }
 
 bool Allocator::set_effectiveness(const std::optional<Vec8>& e_hat) {
@@ -81,7 +163,8 @@ bool Allocator::set_effectiveness(const std::optional<Vec8>& e_hat) {
 }
 
 Vec8 Allocator::allocate(const Vec6& tau) const {
-  if (strategy_ == AllocationStrategy::kMinMax) return minmax_allocate(pinv_, null_, tau);
+  if (strategy_ == AllocationStrategy::kMinMax)
+    return separable_.valid() ? separable_.solve(pinv_ * tau) : minmax_allocate(pinv_, null_, tau);
   return pinv_ * tau;
 }
 

@@ -39,13 +39,21 @@ namespace {
 class NeedEvaluator {
  public:
   NeedEvaluator(const Mat68& b, AllocationStrategy strategy)
-      : b_(b), strategy_(strategy), healthy_pinv_(pseudo_inverse(b)), healthy_null_(null_space_basis(b)) {}
+      : b_(b),
+        strategy_(strategy),
+        healthy_pinv_(pseudo_inverse(b)),
+        healthy_null_(null_space_basis(b)),
+        healthy_sep_(b, healthy_null_) {}
+
+  static Vec8 minmax(const SeparableMinMax& sep, const Mat86& pinv, const Mat82& null, const Vec6& tau) {
+    return sep.valid() ? sep.solve(pinv * tau) : minmax_allocate(pinv, null, tau);
+  }
 
   std::optional<double> need(const Vec8& e, const Vec6& tau) {
     const double e0 = e(0);
     if (e0 > 0.0 && (e.array() == e0).all()) {
       // Uniform loss: B(eI)u = τ ⇔ Bu = τ/e for either allocation.
-      const Vec8 u = strategy_ == AllocationStrategy::kMinMax ? minmax_allocate(healthy_pinv_, healthy_null_, tau)
+      const Vec8 u = strategy_ == AllocationStrategy::kMinMax ? minmax(healthy_sep_, healthy_pinv_, healthy_null_, tau)
                                                               : Vec8(healthy_pinv_ * tau);
       return u.cwiseAbs().maxCoeff() / e0;
     }
@@ -59,6 +67,7 @@ class NeedEvaluator {
         if (strategy_ == AllocationStrategy::kMinMax) {
           pinv_ = pseudo_inverse(be);
           null_ = null_space_basis(be);
+          sep_ = SeparableMinMax(be, null_);
         } else {
           const Eigen::FullPivLU<Mat6> lu2(be * healthy_pinv_);
           rank_ok_ = lu2.rank() == kDof;
@@ -67,7 +76,7 @@ class NeedEvaluator {
       }
     }
     if (!rank_ok_) return std::nullopt;
-    const Vec8 u = strategy_ == AllocationStrategy::kMinMax ? minmax_allocate(pinv_, null_, tau) : Vec8(pinv_ * tau);
+    const Vec8 u = strategy_ == AllocationStrategy::kMinMax ? minmax(sep_, pinv_, null_, tau) : Vec8(pinv_ * tau);
     return u.cwiseAbs().maxCoeff();
   }
 
@@ -76,6 +85,8 @@ class NeedEvaluator {
   AllocationStrategy strategy_;
   Mat86 healthy_pinv_;
   Mat82 healthy_null_;
+  SeparableMinMax healthy_sep_;
+  SeparableMinMax sep_;
   bool cached_ = false;
   bool rank_ok_ = false;
   Vec8 cached_e_ = Vec8::Zero();

@@ -19,13 +19,6 @@ namespace {
 const char* const kEtaNames[6] = {"x", "y", "z", "phi", "theta", "psi"};
 const char* const kNuNames[6] = {"u", "v", "w", "p", "q", "r"};
 
-void append_number(std::string& b, double x, bool comma = true) { append_csv_number(b, x, comma); }
-
-template <typename V>
-void append(std::string& b, const V& v, int n) {
-  for (int i = 0; i < n; ++i) append_number(b, v(i));
-}
-
 std::string json_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : "null"; }
 
 std::string json_opt(const std::optional<double>& v) { return v ? json_number(*v) : "null"; }
@@ -99,17 +92,22 @@ TimeseriesWriter::~TimeseriesWriter() {
 }
 
 void TimeseriesWriter::write(const TimeseriesRow& r) {
-  append_number(buf_, r.t, false);
-  append(buf_, r.eta, 6);
-  append(buf_, r.eta_d, 6);
-  append(buf_, r.eta_err, 6);
-  append(buf_, r.nu, 6);
-  append(buf_, r.nu_err, 6);
-  append(buf_, r.cmd, 8);
-  append(buf_, r.applied, 8);
-  append(buf_, r.effectiveness, 8);
-  append_number(buf_, r.beta_hat);
-  buf_ += '\n';
+  // One row into a stack buffer, then one append: 56 numbers of at most 24 characters each.
+  char line[56 * 25 + 2];
+  char* p = line;
+  char* const end = line + sizeof line;
+  auto put = [&](double x) {
+    p = std::to_chars(p, end, x).ptr;
+    *p++ = ',';
+  };
+  put(r.t);
+  for (const Vec6* v : {&r.eta, &r.eta_d, &r.eta_err, &r.nu, &r.nu_err})
+    for (int i = 0; i < 6; ++i) put((*v)(i));
+  for (const Vec8* v : {&r.cmd, &r.applied, &r.effectiveness})
+    for (int i = 0; i < 8; ++i) put((*v)(i));
+  put(r.beta_hat);
+  p[-1] = '\n';  // the last comma becomes the end of the line
+  buf_.append(line, static_cast<std::size_t>(p - line));
   if (buf_.size() > (1u << 16)) {
     if (std::fwrite(buf_.data(), 1, buf_.size(), f_) != buf_.size())
       throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));

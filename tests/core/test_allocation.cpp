@@ -123,3 +123,42 @@ TEST_CASE("Allocator: strategies, weighted allocation with E-hat and fallback on
   CHECK_FALSE(a.weighted());
   CHECK(max_abs_diff(a.inverse(), pseudo_inverse(b)) < 1e-15);
 }
+
+TEST_CASE("SeparableMinMax reaches the generic LP's optimum on ODIN's split B", "[allocation]") {
+  const Mat68 b = odin_b();
+  Vec8 weak;
+  weak << 0.83, 1, 0.83, 1, 0.5, 1, 1, 0.9;
+  Vec8 one_dead;
+  one_dead << 1, 1, 1, 1, 1, 0, 1, 1;  // a dead vertical thruster: its column is zero
+  std::mt19937_64 g(2024);
+  for (const Vec8& e : {Vec8(Vec8::Ones()), weak, one_dead}) {
+    const Mat68 be = b * e.asDiagonal();
+    const Mat86 bp = pseudo_inverse(be);
+    const Mat82 n = null_space_basis(be);
+    const SeparableMinMax sep(be, n);
+    INFO("effectiveness = " << e.transpose());
+    REQUIRE(sep.valid());
+    for (int trial = 0; trial < 200; ++trial) {
+      const Vec6 tau = random_vec<6>(g, -120.0, 120.0);
+      const Vec8 fast = sep.solve(bp * tau);
+      const Vec8 lp = minmax_allocate(bp, n, tau);
+      CHECK(max_abs_diff(Vec6(be * fast), tau) < 1e-9);
+      CHECK(fast.cwiseAbs().maxCoeff() == Approx(lp.cwiseAbs().maxCoeff()).margin(1e-9));
+    }
+  }
+}
+
+TEST_CASE("SeparableMinMax refuses a B that does not split", "[allocation]") {
+  std::mt19937_64 g(5);
+  Mat68 dense;
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 8; ++c) dense(r, c) = std::uniform_real_distribution<double>(-1, 1)(g);
+  CHECK_FALSE(SeparableMinMax(dense, null_space_basis(dense)).valid());
+  // The Allocator still gives the min-max answer through the generic LP.
+  Allocator a(dense, AllocationStrategy::kMinMax);
+  const Vec6 tau = random_vec<6>(g, -50.0, 50.0);
+  const Vec8 u = a.allocate(tau);
+  CHECK(max_abs_diff(Vec6(dense * u), tau) < 1e-9);
+  CHECK(u.cwiseAbs().maxCoeff() ==
+        Approx(minmax_allocate(pseudo_inverse(dense), null_space_basis(dense), tau).cwiseAbs().maxCoeff()).margin(1e-9));
+}

@@ -1,5 +1,6 @@
 #pragma once
 /// Control allocation τu → u (spec §2): the paper's B⁺ and the [project] min-max (ℓ∞) allocation.
+#include <array>
 #include <optional>
 
 #include "auv/core/types.hpp"
@@ -19,6 +20,28 @@ using Mat82 = Eigen::Matrix<double, kThrusters, 2>;
 /// in (z, t) with u = B⁺τ + Nz has its optimum at a vertex where three of the 16 constraints
 /// ±uᵢ ≤ t are active, so every such vertex is tried (560, fixed size, no allocation).
 Vec8 minmax_allocate(const Mat86& b_pinv, const Mat82& null_basis, const Vec6& tau);
+
+/// Min-max allocation for a B whose thrusters split into groups that share no row of B, each group
+/// with a one-dimensional null space (ODIN: the horizontal and the vertical four). The 2-D LP then
+/// separates into 1-D problems min_z max_i |aᵢ + nᵢz|, solved exactly by trying every crossing of
+/// two of the lines ±(aᵢ + nᵢz): a few dozen flops instead of 560 3×3 solves.
+class SeparableMinMax {
+ public:
+  /// An unusable solver (valid() is false).
+  SeparableMinMax() { group_of_.fill(-1); }
+  /// Analyses B's structure; valid() tells whether it separates.
+  SeparableMinMax(const Mat68& b, const Mat82& null_basis);
+  /// True when B separates as described (else use minmax_allocate).
+  bool valid() const { return valid_; }
+  /// The min-max u with Bu = τ, from the minimum-norm u0 = B⁺τ.
+  Vec8 solve(const Vec8& u0) const;
+
+ private:
+  bool valid_ = false;
+  int groups_ = 0;
+  std::array<int, kThrusters> group_of_{};  // −1: thruster not in any group with freedom
+  Eigen::Matrix<double, kThrusters, 2> directions_ = Eigen::Matrix<double, kThrusters, 2>::Zero();  // n per group
+};
 
 /// A right inverse with its strategy, optionally weighted by an effectiveness estimate Ê.
 class Allocator {
@@ -45,6 +68,7 @@ class Allocator {
   Mat68 b_;
   Mat86 pinv_;
   Mat82 null_;
+  SeparableMinMax separable_;
   AllocationStrategy strategy_;
   bool weighted_ = false;
 };
