@@ -49,8 +49,16 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
                                                                          dds::from_seconds(config.stack.liveliness_lease_s)))),
       waitset_(participant),
       law_(nominal_model(config.scenario), thruster_matrix(config.scenario), config.scenario.controller),
+      estimator_(EstimatorParams{config.scenario.controller.estimator_time_constant_s, 5.0,
+                                 config.scenario.thrusters.umax_n}),
       dt_(1.0 / config.scenario.controller_rate_hz) {
   law_.allocator().set_strategy(config.scenario.allocation);
+  if (config.scenario.controller.active_allocation) {
+    // Thruster telemetry (the plant's, or a hardware bridge's) feeds Ê; every sample, in order.
+    telemetry_topic_.emplace(participant, dds::kThrusterStatusTopic);
+    telemetry_reader_.emplace(participant, *telemetry_topic_,
+                              dds::recorder_reader_qos(dds::thruster_status_qos(topic_deadline(config))));
+  }
   waitset_.attach_status(state_reader_, DDS_DATA_AVAILABLE_STATUS, kStateToken);
 }
 
@@ -117,6 +125,7 @@ void ControllerNode::control(const dds::StateSample& s, std::int64_t loop_start_
   // integrals and the adaptation (bounded, so one outlier cannot kick them).
   double dt = dt_;
   if (mode_ == TimingMode::kRealtime && last_state_t_) dt = std::clamp(s.state.t - *last_state_t_, 0.2 * dt_, 5.0 * dt_);
+  if (telemetry_reader_) update_effectiveness(last_state_t_);
   last_state_t_ = s.state.t;
   const ControlOutput out = law_.step(dt, s.state, ref);
   if (out.status != ControlStatus::kOk && invalid_log_.allow())
@@ -126,6 +135,36 @@ void ControllerNode::control(const dds::StateSample& s, std::int64_t loop_start_
   timing_.compute_time_ns = node::monotonic_ns() - loop_start_ns;
   timing_.zero_thrust_failsafe = false;
   publish(out, s.seq, s.state.t);
+}
+
+void ControllerNode::update_effectiveness(std::optional<double> until_t) {
+  auto take = [&] {
+    telemetry_reader_->take_each([&](const auv_msgs_ThrusterStatus& msg, const dds_sample_info_t&) {
+      std::string why;
+      const auto s = dds::from_msg(msg, &why);
+      if (!s) {
+        ++timing_.nonfinite_rejected;
+        if (telemetry_log_.allow()) spdlog::warn("refused thruster telemetry: {}", why);
+        return;
+      }
+      if (s->vehicle_id != config_.stack.vehicle_id || s->sim_time <= last_telemetry_t_) return;
+      estimator_.update(s->commanded, s->applied, dt_);
+      last_telemetry_t_ = s->sim_time;
+    });
+  };
+  take();
+  if (mode_ == TimingMode::kLockstep && until_t) {
+    // The plant sends the period's telemetry before the next state, but on another topic: wait
+    // (bounded) until it is here, so Ê is the same as offline.
+    const std::int64_t give_up = node::monotonic_ns() + 1'000'000'000;
+    while (last_telemetry_t_ < *until_t - 1e-9 && node::monotonic_ns() < give_up && !node::stop_requested()) {
+      std::this_thread::yield();
+      take();
+    }
+    if (last_telemetry_t_ < *until_t - 1e-9 && telemetry_log_.allow())
+      spdlog::warn("no thruster telemetry for t = {:.3f} s within 1 s: Ê not updated", *until_t);
+  }
+  law_.set_effectiveness_estimate(estimator_.estimate());
 }
 
 void ControllerNode::command_zero(const char* why) {

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "auv/core/controller.hpp"
+#include "auv/core/effectiveness_estimator.hpp"
 #include "auv/dds/conversion.hpp"
 #include "auv/dds/dds.hpp"
 #include "auv/io/config.hpp"
@@ -41,6 +42,9 @@ class ControllerNode {
   StateVerdict take_state(std::int64_t now_wall_ns, bool check_age);
   void control(const dds::StateSample& s, std::int64_t loop_start_ns);
   void command_zero(const char* why);
+  /// Active allocation: folds new thruster telemetry into Ê (in lockstep, waits for the period
+  /// that ended at `until_t`, so the run stays deterministic) and hands Ê to the law.
+  void update_effectiveness(std::optional<double> until_t);
   void publish(const ControlOutput& out, std::uint64_t state_seq, double sim_time);
 
   io::RunConfig config_;
@@ -54,6 +58,10 @@ class ControllerNode {
   dds::DataWriter<auv_msgs_ControllerStatus> status_writer_;
   dds::WaitSet waitset_;
   ApismController law_;
+  std::optional<dds::Topic<auv_msgs_ThrusterStatus>> telemetry_topic_;    // active allocation only
+  std::optional<dds::DataReader<auv_msgs_ThrusterStatus>> telemetry_reader_;
+  EffectivenessEstimator estimator_;
+  double last_telemetry_t_ = -1.0;
   double dt_;                            // nominal control period (s)
   std::optional<double> last_state_t_;   // simulated time of the last state used
   std::optional<dds::StateSample> latest_;   // newest valid sample not yet used
@@ -64,7 +72,7 @@ class ControllerNode {
   int periods_without_state_ = 0;
   dds::ControllerTiming timing_;
   node::PeriodStats periods_;
-  node::RateLimiter stale_log_, invalid_log_;
+  node::RateLimiter stale_log_, invalid_log_, telemetry_log_;
 };
 
 }  // namespace auv::controller

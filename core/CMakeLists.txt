@@ -4,6 +4,7 @@ add_library(auv_core STATIC
   src/allocation.cpp
   src/controller.cpp
   src/disturbance.cpp
+  src/effectiveness_estimator.cpp
   src/faults.cpp
   src/kinematics.cpp
   src/limits.cpp

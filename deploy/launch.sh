@@ -4,7 +4,7 @@
 # run folder behind: config.yaml, timeseries.csv, metrics.json, topics/, logs/.
 #
 #   deploy/launch.sh [run] --scenario NAME|FILE --mode lockstep|realtime --out DIR [--duration S] [--domain N]
-#                    [--controller apism|apism-paper] [--allocation pseudo_inverse|minmax] [--bin DIR]
+#                    [--controller apism|apism-paper] [--allocation pseudo_inverse|minmax] [--active] [--bin DIR]
 #   deploy/launch.sh status [--out DIR]     which processes of a stack are running
 #   deploy/launch.sh stop   [--out DIR]     stop a running stack
 #
@@ -17,7 +17,7 @@ repo=$(cd "$here/.." && pwd)
 state_dir="${XDG_RUNTIME_DIR:-/tmp}/auv-stack-$(id -u)"
 procs=(monitor faults controller plant)
 
-usage() { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "${BASH_SOURCE[0]}"; }
 log() { printf '[launch] %s\n' "$*" >&2; }
 die() { log "error: $*"; exit "${2:-1}"; }
 
@@ -27,7 +27,7 @@ case "${1:-}" in
   -h|--help) usage; exit 0 ;;
 esac
 
-scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation=""
+scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation="" active=0
 bin="${AUV_BIN:-$repo/build/bin}"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -38,6 +38,7 @@ while [ $# -gt 0 ]; do
     --domain) domain=${2:?--domain needs a value}; shift 2 ;;
     --controller) controller=${2:?--controller needs a value}; shift 2 ;;
     --allocation) allocation=${2:?--allocation needs a value}; shift 2 ;;
+    --active) active=1; shift ;;
     --bin) bin=${2:?--bin needs a value}; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) usage >&2; die "unknown argument '$1'" 2 ;;
@@ -105,6 +106,7 @@ check_args=(check --scenario "$scenario" --write "$config")
 [ -n "$duration" ] && check_args+=(--duration "$duration")
 [ -n "$controller" ] && check_args+=(--controller "$controller")
 [ -n "$allocation" ] && check_args+=(--allocation "$allocation")
+[ "$active" -eq 1 ] && check_args+=(--active)
 if ! summary=$("$bin/auv-sim" "${check_args[@]}" 2> "$out/logs/config-check.log"); then
   cat "$out/logs/config-check.log" >&2
   die "the configuration did not validate: no process was started" 2

@@ -6,7 +6,11 @@
 
 namespace auv::monitor {
 
-HealthEvaluator::HealthEvaluator(const io::StackParams& p, double umax) : params_(p), umax_(umax) {}
+HealthEvaluator::HealthEvaluator(const io::StackParams& p, const ScenarioConfig& scenario)
+    : params_(p),
+      umax_(scenario.thrusters.umax_n),
+      estimator_(EstimatorParams{scenario.controller.estimator_time_constant_s, 5.0, scenario.thrusters.umax_n}),
+      period_s_(1.0 / scenario.controller_rate_hz) {}
 
 void HealthEvaluator::observe(const dds::ControllerStatusSample& s) {
   position_error_m_ = s.eta_err.head<3>().norm();
@@ -24,6 +28,10 @@ void HealthEvaluator::observe(const dds::ThrusterStatusSample& s) {
     window_.pop_front();
   }
   plant_failsafe_ = s.failsafe;
+  if (s.sim_time > last_telemetry_t_) {
+    estimator_.update(s.commanded, s.applied, period_s_);
+    last_telemetry_t_ = s.sim_time;
+  }
 }
 
 double HealthEvaluator::saturation_share() const {
@@ -53,6 +61,7 @@ dds::HealthSample HealthEvaluator::evaluate(const Liveliness& l) {
   if (l.rejected > 0) raise(dds::kAlarmNonFinite, fmt::format("{} samples rejected", l.rejected));
   if (controller_failsafe_ || plant_failsafe_) raise(dds::kAlarmFailsafe, "zero-thrust failsafe");
   h.message = msg.empty() ? "ok" : msg;
+  if (last_telemetry_t_ >= 0.0) h.effectiveness_estimate = estimator_.estimate();
   return h;
 }
 

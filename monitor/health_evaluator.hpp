@@ -5,6 +5,7 @@
 #include <deque>
 #include <string>
 
+#include "auv/core/effectiveness_estimator.hpp"
 #include "auv/dds/conversion.hpp"
 #include "auv/io/config.hpp"
 
@@ -23,10 +24,10 @@ struct Liveliness {
 class HealthEvaluator {
  public:
   /// Thresholds from the stack section; umax for the saturation alarm.
-  HealthEvaluator(const io::StackParams& params, double umax_n);
+  HealthEvaluator(const io::StackParams& params, const ScenarioConfig& scenario);
   /// Tracking error and the controller's own failsafe flag.
   void observe(const dds::ControllerStatusSample& s);
-  /// Saturation over a sliding 1 s of simulated time; plant failsafe.
+  /// Saturation over a sliding 1 s of simulated time; plant failsafe; Ê from delivered vs commanded.
   void observe(const dds::ThrusterStatusSample& s);
   /// The verdict now; seq and stamp are the caller's.
   dds::HealthSample evaluate(const Liveliness& l);
@@ -39,6 +40,9 @@ class HealthEvaluator {
   double position_error_m_ = 0.0;
   bool controller_failsafe_ = false;
   bool plant_failsafe_ = false;
+  EffectivenessEstimator estimator_;           // Ê from the thruster telemetry
+  double last_telemetry_t_ = -1.0;
+  double period_s_;
   std::deque<std::pair<double, int>> window_;  // (sim time, thrusters at the limit)
   int window_saturated_ = 0;
 };

@@ -52,7 +52,7 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
                              topic_deadline(config), dds::from_seconds(config.stack.liveliness_lease_s)))),
       fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
       health_writer_(participant, health_topic_, dds::health_status_qos()),
-      evaluator_(config.stack, config.scenario.thrusters.umax_n) {
+      evaluator_(config.stack, config.scenario) {
 }
 
 template <class Msg, class F>

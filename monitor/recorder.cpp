@@ -142,13 +142,17 @@ void Recorder::write_topics(const std::string& dir) const {
     io::write_text_file(path("fault_command.csv"), b);
   }
   {
-    std::string b = "vehicle_id,seq,stamp_ns,controller_alive,plant_alive,faults_alive,deadline_misses,alarms,message\n";
+    std::string b = "vehicle_id,seq,stamp_ns,controller_alive,plant_alive,faults_alive,deadline_misses,alarms,message" +
+                    names("e_hat", 8) + "\n";
     for (const auto& s : health_) {
       std::string msg = s.message;
       for (char& c : msg)
         if (c == ',' || c == '\n') c = ';';
-      b += fmt::format("{},{},{},{},{},{},{},{},{}\n", s.vehicle_id, s.seq, s.stamp_ns, s.controller_alive ? 1 : 0,
+      b += fmt::format("{},{},{},{},{},{},{},{},{}", s.vehicle_id, s.seq, s.stamp_ns, s.controller_alive ? 1 : 0,
                        s.plant_alive ? 1 : 0, s.faults_alive ? 1 : 0, s.deadline_misses, s.alarms, msg);
+      if (s.effectiveness_estimate) put(b, *s.effectiveness_estimate, 8);
+      else b += ",,,,,,,,";  // no estimate yet: empty, never a made-up 1
+      b += '\n';
     }
     io::write_text_file(path("health_status.csv"), b);
   }

@@ -111,10 +111,14 @@ bool PlantNode::wait_for_peers() {
     return std::max(nanoseconds(0), timeout - std::chrono::duration_cast<nanoseconds>(
                                                   std::chrono::steady_clock::now() - start));
   };
-  spdlog::info("waiting for {} state reader(s) and a command writer (up to {:.0f} s)", options_.expect_readers,
-               options_.startup_timeout_s);
+  // Telemetry goes to the monitor, and to an active-allocation controller (which must not miss
+  // the first period's, or a lockstep run would not be deterministic).
+  const auto status_readers = static_cast<std::uint32_t>(
+      std::max(0, options_.expect_readers - 1 + (config_.scenario.controller.active_allocation ? 1 : 0)));
+  spdlog::info("waiting for {} state reader(s), {} telemetry reader(s) and a command writer (up to {:.0f} s)",
+               options_.expect_readers, status_readers, options_.startup_timeout_s);
   if (!state_writer_.wait_for_readers(static_cast<std::uint32_t>(options_.expect_readers), remaining()) ||
-      !status_writer_.wait_for_readers(static_cast<std::uint32_t>(std::max(0, options_.expect_readers - 1)), remaining()) ||
+      !status_writer_.wait_for_readers(status_readers, remaining()) ||
       !command_reader_.wait_for_writers(1, remaining())) {
     spdlog::error("peers did not appear within {:.0f} s: state readers {}, command writers {}",
                   options_.startup_timeout_s, state_writer_.publication_matched_status().current_count,

@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "Closed-loop run of a scenario; writes a run folder");
   std::string scenario = "fault1", controller, allocation, out_dir;
   double duration = 0.0, rate = 0.0;
-  bool quiet = false;
+  bool quiet = false, active = false;
   run->add_option("--scenario", scenario, "healthy | fault1 | fault2 | stuck | dead | bias | intermittent | FILE.yaml")
       ->capture_default_str();
   run->add_option("--controller", controller, "apism (default, with the project's reaching term) | apism-paper")
@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   run->add_option("--rate", rate, "controller rate in Hz (default 100; the plant runs at 1 kHz)")
       ->check(CLI::Range(1.0, 1000.0));
   run->add_flag("--quiet", quiet, "no progress lines");
+  run->add_flag("--active", active, "[project] active FTC: allocate with (BÊ)⁺, Ê estimated from thruster telemetry");
 
   auto* replay = app.add_subcommand("replay", "Open-loop replay of a thrust table through the default true plant");
   std::string thrust_csv, replay_out, replay_scenario = "healthy";
@@ -49,6 +50,7 @@ int main(int argc, char** argv) {
 
   auto* check = app.add_subcommand("check", "Validate a configuration (with overrides) and write it fully resolved");
   std::string check_scenario = "fault1", check_write, check_controller, check_allocation;
+  bool check_active = false;
   double check_duration = 0.0, check_rate = 0.0;
   check->add_option("--scenario", check_scenario, "scenario name or FILE.yaml")->capture_default_str();
   check->add_option("--controller", check_controller, "apism | apism-paper")->check(CLI::IsMember({"apism", "apism-paper"}));
@@ -57,6 +59,7 @@ int main(int argc, char** argv) {
   check->add_option("--duration", check_duration, "simulated seconds")->check(CLI::PositiveNumber);
   check->add_option("--rate", check_rate, "controller rate (Hz)")->check(CLI::Range(1.0, 1000.0));
   check->add_option("--write", check_write, "write the resolved configuration to this file");
+  check->add_flag("--active", check_active, "[project] active FTC (allocation with Ê)");
 
   CLI11_PARSE(app, argc, argv);
   // Logs go to stderr: stdout carries only results ("run folder: …", check's summary line).
@@ -74,12 +77,14 @@ int main(int argc, char** argv) {
             check_allocation == "minmax" ? auv::AllocationStrategy::kMinMax : auv::AllocationStrategy::kPseudoInverse;
       if (check_duration > 0.0) rc.scenario.duration_s = check_duration;
       if (check_rate > 0.0) rc.scenario.controller_rate_hz = check_rate;
+      if (check_active) rc.scenario.controller.active_allocation = true;
       auv::io::validate(rc, rc.source + " (with command-line overrides)");
       if (!check_write.empty()) auv::io::write_text_file(check_write, auv::io::to_yaml(rc));
       // One machine-readable line for scripts.
-      std::printf("ok scenario=%s duration_s=%g faults=%d controller=%s allocation=%s\n", rc.scenario.name.c_str(),
-                  rc.scenario.duration_s, rc.scenario.faults.size(), auv::to_string(rc.scenario.controller.mode),
-                  auv::to_string(rc.scenario.allocation));
+      std::printf("ok scenario=%s duration_s=%g faults=%d controller=%s allocation=%s active=%d\n",
+                  rc.scenario.name.c_str(), rc.scenario.duration_s, rc.scenario.faults.size(),
+                  auv::to_string(rc.scenario.controller.mode), auv::to_string(rc.scenario.allocation),
+                  rc.scenario.controller.active_allocation ? 1 : 0);
       return 0;
     }
     if (*run) {
@@ -92,6 +97,7 @@ int main(int argc, char** argv) {
             allocation == "minmax" ? auv::AllocationStrategy::kMinMax : auv::AllocationStrategy::kPseudoInverse;
       if (duration > 0.0) rc.scenario.duration_s = duration;
       if (rate > 0.0) rc.scenario.controller_rate_hz = rate;
+      if (active) rc.scenario.controller.active_allocation = true;
       auv::io::validate(rc, rc.source + " (with command-line overrides)");
       spdlog::info("running {} with {} ({}), {:.0f} s at {:.0f} Hz", rc.scenario.name,
                    auv::to_string(rc.scenario.controller.mode), auv::to_string(rc.scenario.allocation),

@@ -150,6 +150,8 @@ bool Allocator::set_effectiveness(const std::optional<Vec8>& e_hat) {
     rebuild(b_);
     return true;
   }
+  // An estimate that moved by less than 1e-4 changes nothing worth a refactorisation.
+  if (weighted_ && e_hat->allFinite() && (*e_hat - last_e_).cwiseAbs().maxCoeff() < 1e-4) return true;
   const Mat68 b_eff = b_ * e_hat->asDiagonal();
   const Eigen::FullPivLU<Mat6> lu(b_eff * b_eff.transpose());
   if (!e_hat->allFinite() || lu.rank() < kDof || std::abs(lu.determinant()) < 1e-9) {
@@ -158,6 +160,7 @@ bool Allocator::set_effectiveness(const std::optional<Vec8>& e_hat) {
     return false;
   }
   weighted_ = true;
+  last_e_ = *e_hat;
   rebuild(b_eff);
   return true;
 }

@@ -8,6 +8,7 @@ Simulation::Simulation(const ScenarioConfig& c)
     : config_(c),
       plant_(true_plant_model(c), c.plant.initial, c.faults),
       controller_(nominal_model(c), thruster_matrix(c), c.controller),
+      estimator_(EstimatorParams{c.controller.estimator_time_constant_s, 5.0, c.thrusters.umax_n}),
       substeps_(static_cast<int>(std::lround(c.plant_rate_hz / c.controller_rate_hz))),
       h_(1.0 / c.plant_rate_hz),
       dt_(1.0 / c.controller_rate_hz) {
@@ -22,6 +23,11 @@ void Simulation::advance(StepRecord& rec) {
   for (int k = 0; k < substeps_; ++k) plant_.step(h_);
   rec.applied = plant_.applied();
   rec.effectiveness = plant_.fault_state().effectiveness;
+  if (config_.controller.active_allocation) {
+    // The telemetry of this period informs the next step's allocation, as over DDS.
+    estimator_.update(rec.control.u, rec.applied, dt_);
+    controller_.set_effectiveness_estimate(estimator_.estimate());
+  }
 }
 
 void Simulation::run(const std::function<void(const StepRecord&)>& sink) {

@@ -214,6 +214,8 @@ void parse_document(const YAML::Node& root, const std::string& file, RunConfig& 
     s.num("min_width", p.min_width);
     s.seed("seed", p.seed);
     s.num("initial_weight_max", p.initial_weight_max);
+    s.boolean("active_allocation", p.active_allocation);
+    s.num("estimator_time_constant_s", p.estimator_time_constant_s);
     s.finish();
   }
   {
@@ -424,6 +426,9 @@ void validate(const RunConfig& rc, const std::string& f) {
   require(p.leakage >= 0.0, f, "controller.leakage", "must be >= 0 (0 = off)");
   require(p.min_width > 0.0, f, "controller.min_width", "must be > 0");
   require(p.initial_weight_max >= 0.0, f, "controller.initial_weight_max", "must be >= 0");
+  require(p.estimator_time_constant_s > 0.0, f, "controller.estimator_time_constant_s", "must be > 0 s");
+  require(!(p.active_allocation && p.mode == ControllerMode::kApismPaper), f, "controller.active_allocation",
+          "the paper's law is passive FTC: use mode apism for the active allocation");
   require(c.reference.kind != ReferenceKind::kHelix || c.reference.helix.radius_m >= 0.0, f,
           "reference.helix.radius_m", "must be >= 0 m");
   require(std::abs(std::cos(c.reference.helix.pitch_rad)) >= 1e-3, f, "reference.helix.pitch_rad",
@@ -535,6 +540,8 @@ std::string to_yaml(const RunConfig& rc) {
   e << YAML::Key << "min_width" << YAML::Value << p.min_width;
   e << YAML::Key << "seed" << YAML::Value << p.seed;
   e << YAML::Key << "initial_weight_max" << YAML::Value << p.initial_weight_max;
+  e << YAML::Key << "active_allocation" << YAML::Value << p.active_allocation;
+  e << YAML::Key << "estimator_time_constant_s" << YAML::Value << p.estimator_time_constant_s;
   e << YAML::EndMap;
   const HelixParams& hp = c.reference.helix;
   e << YAML::Key << "reference" << YAML::Value << YAML::BeginMap;

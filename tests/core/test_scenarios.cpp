@@ -170,3 +170,29 @@ TEST_CASE("apism tracks the healthy helix and settles", "[scenario]") {
   CHECK(*s.metrics.hold_until_s == Approx(150.0));
   CHECK(s.metrics.saturation_fraction < 0.05);
 }
+
+TEST_CASE("[project] active allocation recovers a silently dead thruster the passive law does not", "[scenario]") {
+  io::RunConfig passive = io::load_run_config("dead");
+  io::RunConfig active = passive;
+  active.scenario.controller.active_allocation = true;
+  const io::RunSummary p = io::summarize_run(run_rows(passive.scenario), passive.scenario);
+  const io::RunSummary a = io::summarize_run(run_rows(active.scenario), active.scenario);
+  std::cout << "dead T6, passive: recovery " << opt(p.metrics.recovery_time_s) << " s; active: recovery "
+            << opt(a.metrics.recovery_time_s) << " s\n";
+  REQUIRE(a.metrics.recovery_time_s.has_value());
+  CHECK(*a.metrics.recovery_time_s <= 10.0);
+  // Passive FTC with B⁺ does not know E: it either never recovers or takes longer.
+  CHECK((!p.metrics.recovery_time_s || *p.metrics.recovery_time_s > *a.metrics.recovery_time_s));
+  REQUIRE(a.metrics.max_abs_eta_error_after_recovery.has_value());
+  for (double e : *a.metrics.max_abs_eta_error_after_recovery) CHECK(e <= 0.01);
+}
+
+TEST_CASE("[project] active allocation keeps fault1 inside the band", "[scenario]") {
+  io::RunConfig rc = io::load_run_config("fault1");
+  rc.scenario.controller.active_allocation = true;
+  const io::RunSummary s = io::summarize_run(run_rows(rc.scenario), rc.scenario);
+  REQUIRE(s.metrics.recovery_time_s.has_value());
+  CHECK(*s.metrics.recovery_time_s <= 15.0);
+  REQUIRE(s.metrics.hold_until_s.has_value());
+  CHECK(*s.metrics.hold_until_s >= 149.9);
+}

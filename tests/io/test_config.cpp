@@ -197,6 +197,13 @@ TEST_CASE("rejections name the file, the key and a reason", "[config]") {
     expect_error("controller:\n  alpha: [-1, 1, 0.5, 0.5, 0.001]\n", "controller.alpha[0]");
   }
   SECTION("Ks <= 0") { expect_error("controller:\n  ks: [1, 1, 1, 1, 1, -1]\n", "controller.ks[5]"); }
+  SECTION("active allocation only with the project's mode, estimator time constant > 0") {
+    const ConfigError e =
+        expect_error("controller:\n  mode: apism-paper\n  active_allocation: true\n", "controller.active_allocation");
+    CHECK(e.reason().find("passive") != std::string::npos);
+    expect_error("controller:\n  estimator_time_constant_s: 0\n", "controller.estimator_time_constant_s");
+    expect_error("controller:\n  active_allocation: maybe\n", "controller.active_allocation");
+  }
   SECTION("effectiveness 1.5") {
     const ConfigError e =
         expect_error("faults:\n  - {thruster: 1, kind: effectiveness, value: 1.5, start_s: 20}\n", "faults[0].value");

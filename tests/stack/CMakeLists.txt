@@ -4,6 +4,7 @@ set(_stack_bin ${CMAKE_BINARY_DIR}/bin)
 set(_stack_cases
   "lockstep_fault1 211 300"
   "lockstep_fault2 212 300"
+  "lockstep_active_dead 216 300"
   "realtime_healthy 213 180"
   "bad_config 214 60"
   "stop 215 120")

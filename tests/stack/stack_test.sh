@@ -29,16 +29,16 @@ finish() {
   exit $?
 }
 
-lockstep_vs_offline() {  # scenario duration
-  local sc=$1 dur=$2
-  check "launch.sh runs $sc in lockstep and exits 0" \
-    "$launch" --scenario "$sc" --mode lockstep --duration "$dur" --out "$work/stack" --domain "$domain" --bin "$bin"
+lockstep_vs_offline() {  # scenario duration [--active]
+  local sc=$1 dur=$2 extra=("${@:3}")
+  check "launch.sh runs $sc ${extra[*]} in lockstep and exits 0" \
+    "$launch" --scenario "$sc" --mode lockstep --duration "$dur" --out "$work/stack" --domain "$domain" --bin "$bin" "${extra[@]}"
   check "no process is left behind" no_process_left "$work/stack"
   for f in metrics.json timeseries.csv config.yaml logs/controller.log logs/plant.log logs/faults.log logs/monitor.log \
            topics/vehicle_state.csv topics/fault_command.csv; do
     check "run folder has $f" test -s "$work/stack/$f"
   done
-  check "offline auv-sim runs $sc" "$bin/auv-sim" run --scenario "$sc" --duration "$dur" --out "$work/offline" --quiet
+  check "offline auv-sim runs $sc" "$bin/auv-sim" run --scenario "$sc" --duration "$dur" --out "$work/offline" --quiet "${extra[@]}"
   # Lockstep is deterministic: the recorded run must give the offline figures.
   check "stack metrics equal offline metrics (rel 1e-9)" $compare "$work/stack/metrics.json" "$work/offline/metrics.json" 1e-9 1e-12
   check "stack timeseries has the offline row count" \
@@ -58,6 +58,16 @@ case "$case_name" in
     check "fault2 holds the pose band to the end (150 s)" /usr/bin/python3 -c \
       "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['hold_until_s'] is not None and m['hold_until_s'] >= 149.9 else 1)" \
       "$work/stack/metrics.json"
+    ;;
+  lockstep_active_dead)
+    # [project] active allocation: Ê from thruster telemetry; still deterministic in lockstep.
+    lockstep_vs_offline dead 60 --active
+    check "the active stack recovered from the silent dead thruster" /usr/bin/python3 -c \
+      "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['recovery_time_s'] is not None and m['recovery_time_s'] <= 10 else 1)" \
+      "$work/stack/metrics.json"
+    check "the monitor's last HealthStatus estimates T6 dead (e_hat6 < 0.2) and T1 healthy" /usr/bin/python3 -c \
+      "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if x['e_hat6']][-1]; sys.exit(0 if float(r['e_hat6']) < 0.2 and float(r['e_hat1']) > 0.9 else 1)" \
+      "$work/stack/topics/health_status.csv"
     ;;
   realtime_healthy)
     check "launch.sh runs healthy in realtime for 25 s" \

@@ -71,6 +71,7 @@ class Allocator {
   SeparableMinMax separable_;
   AllocationStrategy strategy_;
   bool weighted_ = false;
+  Vec8 last_e_ = Vec8::Ones();  // Ê of the last rebuild: tiny changes do not refactor B
 };
 
 /// An orthonormal basis of the null space of B (8×2); B must have rank 6.

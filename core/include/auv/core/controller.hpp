@@ -31,6 +31,8 @@ struct ApismParams {
   std::uint64_t seed = 1;          ///< seed of Ŵ, Ĥ's initial values
   double initial_weight_max = 0.1; ///< Ŵ, Ĥ uniform in [0, this]
   double umax_n = 150.0;           ///< the controller clips its own command at ±umax (N)
+  bool active_allocation = false;  ///< [project] allocate with (BÊ)⁺ from thruster telemetry (off: passive, paper)
+  double estimator_time_constant_s = 0.2;  ///< [project] Ê filter time constant (s)
 };
 
 /// Why a step produced no usable command.

@@ -4,6 +4,7 @@
 #include <functional>
 
 #include "auv/core/controller.hpp"
+#include "auv/core/effectiveness_estimator.hpp"
 #include "auv/core/plant.hpp"
 #include "auv/core/scenario.hpp"
 
@@ -36,6 +37,7 @@ class Simulation {
   ScenarioConfig config_;
   PlantSimulator plant_;
   ApismController controller_;
+  EffectivenessEstimator estimator_;  // active allocation only
   int substeps_;
   double h_;
   double dt_;
