@@ -1,13 +1,19 @@
 # Multi-process tests (label `stack`): the four processes on loopback through deploy/launch.sh.
 # Each case has its own DDS domain id, so they may run in parallel with each other and the dds tests.
 set(_stack_bin ${CMAKE_BINARY_DIR}/bin)
+
+# A peer that publishes non-finite samples into a running stack (the rejects_nonfinite case).
+add_executable(rogue_publisher rogue_publisher.cpp)
+target_link_libraries(rogue_publisher PRIVATE auv_dds auv_warnings)
+set_target_properties(rogue_publisher PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(_stack_cases
   "lockstep_fault1 211 300"
   "lockstep_fault2 212 300"
   "lockstep_active_dead 216 300"
   "realtime_healthy 213 180"
   "bad_config 214 60"
-  "stop 215 120")
+  "stop 215 120"
+  "rejects_nonfinite 217 120")
 foreach(_case IN LISTS _stack_cases)
   separate_arguments(_parts UNIX_COMMAND "${_case}")
   list(GET _parts 0 _name)
@@ -19,7 +25,7 @@ foreach(_case IN LISTS _stack_cases)
   set_tests_properties(stack_${_name} PROPERTIES LABELS stack TIMEOUT ${_timeout})
 endforeach()
 # A realtime run measures the loop against the wall clock: give it the machine to itself.
-set_tests_properties(stack_realtime_healthy stack_stop PROPERTIES RUN_SERIAL TRUE)
+set_tests_properties(stack_realtime_healthy stack_stop stack_rejects_nonfinite PROPERTIES RUN_SERIAL TRUE)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/faults_tap.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/faults_tap.cmake)

@@ -116,6 +116,36 @@ case "$case_name" in
     check "the monitor still wrote the run folder" test -s "$work/stack/metrics.json"
     check "status now reports nothing running" bash -c "! '$launch' status --out '$work/stack'"
     ;;
+  rejects_nonfinite)
+    # A realtime stack under attack by a peer publishing NaN/Inf commands and states.
+    "$launch" --scenario healthy --mode realtime --duration 8 --out "$work/stack" --domain "$domain" --bin "$bin" \
+      > "$work/launch.out" 2>&1 &
+    lp=$!
+    for _ in $(seq 1 300); do  # bounded wait until the loop runs
+      grep -q "commands arriving" "$work/stack/logs/plant.log" 2>/dev/null && break
+      kill -0 $lp 2>/dev/null || break
+      sleep 0.1
+    done
+    check "the rogue peer delivered its samples" "$bin/rogue_publisher" "$domain" 40
+    wait $lp; r=$?
+    cat "$work/launch.out"
+    check "the stack still ended cleanly" test "$r" -eq 0
+    check "no process is left behind" no_process_left "$work/stack"
+    check "the plant refused the bad commands" grep -q "rejected a thruster command" "$work/stack/logs/plant.log"
+    # Keep-last 1 (freshest command) may let a later sample overwrite one before it is read: most,
+    # not necessarily all 40, are seen — and none is ever applied (checked below).
+    check "the plant counted them in its report" /usr/bin/python3 -c \
+      "import re,sys; m=re.search(r'(\d+) rejected', open(sys.argv[1]).read()); sys.exit(0 if m and int(m.group(1)) >= 20 else 1)" \
+      "$work/stack/logs/plant.log"
+    check "the controller refused the bad states" grep -q "refused a state sample" "$work/stack/logs/controller.log"
+    check "the monitor raised the rejected-data alarm" grep -q "rejected-data" "$work/stack/logs/monitor.log"
+    check "no non-finite thrust ever reached a thruster" /usr/bin/python3 -c \
+      "import csv,math,sys; rows=list(csv.DictReader(open(sys.argv[1]))); ok=all(math.isfinite(float(r[k])) for r in rows for k in r if k.startswith(('commanded','applied'))); sys.exit(0 if rows and ok else 1)" \
+      "$work/stack/topics/thruster_status.csv"
+    check "the controller kept tracking through it (position error < 5 cm after 6 s)" /usr/bin/python3 -c \
+      "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if float(x['t']) >= 6]; sys.exit(0 if r and max(abs(float(x[k])) for x in r for k in ('err_x','err_y','err_z')) < 0.05 else 1)" \
+      "$work/stack/timeseries.csv"
+    ;;
   *) echo "unknown case $case_name"; exit 2 ;;
 esac
 finish

@@ -1,0 +1,65 @@
+// A misbehaving peer for the stack tests: joins a running stack's domain and publishes state and
+// thrust commands full of NaN and Inf, as a broken bridge or a corrupted link would. The stack
+// must refuse every one of them (counted, logged, reported) and never pass one to a thruster.
+//   rogue_publisher DOMAIN COUNT
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <thread>
+
+#include "auv/dds/dds.hpp"
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: rogue_publisher DOMAIN COUNT\n");
+    return 2;
+  }
+  const int domain = std::atoi(argv[1]);
+  const int count = std::atoi(argv[2]);
+  try {
+    namespace dds = auv::dds;
+    dds::DomainParticipant participant(static_cast<dds_domainid_t>(domain));
+    dds::Topic<auv_msgs_ThrusterCommand> command_topic(participant, dds::kThrusterCommandTopic);
+    dds::Topic<auv_msgs_VehicleState> state_topic(participant, dds::kVehicleStateTopic);
+    // The stack's own profiles (default 100 Hz, 5 periods, 200 ms lease), so the peers match.
+    const auto deadline = dds::periodic_deadline(100.0, 5.0);
+    dds::DataWriter<auv_msgs_ThrusterCommand> commands(participant, command_topic,
+                                                       dds::thruster_command_qos(deadline, dds::from_seconds(0.2)));
+    dds::DataWriter<auv_msgs_VehicleState> states(participant, state_topic, dds::vehicle_state_qos(deadline));
+    // Bounded wait for the plant, controller and monitor to match: without them there is no test.
+    if (!commands.wait_for_readers(2, std::chrono::seconds(10)) || !states.wait_for_readers(2, std::chrono::seconds(10))) {
+      std::fprintf(stderr, "rogue_publisher: the stack's readers did not appear\n");
+      return 1;
+    }
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    for (int k = 1; k <= count; ++k) {
+      auv_msgs_ThrusterCommand c{};
+      c.vehicle_id = 1;
+      c.seq = static_cast<unsigned long long>(1000000 + k);
+      c.state_seq = static_cast<unsigned long long>(k);
+      for (double& u : c.u) u = 10.0;
+      c.u[k % 8] = (k % 2) ? nan : inf;
+      c.mode = auv_msgs_APISM;
+      c.status = auv_msgs_STATUS_OK;
+      commands.write_or_throw(c);
+      auv_msgs_VehicleState s{};
+      s.vehicle_id = 1;
+      s.seq = static_cast<unsigned long long>(2000000 + k);
+      s.sim_time = 1.0;
+      s.eta[k % 6] = nan;
+      states.write_or_throw(s);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));  // pacing, not synchronisation
+    }
+    // Reliable: make sure every bad sample was delivered before leaving.
+    (void)dds_wait_for_acks(commands.handle(), DDS_SECS(5));
+    (void)dds_wait_for_acks(states.handle(), DDS_SECS(5));
+    std::printf("rogue_publisher: sent %d bad commands and %d bad states\n", count, count);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rogue_publisher: %s\n", e.what());
+    return 1;
+  }
+}
