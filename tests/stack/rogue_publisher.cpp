@@ -51,7 +51,9 @@ int main(int argc, char** argv) {
       s.sim_time = 1.0;
       s.eta[k % 6] = nan;
       states.write_or_throw(s);
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));  // pacing, not synchronisation
+      // Pacing, not synchronisation: slower than the 10 ms control period, so the plant's
+      // keep-last-1 reader sees most of them even across this VM's scheduling stalls.
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     // Reliable: make sure every bad sample was delivered before leaving.
     (void)dds_wait_for_acks(commands.handle(), DDS_SECS(5));
