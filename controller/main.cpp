@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auv/io/run_checked.hpp"
 #include "auv/node/runtime.hpp"
 #include "controller_node.hpp"
 
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   const int domain = auv::node::setup_process("controller", common);
   auv::node::install_signal_handlers();
-  try {
+  return auv::io::run_checked([&] {
     auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     if (!law.empty())
       rc.scenario.controller.mode = law == "apism-paper" ? auv::ControllerMode::kApismPaper : auv::ControllerMode::kApism;
@@ -37,11 +38,5 @@ int main(int argc, char** argv) {
         rc, participant,
         mode == "lockstep" ? auv::controller::TimingMode::kLockstep : auv::controller::TimingMode::kRealtime);
     return node.run();
-  } catch (const auv::io::ConfigError& e) {
-    spdlog::error("invalid configuration: {}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  });
 }

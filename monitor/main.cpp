@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auv/io/run_checked.hpp"
 #include "auv/node/runtime.hpp"
 #include "monitor_node.hpp"
 
@@ -14,16 +15,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   const int domain = auv::node::setup_process("monitor", common);
   auv::node::install_signal_handlers();
-  try {
+  return auv::io::run_checked([&] {
     const auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     auv::dds::DomainParticipant participant(domain);
     auv::monitor::MonitorNode node(rc, participant, out_dir);
     return node.run();
-  } catch (const auv::io::ConfigError& e) {
-    spdlog::error("invalid configuration: {}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  });
 }

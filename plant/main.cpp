@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auv/io/run_checked.hpp"
 #include "auv/node/runtime.hpp"
 #include "plant_node.hpp"
 
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
   const int domain = auv::node::setup_process("plant", common);
   auv::node::install_signal_handlers();
   opt.mode = mode == "realtime" ? auv::plant::TimingMode::kRealtime : auv::plant::TimingMode::kLockstep;
-  try {
+  return auv::io::run_checked([&] {
     auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     if (duration > 0.0) rc.scenario.duration_s = duration;
     auv::io::validate(rc, rc.source);
@@ -37,11 +38,5 @@ int main(int argc, char** argv) {
     auv::dds::DomainParticipant participant(domain);
     auv::plant::PlantNode node(rc, participant, opt);
     return node.run();
-  } catch (const auv::io::ConfigError& e) {
-    spdlog::error("invalid configuration: {}", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  });
 }

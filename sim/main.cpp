@@ -7,11 +7,10 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "auv/io/run_checked.hpp"
 #include "offline_run.hpp"
 
 namespace {
-
-constexpr int kExitConfig = 2;
 
 std::string fmt_opt(const std::optional<double>& v, const char* unit) {
   return v ? fmt::format("{:.4g} {}", *v, unit) : std::string("never");
@@ -66,7 +65,7 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("auv-sim"));
   spdlog::set_level(spdlog::level::from_str(log_level));
 
-  try {
+  return auv::io::run_checked([&] {
     if (*check) {
       auv::io::RunConfig rc = auv::io::load_run_config(check_scenario);
       if (!check_controller.empty())
@@ -114,11 +113,5 @@ int main(int argc, char** argv) {
     const long rows = auv::sim::replay_open_loop(rc, thrust_csv, replay_out);
     spdlog::info("replayed {} plant steps into {}", rows, replay_out);
     return 0;
-  } catch (const auv::io::ConfigError& e) {
-    spdlog::error("invalid configuration: {}", e.what());
-    return kExitConfig;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  });
 }
