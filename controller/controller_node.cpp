@@ -15,10 +15,6 @@ using std::chrono::nanoseconds;
 constexpr dds_attach_t kStateToken = 1;
 constexpr std::int64_t kSpinNs = 300'000;  // lockstep: poll this long before blocking
 
-nanoseconds topic_deadline(const io::RunConfig& c) {
-  return dds::periodic_deadline(c.scenario.controller_rate_hz, c.stack.deadline_periods);
-}
-
 const char* status_text(ControlStatus s) {
   switch (s) {
     case ControlStatus::kOk: return "ok";
@@ -36,17 +32,16 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
     : config_(config),
       mode_(mode),
       participant_(participant),
+      qos_(config.scenario.controller_rate_hz, config.stack.deadline_periods, config.stack.liveliness_lease_s),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       status_topic_(participant, dds::kControllerStatusTopic),
       // Keep-last 1 on the reader: the controller only ever wants the freshest state.
-      state_reader_(participant, state_topic_, dds::vehicle_state_qos(topic_deadline(config))),
+      state_reader_(participant, state_topic_, qos_.state),
       command_writer_(participant, command_topic_,
-                      dds::recorded_writer_qos(
-                          dds::thruster_command_qos(topic_deadline(config), dds::from_seconds(config.stack.liveliness_lease_s)))),
+                      dds::recorded_writer_qos(qos_.command)),
       status_writer_(participant, status_topic_,
-                     dds::recorded_writer_qos(dds::controller_status_qos(topic_deadline(config),
-                                                                         dds::from_seconds(config.stack.liveliness_lease_s)))),
+                     dds::recorded_writer_qos(qos_.controller_status)),
       waitset_(participant),
       law_(nominal_model(config.scenario), thruster_matrix(config.scenario), config.scenario.controller),
       estimator_(EstimatorParams{config.scenario.controller.estimator_time_constant_s, 5.0,
@@ -57,7 +52,7 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
     // Thruster telemetry (the plant's, or a hardware bridge's) feeds Ê; every sample, in order.
     telemetry_topic_.emplace(participant, dds::kThrusterStatusTopic);
     telemetry_reader_.emplace(participant, *telemetry_topic_,
-                              dds::recorder_reader_qos(dds::thruster_status_qos(topic_deadline(config))));
+                              dds::recorder_reader_qos(qos_.thruster_status));
   }
   waitset_.attach_status(state_reader_, DDS_DATA_AVAILABLE_STATUS, kStateToken);
 }

@@ -50,6 +50,7 @@ class ControllerNode {
   io::RunConfig config_;
   TimingMode mode_;
   dds::DomainParticipant& participant_;
+  dds::StackProfiles qos_;  // the periodic topics' QoS, from this configuration
   dds::Topic<auv_msgs_VehicleState> state_topic_;
   dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
   dds::Topic<auv_msgs_ControllerStatus> status_topic_;

@@ -16,10 +16,6 @@ using std::chrono::nanoseconds;
 
 constexpr std::int64_t kDrainPeriodNs = 20'000'000;  // 50 Hz batches
 
-nanoseconds topic_deadline(const io::RunConfig& c) {
-  return dds::periodic_deadline(c.scenario.controller_rate_hz, c.stack.deadline_periods);
-}
-
 std::string alarm_names(std::uint32_t a) {
   static const char* const kNames[] = {"controller-lost", "plant-lost", "faults-lost", "deadline",
                                        "tracking", "saturation", "rejected-data", "failsafe"};
@@ -34,6 +30,7 @@ std::string alarm_names(std::uint32_t a) {
 MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir)
     : config_(config),
       out_dir_(std::move(out_dir)),
+      qos_(config.scenario.controller_rate_hz, config.stack.deadline_periods, config.stack.liveliness_lease_s),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       thruster_topic_(participant, dds::kThrusterStatusTopic),
@@ -41,15 +38,13 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
       fault_topic_(participant, dds::kFaultCommandTopic),
       health_topic_(participant, dds::kHealthStatusTopic),
       // KEEP_ALL readers: the recorder must see every sample, not just the latest.
-      state_reader_(participant, state_topic_, dds::recorder_reader_qos(dds::vehicle_state_qos(topic_deadline(config)))),
+      state_reader_(participant, state_topic_, dds::recorder_reader_qos(qos_.state)),
       command_reader_(participant, command_topic_,
-                      dds::recorder_reader_qos(dds::thruster_command_qos(topic_deadline(config),
-                                                                         dds::from_seconds(config.stack.liveliness_lease_s)))),
+                      dds::recorder_reader_qos(qos_.command)),
       thruster_reader_(participant, thruster_topic_,
-                       dds::recorder_reader_qos(dds::thruster_status_qos(topic_deadline(config)))),
+                       dds::recorder_reader_qos(qos_.thruster_status)),
       controller_reader_(participant, controller_topic_,
-                         dds::recorder_reader_qos(dds::controller_status_qos(
-                             topic_deadline(config), dds::from_seconds(config.stack.liveliness_lease_s)))),
+                         dds::recorder_reader_qos(qos_.controller_status)),
       fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
       health_writer_(participant, health_topic_, dds::health_status_qos()),
       evaluator_(config.stack, config.scenario) {

@@ -28,6 +28,7 @@ class MonitorNode {
 
   io::RunConfig config_;
   std::string out_dir_;
+  dds::StackProfiles qos_;  // the periodic topics' QoS, from this configuration
   dds::Topic<auv_msgs_VehicleState> state_topic_;
   dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
   dds::Topic<auv_msgs_ThrusterStatus> thruster_topic_;

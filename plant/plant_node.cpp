@@ -17,25 +17,22 @@ using std::chrono::nanoseconds;
 constexpr dds_attach_t kCommandToken = 1;
 constexpr std::int64_t kSpinNs = 300'000;  // lockstep: poll this long before blocking
 
-nanoseconds topic_deadline(const io::RunConfig& c) {
-  return dds::periodic_deadline(c.scenario.controller_rate_hz, c.stack.deadline_periods);
-}
-
 }  // namespace
 
 PlantNode::PlantNode(const io::RunConfig& config, dds::DomainParticipant& participant, const PlantOptions& options)
     : config_(config),
       options_(options),
       participant_(participant),
+      qos_(config.scenario.controller_rate_hz, config.stack.deadline_periods, config.stack.liveliness_lease_s),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       status_topic_(participant, dds::kThrusterStatusTopic),
       fault_topic_(participant, dds::kFaultCommandTopic),
-      state_writer_(participant, state_topic_, dds::recorded_writer_qos(dds::vehicle_state_qos(topic_deadline(config)))),
+      state_writer_(participant, state_topic_, dds::recorded_writer_qos(qos_.state)),
       status_writer_(participant, status_topic_,
-                     dds::recorded_writer_qos(dds::thruster_status_qos(topic_deadline(config)))),
+                     dds::recorded_writer_qos(qos_.thruster_status)),
       command_reader_(participant, command_topic_,
-                      dds::thruster_command_qos(topic_deadline(config), dds::from_seconds(config.stack.liveliness_lease_s))),
+                      qos_.command),
       fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
       waitset_(participant),
       plant_(true_plant_model(config.scenario), config.scenario.plant.initial, FaultSchedule{}) {

@@ -63,6 +63,7 @@ class PlantNode {
   io::RunConfig config_;
   PlantOptions options_;
   dds::DomainParticipant& participant_;
+  dds::StackProfiles qos_;  // the periodic topics' QoS, from this configuration
   dds::Topic<auv_msgs_VehicleState> state_topic_;
   dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
   dds::Topic<auv_msgs_ThrusterStatus> status_topic_;

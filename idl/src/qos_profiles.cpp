@@ -45,6 +45,12 @@ Qos controller_status_qos(std::chrono::nanoseconds deadline, std::chrono::nanose
   return q;
 }
 
+StackProfiles::StackProfiles(double rate_hz, double deadline_periods, double lease_s)
+    : state(vehicle_state_qos(periodic_deadline(rate_hz, deadline_periods))),
+      command(thruster_command_qos(periodic_deadline(rate_hz, deadline_periods), from_seconds(lease_s))),
+      thruster_status(thruster_status_qos(periodic_deadline(rate_hz, deadline_periods))),
+      controller_status(controller_status_qos(periodic_deadline(rate_hz, deadline_periods), from_seconds(lease_s))) {}
+
 Qos recorded_writer_qos(Qos profile) {
   profile.keep_last(kRecorderDepth);
   return profile;

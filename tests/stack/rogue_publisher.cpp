@@ -24,10 +24,9 @@ int main(int argc, char** argv) {
     dds::Topic<auv_msgs_ThrusterCommand> command_topic(participant, dds::kThrusterCommandTopic);
     dds::Topic<auv_msgs_VehicleState> state_topic(participant, dds::kVehicleStateTopic);
     // The stack's own profiles (default 100 Hz, 5 periods, 200 ms lease), so the peers match.
-    const auto deadline = dds::periodic_deadline(100.0, 5.0);
-    dds::DataWriter<auv_msgs_ThrusterCommand> commands(participant, command_topic,
-                                                       dds::thruster_command_qos(deadline, dds::from_seconds(0.2)));
-    dds::DataWriter<auv_msgs_VehicleState> states(participant, state_topic, dds::vehicle_state_qos(deadline));
+    const dds::StackProfiles qos(100.0, 5.0, 0.2);
+    dds::DataWriter<auv_msgs_ThrusterCommand> commands(participant, command_topic, qos.command);
+    dds::DataWriter<auv_msgs_VehicleState> states(participant, state_topic, qos.state);
     // Bounded wait for the plant, controller and monitor to match: without them there is no test.
     if (!commands.wait_for_readers(2, std::chrono::seconds(10)) || !states.wait_for_readers(2, std::chrono::seconds(10))) {
       std::fprintf(stderr, "rogue_publisher: the stack's readers did not appear\n");

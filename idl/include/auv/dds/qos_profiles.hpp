@@ -51,6 +51,17 @@ Qos thruster_status_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaul
 Qos controller_status_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaultControlPeriod),
                           std::chrono::nanoseconds lease = kControllerLease);
 
+/// The periodic topics' profiles of one stack, built from the three numbers every process reads
+/// from the same configuration — so every reader and writer of a topic agree on deadline and lease.
+struct StackProfiles {
+  /// control_rate_hz and deadline_periods set the deadline; controller_lease_s the controller's lease.
+  StackProfiles(double control_rate_hz, double deadline_periods, double controller_lease_s);
+  Qos state;              ///< vehicle_state_qos
+  Qos command;            ///< thruster_command_qos
+  Qos thruster_status;    ///< thruster_status_qos
+  Qos controller_status;  ///< controller_status_qos
+};
+
 /// Writer history kept for the recorder: keep-last still never blocks the writer, but a monitor
 /// that falls behind for up to this many samples (tens of seconds at 100 Hz) loses none of them.
 inline constexpr std::int32_t kRecorderDepth = 4096;
