@@ -13,7 +13,7 @@ auv::ScenarioConfig paper_config() { return auv::ScenarioConfig{}; }
 
 void BM_ControllerStep(benchmark::State& st) {
   const auv::ScenarioConfig c = paper_config();
-  auv::ApismController ctl(auv::nominal_model(c), auv::thruster_matrix(c), c.controller);
+  auv::ApismController ctl(auv::nominal_model(c), auv::thruster_matrix(c), auv::controller_params(c));
   auv::VehicleState x = c.plant.initial;
   double t = 0.0;
   for (auto _ : st) {
@@ -29,7 +29,7 @@ BENCHMARK(BM_ControllerStep);
 
 void BM_ControllerStepMinMax(benchmark::State& st) {
   const auv::ScenarioConfig c = paper_config();
-  auv::ApismController ctl(auv::nominal_model(c), auv::thruster_matrix(c), c.controller);
+  auv::ApismController ctl(auv::nominal_model(c), auv::thruster_matrix(c), auv::controller_params(c));
   ctl.allocator().set_strategy(auv::AllocationStrategy::kMinMax);
   auv::VehicleState x = c.plant.initial;
   double t = 0.0;

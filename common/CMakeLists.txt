@@ -1,4 +1,4 @@
 # auv_node: what every process shares (signals, clocks, logging, common CLI). No DDS.
 add_library(auv_node STATIC src/runtime.cpp)
 target_include_directories(auv_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(auv_node PUBLIC spdlog::spdlog CLI11::CLI11 PRIVATE auv_warnings)
+target_link_libraries(auv_node PUBLIC auv_io spdlog::spdlog CLI11::CLI11 PRIVATE auv_warnings)

@@ -43,9 +43,8 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
       status_writer_(participant, status_topic_,
                      dds::recorded_writer_qos(qos_.controller_status)),
       waitset_(participant),
-      law_(nominal_model(config.scenario), thruster_matrix(config.scenario), config.scenario.controller),
-      estimator_(EstimatorParams{config.scenario.controller.estimator_time_constant_s, 5.0,
-                                 config.scenario.thrusters.umax_n}),
+      law_(nominal_model(config.scenario), thruster_matrix(config.scenario), controller_params(config.scenario)),
+      estimator_(estimator_params(config.scenario)),
       dt_(1.0 / config.scenario.controller_rate_hz) {
   law_.allocator().set_strategy(config.scenario.allocation);
   if (config.scenario.controller.active_allocation) {

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auv/io/cli.hpp"
 #include "auv/io/run_checked.hpp"
 #include "auv/node/runtime.hpp"
 #include "controller_node.hpp"
@@ -20,8 +21,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"apism", "apism-paper"}));
   app.add_option("--allocation", allocation, "pseudo_inverse (the paper's B⁺) | minmax (project)")
       ->check(CLI::IsMember({"pseudo_inverse", "minmax"}));
-  app.add_option("--rate", rate, "control rate in Hz (default: the scenario's, 100)")->check(CLI::Range(1.0, 1000.0));
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--rate", rate, "control rate in Hz (default: the scenario's, 100)")->check(auv::io::cli::range(1.0, 1000.0));
+  if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   const int domain = auv::node::setup_process("controller", common);
   auv::node::install_signal_handlers();
   return auv::io::run_checked([&] {

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auv/io/cli.hpp"
 #include "auv/io/config.hpp"
 #include "auv/node/runtime.hpp"
 #include "fault_service.hpp"
@@ -40,11 +41,11 @@ int main(int argc, char** argv) {
   app.add_option("--timeline", timeline_file, "YAML file: a scenario, or just a faults: list")->check(CLI::ExistingFile);
   int vehicle_id = -1;
   app.add_option("--vehicle-id", vehicle_id, "vehicle id key (default: the scenario's stack.vehicle_id, else 1)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(auv::io::cli::non_negative());
   int first_event_id = 1;
   app.add_option("--first-event-id", first_event_id,
                  "event_id of the first event (a second injector on the same vehicle must not reuse ids)")
-      ->check(CLI::PositiveNumber)
+      ->check(auv::io::cli::positive())
       ->capture_default_str();
 
   auv::faults::AdHocOptions adhoc;
@@ -65,22 +66,17 @@ int main(int argc, char** argv) {
 
   double exit_after_s = -1.0;
   app.add_option("--exit-after", exit_after_s, "exit after this many wall seconds (default: run until SIGINT/SIGTERM)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(auv::io::cli::non_negative());
   unsigned wait_readers = 0;
   app.add_option("--wait-readers", wait_readers, "wait (bounded by --wait-timeout) for N matched readers first");
   double wait_timeout_s = 10.0;
   app.add_option("--wait-timeout", wait_timeout_s, "bound of --wait-readers (s)")
-      ->check(CLI::PositiveNumber)
+      ->check(auv::io::cli::positive())
       ->capture_default_str();
   bool dry_run = false;
   app.add_flag("--dry-run", dry_run, "validate and print the timeline, publish nothing");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);  // prints help (rc 0) or the error
-    return rc == 0 ? 0 : kExitBadInput;
-  }
+  if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
 
   const int domain = auv::node::setup_process("faults", common);
   auv::node::install_signal_handlers();

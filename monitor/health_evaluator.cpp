@@ -9,7 +9,7 @@ namespace auv::monitor {
 HealthEvaluator::HealthEvaluator(const io::StackParams& p, const ScenarioConfig& scenario)
     : params_(p),
       umax_(scenario.thrusters.umax_n),
-      estimator_(EstimatorParams{scenario.controller.estimator_time_constant_s, 5.0, scenario.thrusters.umax_n}),
+      estimator_(estimator_params(scenario)),
       period_s_(1.0 / scenario.controller_rate_hz) {}
 
 void HealthEvaluator::observe(const dds::ControllerStatusSample& s) {

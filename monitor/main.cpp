@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auv/io/cli.hpp"
 #include "auv/io/run_checked.hpp"
 #include "auv/node/runtime.hpp"
 #include "monitor_node.hpp"
@@ -12,7 +13,7 @@ int main(int argc, char** argv) {
   auv::node::add_common_options(app, common);
   std::string out_dir;
   app.add_option("--out", out_dir, "run folder to write (timeseries.csv, metrics.json, config.yaml, topics/)")->required();
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   const int domain = auv::node::setup_process("monitor", common);
   auv::node::install_signal_handlers();
   return auv::io::run_checked([&] {

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auv/io/cli.hpp"
 #include "auv/io/run_checked.hpp"
 #include "auv/node/runtime.hpp"
 #include "plant_node.hpp"
@@ -16,15 +17,15 @@ int main(int argc, char** argv) {
   app.add_option("--mode", mode, "lockstep (deterministic, as fast as possible) | realtime (wall clock)")
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
-  app.add_option("--duration", duration, "simulated seconds (default: the scenario's)")->check(CLI::PositiveNumber);
+  app.add_option("--duration", duration, "simulated seconds (default: the scenario's)")->check(auv::io::cli::positive());
   app.add_option("--expect-readers", opt.expect_readers, "state readers to wait for before starting")
-      ->check(CLI::Range(0, 64))
+      ->check(auv::io::cli::range(0, 64))
       ->capture_default_str();
   app.add_flag("--expect-faults", opt.expect_faults, "wait for a whole fault timeline before starting");
   app.add_option("--startup-timeout", opt.startup_timeout_s, "bound on the startup waits (s)")
-      ->check(CLI::PositiveNumber)
+      ->check(auv::io::cli::positive())
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   const int domain = auv::node::setup_process("plant", common);
   auv::node::install_signal_handlers();
   opt.mode = mode == "realtime" ? auv::plant::TimingMode::kRealtime : auv::plant::TimingMode::kLockstep;

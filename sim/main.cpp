@@ -7,6 +7,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "auv/io/cli.hpp"
 #include "auv/io/run_checked.hpp"
 #include "offline_run.hpp"
 
@@ -35,9 +36,9 @@ int main(int argc, char** argv) {
   run->add_option("--allocation", allocation, "pseudo_inverse (the paper's B⁺) | minmax (project)")
       ->check(CLI::IsMember({"pseudo_inverse", "minmax"}));
   run->add_option("--out", out_dir, "run folder to write")->required();
-  run->add_option("--duration", duration, "simulated seconds (default: the scenario's, 150 s)")->check(CLI::PositiveNumber);
+  run->add_option("--duration", duration, "simulated seconds (default: the scenario's, 150 s)")->check(auv::io::cli::positive());
   run->add_option("--rate", rate, "controller rate in Hz (default 100; the plant runs at 1 kHz)")
-      ->check(CLI::Range(1.0, 1000.0));
+      ->check(auv::io::cli::range(1.0, 1000.0));
   run->add_flag("--quiet", quiet, "no progress lines");
   run->add_flag("--active", active, "[project] active FTC: allocate with (BÊ)⁺, Ê estimated from thruster telemetry");
 
@@ -55,12 +56,12 @@ int main(int argc, char** argv) {
   check->add_option("--controller", check_controller, "apism | apism-paper")->check(CLI::IsMember({"apism", "apism-paper"}));
   check->add_option("--allocation", check_allocation, "pseudo_inverse | minmax")
       ->check(CLI::IsMember({"pseudo_inverse", "minmax"}));
-  check->add_option("--duration", check_duration, "simulated seconds")->check(CLI::PositiveNumber);
-  check->add_option("--rate", check_rate, "controller rate (Hz)")->check(CLI::Range(1.0, 1000.0));
+  check->add_option("--duration", check_duration, "simulated seconds")->check(auv::io::cli::positive());
+  check->add_option("--rate", check_rate, "controller rate (Hz)")->check(auv::io::cli::range(1.0, 1000.0));
   check->add_option("--write", check_write, "write the resolved configuration to this file");
   check->add_flag("--active", check_active, "[project] active FTC (allocation with Ê)");
 
-  CLI11_PARSE(app, argc, argv);
+  if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   // Logs go to stderr: stdout carries only results ("run folder: …", check's summary line).
   spdlog::set_default_logger(spdlog::stderr_color_mt("auv-sim"));
   spdlog::set_level(spdlog::level::from_str(log_level));

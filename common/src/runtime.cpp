@@ -1,3 +1,4 @@
+#include "auv/io/cli.hpp"
 #include "auv/node/runtime.hpp"
 
 #include <cerrno>
@@ -55,7 +56,7 @@ void sleep_until_monotonic(std::int64_t deadline_ns) {
 void add_common_options(CLI::App& app, CommonOptions& o) {
   app.add_option("--scenario", o.scenario, "scenario name (deploy/scenarios/NAME.yaml) or a YAML file")
       ->capture_default_str();
-  app.add_option("--domain", o.domain, "DDS domain id (default: $AUV_DOMAIN, else 0)")->check(CLI::Range(0, 232));
+  app.add_option("--domain", o.domain, "DDS domain id (default: $AUV_DOMAIN, else 0)")->check(auv::io::cli::range(0, 232));
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")->capture_default_str();
 }
 

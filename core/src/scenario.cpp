@@ -5,6 +5,19 @@
 
 namespace auv {
 
+ApismParams controller_params(const ScenarioConfig& c) {
+  ApismParams p = c.controller;
+  p.umax_n = c.thrusters.umax_n;
+  return p;
+}
+
+EstimatorParams estimator_params(const ScenarioConfig& c) {
+  EstimatorParams p;
+  p.time_constant_s = c.controller.estimator_time_constant_s;
+  p.umax_n = c.thrusters.umax_n;
+  return p;
+}
+
 RigidBodyParams nominal_model(const ScenarioConfig& c) { return nominal_params(c.vehicle); }
 
 Mat68 thruster_matrix(const ScenarioConfig& c) {

@@ -7,8 +7,8 @@ namespace auv {
 Simulation::Simulation(const ScenarioConfig& c)
     : config_(c),
       plant_(true_plant_model(c), c.plant.initial, c.faults),
-      controller_(nominal_model(c), thruster_matrix(c), c.controller),
-      estimator_(EstimatorParams{c.controller.estimator_time_constant_s, 5.0, c.thrusters.umax_n}),
+      controller_(nominal_model(c), thruster_matrix(c), controller_params(c)),
+      estimator_(estimator_params(c)),
       substeps_(static_cast<int>(std::lround(c.plant_rate_hz / c.controller_rate_hz))),
       h_(1.0 / c.plant_rate_hz),
       dt_(1.0 / c.controller_rate_hz) {

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "auv/io/cli.hpp"
 #include "auv/node/runtime.hpp"
 #include "tap.hpp"
 #include "topics.hpp"
@@ -26,7 +27,7 @@ std::chrono::nanoseconds seconds(double s) {
 
 // --domain and --log-level on every subcommand, so they go where users type them (after the command).
 void add_process_options(CLI::App& cmd, auv::node::CommonOptions& o) {
-  cmd.add_option("--domain", o.domain, "DDS domain id (default: $AUV_DOMAIN, else 0)")->check(CLI::Range(0, 232));
+  cmd.add_option("--domain", o.domain, "DDS domain id (default: $AUV_DOMAIN, else 0)")->check(auv::io::cli::range(0, 232));
   cmd.add_option("--log-level", o.log_level, "trace, debug, info, warn, error");
 }
 
@@ -47,32 +48,27 @@ int main(int argc, char** argv) {
 
   auto* list = app.add_subcommand("list", "the six topics, their types and QoS, and which have writers now");
   add_process_options(*list, common);
-  list->add_option("--duration", duration_s, "discovery time (s, default 2)")->check(CLI::PositiveNumber);
+  list->add_option("--duration", duration_s, "discovery time (s, default 2)")->check(auv::io::cli::positive());
   list->add_option("--wait-for", wait_for_name, "end as soon as this topic has a writer (exit 3 if none in time)");
 
   auto* echo = app.add_subcommand("echo", "print every sample of a topic, one line each");
   add_process_options(*echo, common);
   echo->add_option("topic", topic_name, "topic: full name (auv_VehicleState) or short (state)")->required();
   auto* count_opt = echo->add_option("--count", count, "stop after N samples (exit 3 if --duration ends first)")
-                        ->check(CLI::PositiveNumber);
+                        ->check(auv::io::cli::positive());
   echo->add_option("--duration", duration_s, "stop after S seconds (default: until Ctrl-C)")
-      ->check(CLI::PositiveNumber);
+      ->check(auv::io::cli::positive());
 
   auto* hz = app.add_subcommand("hz", "print a topic's arrival rate every second");
   add_process_options(*hz, common);
   hz->add_option("topic", topic_name, "topic: full name or short")->required();
   hz->add_option("--window", window_s, "statistics over the last S seconds")
-      ->check(CLI::PositiveNumber)
+      ->check(auv::io::cli::positive())
       ->capture_default_str();
-  hz->add_option("--duration", duration_s, "stop after S seconds (default: until Ctrl-C)")->check(CLI::PositiveNumber);
+  hz->add_option("--duration", duration_s, "stop after S seconds (default: until Ctrl-C)")->check(auv::io::cli::positive());
   hz->add_flag("--source-time", source_time, "use the writers' source timestamps instead of reception time");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : kExitBadInput;
-  }
+  if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   const int domain = auv::node::setup_process("tap", common);
   auv::node::install_signal_handlers();
 

@@ -8,6 +8,7 @@
 #include "auv/core/rbf.hpp"
 #include "auv/core/reference.hpp"
 #include "auv/core/rigid_body.hpp"
+#include "auv/core/thrusters.hpp"
 
 namespace auv {
 
@@ -30,7 +31,7 @@ struct ApismParams {
   double min_width = 0.05;         ///< [project] projection floor of b̂j
   std::uint64_t seed = 1;          ///< seed of Ŵ, Ĥ's initial values
   double initial_weight_max = 0.1; ///< Ŵ, Ĥ uniform in [0, this]
-  double umax_n = 150.0;           ///< the controller clips its own command at ±umax (N)
+  double umax_n = kDefaultUmaxN;   ///< the controller clips its own command at ±umax (N); controller_params() sets it from thrusters.umax_n
   bool active_allocation = false;  ///< [project] allocate with (BÊ)⁺ from thruster telemetry (off: passive, paper)
   double estimator_time_constant_s = 0.2;  ///< [project] Ê filter time constant (s)
 };

@@ -2,6 +2,7 @@
 /// [project, beyond the paper] Estimates each thruster's effectiveness Ê from thruster telemetry
 /// (the thrust each one reports delivering against the thrust it was told), for the active
 /// allocation u = (BÊ)⁺τ of spec §2. Allocation-free; one update per control period.
+#include "auv/core/thrusters.hpp"
 #include "auv/core/types.hpp"
 
 namespace auv {
@@ -10,7 +11,7 @@ namespace auv {
 struct EstimatorParams {
   double time_constant_s = 0.2;   ///< first-order filter time constant (s): detection vs noise
   double min_command_n = 5.0;     ///< below this |command| (N) a ratio says nothing: hold the estimate
-  double umax_n = 150.0;          ///< saturation (N): the ratio is taken against sat(command)
+  double umax_n = kDefaultUmaxN;         ///< saturation (N): the ratio is taken against sat(command)
 };
 
 /// Low-pass filtered ratio delivered / commanded per thruster, clamped to [0, 1].

@@ -4,6 +4,7 @@
 #include <optional>
 #include <vector>
 
+#include "auv/core/thrusters.hpp"
 #include "auv/core/types.hpp"
 
 namespace auv {
@@ -24,7 +25,7 @@ struct MetricsParams {
   double settle_hold_s = 10.0;      ///< how long the pose band must hold to count as settled (s)
   double rms_fallback_start_s = 30.0;  ///< RMS window start when the run never settles (s)
   double chatter_after_s = 10.0;    ///< chatter counted after this time (s)
-  double umax_n = 150.0;            ///< saturation level (N)
+  double umax_n = kDefaultUmaxN;    ///< saturation level (N)
 };
 
 /// Spec §5 figures; an empty optional is "null" (never happened).

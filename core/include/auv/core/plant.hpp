@@ -12,7 +12,7 @@ struct PlantModel {
   RigidBodyParams body;           ///< the "true" parameters
   Mat6 mass_inverse;              ///< M⁻¹, precomputed
   Mat68 b;                        ///< thrust configuration matrix
-  double umax_n = 150.0;          ///< thruster saturation (N)
+  double umax_n = kDefaultUmaxN;          ///< thruster saturation (N)
   Disturbance disturbance;        ///< τd(t)
 };
 

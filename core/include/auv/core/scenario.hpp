@@ -6,6 +6,7 @@
 #include "auv/core/allocation.hpp"
 #include "auv/core/controller.hpp"
 #include "auv/core/disturbance.hpp"
+#include "auv/core/effectiveness_estimator.hpp"
 #include "auv/core/faults.hpp"
 #include "auv/core/metrics.hpp"
 #include "auv/core/plant.hpp"
@@ -16,7 +17,7 @@ namespace auv {
 
 /// The thrusters' layout and limit.
 struct ThrusterParams {
-  double umax_n = 150.0;               ///< saturation (N)
+  double umax_n = kDefaultUmaxN;       ///< saturation (N): the one limit the law, plant and metrics use
   double vertical_radius_m = 0.381;    ///< L, vertical thrusters' distance from the centre (m)
   double horizontal_radius_m = 0.508;  ///< Lz, horizontal thrusters' radial distance (m)
 };
@@ -43,6 +44,11 @@ struct ScenarioConfig {
   FaultSchedule faults{};                ///< fault timeline
   MetricsParams metrics{};               ///< bands for spec §5
 };
+
+/// The law's parameters with the scenario's saturation: thrusters.umax_n is the one limit.
+ApismParams controller_params(const ScenarioConfig& c);
+/// The telemetry estimator's tuning from a scenario (time constant, saturation; the rest default).
+EstimatorParams estimator_params(const ScenarioConfig& c);
 
 /// Nominal model parameters of a scenario.
 RigidBodyParams nominal_model(const ScenarioConfig& c);

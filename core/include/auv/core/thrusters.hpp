@@ -6,6 +6,9 @@
 
 namespace auv {
 
+/// ODIN's thruster saturation (N), the paper's 150 N: the one default every umax starts from.
+inline constexpr double kDefaultUmaxN = 150.0;
+
 /// Where each thruster sits and which way it pushes (body frame, m; unit vectors).
 struct ThrusterGeometry {
   std::array<Vec3, kThrusters> position{};   ///< thruster location relative to the centre (m)
