@@ -1,31 +1,19 @@
 #pragma once
 /// The controller process's node: VehicleState in, ThrusterCommand and ControllerStatus out, the
-/// core's APISM-FTC in between. It never knows whether a plant, a bridge or a replay answers.
+/// ControlLoop (law, pacing, watchdog, failsafe) in between; the node does the I/O only: readers,
+/// writers, waitset, liveliness, logging, conversion. It never knows whether a plant, a bridge or
+/// a replay answers.
 #include <cstdint>
 #include <optional>
 
-#include "auv/core/controller.hpp"
 #include "auv/core/effectiveness_estimator.hpp"
 #include "auv/dds/conversion.hpp"
 #include "auv/dds/dds.hpp"
 #include "auv/io/config.hpp"
 #include "auv/node/runtime.hpp"
+#include "control_loop.hpp"
 
 namespace auv::controller {
-
-/// How the loop is paced.
-enum class TimingMode {
-  kRealtime,  ///< own fixed-rate loop on CLOCK_MONOTONIC (absolute deadlines), freshest state
-  kLockstep,  ///< exactly one command per state sample, for deterministic runs
-};
-
-/// What the loop decided about the state it had at a tick.
-enum class StateVerdict {
-  kFresh,    ///< a new, valid, recent sample: run the law
-  kNone,     ///< nothing new this period
-  kStale,    ///< too old (wall clock) or not newer than the last one used
-  kInvalid,  ///< rejected by validation (non-finite…)
-};
 
 /// The controller's node.
 class ControllerNode {
@@ -38,14 +26,18 @@ class ControllerNode {
  private:
   int run_lockstep();
   int run_realtime();
-  /// Takes every available state sample; keeps the newest valid one in latest_.
-  StateVerdict take_state(std::int64_t now_wall_ns, bool check_age);
-  void control(const dds::StateSample& s, std::int64_t loop_start_ns);
-  void command_zero(const char* why);
+  /// Takes every available state sample: refused ones are counted, the newest valid one of this
+  /// vehicle is returned (keep-last 1: usually the only one).
+  std::optional<StateInput> take_state();
+  /// Both clocks now.
+  static Instant now();
+  /// Hands a step's result (for the offered state s) to DDS and the log; `start` is the monotonic
+  /// time the step began.
+  void handle(const LoopResult& r, const std::optional<StateInput>& s, std::int64_t start);
   /// Active allocation: folds new thruster telemetry into Ê (in lockstep, waits for the period
-  /// that ended at `until_t`, so the run stays deterministic) and hands Ê to the law.
+  /// that ended at `until_t`, so the run stays deterministic) and hands Ê to the loop.
   void update_effectiveness(std::optional<double> until_t);
-  void publish(const ControlOutput& out, std::uint64_t state_seq, double sim_time);
+  void publish(const LoopResult& r);
 
   io::RunConfig config_;
   TimingMode mode_;
@@ -58,21 +50,14 @@ class ControllerNode {
   dds::DataWriter<auv_msgs_ThrusterCommand> command_writer_;
   dds::DataWriter<auv_msgs_ControllerStatus> status_writer_;
   dds::WaitSet waitset_;
-  ApismController law_;
+  ControlLoop loop_;
   std::optional<dds::Topic<auv_msgs_ThrusterStatus>> telemetry_topic_;    // active allocation only
   std::optional<dds::DataReader<auv_msgs_ThrusterStatus>> telemetry_reader_;
   EffectivenessEstimator estimator_;
   double last_telemetry_t_ = -1.0;
-  double dt_;                            // nominal control period (s)
-  std::optional<double> last_state_t_;   // simulated time of the last state used
-  std::optional<dds::StateSample> latest_;   // newest valid sample not yet used
-  std::uint64_t last_used_seq_ = 0;
   std::uint64_t command_seq_ = 0;
   std::uint64_t status_seq_ = 0;
-  std::uint64_t steps_ = 0;
-  int periods_without_state_ = 0;
-  dds::ControllerTiming timing_;
-  node::PeriodStats periods_;
+  std::int64_t compute_time_ns_ = 0;  // the last law step's, from its start to its output
   node::RateLimiter stale_log_, invalid_log_, telemetry_log_;
 };
 

@@ -1,0 +1,111 @@
+#include "control_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "auv/core/reference.hpp"
+#include "auv/core/scenario.hpp"
+
+namespace auv::controller {
+
+ControlLoop::ControlLoop(const io::RunConfig& config, TimingMode mode)
+    : mode_(mode),
+      reference_(config.scenario.reference),
+      dt_(1.0 / config.scenario.controller_rate_hz),
+      period_ns_(static_cast<std::int64_t>(std::llround(1e9 / config.scenario.controller_rate_hz))),
+      state_max_age_s_(config.stack.state_max_age_s),
+      missing_state_periods_(config.stack.missing_state_periods),
+      law_(nominal_model(config.scenario), thruster_matrix(config.scenario), controller_params(config.scenario)) {
+  law_.allocator().set_strategy(config.scenario.allocation);
+}
+
+std::int64_t ControlLoop::start(std::int64_t now_monotonic_ns) {
+  next_wake_ns_ = now_monotonic_ns + period_ns_;
+  return next_wake_ns_;
+}
+
+std::int64_t ControlLoop::next_wake(std::int64_t now_monotonic_ns) {
+  next_wake_ns_ += period_ns_;
+  if (now_monotonic_ns > next_wake_ns_) {
+    // Overran a whole period: count it and re-anchor instead of bursting to catch up.
+    ++counters_.overruns;
+    next_wake_ns_ = now_monotonic_ns + period_ns_ - (now_monotonic_ns - next_wake_ns_) % period_ns_;
+  }
+  return next_wake_ns_;
+}
+
+ControlLoop::WriterSeq& ControlLoop::writer_slot(std::uint64_t writer) {
+  WriterSeq* oldest = &writers_[0];
+  for (auto& w : writers_) {
+    if (w.last_use != 0 && w.writer == writer) return w;
+    if (w.last_use < oldest->last_use) oldest = &w;
+  }
+  // A writer not seen before (a restarted plant or bridge is a new writer): its seq starts anew.
+  *oldest = WriterSeq{writer, 0, 0};
+  return *oldest;
+}
+
+LoopResult ControlLoop::step(const Instant& now, const std::optional<StateInput>& state) {
+  if (mode_ == TimingMode::kRealtime) {
+    if (last_period_start_ns_) periods_.add(now.monotonic_ns - *last_period_start_ns_);
+    last_period_start_ns_ = now.monotonic_ns;
+  }
+  LoopResult r;
+  if (state) {
+    WriterSeq& slot = writer_slot(state->writer);
+    r.writer_last_seq = slot.last_seq;
+    r.state_age_s = static_cast<double>(now.wall_ns - state->stamp_ns) * 1e-9;
+    if (slot.last_seq != 0 && state->seq <= slot.last_seq) {
+      r.verdict = StateVerdict::kOutOfOrder;
+      ++counters_.stale_rejected;
+    } else if (mode_ == TimingMode::kRealtime && r.state_age_s > state_max_age_s_) {
+      // Lockstep runs on simulated time: there a wall-clock age means nothing.
+      r.verdict = StateVerdict::kStale;
+      ++counters_.stale_rejected;
+    } else {
+      r.verdict = StateVerdict::kFresh;
+      run_law(now, *state, slot, r);
+      return r;
+    }
+  }
+  // Lockstep answers states only; before the first state there is nothing to command and
+  // nothing is lost ("no value yet" is not "lost").
+  if (mode_ == TimingMode::kLockstep || !last_state_t_) return r;
+  if (++periods_without_state_ < missing_state_periods_) return r;
+  // No fresh state for too long: whatever the law would say is a guess. Stop pushing.
+  r.action = LoopAction::kFailsafe;
+  r.failsafe_started = !counters_.failsafe;
+  counters_.failsafe = true;
+  r.state_seq = last_used_seq_;
+  r.sim_time = *last_state_t_;
+  r.output.status = ControlStatus::kNoFreshState;  // zero thrust; the status carries the reason
+  r.output.beta_hat = law_.beta_hat();
+  return r;
+}
+
+void ControlLoop::run_law(const Instant& now, const StateInput& s, WriterSeq& slot, LoopResult& r) {
+  if (mode_ == TimingMode::kLockstep) {
+    if (last_period_start_ns_) periods_.add(now.monotonic_ns - *last_period_start_ns_);
+    last_period_start_ns_ = now.monotonic_ns;
+  }
+  const ReferenceSample ref = sample_reference(reference_, s.state.t);
+  // Lockstep: the nominal period, exactly as offline (bit-identical runs). Realtime: the simulated
+  // time between the states actually used, so a scheduling stall does not mis-integrate the
+  // integrals and the adaptation (bounded, so one outlier cannot kick them).
+  double dt = dt_;
+  if (mode_ == TimingMode::kRealtime && last_state_t_) dt = std::clamp(s.state.t - *last_state_t_, 0.2 * dt_, 5.0 * dt_);
+  last_state_t_ = s.state.t;
+  r.output = law_.step(dt, s.state, ref);
+  ++counters_.steps;
+  slot.last_seq = s.seq;
+  slot.last_use = counters_.steps;
+  last_used_seq_ = s.seq;
+  periods_without_state_ = 0;
+  r.failsafe_cleared = counters_.failsafe;
+  counters_.failsafe = false;
+  r.action = LoopAction::kCommand;
+  r.state_seq = s.seq;
+  r.sim_time = s.state.t;
+}
+
+}  // namespace auv::controller

@@ -1,0 +1,137 @@
+#pragma once
+/// The controller's loop without any I/O: pacing, the stale/out-of-order/missing-state watchdog,
+/// the zero-thrust failsafe and the period statistics around the core's APISM-FTC. Time comes in
+/// as an argument (the node reads the real clocks, tests pass a fake one); nothing here allocates
+/// or throws in a step.
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "auv/core/controller.hpp"
+#include "auv/io/config.hpp"
+#include "auv/node/runtime.hpp"
+
+namespace auv::controller {
+
+/// How the loop is paced.
+enum class TimingMode {
+  kRealtime,  ///< own fixed-rate loop on CLOCK_MONOTONIC (absolute deadlines), freshest state
+  kLockstep,  ///< exactly one command per state sample, for deterministic runs
+};
+
+/// A moment, read from both clocks at once.
+struct Instant {
+  std::int64_t monotonic_ns = 0;  ///< CLOCK_MONOTONIC (pacing, periods)
+  std::int64_t wall_ns = 0;       ///< CLOCK_REALTIME (the age of a state stamped by another process)
+};
+
+/// A valid state sample of this vehicle, as the loop needs it.
+struct StateInput {
+  std::uint64_t writer = 0;    ///< the writer that sent it (DDS publication handle); seqs are per writer
+  std::uint64_t seq = 0;       ///< the writer's sample counter (starts at 1 when the writer starts)
+  std::int64_t stamp_ns = 0;   ///< wall clock at publication (ns)
+  VehicleState state;          ///< η, ν, t (simulated s)
+};
+
+/// What the loop made of the state it was offered at a step.
+enum class StateVerdict {
+  kFresh,       ///< new, recent, in order: the law ran on it
+  kNone,        ///< nothing was offered
+  kStale,       ///< older than stack.state_max_age_s (realtime only)
+  kOutOfOrder,  ///< not newer than the last one used from the same writer
+};
+
+/// What a step asks the node to publish.
+enum class LoopAction {
+  kNone,      ///< nothing: no state yet ("no value yet"), lockstep waiting, or within the missing-state grace
+  kCommand,   ///< the law's command (output)
+  kFailsafe,  ///< zero thrust, status kNoFreshState: no fresh state for stack.missing_state_periods periods
+};
+
+/// One step's result.
+struct LoopResult {
+  LoopAction action = LoopAction::kNone;      ///< what to publish
+  StateVerdict verdict = StateVerdict::kNone; ///< what happened to the offered state
+  bool failsafe_started = false;              ///< this step engaged the failsafe (it was off)
+  bool failsafe_cleared = false;              ///< this step's fresh state ended the failsafe
+  double state_age_s = 0.0;                   ///< wall age of the offered state (s), for the log
+  std::uint64_t writer_last_seq = 0;          ///< last seq used from the offered state's writer (0: none)
+  std::uint64_t state_seq = 0;                ///< the state the command answers (failsafe: the last used)
+  double sim_time = 0.0;                      ///< simulated time of that state (s)
+  ControlOutput output;                       ///< kCommand: the law's; kFailsafe: zero thrust; else unset
+};
+
+/// The loop's counters. Overruns and DDS deadline misses are kept apart, never one over the other.
+struct LoopCounters {
+  std::uint64_t steps = 0;                ///< law steps run
+  std::uint64_t stale_rejected = 0;       ///< states refused as too old or out of order
+  std::uint64_t invalid_rejected = 0;     ///< samples the node's validation refused (count_invalid)
+  std::uint64_t overruns = 0;             ///< realtime periods whose work ran past the next deadline
+  std::uint64_t dds_deadline_misses = 0;  ///< the state reader's requested-deadline-missed total (DDS)
+  bool failsafe = false;                  ///< commanding zero thrust now
+};
+
+/// The control loop. Realtime: start(), then per period step() and next_wake(). Lockstep: step()
+/// on each state sample.
+class ControlLoop {
+ public:
+  /// Writers whose last sequence is remembered; a new one replaces the least recently used.
+  static constexpr std::size_t kMaxWriters = 8;
+
+  /// Law, reference, watchdog limits (config.stack) and control period from the configuration.
+  ControlLoop(const io::RunConfig& config, TimingMode mode);
+
+  /// Realtime: anchors the schedule at now; returns the first wake-up (monotonic ns).
+  std::int64_t start(std::int64_t now_monotonic_ns);
+  /// Realtime: after a period's work, at now: the next wake-up (monotonic ns). Work that ran past
+  /// it is an overrun: counted, and the schedule re-anchors on the period grid (no catch-up burst).
+  std::int64_t next_wake(std::int64_t now_monotonic_ns);
+
+  /// One step at now with the newest valid state taken since the last step (if any).
+  LoopResult step(const Instant& now, const std::optional<StateInput>& state);
+
+  /// Counts a sample the node's validation refused (non-finite…).
+  void count_invalid() { ++counters_.invalid_rejected; }
+  /// The state reader's DDS requested-deadline-missed total (kept apart from overruns).
+  void set_dds_deadline_misses(std::uint64_t total) { counters_.dds_deadline_misses = total; }
+  /// Ê for the allocation (active FTC); nullopt for the passive B⁺.
+  void set_effectiveness_estimate(const std::optional<Vec8>& e_hat) { law_.set_effectiveness_estimate(e_hat); }
+
+  /// Simulated time of the last state used (s); empty before the first.
+  std::optional<double> last_state_time() const { return last_state_t_; }
+  /// Counters so far.
+  const LoopCounters& counters() const { return counters_; }
+  /// Loop periods: realtime, between wake-ups; lockstep, between law steps.
+  const node::PeriodStats& periods() const { return periods_; }
+  /// The nominal control period (s).
+  double period_s() const { return dt_; }
+
+ private:
+  struct WriterSeq {
+    std::uint64_t writer = 0;
+    std::uint64_t last_seq = 0;
+    std::uint64_t last_use = 0;  // counters_.steps when last used; 0: nothing used from it yet
+  };
+  /// The writer's slot; a writer not seen before takes the least recently used one.
+  WriterSeq& writer_slot(std::uint64_t writer);
+  /// Runs the law on an accepted state and fills r.
+  void run_law(const Instant& now, const StateInput& s, WriterSeq& slot, LoopResult& r);
+
+  TimingMode mode_;
+  ReferenceParams reference_;
+  double dt_;                  // nominal control period (s)
+  std::int64_t period_ns_;     // the same, rounded (ns)
+  double state_max_age_s_;
+  int missing_state_periods_;
+  ApismController law_;
+  std::array<WriterSeq, kMaxWriters> writers_{};
+  std::optional<double> last_state_t_;
+  std::uint64_t last_used_seq_ = 0;
+  int periods_without_state_ = 0;
+  std::int64_t next_wake_ns_ = 0;
+  std::optional<std::int64_t> last_period_start_ns_;
+  node::PeriodStats periods_;
+  LoopCounters counters_;
+};
+
+}  // namespace auv::controller

@@ -1,0 +1,375 @@
+// ControlLoop, rule by rule, on a fake clock: no DDS, no process, no sleep.
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <new>
+#include <optional>
+
+#include <catch2/catch.hpp>
+
+#include "auv/core/reference.hpp"
+#include "auv/core/scenario.hpp"
+#include "control_loop.hpp"
+#include "loop_timing.hpp"
+
+// Counts every heap allocation of this test binary (for "no allocation in a step").
+namespace {
+std::atomic<std::size_t> g_allocations{0};
+}
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace auv::controller {
+namespace {
+
+constexpr std::int64_t kMs = 1'000'000;
+constexpr std::int64_t kPeriodNs = 10 * kMs;  // the default 100 Hz
+
+/// Both clocks, advanced by hand.
+struct FakeClock {
+  Instant now{5'000 * kMs, 1'700'000'000'000 * kMs};
+  void advance(std::int64_t ns) {
+    now.monotonic_ns += ns;
+    now.wall_ns += ns;
+  }
+};
+
+/// A state from `writer` with `seq` at simulated t, stamped `age_ns` before the clock's wall time.
+StateInput state(const FakeClock& clock, std::uint64_t writer, std::uint64_t seq, double t, std::int64_t age_ns = 0) {
+  StateInput s;
+  s.writer = writer;
+  s.seq = seq;
+  s.stamp_ns = clock.now.wall_ns - age_ns;
+  s.state.t = t;
+  s.state.eta << 0.1, -0.9, 1.1, 0.0, -0.2, 0.05;  // near the helix's start, not on it
+  return s;
+}
+
+io::RunConfig config() { return io::RunConfig{}; }  // the paper's defaults: 100 Hz, 0.1 s, 10 periods
+
+}  // namespace
+
+TEST_CASE("before the first state there is no command and no alarm", "[control_loop]") {
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  FakeClock clock;
+  loop.start(clock.now.monotonic_ns);
+  for (int i = 0; i < 100; ++i) {  // ten times the missing-state limit
+    const LoopResult r = loop.step(clock.now, std::nullopt);
+    CHECK(r.action == LoopAction::kNone);
+    CHECK(r.verdict == StateVerdict::kNone);
+    clock.advance(kPeriodNs);
+  }
+  CHECK_FALSE(loop.counters().failsafe);
+  CHECK(loop.counters().steps == 0);
+  CHECK_FALSE(loop.last_state_time().has_value());
+}
+
+TEST_CASE("a fresh state is commanded from and answered by its seq", "[control_loop]") {
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  FakeClock clock;
+  const LoopResult r = loop.step(clock.now, state(clock, 7, 1, 0.0, 2 * kMs));
+  CHECK(r.verdict == StateVerdict::kFresh);
+  CHECK(r.action == LoopAction::kCommand);
+  CHECK(r.state_seq == 1);
+  CHECK(r.output.status == ControlStatus::kOk);
+  CHECK(r.output.u.norm() > 0.0);
+  CHECK(r.state_age_s == Approx(0.002));
+  CHECK(loop.counters().steps == 1);
+  CHECK(loop.last_state_time() == 0.0);
+}
+
+TEST_CASE("realtime: state older than stack.state_max_age_s is refused and counted", "[control_loop]") {
+  io::RunConfig c = config();
+  c.stack.state_max_age_s = 0.05;
+  ControlLoop loop(c, TimingMode::kRealtime);
+  FakeClock clock;
+  LoopResult r = loop.step(clock.now, state(clock, 1, 1, 0.0, 51 * kMs));
+  CHECK(r.verdict == StateVerdict::kStale);
+  CHECK(r.action == LoopAction::kNone);  // and no state yet: no failsafe either
+  CHECK(loop.counters().stale_rejected == 1);
+  CHECK(loop.counters().steps == 0);
+  clock.advance(kPeriodNs);
+  r = loop.step(clock.now, state(clock, 1, 2, 0.01, 49 * kMs));
+  CHECK(r.verdict == StateVerdict::kFresh);
+  CHECK(r.action == LoopAction::kCommand);
+  CHECK(loop.counters().stale_rejected == 1);
+}
+
+TEST_CASE("lockstep: the wall-clock age does not matter", "[control_loop]") {
+  ControlLoop loop(config(), TimingMode::kLockstep);
+  FakeClock clock;
+  const LoopResult r = loop.step(clock.now, state(clock, 1, 1, 0.0, 10'000 * kMs));
+  CHECK(r.verdict == StateVerdict::kFresh);
+  CHECK(r.action == LoopAction::kCommand);
+  CHECK(loop.counters().stale_rejected == 0);
+}
+
+TEST_CASE("after stack.missing_state_periods without fresh state: zero thrust and the failsafe, cleared by the next",
+          "[control_loop]") {
+  io::RunConfig c = config();
+  c.stack.missing_state_periods = 4;
+  ControlLoop loop(c, TimingMode::kRealtime);
+  FakeClock clock;
+  loop.start(clock.now.monotonic_ns);
+  REQUIRE(loop.step(clock.now, state(clock, 1, 1, 0.0)).action == LoopAction::kCommand);
+  for (int i = 1; i < 4; ++i) {  // the grace: periods 1..3 without state
+    clock.advance(kPeriodNs);
+    const LoopResult r = loop.step(clock.now, std::nullopt);
+    CHECK(r.action == LoopAction::kNone);
+    CHECK_FALSE(loop.counters().failsafe);
+  }
+  clock.advance(kPeriodNs);
+  LoopResult r = loop.step(clock.now, std::nullopt);  // the 4th
+  CHECK(r.action == LoopAction::kFailsafe);
+  CHECK(r.failsafe_started);
+  CHECK(loop.counters().failsafe);
+  CHECK(r.output.u.isZero(0.0));
+  CHECK(r.output.status == ControlStatus::kNoFreshState);
+  CHECK(r.state_seq == 1);   // answers the last state used
+  CHECK(r.sim_time == 0.0);  // at its time
+  CHECK(controller_timing(loop, 0).zero_thrust_failsafe);
+  clock.advance(kPeriodNs);
+  r = loop.step(clock.now, std::nullopt);  // still zero, not "started" again
+  CHECK(r.action == LoopAction::kFailsafe);
+  CHECK_FALSE(r.failsafe_started);
+  // A stale state does not end it.
+  clock.advance(kPeriodNs);
+  r = loop.step(clock.now, state(clock, 1, 2, 0.06, 500 * kMs));
+  CHECK(r.verdict == StateVerdict::kStale);
+  CHECK(r.action == LoopAction::kFailsafe);
+  clock.advance(kPeriodNs);
+  r = loop.step(clock.now, state(clock, 1, 3, 0.07));
+  CHECK(r.action == LoopAction::kCommand);
+  CHECK(r.failsafe_cleared);
+  CHECK_FALSE(loop.counters().failsafe);
+  CHECK_FALSE(controller_timing(loop, 0).zero_thrust_failsafe);
+  // The grace starts again from this state.
+  for (int i = 1; i < 4; ++i) {
+    clock.advance(kPeriodNs);
+    CHECK(loop.step(clock.now, std::nullopt).action == LoopAction::kNone);
+  }
+  clock.advance(kPeriodNs);
+  CHECK(loop.step(clock.now, std::nullopt).action == LoopAction::kFailsafe);
+}
+
+TEST_CASE("lockstep never enters the failsafe: it answers states only", "[control_loop]") {
+  io::RunConfig c = config();
+  c.stack.missing_state_periods = 2;
+  ControlLoop loop(c, TimingMode::kLockstep);
+  FakeClock clock;
+  REQUIRE(loop.step(clock.now, state(clock, 1, 1, 0.0)).action == LoopAction::kCommand);
+  for (int i = 0; i < 10; ++i) {
+    clock.advance(kPeriodNs);
+    CHECK(loop.step(clock.now, std::nullopt).action == LoopAction::kNone);
+  }
+  CHECK_FALSE(loop.counters().failsafe);
+}
+
+TEST_CASE("an out-of-order state from the same writer is refused and counted", "[control_loop]") {
+  for (const TimingMode mode : {TimingMode::kRealtime, TimingMode::kLockstep}) {
+    ControlLoop loop(config(), mode);
+    FakeClock clock;
+    REQUIRE(loop.step(clock.now, state(clock, 3, 5, 0.05)).action == LoopAction::kCommand);
+    clock.advance(kPeriodNs);
+    LoopResult r = loop.step(clock.now, state(clock, 3, 4, 0.04));  // older
+    CHECK(r.verdict == StateVerdict::kOutOfOrder);
+    CHECK(r.action == LoopAction::kNone);
+    CHECK(r.writer_last_seq == 5);
+    r = loop.step(clock.now, state(clock, 3, 5, 0.05));  // the same again
+    CHECK(r.verdict == StateVerdict::kOutOfOrder);
+    CHECK(loop.counters().stale_rejected == 2);
+    CHECK(loop.counters().steps == 1);
+    r = loop.step(clock.now, state(clock, 3, 6, 0.06));
+    CHECK(r.verdict == StateVerdict::kFresh);
+  }
+}
+
+TEST_CASE("a restarted plant (a new writer whose seq starts at 1 again) is commanded from", "[control_loop]") {
+  for (const TimingMode mode : {TimingMode::kRealtime, TimingMode::kLockstep}) {
+    ControlLoop loop(config(), mode);
+    FakeClock clock;
+    loop.start(clock.now.monotonic_ns);
+    const std::uint64_t old_plant = 0x1111, new_plant = 0x2222;
+    for (std::uint64_t seq = 1; seq <= 500; ++seq) {
+      REQUIRE(loop.step(clock.now, state(clock, old_plant, seq, 0.01 * static_cast<double>(seq - 1))).action ==
+              LoopAction::kCommand);
+      clock.advance(kPeriodNs);
+    }
+    // The old plant dies (kill -9): periods without state, then (realtime) the failsafe.
+    for (int i = 0; i < 20; ++i) {
+      loop.step(clock.now, std::nullopt);
+      clock.advance(kPeriodNs);
+    }
+    CHECK(loop.counters().failsafe == (mode == TimingMode::kRealtime));
+    // The new plant starts over: seq 1, t = 0.
+    for (std::uint64_t seq = 1; seq <= 3; ++seq) {
+      const LoopResult r = loop.step(clock.now, state(clock, new_plant, seq, 0.01 * static_cast<double>(seq - 1)));
+      CHECK(r.verdict == StateVerdict::kFresh);
+      CHECK(r.action == LoopAction::kCommand);
+      CHECK(r.state_seq == seq);
+      CHECK(r.output.status == ControlStatus::kOk);
+      clock.advance(kPeriodNs);
+    }
+    CHECK_FALSE(loop.counters().failsafe);
+    CHECK(loop.counters().stale_rejected == 0);
+    // A late sample of the old writer is still judged against the old writer's sequence.
+    CHECK(loop.step(clock.now, state(clock, old_plant, 499, 4.98)).verdict == StateVerdict::kOutOfOrder);
+    CHECK(loop.step(clock.now, state(clock, new_plant, 4, 0.03)).verdict == StateVerdict::kFresh);
+  }
+}
+
+TEST_CASE("more writers than slots: the least recently used one is forgotten, the rest are kept", "[control_loop]") {
+  ControlLoop loop(config(), TimingMode::kLockstep);
+  FakeClock clock;
+  double t = 0.0;
+  for (std::uint64_t w = 1; w <= ControlLoop::kMaxWriters; ++w)
+    REQUIRE(loop.step(clock.now, state(clock, w, 10, t += 0.01)).verdict == StateVerdict::kFresh);
+  REQUIRE(loop.step(clock.now, state(clock, 1, 11, t += 0.01)).verdict == StateVerdict::kFresh);  // 1 is recent now
+  REQUIRE(loop.step(clock.now, state(clock, 100, 1, t += 0.01)).verdict == StateVerdict::kFresh);  // evicts 2
+  CHECK(loop.step(clock.now, state(clock, 1, 11, t)).verdict == StateVerdict::kOutOfOrder);
+  CHECK(loop.step(clock.now, state(clock, 3, 10, t)).verdict == StateVerdict::kOutOfOrder);
+  CHECK(loop.step(clock.now, state(clock, 100, 1, t)).verdict == StateVerdict::kOutOfOrder);
+  CHECK(loop.step(clock.now, state(clock, 2, 10, t += 0.01)).verdict == StateVerdict::kFresh);  // forgotten
+}
+
+TEST_CASE("an overrun is counted and the schedule re-anchors on the period grid (no burst)", "[control_loop]") {
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  const std::int64_t t0 = 1'000 * kMs;
+  std::int64_t wake = loop.start(t0);
+  CHECK(wake == t0 + kPeriodNs);
+  // On time: the work took 1 ms.
+  wake = loop.next_wake(wake + kMs);
+  CHECK(wake == t0 + 2 * kPeriodNs);
+  CHECK(loop.counters().overruns == 0);
+  // A 35 ms stall: the next wake-ups at +30 and +40 are in the past.
+  const std::int64_t after = wake + 35 * kMs;
+  wake = loop.next_wake(after);
+  CHECK(loop.counters().overruns == 1);
+  CHECK(wake > after);
+  CHECK(wake <= after + kPeriodNs);
+  CHECK((wake - t0) % kPeriodNs == 0);  // still on the grid
+  CHECK(wake == t0 + 6 * kPeriodNs);
+  // Then on time again: one period later, not a catch-up burst of the missed ones.
+  wake = loop.next_wake(wake + kMs);
+  CHECK(wake == t0 + 7 * kPeriodNs);
+  CHECK(loop.counters().overruns == 1);
+}
+
+TEST_CASE("overruns and DDS deadline misses are kept apart and both published", "[control_loop]") {
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  FakeClock clock;
+  std::int64_t wake = loop.start(clock.now.monotonic_ns);
+  wake = loop.next_wake(wake + 3 * kPeriodNs);  // one overrun
+  wake = loop.next_wake(wake + 3 * kPeriodNs);  // two
+  loop.set_dds_deadline_misses(5);              // the reader's total, read after the overruns
+  CHECK(loop.counters().overruns == 2);
+  CHECK(loop.counters().dds_deadline_misses == 5);
+  loop.set_dds_deadline_misses(6);  // the DDS total moves on: the overruns stay
+  CHECK(loop.counters().overruns == 2);
+  const dds::ControllerTiming t = controller_timing(loop, 0);
+  CHECK(t.deadline_misses == 8);  // until ControllerTiming carries loop_overruns: their sum
+  const ControlOutput out;
+  const auv_msgs_ControllerStatus msg = dds::to_status_msg(out, t, 1, 1, 0.0);
+  CHECK(msg.deadline_misses == 8);
+}
+
+TEST_CASE("realtime period statistics: mean, max and jitter of the wake-ups", "[control_loop]") {
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  FakeClock clock;
+  loop.step(clock.now, std::nullopt);
+  for (const std::int64_t p : {10 * kMs, 10 * kMs, 14 * kMs, 6 * kMs}) {
+    clock.advance(p);
+    loop.step(clock.now, std::nullopt);
+  }
+  CHECK(loop.periods().count() == 4);
+  CHECK(loop.periods().mean_ns() == 10 * kMs);
+  CHECK(loop.periods().max_ns() == 14 * kMs);
+  // The sample standard deviation of {10, 10, 14, 6} ms: sqrt(32/3) ms.
+  CHECK(static_cast<double>(loop.periods().jitter_ns()) == Approx(std::sqrt(32.0 / 3.0) * 1e6).epsilon(1e-6));
+  const dds::ControllerTiming t = controller_timing(loop, 0);
+  CHECK(t.period_mean_ns == 10 * kMs);
+  CHECK(t.period_max_ns == 14 * kMs);
+  CHECK(t.period_jitter_ns == loop.periods().jitter_ns());
+}
+
+TEST_CASE("lockstep period statistics are measured between law steps and published", "[control_loop]") {
+  ControlLoop loop(config(), TimingMode::kLockstep);
+  FakeClock clock;
+  for (std::uint64_t seq = 1; seq <= 5; ++seq) {
+    loop.step(clock.now, state(clock, 1, seq, 0.01 * static_cast<double>(seq - 1)));
+    loop.step(clock.now, std::nullopt);  // idle polls between states are not periods
+    clock.advance(seq % 2 == 0 ? 2 * kMs : kMs / 2);
+  }
+  CHECK(loop.periods().count() == 4);
+  CHECK(loop.periods().max_ns() == 2 * kMs);
+  const dds::ControllerTiming t = controller_timing(loop, 0);
+  CHECK(t.period_mean_ns == (kMs / 2 + 2 * kMs + kMs / 2 + 2 * kMs) / 4);
+  CHECK(t.period_max_ns == 2 * kMs);
+  CHECK(t.period_jitter_ns > 0);
+}
+
+TEST_CASE("dt: lockstep the nominal period, realtime the sim-time gap clamped to 0.2..5 periods", "[control_loop]") {
+  const io::RunConfig c = config();
+  const double dt = 1.0 / c.scenario.controller_rate_hz;
+  // The law stepped by hand with the dts the rules give; the loop must produce the same commands bit for bit.
+  auto reference_run = [&](const double (&dts)[4], const double (&ts)[4]) {
+    ApismController law(nominal_model(c.scenario), thruster_matrix(c.scenario), controller_params(c.scenario));
+    law.allocator().set_strategy(c.scenario.allocation);
+    FakeClock clock;
+    Vec8 u = Vec8::Zero();
+    for (int i = 0; i < 4; ++i)
+      u = law.step(dts[i], state(clock, 1, 1, ts[i]).state, sample_reference(c.scenario.reference, ts[i])).u;
+    return u;
+  };
+  auto loop_run = [&](TimingMode mode, const double (&ts)[4]) {
+    ControlLoop loop(c, mode);
+    FakeClock clock;
+    Vec8 u = Vec8::Zero();
+    for (int i = 0; i < 4; ++i) {
+      u = loop.step(clock.now, state(clock, 1, static_cast<std::uint64_t>(i + 1), ts[i])).output.u;
+      clock.advance(kPeriodNs);
+    }
+    return u;
+  };
+  // Gaps: 0.5 s (a stall), 1e-4 s (a burst), exactly one period.
+  const double ts[4] = {0.0, 0.5, 0.5001, 0.5001 + dt};
+  const double realtime_dts[4] = {dt, 5.0 * dt, 0.2 * dt, 0.5001 + dt - 0.5001};
+  const double lockstep_dts[4] = {dt, dt, dt, dt};
+  const Vec8 realtime = loop_run(TimingMode::kRealtime, ts);
+  const Vec8 lockstep = loop_run(TimingMode::kLockstep, ts);
+  CHECK(realtime == reference_run(realtime_dts, ts));
+  CHECK(lockstep == reference_run(lockstep_dts, ts));
+  CHECK(realtime != lockstep);  // the rules differ observably
+}
+
+TEST_CASE("a step allocates nothing", "[control_loop]") {
+  {
+    const std::size_t before = g_allocations.load();
+    int* volatile p = new int(1);
+    delete p;
+    REQUIRE(g_allocations.load() == before + 1);  // the counter sees allocations
+  }
+  for (const TimingMode mode : {TimingMode::kRealtime, TimingMode::kLockstep}) {
+    ControlLoop loop(config(), mode);
+    FakeClock clock;
+    std::int64_t wake = loop.start(clock.now.monotonic_ns);
+    const StateInput s1 = state(clock, 1, 1, 0.0), s2 = state(clock, 2, 1, 0.01);
+    const std::size_t before = g_allocations.load();
+    loop.step(clock.now, s1);
+    loop.step(clock.now, s1);  // out of order
+    loop.step(clock.now, s2);  // a new writer
+    for (int i = 0; i < 20; ++i) {
+      clock.advance(kPeriodNs);
+      loop.step(clock.now, std::nullopt);  // into the failsafe (realtime)
+      wake = loop.next_wake(wake + 3 * kPeriodNs);
+    }
+    CHECK(g_allocations.load() == before);
+  }
+}
+
+}  // namespace auv::controller
