@@ -3,3 +3,9 @@
 add_executable(controller_tests test_main.cpp test_control_loop.cpp)
 target_link_libraries(controller_tests PRIVATE auv_control_loop auv_dds Catch2::Catch2 auv_warnings)
 catch_discover_tests(controller_tests PROPERTIES LABELS controller)
+
+# A realtime controller and a plant that is killed (-9) and started again (DDS domain 218).
+add_test(NAME controller_plant_restart
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plant_restart_test.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 218
+                 ${CMAKE_CURRENT_BINARY_DIR}/work_plant_restart)
+set_tests_properties(controller_plant_restart PROPERTIES LABELS stack TIMEOUT 180 RUN_SERIAL TRUE)
