@@ -98,6 +98,16 @@ TEST_CASE("realtime: state older than stack.state_max_age_s is refused and count
   CHECK(r.verdict == StateVerdict::kFresh);
   CHECK(r.action == LoopAction::kCommand);
   CHECK(loop.counters().stale_rejected == 1);
+  CHECK(controller_timing(loop, 0).stale_rejected == 1);  // and reported
+}
+
+TEST_CASE("samples the node's validation refused are counted and reported", "[control_loop]") {
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  loop.count_invalid();
+  loop.count_invalid();
+  CHECK(loop.counters().invalid_rejected == 2);
+  CHECK(controller_timing(loop, 0).nonfinite_rejected == 2);
+  CHECK(loop.counters().stale_rejected == 0);
 }
 
 TEST_CASE("lockstep: the wall-clock age does not matter", "[control_loop]") {
