@@ -64,7 +64,7 @@ int ControllerNode::run() {
   (void)dds_wait_for_acks(status_writer_.handle(), DDS_SECS(2));
   const LoopCounters& c = loop_.counters();
   const node::PeriodStats& p = loop_.periods();
-  spdlog::info("controller stopped after {} steps: {} stale and {} invalid states refused, {} deadline misses, "
+  spdlog::info("controller stopped after {} steps: {} stale and {} invalid states refused, {} state deadline misses (DDS), "
                "{} loop overruns, period mean {:.3f} ms, max {:.3f} ms, jitter {:.3f} ms",
                c.steps, c.stale_rejected, c.invalid_rejected, c.dds_deadline_misses, c.overruns,
                static_cast<double>(p.mean_ns()) * 1e-6, static_cast<double>(p.max_ns()) * 1e-6,
