@@ -97,7 +97,8 @@ void ControllerNode::publish(const LoopResult& r) {
                                        ++command_seq_, r.state_seq);
   if (const dds_return_t rc = command_writer_.write(cmd); rc != DDS_RETCODE_OK)
     spdlog::error("ThrusterCommand write failed: {}", dds_strretcode(rc));
-  const auto st = dds::to_status_msg(r.output, controller_timing(loop_, compute_time_ns_), config_.stack.vehicle_id, ++status_seq_, r.sim_time);
+  const auto st = dds::to_status_msg(r.output, controller_timing(loop_, compute_time_ns_), config_.stack.vehicle_id,
+                                    ++status_seq_, r.sim_time);
   if (const dds_return_t rc = status_writer_.write(st); rc != DDS_RETCODE_OK)
     spdlog::error("ControllerStatus write failed: {}", dds_strretcode(rc));
 }
