@@ -1,7 +1,9 @@
 #include "plant_node.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -16,6 +18,24 @@ using std::chrono::nanoseconds;
 
 constexpr dds_attach_t kCommandToken = 1;
 constexpr std::int64_t kSpinNs = 300'000;  // lockstep: poll this long before blocking
+// Every wait outside the loop is cut into slices this long so that it sees a stop request: the
+// signal handler only sets a flag, and a wait that never looks at it ignores SIGTERM.
+constexpr nanoseconds kStopCheck = std::chrono::milliseconds(20);
+// After a stop request the recorder still gets this long to acknowledge the last samples.
+constexpr nanoseconds kStopGrace = std::chrono::milliseconds(200);
+// Bound on the end-of-run wait for acknowledgements when nobody asks us to stop.
+constexpr nanoseconds kAckTimeout = std::chrono::seconds(5);
+
+// Polls done() until it holds, timeout passes or a stop is requested; true when done() held.
+template <class Done>
+bool wait_unless_stopped(Done&& done, nanoseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!done()) {
+    if (node::stop_requested() || std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -114,9 +134,20 @@ bool PlantNode::wait_for_peers() {
       std::max(0, options_.expect_readers - 1 + (config_.scenario.controller.active_allocation ? 1 : 0)));
   spdlog::info("waiting for {} state reader(s), {} telemetry reader(s) and a command writer (up to {:.0f} s)",
                options_.expect_readers, status_readers, options_.startup_timeout_s);
-  if (!state_writer_.wait_for_readers(static_cast<std::uint32_t>(options_.expect_readers), remaining()) ||
-      !status_writer_.wait_for_readers(status_readers, remaining()) ||
-      !command_reader_.wait_for_writers(1, remaining())) {
+  // Not the dds layer's wait_for_readers/wait_for_writers: those do not look at the stop flag, so a
+  // SIGTERM during the startup wait was ignored for up to --startup-timeout.
+  const auto readers = [](const auto& writer) { return writer.publication_matched_status().current_count; };
+  const bool matched =
+      wait_unless_stopped([&] { return readers(state_writer_) >= static_cast<std::uint32_t>(options_.expect_readers); },
+                          remaining()) &&
+      wait_unless_stopped([&] { return readers(status_writer_) >= status_readers; }, remaining()) &&
+      wait_unless_stopped([&] { return command_reader_.subscription_matched_status().current_count >= 1; },
+                          remaining());
+  if (node::stop_requested()) {
+    spdlog::info("stop requested while waiting for peers");
+    return false;
+  }
+  if (!matched) {
     spdlog::error("peers did not appear within {:.0f} s: state readers {}, command writers {}",
                   options_.startup_timeout_s, state_writer_.publication_matched_status().current_count,
                   command_reader_.subscription_matched_status().current_count);
@@ -124,8 +155,10 @@ bool PlantNode::wait_for_peers() {
   }
   if (options_.expect_faults) {
     spdlog::info("waiting for the fault timeline");
-    if (!fault_reader_.wait_for_writers(1, remaining())) {
-      spdlog::error("no fault service appeared within {:.0f} s", options_.startup_timeout_s);
+    if (!wait_unless_stopped([&] { return fault_reader_.subscription_matched_status().current_count >= 1; },
+                             remaining())) {
+      if (node::stop_requested()) spdlog::info("stop requested while waiting for the fault service");
+      else spdlog::error("no fault service appeared within {:.0f} s", options_.startup_timeout_s);
       return false;
     }
     // Transient-local history arrives shortly after matching; timeline_size says when it is whole.
@@ -134,7 +167,11 @@ bool PlantNode::wait_for_peers() {
     for (;;) {
       poll_faults();
       if (timeline_size_ > 0 && static_cast<int>(faults_.size()) >= timeline_size_) break;
-      if (remaining() <= nanoseconds(0) || node::stop_requested()) {
+      if (node::stop_requested()) {
+        spdlog::info("stop requested while waiting for the fault timeline");
+        return false;
+      }
+      if (remaining() <= nanoseconds(0)) {
         spdlog::error("fault timeline incomplete: {} of {} events", faults_.size(), timeline_size_);
         return false;
       }
@@ -146,7 +183,8 @@ bool PlantNode::wait_for_peers() {
 }
 
 int PlantNode::run() {
-  if (!wait_for_peers()) return 1;
+  // A stop before the run started is a clean stop, not a failure.
+  if (!wait_for_peers()) return node::stop_requested() ? 0 : 1;
   const int rc = options_.mode == TimingMode::kLockstep ? run_lockstep() : run_realtime();
   flush();
   spdlog::info("plant done at t = {:.3f} s: {} steps, {} states, {} commands applied, {} rejected, {} failsafe "
@@ -279,10 +317,26 @@ int PlantNode::run_realtime() {
 }
 
 void PlantNode::flush() {
-  // Every sample must reach the recorder before this process goes: wait for the acknowledgements.
+  // Every sample should reach the recorder before this process goes: wait for the acknowledgements,
+  // in slices, because a recorder slow to acknowledge used to hold a SIGTERM-ed plant here for up to
+  // 5 s per writer (the cause of "the lockstep plant ignored SIGTERM right after its last state").
+  // After a stop request the recorder gets kStopGrace more, then we leave.
+  const auto start = std::chrono::steady_clock::now();
+  std::optional<std::chrono::steady_clock::time_point> stop_deadline;
   for (dds_entity_t w : {state_writer_.handle(), status_writer_.handle()}) {
-    const dds_return_t rc = dds_wait_for_acks(w, DDS_SECS(5));
-    if (rc != DDS_RETCODE_OK) spdlog::warn("not every sample was acknowledged: {}", dds_strretcode(rc));
+    dds_return_t rc = DDS_RETCODE_TIMEOUT;
+    for (;;) {
+      const auto now = std::chrono::steady_clock::now();
+      if (node::stop_requested() && !stop_deadline) stop_deadline = now + kStopGrace;
+      const auto until = stop_deadline ? std::min(*stop_deadline, start + kAckTimeout) : start + kAckTimeout;
+      if (now >= until) break;
+      const auto slice = std::min<nanoseconds>(kStopCheck, until - now);
+      rc = dds_wait_for_acks(w, slice.count());
+      if (rc != DDS_RETCODE_TIMEOUT) break;
+    }
+    if (rc != DDS_RETCODE_OK)
+      spdlog::warn("not every sample was acknowledged{}: {}", stop_deadline ? " (stop requested)" : "",
+                   dds_strretcode(rc));
   }
 }
 

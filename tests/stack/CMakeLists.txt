@@ -6,6 +6,10 @@ set(_stack_bin ${CMAKE_BINARY_DIR}/bin)
 add_executable(rogue_publisher rogue_publisher.cpp)
 target_link_libraries(rogue_publisher PRIVATE auv_dds auv_warnings)
 set_target_properties(rogue_publisher PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# A recorder that stops acknowledging (the plant_sigterm case).
+add_executable(stalled_reader stalled_reader.cpp)
+target_link_libraries(stalled_reader PRIVATE auv_dds auv_warnings)
+set_target_properties(stalled_reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(_stack_cases
   "lockstep_fault1 211 300"
   "lockstep_fault2 212 300"
@@ -13,7 +17,8 @@ set(_stack_cases
   "realtime_healthy 213 180"
   "bad_config 214 60"
   "stop 215 120"
-  "rejects_nonfinite 217 120")
+  "rejects_nonfinite 217 120"
+  "plant_sigterm 222 240")
 foreach(_case IN LISTS _stack_cases)
   separate_arguments(_parts UNIX_COMMAND "${_case}")
   list(GET _parts 0 _name)

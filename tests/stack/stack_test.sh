@@ -150,6 +150,51 @@ case "$case_name" in
       "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if float(x['t']) >= 6]; e=max(abs(float(x[k])) for x in r for k in ('err_x','err_y','err_z')) if r else 1e9; print('  max position error after 6 s:', e); sys.exit(0 if e < 0.1 else 1)" \
       "$work/stack/timeseries.csv"
     ;;
+  plant_sigterm)
+    # A SIGTERM must end the plant promptly wherever it waits. The end-of-run wait for the
+    # recorder's acknowledgements used to hold it up to 5 s per writer without looking at the stop
+    # flag, and the startup wait up to --startup-timeout. A stalled recorder (a reliable reader that
+    # never acknowledges) makes the first one certain instead of one run in four.
+    bound_ms=3000  # the fix gives the recorder 200 ms, then Cyclone lingers up to 1 s on unacknowledged data
+    "$bin/auv-sim" check --scenario fault1 --duration 3 --write "$work/config.yaml" > /dev/null
+    common=(--scenario "$work/config.yaml" --domain "$domain")
+    gone_within() {  # pid bound_ms: polls until the process is gone; prints the time taken in ms
+      local p=$1 t0 t1; t0=$(date +%s%N)
+      while kill -0 "$p" 2>/dev/null && [ $(( ($(date +%s%N) - t0) / 1000000 )) -lt 15000 ]; do sleep 0.01; done
+      t1=$(date +%s%N); echo $(( (t1 - t0) / 1000000 ))
+    }
+    wait_log() {  # file pattern pid: bounded wait (60 s) until pattern is in file or pid is gone
+      for _ in $(seq 1 6000); do grep -q "$2" "$1" 2>/dev/null && return 0; kill -0 "$3" 2>/dev/null || return 1; sleep 0.01; done
+      return 1
+    }
+    for i in 1 2 3 4; do
+      run="$work/run$i"; mkdir -p "$run/logs"
+      "$bin/stalled_reader" "$domain" > "$run/logs/stalled.log" 2>&1 & sp=$!
+      "$bin/auv-monitor" "${common[@]}" --out "$run" > "$run/logs/monitor.log" 2>&1 & mp=$!
+      "$bin/auv-faults" "${common[@]}" > "$run/logs/faults.log" 2>&1 & fp=$!
+      "$bin/auv-controller" "${common[@]}" --mode lockstep > "$run/logs/controller.log" 2>&1 & cp=$!
+      "$bin/auv-plant" "${common[@]}" --mode lockstep --expect-readers 2 --expect-faults > "$run/logs/plant.log" 2>&1 & pp=$!
+      # The plant logs this line right after its last state's period: the moment the issue saw.
+      check "run $i: the plant reached the end of its run" wait_log "$run/logs/plant.log" "lockstep: " $pp
+      kill -TERM $pp 2>/dev/null
+      ms=$(gone_within $pp)
+      wait $pp; r=$?
+      echo "  run $i: plant exited $r, $ms ms after SIGTERM"
+      check "run $i: the plant exits within $bound_ms ms of a SIGTERM right after its last state" test "$ms" -le "$bound_ms"
+      check "run $i: the plant's exit status is 0" test "$r" -eq 0
+      kill -TERM $mp $cp $fp $sp 2>/dev/null
+      wait $mp $cp $fp $sp 2>/dev/null
+    done
+    # The startup wait: a plant whose peers never come.
+    "$bin/auv-plant" "${common[@]}" --mode lockstep --expect-readers 2 --startup-timeout 60 > "$work/alone.log" 2>&1 & pp=$!
+    check "a plant alone waits for its peers" wait_log "$work/alone.log" "waiting for" $pp
+    kill -TERM $pp 2>/dev/null
+    ms=$(gone_within $pp)
+    wait $pp; r=$?
+    echo "  alone: plant exited $r, $ms ms after SIGTERM"
+    check "a plant waiting for peers exits within $bound_ms ms of a SIGTERM" test "$ms" -le "$bound_ms"
+    check "a plant stopped before its run exits 0" test "$r" -eq 0
+    ;;
   *) echo "unknown case $case_name"; exit 2 ;;
 esac
 finish
