@@ -1,5 +1,7 @@
 #include "fault_service.hpp"
 
+#include <array>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -32,6 +34,72 @@ FaultService::FaultService(int domain, std::int32_t vehicle_id)
       participant_(static_cast<dds_domainid_t>(domain)),
       topic_(participant_, dds::kFaultCommandTopic),
       writer_(participant_, topic_, writer_qos()) {}
+
+std::set<std::int32_t> FaultService::scan_held_event_ids(std::chrono::nanoseconds window) {
+  // A reader of our own, only for the scan: the history of every live injector arrives shortly after
+  // it matches them (TRANSIENT_LOCAL). Our writer has written nothing yet, so all of it is theirs.
+  dds::DataReader<auv_msgs_FaultCommand> reader(participant_, topic_, dds::fault_command_qos());
+  std::set<std::int32_t> ids;
+  std::set<dds_instance_handle_t> writers;
+  const auto until = std::chrono::steady_clock::now() + window;
+  for (;;) {
+    reader.take_each([&](const auv_msgs_FaultCommand& msg, const dds_sample_info_t& info) {
+      // The raw key, valid or not: an id to keep clear of either way.
+      if (msg.vehicle_id != vehicle_id_) return;
+      ids.insert(msg.event_id);
+      writers.insert(info.publication_handle);
+    });
+    if (node::stop_requested() || std::chrono::steady_clock::now() >= until) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  spdlog::info("scanned {} for {:.1f} s: {} event(s) of vehicle {} held by {} other injector(s){}",
+               dds::kFaultCommandTopic, std::chrono::duration<double>(window).count(), ids.size(), vehicle_id_,
+               writers.size(), ids.empty() ? std::string() : fmt::format(", highest event_id {}", *ids.rbegin()));
+  return ids;
+}
+
+bool FaultService::plant_matched() const {
+  std::array<dds_instance_handle_t, 64> handles{};
+  const dds_return_t n = dds_get_matched_subscriptions(writer_.handle(), handles.data(), handles.size());
+  if (n <= 0) return false;
+  std::vector<dds_guid_t> fault_readers;
+  for (dds_return_t i = 0; i < n && static_cast<std::size_t>(i) < handles.size(); ++i) {
+    if (dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(writer_.handle(), handles[i])) {
+      fault_readers.push_back(ep->participant_key);
+      dds_builtintopic_free_endpoint(ep);
+    }
+  }
+  // Which of those participants also write vehicle states: DDS's built-in publication topic says.
+  const dds_entity_t builtin = dds_create_reader(participant_.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+  if (builtin < 0) return false;
+  bool found = false;
+  constexpr std::size_t kMax = 256;
+  std::array<void*, kMax> buf{};
+  std::array<dds_sample_info_t, kMax> info{};
+  const dds_return_t got = dds_read(builtin, buf.data(), info.data(), kMax, kMax);
+  for (dds_return_t i = 0; i < got && !found; ++i) {
+    if (!info[static_cast<std::size_t>(i)].valid_data) continue;
+    const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(buf[static_cast<std::size_t>(i)]);
+    if (ep->topic_name == nullptr || std::strcmp(ep->topic_name, dds::kVehicleStateTopic) != 0) continue;
+    for (const dds_guid_t& p : fault_readers)
+      if (std::memcmp(p.v, ep->participant_key.v, sizeof p.v) == 0) found = true;
+  }
+  if (got > 0) (void)dds_return_loan(builtin, buf.data(), got);
+  (void)dds_delete(builtin);
+  return found;
+}
+
+bool FaultService::wait_for_plant(std::chrono::nanoseconds timeout) {
+  spdlog::info("waiting up to {:.1f} s for a plant (a {} reader that writes {})",
+               std::chrono::duration<double>(timeout).count(), dds::kFaultCommandTopic, dds::kVehicleStateTopic);
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (!plant_matched()) {
+    if (node::stop_requested() || std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(kPollInterval);
+  }
+  spdlog::info("a plant matched ({} reader(s) in all)", matched_readers());
+  return true;
+}
 
 bool FaultService::wait_for_readers(std::uint32_t count, std::chrono::nanoseconds timeout) {
   spdlog::info("waiting up to {:.1f} s for {} reader(s) of {}", std::chrono::duration<double>(timeout).count(),

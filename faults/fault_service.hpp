@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
+#include <set>
 #include <vector>
 
 #include "auv/core/faults.hpp"
@@ -16,6 +17,17 @@ class FaultService {
  public:
   /// Joins domain and creates the writer (dds::fault_command_qos, no auto-dispose); throws std::runtime_error.
   FaultService(int domain, std::int32_t vehicle_id);
+
+  /// Reads the topic's transient-local history for window (wall time; ends early on a stop request) and
+  /// returns the event ids other injectors hold for this vehicle (empty when none). Call before publish.
+  std::set<std::int32_t> scan_held_event_ids(std::chrono::nanoseconds window);
+
+  /// True when a plant (or bridge) matched: a participant with a reader of this topic that also
+  /// writes auv_VehicleState. A monitor or an auv-tap alone does not count.
+  bool plant_matched() const;
+
+  /// Polls (bounded; ends early on a stop request) until plant_matched(); true when it did.
+  bool wait_for_plant(std::chrono::nanoseconds timeout);
 
   /// Polls (bounded) until at least count readers matched; logs the outcome; true when they did.
   bool wait_for_readers(std::uint32_t count, std::chrono::nanoseconds timeout);

@@ -18,8 +18,12 @@
 
 namespace {
 
-constexpr int kExitDdsError = 1;
+constexpr int kExitDdsError = 1;  // also: no plant matched (the injection reached nothing)
 constexpr int kExitBadInput = 2;
+
+std::chrono::nanoseconds seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
+}
 
 // Reads a numeric option into an optional only when it was given, so "absent" and "0" stay distinct.
 struct NumberOption {
@@ -43,9 +47,15 @@ int main(int argc, char** argv) {
   app.add_option("--vehicle-id", vehicle_id, "vehicle id key (default: the scenario's stack.vehicle_id, else 1)")
       ->check(auv::io::cli::non_negative());
   int first_event_id = 1;
-  app.add_option("--first-event-id", first_event_id,
-                 "event_id of the first event (a second injector on the same vehicle must not reuse ids)")
-      ->check(auv::io::cli::positive())
+  auto* first_id_opt =
+      app.add_option("--first-event-id", first_event_id,
+                     "event_id of the first event (default: one above the highest id another injector holds for "
+                     "the vehicle, found by --scan-time; an explicit id that replaces a held event is warned about)")
+          ->check(auv::io::cli::positive());
+  double scan_time_s = 1.0;
+  app.add_option("--scan-time", scan_time_s,
+                 "how long to read the events other injectors hold before choosing ids (s)")
+      ->check(auv::io::cli::range(0.01, 60.0))
       ->capture_default_str();
 
   auv::faults::AdHocOptions adhoc;
@@ -70,9 +80,13 @@ int main(int argc, char** argv) {
   unsigned wait_readers = 0;
   app.add_option("--wait-readers", wait_readers, "wait (bounded by --wait-timeout) for N matched readers first");
   double wait_timeout_s = 10.0;
-  app.add_option("--wait-timeout", wait_timeout_s, "bound of --wait-readers (s)")
-      ->check(auv::io::cli::positive())
+  app.add_option("--wait-timeout", wait_timeout_s,
+                 "bound of the wait for a plant (then exit 1, nothing published) and of --wait-readers (s)")
+      ->check(auv::io::cli::range(0.01, 3600.0))
       ->capture_default_str();
+  bool allow_no_plant = false;
+  app.add_flag("--allow-no-plant", allow_no_plant,
+               "publish even when no plant matched (one that starts later gets the events: transient-local)");
   bool dry_run = false;
   app.add_flag("--dry-run", dry_run, "validate and print the timeline, publish nothing");
 
@@ -105,8 +119,8 @@ int main(int argc, char** argv) {
       one.sources.emplace_back("command line");
       auv::faults::append(timeline, one);
     }
-    if (first_event_id > INT32_MAX - static_cast<int>(timeline.events.size()))
-      throw auv::faults::InputError("--first-event-id", "too large for the timeline's event ids");
+    // The explicit id's range is known now; the default's only once the held ids are scanned.
+    if (first_id_opt->count() > 0) auv::faults::choose_event_ids(first_event_id, timeline.events.size(), {});
   } catch (const auv::io::ConfigError& e) {
     spdlog::error("invalid timeline: {}: {}: {}", e.file(), e.key(), e.reason());
     return kExitBadInput;
@@ -121,24 +135,47 @@ int main(int argc, char** argv) {
   spdlog::info("timeline of {} event(s) for vehicle {} from {}", timeline.events.size(), vid, sources);
   if (timeline.events.empty()) spdlog::warn("the timeline is empty: nothing to publish");
 
+  const std::optional<std::int32_t> requested_id =
+      first_id_opt->count() > 0 ? std::optional<std::int32_t>(first_event_id) : std::nullopt;
   if (dry_run) {
+    // No DDS: without --first-event-id the ids shown are those of a vehicle nobody else injects on.
+    const std::int32_t first = requested_id.value_or(1);
     for (std::size_t i = 0; i < timeline.events.size(); ++i)
-      std::printf("event %zu/%zu vehicle %d: %s\n", first_event_id + i, timeline.events.size(), vid,
-                  auv::faults::describe(timeline.events[i]).c_str());
+      std::printf("event %lld/%zu vehicle %d: %s\n", static_cast<long long>(first) + static_cast<long long>(i),
+                  timeline.events.size(), vid, auv::faults::describe(timeline.events[i]).c_str());
     return 0;
   }
 
   try {
     auv::faults::FaultService service(domain, vid);
     spdlog::info("domain {}, topic {}", domain, auv::dds::kFaultCommandTopic);
-    if (wait_readers > 0)
-      service.wait_for_readers(wait_readers, std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                                 std::chrono::duration<double>(wait_timeout_s)));
-    service.publish(timeline.events, first_event_id);
+    if (!timeline.events.empty()) {
+      const auto ids =
+          auv::faults::choose_event_ids(requested_id, timeline.events.size(), service.scan_held_event_ids(seconds(scan_time_s)));
+      std::string clash;
+      for (const auto id : ids.collisions) clash += (clash.empty() ? "" : ", ") + std::to_string(id);
+      if (!clash.empty())
+        spdlog::warn("--first-event-id {}: event id(s) {} of vehicle {} are held by another injector; this "
+                     "timeline replaces those events", *requested_id, clash, vid);
+      if (!allow_no_plant && !service.wait_for_plant(seconds(wait_timeout_s))) {
+        if (auv::node::stop_requested()) {
+          spdlog::info("stop requested before a plant matched: nothing published");
+          return 0;
+        }
+        spdlog::error("no plant matched on domain {} within {:g} s (--wait-timeout): nothing sent. Is the "
+                      "stack running on this domain with this CYCLONEDDS_URI? --allow-no-plant publishes for a "
+                      "plant that starts later", domain, wait_timeout_s);
+        return kExitDdsError;
+      }
+      if (wait_readers > 0) service.wait_for_readers(wait_readers, seconds(wait_timeout_s));
+      service.publish(timeline.events, ids.first);
+    }
     std::optional<std::chrono::nanoseconds> exit_after;
-    if (exit_after_s >= 0.0)
-      exit_after = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(exit_after_s));
+    if (exit_after_s >= 0.0) exit_after = seconds(exit_after_s);
     service.hold(exit_after);
+  } catch (const auv::faults::InputError& e) {
+    spdlog::error("invalid option {}: {}", e.option(), e.reason());
+    return kExitBadInput;
   } catch (const std::exception& e) {
     spdlog::error("DDS failure: {}", e.what());
     return kExitDdsError;

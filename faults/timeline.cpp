@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 #include <utility>
 
 #include <spdlog/fmt/fmt.h>
@@ -168,6 +169,20 @@ void append(Timeline& t, const Timeline& more) {
   t.events.insert(t.events.end(), more.events.begin(), more.events.end());
   t.sources.insert(t.sources.end(), more.sources.begin(), more.sources.end());
   if (!t.vehicle_id) t.vehicle_id = more.vehicle_id;
+}
+
+EventIds choose_event_ids(std::optional<std::int32_t> requested, std::size_t size, const std::set<std::int32_t>& held) {
+  constexpr std::int64_t kMaxId = std::numeric_limits<std::int32_t>::max();
+  const std::int64_t first = requested ? *requested : (held.empty() ? 1 : std::int64_t{*held.rbegin()} + 1);
+  if (first < 1) throw InputError("--first-event-id", "must be >= 1");
+  if (first + static_cast<std::int64_t>(size) - 1 > kMaxId)
+    throw InputError("--first-event-id", requested ? "too large for the timeline's event ids"
+                                                   : "another injector holds event ids up to the largest int32");
+  EventIds ids;
+  ids.first = static_cast<std::int32_t>(first);
+  for (auto it = held.lower_bound(ids.first); it != held.end() && *it < first + static_cast<std::int64_t>(size); ++it)
+    ids.collisions.push_back(*it);
+  return ids;
 }
 
 std::string describe(const FaultEvent& e) {

@@ -1,7 +1,9 @@
 #pragma once
 /// Building the fault timeline auv-faults publishes: from a scenario, a timeline file and/or one ad hoc
 /// event given on the command line. No DDS here, so every check runs before anything is published.
+#include <cstdint>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,18 @@ FaultEvent make_ad_hoc_event(const AdHocOptions& options);
 /// Appends more events (and sources); throws InputError("--timeline"...) beyond kMaxFaultEvents, the most a
 /// FaultCommand.timeline_size may announce.
 void append(Timeline& timeline, const Timeline& more);
+
+/// The event ids a timeline gets: first, first+1, .. first+size-1.
+struct EventIds {
+  std::int32_t first = 1;                ///< event_id of the first event
+  std::vector<std::int32_t> collisions;  ///< ids also held by another injector (their events get replaced)
+};
+
+/// Chooses the ids of a timeline of size events for a vehicle on which other injectors hold held (their
+/// event ids). requested (--first-event-id) wins when given, and collisions lists what it overwrites;
+/// otherwise the ids start one above the highest held (1 when none), so nothing is overwritten.
+/// Throws InputError("--first-event-id", ...) when the ids would not fit an int32.
+EventIds choose_event_ids(std::optional<std::int32_t> requested, std::size_t size, const std::set<std::int32_t>& held);
 
 /// "effectiveness thruster=3 value=0.83 start=20 s ramp=0 s duration=permanent announced" (logs, --dry-run).
 std::string describe(const FaultEvent& event);

@@ -16,6 +16,7 @@ DOMAIN=$3
 SCENARIOS=${4:-$REPO/deploy/scenarios}
 FAULTS=$BIN/auv-faults
 TAP=$BIN/auv-tap
+PLANT=$BIN/auv-plant
 export CYCLONEDDS_URI=file://$REPO/deploy/cyclonedds-loopback.xml
 export AUV_SCENARIO_DIR=$SCENARIOS
 # Bound on any single command: a hang fails the test instead of blocking ctest until its TIMEOUT.
@@ -61,11 +62,13 @@ run() {
   return 1
 }
 
-# Starts an injector in the background; its pid goes into PIDS (for the trap) and LAST_PID.
+# Starts an injector in the background; its pid goes into PIDS (for the trap) and LAST_PID. There is no
+# plant in most of this test: --allow-no-plant (the plant check has its own section, (g)).
 start_injector() {
   local name=$1
   shift
-  "$FAULTS" "$@" --domain "$DOMAIN" --exit-after "$kInjectorLifetime" >"$WORK/$name.out" 2>"$WORK/$name.err" &
+  "$FAULTS" "$@" --allow-no-plant --scan-time 0.3 --domain "$DOMAIN" --exit-after "$kInjectorLifetime" \
+    >"$WORK/$name.out" 2>"$WORK/$name.err" &
   LAST_PID=$!
   PIDS+=("$LAST_PID")
 }
@@ -162,11 +165,84 @@ fi
 stop_injector faults_adhoc "$ADHOC_PID"
 
 # ---- (f) --exit-after ends the injector by itself ------------------------------------------------
-if run exit_after 0 "$FAULTS" --scenario fault1 --exit-after 0.2 --domain "$DOMAIN"; then
+if run exit_after 0 "$FAULTS" --scenario fault1 --allow-no-plant --exit-after 0.2 --domain "$DOMAIN"; then
   pass "--exit-after ends with exit 0"
 else
   fail "--exit-after" "$WORK/exit_after.err"
 fi
+
+# ---- (g) an injector that reaches no plant fails, and publishes nothing ---------------------------
+# auv-tap echo is a FaultCommand reader but no plant: it must not count as one.
+"$TAP" echo fault --count 1 --duration 20 --domain "$DOMAIN" >"$WORK/echo_none.out" 2>&1 &
+TAP_PID=$!
+PIDS+=("$TAP_PID")
+if run no_plant 1 "$FAULTS" --scenario fault1 --scan-time 0.2 --wait-timeout 2 --domain "$DOMAIN" &&
+  grep -q "no plant matched on domain $DOMAIN within 2 s" "$WORK/no_plant.err" && ! grep -q "published" "$WORK/no_plant.err"; then
+  pass "no plant within --wait-timeout: exit 1, 'no plant matched', nothing published"
+else
+  fail "no plant: expected exit 1 and 'no plant matched'" "$WORK/no_plant.err"
+fi
+kill -TERM "$TAP_PID" 2>/dev/null || true
+wait "$TAP_PID" 2>/dev/null || true
+if [[ ! -s $WORK/echo_none.out ]] || ! grep -q '^FaultCommand ' "$WORK/echo_none.out"; then
+  pass "the refused injection delivered no event to a reader"
+else
+  fail "the refused injection delivered events" "$WORK/echo_none.out"
+fi
+
+# A plant waiting for its peers (lockstep, no controller) is a plant: the injection reaches it.
+"$PLANT" --scenario fault1 --mode lockstep --expect-readers 0 --startup-timeout 60 --domain "$DOMAIN" \
+  >"$WORK/plant.out" 2>"$WORK/plant.err" &
+PLANT_PID=$!
+PIDS+=("$PLANT_PID")
+if run with_plant 0 "$FAULTS" --thruster 4 --effectiveness 0.5 --at 10 --scan-time 0.2 --wait-timeout 20 \
+  --exit-after 0.2 --domain "$DOMAIN"; then
+  pass "with a plant on the domain the injector publishes and exits 0"
+else
+  fail "with a plant: expected exit 0" "$WORK/with_plant.err"
+fi
+t0=$(date +%s%N)
+kill -TERM "$PLANT_PID"
+prc=0
+wait "$PLANT_PID" || prc=$?
+ms=$((($(date +%s%N) - t0) / 1000000))
+if [[ $prc -eq 0 && $ms -le 3000 ]]; then
+  pass "a plant waiting for peers stops on SIGTERM (exit 0 in $ms ms)"
+else
+  fail "plant on SIGTERM during its startup wait: exit $prc after $ms ms" "$WORK/plant.err"
+fi
+
+# ---- (h) ad hoc ids never overwrite a running timeline by default --------------------------------
+start_injector timeline_a --scenario fault1
+A_PID=$LAST_PID
+if run echo_a 0 "$TAP" echo fault --count 2 --duration 10 --domain "$DOMAIN"; then
+  pass "timeline A (fault1, event ids 1 and 2) is up"
+else
+  fail "timeline A" "$WORK/timeline_a.err"
+fi
+start_injector adhoc_b --thruster 5 --dead --at 40
+B_PID=$LAST_PID
+# Three instances must be held: A's 1 and 2 untouched, B's event above them.
+if run echo_ab 0 "$TAP" echo fault --count 3 --duration 15 --domain "$DOMAIN" &&
+  grep -q '^FaultCommand vid=1 event=1/2 thruster=1 kind=effectiveness' "$WORK/echo_ab.out" &&
+  grep -q '^FaultCommand vid=1 event=2/2 thruster=3 kind=effectiveness' "$WORK/echo_ab.out" &&
+  grep -q '^FaultCommand vid=1 event=3/1 thruster=5 kind=dead' "$WORK/echo_ab.out"; then
+  pass "an ad hoc injector takes event id 3, above the running timeline's 1 and 2"
+else
+  fail "ad hoc ids: expected events 1/2, 2/2 (thrusters 1, 3) and 3/1 (thruster 5)" "$WORK/echo_ab.out"
+  sed 's/^/    adhoc_b| /' "$WORK/adhoc_b.err"
+fi
+# An explicit --first-event-id still wins, and says what it replaces.
+if run explicit_id 0 "$FAULTS" --thruster 6 --dead --first-event-id 2 --allow-no-plant --scan-time 0.5 \
+  --exit-after 0.2 --domain "$DOMAIN" &&
+  grep -q "event id(s) 2 of vehicle 1 are held by another injector" "$WORK/explicit_id.err" &&
+  grep -q "published event_id 2 " "$WORK/explicit_id.err"; then
+  pass "--first-event-id 2 publishes id 2 and warns that id 2 is held (by timeline A)"
+else
+  fail "--first-event-id collision warning" "$WORK/explicit_id.err"
+fi
+stop_injector adhoc_b "$B_PID"
+stop_injector timeline_a "$A_PID"
 
 echo "$passed passed, $failed failed"
 [[ $failed -eq 0 ]]
