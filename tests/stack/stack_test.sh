@@ -5,7 +5,6 @@
 set -uo pipefail
 case_name=$1 bin=$2 repo=$3 domain=$4 work=$5
 launch="$repo/deploy/launch.sh"
-compare="/usr/bin/python3 $repo/tests/stack/compare_metrics.py"
 export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
 rm -rf "$work"; mkdir -p "$work"
 passed=0 failed=0
@@ -29,39 +28,46 @@ finish() {
   exit $?
 }
 
-lockstep_vs_offline() {  # scenario duration [--active]
-  local sc=$1 dur=$2 extra=("${@:3}")
+lockstep_vs_offline() {  # scenario duration events [--active]: events = the scenario's timeline size
+  local sc=$1 dur=$2 events=$3 extra=("${@:4}")
   check "launch.sh runs $sc ${extra[*]} in lockstep and exits 0" \
     "$launch" --scenario "$sc" --mode lockstep --duration "$dur" --out "$work/stack" --domain "$domain" --bin "$bin" "${extra[@]}"
   check "no process is left behind" no_process_left "$work/stack"
   for f in metrics.json timeseries.csv config.yaml logs/controller.log logs/plant.log logs/faults.log logs/monitor.log \
-           topics/vehicle_state.csv topics/fault_command.csv; do
+           topics/vehicle_state.csv topics/fault_command.csv topics/thruster_status.csv; do
     check "run folder has $f" test -s "$work/stack/$f"
   done
-  check "offline auv-sim runs $sc" "$bin/auv-sim" run --scenario "$sc" --duration "$dur" --out "$work/offline" --quiet "${extra[@]}"
-  # Lockstep is deterministic: the recorded run must give the offline figures.
-  check "stack metrics equal offline metrics (rel 1e-9)" $compare "$work/stack/metrics.json" "$work/offline/metrics.json" 1e-9 1e-12
-  check "stack timeseries has the offline row count" \
-    test "$(wc -l < "$work/stack/timeseries.csv")" -eq "$(wc -l < "$work/offline/timeseries.csv")"
-  check "the plant held the whole fault timeline" grep -q "fault timeline complete\|0 fault events" "$work/stack/logs/plant.log"
+  # Lockstep is deterministic: the stack must reproduce the offline run of the configuration it ran
+  # (the run folder's resolved config.yaml) byte for byte, and the README's command line as well.
+  check "offline auv-sim runs the stack's resolved config.yaml" \
+    "$bin/auv-sim" run --scenario "$work/stack/config.yaml" --out "$work/offline" --quiet
+  check "offline auv-sim runs $sc ${extra[*]} by name" \
+    "$bin/auv-sim" run --scenario "$sc" --duration "$dur" --out "$work/offline_named" --quiet "${extra[@]}"
+  for off in offline offline_named; do
+    for f in timeseries.csv metrics.json config.yaml; do
+      check "stack $f equals $off $f byte for byte" cmp "$work/stack/$f" "$work/$off/$f"
+    done
+  done
+  check "the recorder saw and the plant applied the whole $events-event timeline" \
+    /usr/bin/python3 "$repo/tests/stack/check_timeline.py" "$work/stack" "$events"
 }
 
 case "$case_name" in
   lockstep_fault1)
-    lockstep_vs_offline fault1 150
+    lockstep_vs_offline fault1 150 2
     check "fault1 recovered within 15 s" /usr/bin/python3 -c \
       "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['recovery_time_s'] is not None and m['recovery_time_s'] <= 15 else 1)" \
       "$work/stack/metrics.json"
     ;;
   lockstep_fault2)
-    lockstep_vs_offline fault2 150
+    lockstep_vs_offline fault2 150 1
     check "fault2 holds the pose band to the end (150 s)" /usr/bin/python3 -c \
       "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['hold_until_s'] is not None and m['hold_until_s'] >= 149.9 else 1)" \
       "$work/stack/metrics.json"
     ;;
   lockstep_active_dead)
     # [project] active allocation: Ê from thruster telemetry; still deterministic in lockstep.
-    lockstep_vs_offline dead 60 --active
+    lockstep_vs_offline dead 60 1 --active
     check "the active stack recovered from the silent dead thruster" /usr/bin/python3 -c \
       "import json,sys; m=json.load(open(sys.argv[1])); sys.exit(0 if m['recovery_time_s'] is not None and m['recovery_time_s'] <= 10 else 1)" \
       "$work/stack/metrics.json"
@@ -80,7 +86,9 @@ case "$case_name" in
     echo "  realtime: settle $settle s, hold until $hold s"
     check "realtime run settles within the band" test "$settle" != null
     check "realtime run settles before 20 s" /usr/bin/python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= 20 else 1)" "$settle"
-    check "controller reported its loop timing" grep -q "period mean" "$work/stack/logs/controller.log"
+    check "the controller published its loop timing: mean period 10 ms +- 1 ms" /usr/bin/python3 -c \
+      "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if float(x['period_mean_ns']) > 0]; m=float(r[-1]['period_mean_ns'])*1e-6 if r else 0; print('  period mean', m, 'ms'); sys.exit(0 if 9 <= m <= 11 else 1)" \
+      "$work/stack/topics/controller_status.csv"
     check "the loop ran at about 100 Hz: rows for >= 80% of the control periods" /usr/bin/python3 -c \
       "import sys; n=sum(1 for _ in open(sys.argv[1])) - 1; print('  rows', n); sys.exit(0 if n >= 0.8 * 3000 else 1)" \
       "$work/stack/timeseries.csv"
@@ -105,12 +113,8 @@ case "$case_name" in
     "$launch" --scenario healthy --mode realtime --duration 600 --out "$work/stack" --domain "$domain" --bin "$bin" \
       > "$work/launch.out" 2>&1 &
     lp=$!
-    # Wait (bounded) until the plant reports simulated progress: the stack is up.
-    for _ in $(seq 1 300); do
-      grep -q "commands arriving" "$work/stack/logs/plant.log" 2>/dev/null && break
-      kill -0 $lp 2>/dev/null || break
-      sleep 0.1
-    done
+    # Wait (bounded) until the controller's commands are on the topic: the loop runs.
+    "$bin/auv-tap" echo command --count 1 --duration 30 --domain "$domain" > /dev/null
     check "status reports a running stack" "$launch" status --out "$work/stack"
     check "stop stops it" "$launch" stop --out "$work/stack"
     wait $lp; r=$?
@@ -125,24 +129,25 @@ case "$case_name" in
     "$launch" --scenario healthy --mode realtime --duration 8 --out "$work/stack" --domain "$domain" --bin "$bin" \
       > "$work/launch.out" 2>&1 &
     lp=$!
-    for _ in $(seq 1 300); do  # bounded wait until the loop runs
-      grep -q "commands arriving" "$work/stack/logs/plant.log" 2>/dev/null && break
-      kill -0 $lp 2>/dev/null || break
-      sleep 0.1
-    done
+    # Wait (bounded) until the controller's commands are on the topic: the loop runs.
+    "$bin/auv-tap" echo command --count 1 --duration 30 --domain "$domain" > /dev/null
     check "the rogue peer delivered its samples" "$bin/rogue_publisher" "$domain" 40
     wait $lp; r=$?
     cat "$work/launch.out"
     check "the stack still ended cleanly" test "$r" -eq 0
     check "no process is left behind" no_process_left "$work/stack"
-    check "the plant refused the bad commands" grep -q "rejected a thruster command" "$work/stack/logs/plant.log"
     # Keep-last 1 (freshest command) may let a later sample overwrite one before it is read: most,
-    # not necessarily all 40, are seen — and none is ever applied (checked below).
-    check "the plant counted them in its report" /usr/bin/python3 -c \
+    # not necessarily all 40, are seen — and none is ever applied (checked below). The plant's count
+    # is on no topic (ThrusterStatus has no counter): its end-of-run report line is where it is.
+    check "the plant counted the refused commands in its report" /usr/bin/python3 -c \
       "import re,sys; m=re.search(r'(\d+) rejected', open(sys.argv[1]).read()); print('  plant rejected', m and m.group(1)); sys.exit(0 if m and int(m.group(1)) >= 10 else 1)" \
       "$work/stack/logs/plant.log"
-    check "the controller refused the bad states" grep -q "refused a state sample" "$work/stack/logs/controller.log"
-    check "the monitor raised the rejected-data alarm" grep -q "rejected-data" "$work/stack/logs/monitor.log"
+    check "the controller refused and counted the bad states (ControllerStatus.nonfinite_rejected)" /usr/bin/python3 -c \
+      "import csv,sys; n=max((int(x['nonfinite_rejected']) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  controller refused', n); sys.exit(0 if n >= 10 else 1)" \
+      "$work/stack/topics/controller_status.csv"
+    check "the monitor's HealthStatus reported the rejected samples" /usr/bin/python3 -c \
+      "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if 'samples rejected' in x['message']]; print('  health rows reporting rejections', len(r)); sys.exit(0 if r and int(r[-1]['alarms']) != 0 else 1)" \
+      "$work/stack/topics/health_status.csv"
     check "no non-finite thrust ever reached a thruster" /usr/bin/python3 -c \
       "import csv,math,sys; rows=list(csv.DictReader(open(sys.argv[1]))); ok=all(math.isfinite(float(r[k])) for r in rows for k in r if k.startswith(('commanded','applied'))); sys.exit(0 if rows and ok else 1)" \
       "$work/stack/topics/thruster_status.csv"
