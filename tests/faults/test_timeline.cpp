@@ -189,62 +189,35 @@ TEST_CASE("ad hoc options make one event of each kind", "[faults][adhoc]") {
   CHECK(auv::faults::make_ad_hoc_event(s).kind == FaultKind::kStuck);
 }
 
+// The option named when change is applied to a valid ad hoc fault (thruster 3 at E = 0.5).
+template <class Change>
+std::string option_refusing(Change&& change) {
+  auto o = effectiveness("3", 0.5);
+  change(o);
+  return input_error_option([&] { auv::faults::make_ad_hoc_event(o); });
+}
+
 TEST_CASE("ad hoc errors name the option to fix", "[faults][adhoc]") {
-  using auv::faults::make_ad_hoc_event;
-  CHECK(input_error_option([] { make_ad_hoc_event(effectiveness("9", 0.5)); }) == "--thruster");
-  CHECK(input_error_option([] { make_ad_hoc_event(effectiveness("3x", 0.5)); }) == "--thruster");
-  CHECK(input_error_option([] { make_ad_hoc_event(effectiveness("", 0.5)); }) == "--thruster");
-  CHECK(input_error_option([] { make_ad_hoc_event(effectiveness("0", 0.5)); }) == "--thruster");
-  CHECK(input_error_option([] { make_ad_hoc_event(effectiveness("3", 1.5)); }) == "--effectiveness");
-  CHECK(input_error_option([] {
-          make_ad_hoc_event(effectiveness("3", std::numeric_limits<double>::quiet_NaN()));
-        }) == "--effectiveness");
-  CHECK(input_error_option([] {
-          auto o = effectiveness("3", 0.5);
-          o.dead = true;
-          make_ad_hoc_event(o);
-        }) == "--effectiveness");  // two kinds: the first is named, the message says which conflict
-  CHECK(input_error_option([] {
-          AdHocOptions o;
-          o.effectiveness = 0.5;
-          make_ad_hoc_event(o);
-        }) == "--effectiveness");  // no --thruster
-  CHECK(input_error_option([] {
-          AdHocOptions o;
-          o.thruster = "3";
-          make_ad_hoc_event(o);
-        }) == "--thruster");  // no kind
-  CHECK(input_error_option([] {
-          auto o = effectiveness("3", 0.5);
-          o.period_s = 2.0;
-          make_ad_hoc_event(o);
-        }) == "--period");
-  CHECK(input_error_option([] {
-          AdHocOptions o;
-          o.thruster = "3";
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+  CHECK(option_refusing([](AdHocOptions&) {}).empty());  // the base is valid
+  for (const char* bad : {"9", "3x", "", "0", "-1"})
+    CHECK(option_refusing([&](AdHocOptions& o) { o.thruster = bad; }) == "--thruster");
+  CHECK(option_refusing([](AdHocOptions& o) { o.effectiveness = 1.5; }) == "--effectiveness");
+  CHECK(option_refusing([](AdHocOptions& o) { o.effectiveness = kNaN; }) == "--effectiveness");
+  // Two kinds: the first is named, the message says which one conflicts.
+  CHECK(option_refusing([](AdHocOptions& o) { o.dead = true; }) == "--effectiveness");
+  CHECK(option_refusing([](AdHocOptions& o) { o.thruster.reset(); }) == "--effectiveness");  // no --thruster
+  CHECK(option_refusing([](AdHocOptions& o) { o.effectiveness.reset(); }) == "--thruster");  // no kind
+  CHECK(option_refusing([](AdHocOptions& o) { o.period_s = 2.0; }) == "--period");            // not intermittent
+  CHECK(option_refusing([](AdHocOptions& o) {
+          o.effectiveness.reset();
           o.intermittent = 0.5;
-          make_ad_hoc_event(o);
         }) == "--intermittent");  // needs --period
-  CHECK(input_error_option([] {
-          auto o = effectiveness("3", 0.5);
-          o.at_s = -1.0;
-          make_ad_hoc_event(o);
-        }) == "--at");
-  CHECK(input_error_option([] {
-          auto o = effectiveness("3", 0.5);
-          o.ramp_s = -1.0;
-          make_ad_hoc_event(o);
-        }) == "--ramp");
-  CHECK(input_error_option([] {
-          auto o = effectiveness("3", 0.5);
-          o.for_s = -1.0;
-          make_ad_hoc_event(o);
-        }) == "--for");
-  CHECK(input_error_option([] {
-          auto o = effectiveness("3", 0.5);
-          o.at_s = std::numeric_limits<double>::infinity();
-          make_ad_hoc_event(o);
-        }) == "--at");
+  CHECK(option_refusing([](AdHocOptions& o) { o.at_s = -1.0; }) == "--at");
+  CHECK(option_refusing([](AdHocOptions& o) { o.at_s = kInf; }) == "--at");
+  CHECK(option_refusing([](AdHocOptions& o) { o.ramp_s = -1.0; }) == "--ramp");
+  CHECK(option_refusing([](AdHocOptions& o) { o.for_s = -1.0; }) == "--for");
 }
 
 TEST_CASE("any() sees every ad hoc option", "[faults][adhoc]") {
