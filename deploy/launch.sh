@@ -5,21 +5,34 @@
 #
 #   deploy/launch.sh [run] --scenario NAME|FILE --mode lockstep|realtime --out DIR [--duration S] [--domain N]
 #                    [--controller apism|apism-paper] [--allocation pseudo_inverse|minmax] [--active] [--bin DIR]
-#   deploy/launch.sh status [--out DIR]     which processes of a stack are running
+#                    [--progress S] [--quiet]
+#   deploy/launch.sh status [--out DIR]     which processes of a stack are running (exit 0: some are)
 #   deploy/launch.sh stop   [--out DIR]     stop a running stack
 #
-# Exit status: 0 when every process ended well, 2 for a configuration that did not validate (no
-# process is started then), 1 when any process failed.
+# While the stack runs it prints, every --progress seconds (default 5), the simulated time, the
+# real-time factor and the alarms, read from the stack's ControllerStatus and HealthStatus topics;
+# --quiet prints errors only. Without --domain: $AUV_DOMAIN, else a domain derived from this
+# process's id (printed at the start). The DDS configuration is the one every process and tool of
+# the project finds by itself (deploy/cyclonedds-loopback.xml unless CYCLONEDDS_URI says otherwise).
+# status and stop act only on processes that are still the ones started (pid and start time).
+#
+# Exit status: 0 when every process ended well, 2 for a usage error or a configuration that did not
+# validate (no process is started then), 1 when any process failed, 130 when stopped early.
 set -uo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/.." && pwd)
 state_dir="${XDG_RUNTIME_DIR:-/tmp}/auv-stack-$(id -u)"
 procs=(monitor faults controller plant)
+quiet=0
 
 usage() { awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "${BASH_SOURCE[0]}"; }
-log() { printf '[launch] %s\n' "$*" >&2; }
-die() { log "error: $*"; exit "${2:-1}"; }
+log() { [ "$quiet" -eq 1 ] || printf '[launch] %s\n' "$*" >&2; }
+die() {  # message [status, default 1]: one line on stderr, then exit
+  printf '[launch] error: %s\n' "$1" >&2
+  exit "${2:-1}"
+}
+usage_error() { die "$1 (see deploy/launch.sh --help)" 2; }
 
 cmd=run
 case "${1:-}" in
@@ -28,24 +41,50 @@ case "${1:-}" in
 esac
 
 scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation="" active=0
+progress_s=5
 bin="${AUV_BIN:-$repo/build/bin}"
 while [ $# -gt 0 ]; do
-  case "$1" in
-    --scenario) scenario=${2:?--scenario needs a value}; shift 2 ;;
-    --mode) mode=${2:?--mode needs a value}; shift 2 ;;
-    --out) out=${2:?--out needs a value}; shift 2 ;;
-    --duration) duration=${2:?--duration needs a value}; shift 2 ;;
-    --domain) domain=${2:?--domain needs a value}; shift 2 ;;
-    --controller) controller=${2:?--controller needs a value}; shift 2 ;;
-    --allocation) allocation=${2:?--allocation needs a value}; shift 2 ;;
-    --active) active=1; shift ;;
-    --bin) bin=${2:?--bin needs a value}; shift 2 ;;
+  opt=$1
+  case "$opt" in
     -h|--help) usage; exit 0 ;;
-    *) usage >&2; die "unknown argument '$1'" 2 ;;
+    --out) ;;
+    --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--quiet)
+      [ "$cmd" = run ] || usage_error "$cmd takes only --out, not '$opt'" ;;
+    *) usage_error "unknown argument '$opt'" ;;
   esac
+  case "$opt" in
+    --active) active=1; shift; continue ;;
+    --quiet) quiet=1; shift; continue ;;
+  esac
+  [ $# -ge 2 ] && [ -n "$2" ] || usage_error "$opt needs a value"
+  case "$opt" in
+    --scenario) scenario=$2 ;;
+    --mode) mode=$2 ;;
+    --out) out=$2 ;;
+    --duration) duration=$2 ;;
+    --domain) domain=$2 ;;
+    --controller) controller=$2 ;;
+    --allocation) allocation=$2 ;;
+    --bin) bin=$2 ;;
+    --progress) progress_s=$2 ;;
+  esac
+  shift 2
 done
 
 alive() { [ -n "${1:-}" ] && kill -0 "$1" 2>/dev/null; }
+
+# A pid alone does not name a process: once it ends, the kernel may give its pid to another. Each
+# process is recorded with its start time (clock ticks after boot, /proc/PID/stat field 22), and a
+# pid is ours only while the process holding it started at that time.
+start_ticks() {  # pid: prints its start time, or fails when there is no such process
+  local stat fields
+  stat=$(cat "/proc/$1/stat" 2>/dev/null) || return 1
+  read -ra fields <<< "${stat##*) }"   # field 2 (comm) may hold spaces and ')': skip past its last ')'
+  [ -n "${fields[19]:-}" ] && echo "${fields[19]}"   # fields[0] is field 3
+}
+ours() {  # pid start: true while that pid is still the process started then
+  [ -n "${1:-}" ] && [ -n "${2:-}" ] && [ "$(start_ticks "$1")" = "$2" ]
+}
 
 # ---- status / stop -----------------------------------------------------------------------------
 if [ "$cmd" != run ]; then
@@ -55,49 +94,63 @@ if [ "$cmd" != run ]; then
   fi
   pidfile="$out/stack.pids"
   [ -f "$pidfile" ] || die "$pidfile: no stack state (was it started with --out $out?)"
-  running=0
-  while read -r name pid; do
-    if alive "$pid"; then
-      running=$((running + 1))
-      [ "$cmd" = status ] && echo "$name $pid running"
-    else
-      [ "$cmd" = status ] && echo "$name $pid stopped"
-    fi
-  done < "$pidfile"
+  describe() {  # pid start: running | not running | not running (pid reused)
+    if ours "$1" "$2"; then echo running
+    elif alive "$1"; then echo "not running (pid reused)"
+    else echo "not running"; fi
+  }
   if [ "$cmd" = status ]; then
+    running=0
+    while read -r name p st _; do
+      state=$(describe "$p" "${st:-}")
+      [ "$state" = running ] && running=$((running + 1))
+      echo "$name $p $state"
+    done < "$pidfile"
     echo "run folder: $out"
     [ "$running" -gt 0 ]; exit $?
   fi
-  launcher=$(awk '$1=="launch"{print $2}' "$pidfile")
-  if alive "$launcher"; then
-    kill -TERM "$launcher"   # the launcher stops its processes in order and writes the folder
-    for _ in $(seq 1 300); do alive "$launcher" || break; sleep 0.1; done
+  read -r _ lp lst _ < <(awk '$1=="launch"' "$pidfile")
+  if ours "${lp:-}" "${lst:-}"; then
+    kill -TERM "$lp"   # the launcher stops its processes in order and writes the folder
+    for _ in $(seq 1 300); do ours "$lp" "$lst" || break; sleep 0.1; done
   fi
-  while read -r name pid; do alive "$pid" && kill -TERM "$pid"; done < "$pidfile"
+  signal_ours() {  # signal: sends it to every recorded process that is still ours
+    while read -r name p st _; do ours "$p" "${st:-}" && kill "-$1" "$p" 2>/dev/null; done < "$pidfile"
+  }
+  signal_ours TERM
   for _ in $(seq 1 50); do
-    left=0; while read -r name pid; do alive "$pid" && left=1; done < "$pidfile"
+    left=0; while read -r name p st _; do ours "$p" "${st:-}" && left=1; done < "$pidfile"
     [ $left -eq 0 ] && break; sleep 0.1
   done
-  while read -r name pid; do alive "$pid" && { log "$name did not stop: killing it"; kill -KILL "$pid"; }; done < "$pidfile"
+  while read -r name p st _; do
+    state=$(describe "$p" "${st:-}")
+    case "$state" in
+      running) log "$name did not stop: killing it"; kill -KILL "$p" 2>/dev/null ;;
+      "not running (pid reused)") log "$name $p: not running (pid reused): not signalled" ;;
+    esac
+  done < "$pidfile"
   log "stack in $out stopped"
   exit 0
 fi
 
 # ---- run ---------------------------------------------------------------------------------------
-[ -n "$out" ] || { usage >&2; die "--out DIR is required" 2; }
-case "$mode" in lockstep|realtime) ;; *) die "--mode must be lockstep or realtime, not '$mode'" 2 ;; esac
+[ -n "$out" ] || usage_error "--out DIR is required"
+case "$mode" in lockstep|realtime) ;; *) usage_error "--mode must be lockstep or realtime, not '$mode'" ;; esac
 [ -z "$domain" ] && domain=$(( ($$ % 200) + 1 ))
-case "$domain" in ''|*[!0-9]*) die "--domain must be a number in 0..232" 2 ;; esac
-[ "$domain" -le 232 ] || die "--domain must be a number in 0..232" 2
-for b in auv-sim auv-monitor auv-faults auv-controller auv-plant; do
+case "$domain" in *[!0-9]*) usage_error "--domain must be a number in 0..232, not '$domain'" ;; esac
+[ "$domain" -le 232 ] || usage_error "--domain must be a number in 0..232, not '$domain'"
+[[ "$progress_s" =~ ^[0-9]*\.?[0-9]+$ ]] && awk "BEGIN { exit !($progress_s > 0) }" ||
+  usage_error "--progress must be a number of seconds > 0, not '$progress_s'"
+for b in auv-sim auv-monitor auv-faults auv-controller auv-plant auv-tap; do
   [ -x "$bin/$b" ] || die "$bin/$b not found: build first (cmake --build build) or pass --bin DIR" 1
 done
-export CYCLONEDDS_URI="${CYCLONEDDS_URI:-file://$repo/deploy/cyclonedds-loopback.xml}"
 
 mkdir -p "$out/logs" || die "cannot create $out/logs"
 out=$(cd "$out" && pwd)
 if [ -f "$out/stack.pids" ]; then
-  while read -r name pid; do alive "$pid" && die "a stack is already running in $out ($name, pid $pid)"; done < "$out/stack.pids"
+  while read -r name p st _; do
+    ours "$p" "${st:-}" && die "a stack is already running in $out ($name, pid $p)"
+  done < "$out/stack.pids"
 fi
 
 # One configuration for every process: validated and resolved before anything starts.
@@ -107,23 +160,28 @@ check_args=(check --scenario "$scenario" --write "$config")
 [ -n "$controller" ] && check_args+=(--controller "$controller")
 [ -n "$allocation" ] && check_args+=(--allocation "$allocation")
 [ "$active" -eq 1 ] && check_args+=(--active)
-if ! summary=$("$bin/auv-sim" "${check_args[@]}" 2> "$out/logs/config-check.log"); then
-  cat "$out/logs/config-check.log" >&2
-  die "the configuration did not validate: no process was started" 2
+summary=$("$bin/auv-sim" "${check_args[@]}" 2> "$out/logs/config-check.log"); r=$?
+if [ "$r" -ne 0 ]; then
+  # auv-sim says what is wrong in one line (file, key, reason; or the usage error): pass it on.
+  [ "$(wc -l < "$out/logs/config-check.log")" -gt 1 ] && head -n -1 "$out/logs/config-check.log" >&2
+  why=$(tail -n 1 "$out/logs/config-check.log" | sed -E 's/^(\[[^]]*\] ){3}//')   # no log stamp, name, level
+  [ "$r" -eq 2 ] || r=1
+  die "${why:-auv-sim check failed (status $r)}; no process was started" "$r"
 fi
 nfaults=$(sed -n 's/.* faults=\([0-9]*\).*/\1/p' <<< "$summary")
+sim_duration=$(sed -n 's/.* duration_s=\([^ ]*\).*/\1/p' <<< "$summary")
 log "$summary; mode $mode, domain $domain, run folder $out"
+log "watch it: $bin/auv-tap echo health --domain $domain   (stop it: deploy/launch.sh stop --out $out)"
 
 declare -A pid rc
-: > "$out/stack.pids"
-echo "launch $$" >> "$out/stack.pids"
+echo "launch $$ $(start_ticks $$)" > "$out/stack.pids"
 mkdir -p "$state_dir" && echo "$out" > "$state_dir/last"
 
 start() {  # name, then the command
   local name=$1; shift
   "$@" > "$out/logs/$name.log" 2>&1 &
   pid[$name]=$!
-  echo "$name ${pid[$name]}" >> "$out/stack.pids"
+  echo "$name ${pid[$name]} $(start_ticks "${pid[$name]}")" >> "$out/stack.pids"
 }
 
 common=(--scenario "$config" --domain "$domain")
@@ -150,6 +208,43 @@ stop_one() {  # name: TERM, then KILL after 15 s; records the exit status
   return 0
 }
 
+# Progress from what the stack publishes anyway: the latest ControllerStatus (simulated time) and
+# HealthStatus (alarms), each read by a short-lived auv-tap. The real-time factor is the simulated
+# time gained since the last report over the wall time it took.
+progress_loop() {
+  local taps=() tmp t a msg now t_prev=0 w_prev rtf
+  tmp=$(mktemp -d) || return 0
+  trap 'kill "${taps[@]}" 2>/dev/null; rm -rf "$tmp"; exit 0' TERM
+  w_prev=$(date +%s.%N)
+  while true; do
+    sleep "$progress_s" & taps=($!); wait "${taps[@]}"
+    "$bin/auv-tap" echo controller_status --count 1 --duration 2 --domain "$domain" > "$tmp/c" 2>/dev/null &
+    taps=($!)
+    "$bin/auv-tap" echo health --count 1 --duration 2 --domain "$domain" > "$tmp/h" 2>/dev/null &
+    taps+=($!)
+    wait "${taps[@]}"
+    now=$(date +%s.%N)
+    t=$(grep -oE '(^| )(t|sim_time)=[-+0-9.eE]+' "$tmp/c" | head -n 1 | cut -d= -f2)
+    a=$(grep -oE 'alarms=[^ ]+' "$tmp/h" | head -n 1 | cut -d= -f2)
+    msg=$(grep -oE 'msg="[^"]*"' "$tmp/h" | head -n 1)
+    case "$a" in
+      "") a="unknown (no HealthStatus yet)" ;;
+      0|0x0|*"[]") a=none ;;
+      *\[*\]) a=${a#*\[}; a="${a%\]} $msg" ;;
+      *) a="$a $msg" ;;
+    esac
+    if [ -n "$t" ]; then
+      rtf=$(awk -v t="$t" -v tp="$t_prev" -v w="$now" -v wp="$w_prev" 'BEGIN { printf "%.1f", (t - tp) / (w - wp) }')
+      log "t = $t / $sim_duration s simulated, ${rtf}x real time, alarms: $a"
+      t_prev=$t w_prev=$now
+    else
+      log "no ControllerStatus yet (starting), alarms: $a"
+    fi
+  done
+}
+progress_pid=""
+[ "$quiet" -eq 1 ] || { progress_loop & progress_pid=$!; }
+
 interrupted=0
 on_signal() { interrupted=1; log "interrupted: stopping the stack"; }
 trap on_signal INT TERM
@@ -158,7 +253,7 @@ trap on_signal INT TERM
 name_of() { local n; for n in "${procs[@]}"; do [ "${pid[$n]}" = "$1" ] && echo "$n"; done; }
 while [ $interrupted -eq 0 ]; do
   done_pid=""
-  wait -n -p done_pid; r=$?
+  wait -n -p done_pid "${pid[@]}"; r=$?
   [ -n "${done_pid:-}" ] || continue       # a trapped signal woke us
   name=$(name_of "$done_pid")
   rc[$name]=$r
@@ -166,6 +261,7 @@ while [ $interrupted -eq 0 ]; do
   log "$name exited early (status $r): stopping the stack"
   interrupted=1
 done
+if [ -n "$progress_pid" ]; then kill "$progress_pid" 2>/dev/null; wait "$progress_pid" 2>/dev/null; fi
 
 stop_one plant
 stop_one monitor       # writes timeseries.csv and metrics.json from what it recorded
@@ -177,18 +273,20 @@ status=0
 for name in "${procs[@]}"; do
   r=${rc[$name]:-0}
   if [ "$r" -ne 0 ]; then
-    log "$name failed (status $r): see $out/logs/$name.log"
+    printf '[launch] %s failed (status %s): see %s\n' "$name" "$r" "$out/logs/$name.log" >&2
     status=1
   fi
 done
 if [ ! -s "$out/metrics.json" ]; then
-  log "no metrics.json was written"
+  printf '[launch] no metrics.json was written\n' >&2
   status=1
 fi
 [ $interrupted -eq 1 ] && [ $status -eq 0 ] && status=130
 if [ $status -eq 0 ]; then
   log "all processes ended cleanly"
-  grep -E '"(settle_time_s|hold_until_s|recovery_time_s|rms_position_error_m)"' "$out/metrics.json" | sed 's/^ */[launch]   /' >&2
+  [ "$quiet" -eq 1 ] ||
+    grep -E '"(settle_time_s|hold_until_s|recovery_time_s|rms_position_error_m)"' "$out/metrics.json" | sed 's/^ */[launch]   /' >&2
 fi
+log "logs: $out/logs/{$(IFS=,; echo "${procs[*]}")}.log"
 echo "run folder: $out"
 exit $status

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -16,6 +17,11 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
+/// The variable Cyclone DDS reads its configuration from.
+constexpr const char* kDdsConfigVariable = "CYCLONEDDS_URI";
+/// The stack's DDS configuration (loopback, no multicast, 1 s participant lease).
+constexpr const char* kDefaultDdsConfig = AUV_DEFAULT_DDS_CONFIG;
+
 extern "C" void on_signal(int) { g_stop.store(true); }
 
 std::int64_t clock_ns(clockid_t id) {
@@ -25,6 +31,22 @@ std::int64_t clock_ns(clockid_t id) {
 }
 
 }  // namespace
+
+void use_default_dds_config() {
+  // setenv(…, 0) keeps a value the user chose; the library reads the variable at its first entity.
+  const char* chosen = std::getenv(kDdsConfigVariable);
+  if (chosen && *chosen) {
+    spdlog::debug("DDS configuration: {} (from {})", chosen, kDdsConfigVariable);
+    return;
+  }
+  if (!std::filesystem::exists(kDefaultDdsConfig)) {
+    spdlog::warn("{} is unset and {} is missing: Cyclone DDS uses its own defaults (set {} to the stack's)",
+                 kDdsConfigVariable, kDefaultDdsConfig, kDdsConfigVariable);
+    return;
+  }
+  setenv(kDdsConfigVariable, (std::string("file://") + kDefaultDdsConfig).c_str(), 1);
+  spdlog::debug("DDS configuration: {} (default)", kDefaultDdsConfig);
+}
 
 void install_signal_handlers() {
   struct sigaction sa {};
@@ -65,6 +87,7 @@ int setup_process(const std::string& name, const CommonOptions& o) {
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%n] [%^%l%$] %v");
   spdlog::set_level(spdlog::level::from_str(o.log_level));
+  use_default_dds_config();
   int domain = o.domain;
   if (domain < 0) {
     const char* env = std::getenv("AUV_DOMAIN");

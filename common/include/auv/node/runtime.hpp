@@ -34,7 +34,13 @@ struct CommonOptions {
 /// Adds --scenario, --domain and --log-level to app.
 void add_common_options(CLI::App& app, CommonOptions& options);
 
-/// Sets up spdlog (stderr, "[time] [name] [level] msg") and returns the resolved domain id.
+/// Points CYCLONEDDS_URI at the project's deploy/cyclonedds-loopback.xml (path compiled in) unless
+/// it is set: every process and tool, and so deploy/launch.sh's stack, finds the same peers without
+/// a hint. Call before the first DDS entity.
+void use_default_dds_config();
+
+/// Sets up spdlog (stderr, "[time] [name] [level] msg"), the DDS configuration
+/// (use_default_dds_config) and returns the resolved domain id.
 int setup_process(const std::string& name, const CommonOptions& options);
 
 /// Lets through at most one event per interval; counts the ones it held back.
