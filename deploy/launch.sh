@@ -218,6 +218,7 @@ progress_loop() {
   w_prev=$(date +%s.%N)
   while true; do
     sleep "$progress_s" & taps=($!); wait "${taps[@]}"
+    kill -0 $$ 2>/dev/null || exit 0   # $$ is the launcher's pid: never outlive it (even a SIGKILL)
     "$bin/auv-tap" echo controller_status --count 1 --duration 2 --domain "$domain" > "$tmp/c" 2>/dev/null &
     taps=($!)
     "$bin/auv-tap" echo health --count 1 --duration 2 --domain "$domain" > "$tmp/h" 2>/dev/null &
@@ -226,7 +227,7 @@ progress_loop() {
     now=$(date +%s.%N)
     t=$(grep -oE '(^| )(t|sim_time)=[-+0-9.eE]+' "$tmp/c" | head -n 1 | cut -d= -f2)
     a=$(grep -oE 'alarms=[^ ]+' "$tmp/h" | head -n 1 | cut -d= -f2)
-    msg=$(grep -oE 'msg="[^"]*"' "$tmp/h" | head -n 1)
+    msg=$(grep -oE 'msg="[^"]*"' "$tmp/h" | head -n 1 | sed -E 's/^msg="(.*)"$/(\1)/')
     case "$a" in
       "") a="unknown (no HealthStatus yet)" ;;
       0|0x0|*"[]") a=none ;;

@@ -6,13 +6,18 @@ set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 scenario=fault1
 out="$repo/runs/$(date +%Y%m%d-%H%M%S)"
+usage_error() { echo "main-job: error: $1 (see deploy/main-job.sh --help)" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
-    --scenario) scenario=$2; shift 2 ;;
-    --out) out=$2; shift 2 ;;
     -h|--help) sed -n '2,4p' "$0" | sed 's/^# //'; exit 0 ;;
-    *) echo "unknown argument $1" >&2; exit 2 ;;
+    --scenario|--out) [ $# -ge 2 ] && [ -n "$2" ] || usage_error "$1 needs a value" ;;
+    *) usage_error "unknown argument '$1'" ;;
   esac
+  case "$1" in
+    --scenario) scenario=$2 ;;
+    --out) out=$2 ;;
+  esac
+  shift 2
 done
 bash "$repo/deploy/build.sh"
 mkdir -p "$out"

@@ -54,6 +54,11 @@ stop --bogus
 
 EOF
     check "no process was started by a usage error" test ! -e "$work/a/stack.pids"
+    for args in "--scenario" "--bogus"; do  # main-job.sh refuses these before it builds anything
+      "$repo/deploy/main-job.sh" $args > /dev/null 2> "$work/mj.err"; r=$?
+      check "main-job.sh $args: exit 2 (got $r)" test "$r" -eq 2
+      check "main-job.sh $args: one line on stderr" one_line "$work/mj.err"
+    done
     check "launch.sh --help exits 0" "$launch" --help > "$work/help"
     check "--help shows the commands and options" grep -q -- "--progress S" "$work/help"
     check "--help names status and stop" grep -q "launch.sh stop" "$work/help"
