@@ -164,7 +164,7 @@ EOF
         kill -0 "$bg" 2>/dev/null || { wait "$bg"; r=$?; bg=""; }
         bg_line="line $n: $line"
       else
-        (cd "$scratch" && timeout 300 bash -c "$cmd") < /dev/null; r=$?
+        (cd "$scratch" && timeout 120 bash -c "$cmd") < /dev/null; r=$?
       fi
       check "README line $n runs as written: $line" test "$r" -eq 0
       [ "$r" -eq 0 ] || [ -n "$first_failed" ] || first_failed="line $n: $line (status $r)"
