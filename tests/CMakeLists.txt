@@ -1,5 +1,6 @@
 # Tests mirror the modules: core (math), io (config, run folder, auv-sim CLI), scenario (closed-loop
-# runs), dds (the C++ layer across processes), stack (the four processes), report (auv-report).
+# runs), dds (the C++ layer across processes), faults (timeline), controller (the DDS-free loop and a
+# restarted plant), stack (the four processes), deploy (launcher, tools, README lines), report.
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(report)
@@ -8,4 +9,5 @@ if(TARGET auv_dds)
   add_subdirectory(faults)
   add_subdirectory(stack)
   add_subdirectory(controller)
+  add_subdirectory(deploy)
 endif()

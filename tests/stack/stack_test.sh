@@ -15,7 +15,7 @@ check() {  # description, command...
 no_process_left() {  # every pid the launcher recorded is gone
   local f=$1/stack.pids
   [ -f "$f" ] || return 0
-  while read -r name pid; do
+  while read -r name pid _; do
     if kill -0 "$pid" 2>/dev/null; then echo "  $name (pid $pid) is still running"; return 1; fi
   done < "$f"
 }
