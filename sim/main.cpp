@@ -13,6 +13,10 @@
 
 namespace {
 
+/// Exit status of a run that stopped because its state diverged (its files are written, with
+/// "valid": false in metrics.json). 2 is bad input, 1 any other failure (io::run_checked).
+constexpr int kExitDiverged = 3;
+
 std::string fmt_opt(const std::optional<double>& v, const char* unit) {
   return v ? fmt::format("{:.4g} {}", *v, unit) : std::string("never");
 }
@@ -25,7 +29,7 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
 
-  auto* run = app.add_subcommand("run", "Closed-loop run of a scenario; writes a run folder");
+  auto* run = app.add_subcommand("run", "Closed-loop run of a scenario; writes a run folder (exit 3: the state diverged)");
   std::string scenario = "fault1", controller, allocation, out_dir;
   double duration = 0.0, rate = 0.0;
   bool quiet = false, active = false;
@@ -44,7 +48,15 @@ int main(int argc, char** argv) {
 
   auto* replay = app.add_subcommand("replay", "Open-loop replay of a thrust table through the default true plant");
   std::string thrust_csv, replay_out, replay_scenario = "healthy";
-  replay->add_option("--thrust", thrust_csv, "input CSV: t,u1,…,u8 (s, N), zero-order hold")->required()->check(CLI::ExistingFile);
+  double replay_max_duration = auv::sim::kReplayDefaultMaxDurationS;
+  replay->add_option("--thrust", thrust_csv,
+                     "input CSV (zero-order hold): a thrust table t,u1,…,u8 (s, N), or a run folder's timeseries.csv "
+                     "(its t and cmd1..cmd8)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  replay->add_option("--max-duration", replay_max_duration, "refuse input whose times go beyond this (s)")
+      ->check(auv::io::cli::range(0.0, auv::sim::kReplayMaxDurationS))
+      ->capture_default_str();
   replay->add_option("--out", replay_out, "output CSV: t,x,y,z,phi,theta,psi,u,v,w,p,q,r per plant step")->required();
   replay->add_option("--scenario", replay_scenario, "configuration whose plant is used (faults ignored)")->capture_default_str();
 
@@ -103,15 +115,22 @@ int main(int argc, char** argv) {
                    auv::to_string(rc.scenario.controller.mode), auv::to_string(rc.scenario.allocation),
                    rc.scenario.duration_s, rc.scenario.controller_rate_hz);
       const auv::io::RunSummary s = auv::sim::run_offline(rc, out_dir, !quiet);
+      std::printf("run folder: %s\n", out_dir.c_str());
+      if (s.failure) return kExitDiverged;  // already logged, with the reason and the time
       const auto& m = s.metrics;
       spdlog::info("settled {}, held until {}, recovery {}, rms position {}, attitude {}",
                    fmt_opt(m.settle_time_s, "s"), fmt_opt(m.hold_until_s, "s"), fmt_opt(m.recovery_time_s, "s"),
                    fmt_opt(m.rms_position_error_m, "m"), fmt_opt(m.rms_attitude_error_rad, "rad"));
-      std::printf("run folder: %s\n", out_dir.c_str());
       return 0;
     }
     auv::io::RunConfig rc = auv::io::load_run_config(replay_scenario);
-    const long rows = auv::sim::replay_open_loop(rc, thrust_csv, replay_out);
+    long rows = 0;
+    try {
+      rows = auv::sim::replay_open_loop(rc, thrust_csv, replay_out, replay_max_duration);
+    } catch (const auv::sim::ReplayInputError& e) {
+      spdlog::error("refused: {}", e.what());
+      return auv::io::cli::kExitUsage;  // bad input, as a bad configuration
+    }
     spdlog::info("replayed {} plant steps into {}", rows, replay_out);
     return 0;
   });

@@ -1,5 +1,6 @@
 #include "offline_run.hpp"
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <exception>
@@ -8,12 +9,21 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 namespace auv::sim {
+namespace {
+
+/// Rows in flight between the loop and the CSV writer thread (56 doubles each: about 1.8 MB).
+constexpr std::size_t kRingRows = 4096;
+
+}  // namespace
+
 
 io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, bool progress) {
   namespace fs = std::filesystem;
@@ -23,94 +33,158 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
   io::write_text_file((fs::path(out_dir) / "config.yaml").string(), io::to_yaml(rc));
 
   const ScenarioConfig& c = rc.scenario;
-  const auto steps = static_cast<std::size_t>(std::lround(c.duration_s * c.controller_rate_hz)) + 1;
-  std::vector<io::TimeseriesRow> rows(steps);
   io::TimeseriesWriter csv((fs::path(out_dir) / "timeseries.csv").string());
 
-  // The CSV is formatted on the second core while the loop runs: rows are written once, in
-  // order, and only after `produced` says they are complete (release/acquire).
-  std::atomic<std::size_t> produced{0};
-  std::atomic<std::size_t> total{steps};
+  // The CSV is formatted on the second core while the loop runs. Rows pass through a ring of
+  // kRingRows (memory does not grow with the run): each is written once, in order, only after
+  // `produced` says it is complete, and its slot is reused only after `consumed` has passed it
+  // (release/acquire both ways). The metrics are accumulated on the loop's side.
+  std::vector<io::TimeseriesRow> ring(kRingRows);
+  std::atomic<std::size_t> produced{0}, consumed{0};
+  std::atomic<bool> finished{false}, writer_failed{false};
   std::exception_ptr writer_error;
   std::thread writer([&] {
     try {
       std::size_t done = 0;
-      while (done < total.load(std::memory_order_acquire)) {
+      for (;;) {
         const std::size_t ready = produced.load(std::memory_order_acquire);
         if (ready == done) {
+          if (finished.load(std::memory_order_acquire) && produced.load(std::memory_order_acquire) == done) break;
           std::this_thread::yield();
           continue;
         }
-        for (; done < ready; ++done) csv.write(rows[done]);
+        for (; done < ready; ++done) csv.write(ring[done % kRingRows]);
+        consumed.store(done, std::memory_order_release);
       }
       csv.close();
     } catch (...) {
       writer_error = std::current_exception();
+      writer_failed.store(true, std::memory_order_release);
     }
   });
 
-  Simulation sim(c);
+  io::RunSummaryBuilder summary(c);
   double next_report = c.duration_s / 4.0;
   std::size_t bad_steps = 0;
   std::size_t k = 0;
-  sim.run([&](const StepRecord& rec) {
-    if (k >= steps) return;
-    rows[k] = io::to_row(rec);
-    produced.store(++k, std::memory_order_release);
-    if (rec.control.status != ControlStatus::kOk) ++bad_steps;
-    if (progress && rec.state.t >= next_report) {
-      spdlog::info("progress: t = {:.0f} / {:.0f} s, max |η̃| = {:.4f}", rec.state.t, c.duration_s,
-                   rec.control.eta_err.cwiseAbs().maxCoeff());
-      next_report += c.duration_s / 4.0;
-    }
-  });
-  total.store(k, std::memory_order_release);  // k == steps unless the loop ended early
-  io::RunSummary summary = io::summarize_run(std::vector<io::TimeseriesRow>(rows.begin(), rows.begin() + static_cast<long>(k)), c);
+  std::optional<Divergence> failure;
+  try {
+    Simulation sim(c);
+    failure = sim.run([&](const StepRecord& rec) {
+      const io::TimeseriesRow row = io::to_row(rec);
+      summary.add(row);
+      while (k - consumed.load(std::memory_order_acquire) >= kRingRows) {
+        if (writer_failed.load(std::memory_order_acquire)) throw std::runtime_error("the CSV writer stopped");
+        std::this_thread::yield();
+      }
+      ring[k % kRingRows] = row;
+      produced.store(++k, std::memory_order_release);
+      if (rec.control.status != ControlStatus::kOk) ++bad_steps;
+      if (progress && rec.state.t >= next_report) {
+        spdlog::info("progress: t = {:.0f} / {:.0f} s, max |η̃| = {:.4f}", rec.state.t, c.duration_s,
+                     rec.control.eta_err.cwiseAbs().maxCoeff());
+        next_report += c.duration_s / 4.0;
+      }
+    });
+  } catch (...) {
+    finished.store(true, std::memory_order_release);
+    writer.join();
+    if (writer_error) std::rethrow_exception(writer_error);
+    throw;
+  }
+  finished.store(true, std::memory_order_release);
+  const io::RunSummary result = summary.finish();
   writer.join();
   if (writer_error) std::rethrow_exception(writer_error);
   if (bad_steps > 0) spdlog::warn("{} controller steps commanded zero thrust (non-finite or singular state)", bad_steps);
-  io::write_text_file((fs::path(out_dir) / "metrics.json").string(), io::to_json(summary));
-  return summary;
+  if (failure)
+    spdlog::error("run stopped: {} (timeseries.csv ends with that row; metrics.json has \"valid\": false)",
+                  io::describe(*failure));
+  io::write_text_file((fs::path(out_dir) / "metrics.json").string(), io::to_json(result));
+  return result;
 }
 
-long replay_open_loop(const io::RunConfig& rc, const std::string& thrust_csv, const std::string& out_csv) {
+namespace {
+
+/// Splits a CSV line at every comma (an empty field stays an empty field).
+std::vector<std::string_view> split_csv(std::string_view line) {
+  std::vector<std::string_view> f;
+  for (std::size_t start = 0;;) {
+    const std::size_t comma = line.find(',', start);
+    f.push_back(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    if (comma == std::string_view::npos) return f;
+    start = comma + 1;
+  }
+}
+
+/// The columns of t and the eight thrusts: a thrust table's u1..u8, or a run folder's cmd1..cmd8.
+std::array<std::size_t, 9> thrust_columns(const std::vector<std::string_view>& header, const std::string& file) {
+  auto find = [&](const std::string& name) -> std::optional<std::size_t> {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return i;
+    return std::nullopt;
+  };
+  for (const char* prefix : {"u", "cmd"}) {
+    std::array<std::size_t, 9> col{};
+    bool all = true;
+    for (int i = 0; i < 9 && all; ++i) {
+      const auto c = find(i == 0 ? std::string("t") : prefix + std::to_string(i));
+      if (c) col[static_cast<std::size_t>(i)] = *c;
+      all = c.has_value();
+    }
+    if (all) return col;
+  }
+  throw ReplayInputError(file + ":1: the header must name t and u1..u8 (a thrust table) or t and cmd1..cmd8 "
+                         "(a run folder's timeseries.csv)");
+}
+
+}  // namespace
+
+long replay_open_loop(const io::RunConfig& rc, const std::string& thrust_csv, const std::string& out_csv,
+                      double max_duration_s) {
   std::ifstream in(thrust_csv);
-  if (!in) throw std::runtime_error(thrust_csv + ": cannot open");
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(thrust_csv + ": empty file");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != "t,u1,u2,u3,u4,u5,u6,u7,u8")
-    throw std::runtime_error(thrust_csv + ":1: header must be t,u1,u2,u3,u4,u5,u6,u7,u8");
+  if (!in) throw ReplayInputError(thrust_csv + ": cannot open");
+  std::string header_line;
+  if (!std::getline(in, header_line)) throw ReplayInputError(thrust_csv + ": empty file");
+  if (!header_line.empty() && header_line.back() == '\r') header_line.pop_back();
+  const std::vector<std::string_view> header = split_csv(header_line);
+  const std::array<std::size_t, 9> col = thrust_columns(header, thrust_csv);
   std::vector<double> times;
   std::vector<Vec8> thrust;
+  std::string line;
   int lineno = 1;
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
+    auto fail = [&](const std::string& why) {
+      return ReplayInputError(fmt::format("{}:{}: {}", thrust_csv, lineno, why));
+    };
+    const std::vector<std::string_view> f = split_csv(line);
+    for (std::size_t i = 0; i < f.size(); ++i)
+      if (f[i].empty()) throw fail(fmt::format("column {} is empty (a trailing or doubled comma?)", i + 1));
+    if (f.size() != header.size())
+      throw fail(fmt::format("expected {} columns (as the header), got {}", header.size(), f.size()));
     double v[9];
-    int n = 0;
-    const char* p = line.c_str();
-    while (*p && n < 10) {
+    for (std::size_t i = 0; i < 9; ++i) {
+      const std::string field(f[col[i]]);
       char* end = nullptr;
-      const double x = std::strtod(p, &end);
-      if (end == p) throw std::runtime_error(fmt::format("{}:{}: not a number", thrust_csv, lineno));
-      if (n < 9) v[n] = x;
-      ++n;
-      p = end;
-      if (*p == ',') ++p;
+      v[i] = std::strtod(field.c_str(), &end);
+      if (field.empty() || end != field.c_str() + field.size())
+        throw fail(fmt::format("column {} ({}): not a number: '{}'", col[i] + 1, header[col[i]], field));
+      if (!std::isfinite(v[i])) throw fail(fmt::format("column {} ({}): non-finite value", col[i] + 1, header[col[i]]));
     }
-    if (n != 9) throw std::runtime_error(fmt::format("{}:{}: expected 9 columns, got {}", thrust_csv, lineno, n));
-    for (double x : v)
-      if (!std::isfinite(x)) throw std::runtime_error(fmt::format("{}:{}: non-finite value", thrust_csv, lineno));
-    if (!times.empty() && v[0] < times.back())
-      throw std::runtime_error(fmt::format("{}:{}: time goes backwards", thrust_csv, lineno));
+    if (times.empty() && v[0] < 0.0) throw fail(fmt::format("the first time must be >= 0 s, got {}", v[0]));
+    if (!times.empty() && v[0] < times.back()) throw fail("time goes backwards");
+    if (v[0] > max_duration_s)
+      throw fail(fmt::format("time {} s is beyond the replay limit of {} s (--max-duration, at most {} s)", v[0],
+                             max_duration_s, kReplayMaxDurationS));
     times.push_back(v[0]);
     Vec8 u;
     for (int i = 0; i < 8; ++i) u(i) = v[i + 1];
     thrust.push_back(u);
   }
-  if (times.empty()) throw std::runtime_error(thrust_csv + ": no data rows");
+  if (times.empty()) throw ReplayInputError(thrust_csv + ": no data rows");
 
   const ScenarioConfig& c = rc.scenario;
   PlantSimulator plant(true_plant_model(c), c.plant.initial, FaultSchedule{});

@@ -1,5 +1,6 @@
 #pragma once
 /// The offline run and the open-loop replay behind `auv-sim` (files in, files out).
+#include <stdexcept>
 #include <string>
 
 #include "auv/io/config.hpp"
@@ -10,9 +11,24 @@ namespace auv::sim {
 /// Runs a scenario closed loop and writes the run folder (config.yaml, timeseries.csv, metrics.json).
 io::RunSummary run_offline(const io::RunConfig& config, const std::string& out_dir, bool progress);
 
+/// A replay input that is refused (exit 2): the message names the file, the line and the reason.
+class ReplayInputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Default bound on a replay's last time (s): 3.6e6 plant steps, about 0.7 GB of CSV at 1 kHz.
+constexpr double kReplayDefaultMaxDurationS = 3600.0;
+/// The largest bound --max-duration accepts (s): one day.
+constexpr double kReplayMaxDurationS = 86400.0;
+
 /// Drives the true plant of `config` open loop from its initial state with the thrust table in
-/// thrust_csv (t,u1..u8; zero-order hold) and writes one state row per plant step to out_csv.
-/// Returns the number of rows written; throws std::runtime_error naming the file and line.
-long replay_open_loop(const io::RunConfig& config, const std::string& thrust_csv, const std::string& out_csv);
+/// thrust_csv (zero-order hold) and writes one state row per plant step to out_csv. thrust_csv is
+/// a thrust table (header t,u1,…,u8) or a run folder's timeseries.csv (its t and cmd1..cmd8 are
+/// used, found by header name); a row's last time may not exceed max_duration_s. Returns the
+/// number of rows written; throws ReplayInputError naming the file, line and reason for refused
+/// input, std::runtime_error for I/O failures.
+long replay_open_loop(const io::RunConfig& config, const std::string& thrust_csv, const std::string& out_csv,
+                      double max_duration_s = kReplayDefaultMaxDurationS);
 
 }  // namespace auv::sim

@@ -15,99 +15,138 @@ bool velocity_in_band(const MetricsSample& s, const MetricsParams& p) {
   return std::abs(s.nu_err(5)) <= p.yaw_rate_band;
 }
 
-RunMetrics compute_metrics(const std::vector<MetricsSample>& x, std::optional<double> onset,
-                           const MetricsParams& p) {
-  RunMetrics m;
-  if (x.empty()) return m;
-  const std::size_t n = x.size();
+void MetricsAccumulator::Window::add(const MetricsSample& s) {
+  for (int i = 0; i < 6; ++i) {
+    const auto ii = static_cast<std::size_t>(i);
+    max_eta[ii] = std::max(max_eta[ii], std::abs(s.eta_err(i)));
+    max_nu[ii] = std::max(max_nu[ii], std::abs(s.nu_err(i)));
+  }
+  sum_pos += s.eta_err.head<3>().squaredNorm();
+  sum_att += s.eta_err.tail<3>().squaredNorm();
+  ++count;
+}
 
-  // Settle: the first in-band streak that lasts settle_hold_s.
-  std::optional<std::size_t> streak;
-  std::optional<std::size_t> settle_idx;
-  for (std::size_t k = 0; k < n && !settle_idx; ++k) {
-    if (!pose_in_band(x[k], p)) {
-      streak.reset();
-      continue;
-    }
-    if (!streak) streak = k;
-    if (x[k].t - x[*streak].t >= p.settle_hold_s) settle_idx = streak;
-  }
-  if (settle_idx) {
-    m.settle_time_s = x[*settle_idx].t;
-    std::size_t k = *settle_idx;
-    while (k + 1 < n && pose_in_band(x[k + 1], p)) ++k;
-    m.hold_until_s = x[k].t;
-  }
+MetricsAccumulator::MetricsAccumulator(std::optional<double> onset, const MetricsParams& p) : onset_(onset), p_(p) {}
 
-  // Recovery: the first sample from which both bands hold to the end.
-  std::optional<std::size_t> from_idx;
-  if (onset) {
-    std::optional<std::size_t> last_break;
-    for (std::size_t k = 0; k < n; ++k)
-      if (x[k].t >= *onset && !(pose_in_band(x[k], p) && velocity_in_band(x[k], p))) last_break = k;
-    if (!last_break) {
-      m.recovery_time_s = 0.0;
-      std::size_t k = 0;
-      while (k < n && x[k].t < *onset) ++k;
-      if (k < n) from_idx = k;
-    } else if (*last_break + 1 < n) {
-      from_idx = *last_break + 1;
-      m.recovery_time_s = x[*from_idx].t - *onset;
-    }
-  } else if (settle_idx) {
-    from_idx = settle_idx;
-  }
-  if (from_idx) {
-    std::array<double, 6> me{}, mn{};
-    for (std::size_t k = *from_idx; k < n; ++k)
-      for (int i = 0; i < 6; ++i) {
-        me[static_cast<std::size_t>(i)] = std::max(me[static_cast<std::size_t>(i)], std::abs(x[k].eta_err(i)));
-        mn[static_cast<std::size_t>(i)] = std::max(mn[static_cast<std::size_t>(i)], std::abs(x[k].nu_err(i)));
+void MetricsAccumulator::add(const MetricsSample& s) {
+  ++n_;
+  t_last_ = s.t;
+  beta_last_ = s.beta_hat;
+  const bool pose = pose_in_band(s, p_);
+
+  // Settle: the first in-band streak that lasts settle_hold_s; then the hold until it first breaks.
+  if (!settle_t_) {
+    if (!pose) {
+      streak_t_.reset();
+    } else {
+      if (!streak_t_) {
+        streak_t_ = s.t;
+        settle_window_.reset();
       }
-    m.max_abs_eta_error_after_recovery = me;
-    m.max_abs_nu_error_after_recovery = mn;
+      settle_window_.add(s);
+      if (s.t - *streak_t_ >= p_.settle_hold_s) {
+        settle_t_ = streak_t_;
+        hold_until_t_ = s.t;
+        holding_ = true;
+      }
+    }
+  } else {
+    settle_window_.add(s);
+    if (holding_) {
+      if (pose)
+        hold_until_t_ = s.t;
+      else
+        holding_ = false;
+    }
+  }
+
+  // Recovery: both bands hold from the sample after the last violation to the end.
+  if (onset_ && s.t >= *onset_) {
+    seen_onset_ = true;
+    if (!(pose && velocity_in_band(s, p_))) {
+      broken_ = true;
+      from_t_.reset();
+      recovery_window_.reset();
+    } else {
+      if (!from_t_) from_t_ = s.t;
+      recovery_window_.add(s);
+    }
+  }
+  if (s.t >= p_.rms_fallback_start_s) fallback_window_.add(s);
+
+  // Saturation share and the busiest thruster's sign changes.
+  for (int i = 0; i < kThrusters; ++i) {
+    if (std::abs(s.u_cmd(i)) >= p_.umax_n - 1e-9) ++saturated_;
+    if (s.t < p_.chatter_after_s) continue;
+    const double sg = s.u_cmd(i) > 0.0 ? 1.0 : (s.u_cmd(i) < 0.0 ? -1.0 : 0.0);
+    const auto ii = static_cast<std::size_t>(i);
+    if (sg != 0.0) {
+      if (last_sign_[ii] != 0.0 && sg != last_sign_[ii]) ++changes_[ii];
+      last_sign_[ii] = sg;
+    }
+  }
+  if (s.t >= p_.chatter_after_s && t_first_chatter_ < 0.0) t_first_chatter_ = s.t;
+}
+
+RunMetrics MetricsAccumulator::result() const {
+  RunMetrics m;
+  if (n_ == 0) return m;
+  if (settle_t_) {
+    m.settle_time_s = settle_t_;
+    m.hold_until_s = hold_until_t_;
+  }
+
+  const Window* after = nullptr;  // the "after recovery" window
+  if (onset_) {
+    if (!seen_onset_) {
+      m.recovery_note = RecoveryNote::kFaultAfterEnd;  // no sample at or after the onset
+    } else if (!broken_) {
+      m.recovery_time_s = 0.0;
+      after = &recovery_window_;
+    } else if (from_t_) {
+      m.recovery_time_s = *from_t_ - *onset_;
+      after = &recovery_window_;
+    }
+  } else if (settle_t_) {
+    after = &settle_window_;
+  }
+  if (after) {
+    m.max_abs_eta_error_after_recovery = after->max_eta;
+    m.max_abs_nu_error_after_recovery = after->max_nu;
   }
 
   // RMS from settling (or the fallback start) to the end.
-  const double rms_start = m.settle_time_s ? *m.settle_time_s : p.rms_fallback_start_s;
-  double sp = 0.0, sa = 0.0;
-  std::size_t cnt = 0;
-  for (const auto& s : x) {
-    if (s.t < rms_start) continue;
-    sp += s.eta_err.head<3>().squaredNorm();
-    sa += s.eta_err.tail<3>().squaredNorm();
-    ++cnt;
-  }
-  if (cnt > 0) {
-    m.rms_position_error_m = std::sqrt(sp / static_cast<double>(cnt));
-    m.rms_attitude_error_rad = std::sqrt(sa / static_cast<double>(cnt));
+  const Window& rms = settle_t_ ? settle_window_ : fallback_window_;
+  if (rms.count > 0) {
+    m.rms_position_error_m = std::sqrt(rms.sum_pos / static_cast<double>(rms.count));
+    m.rms_attitude_error_rad = std::sqrt(rms.sum_att / static_cast<double>(rms.count));
   }
 
-  // Saturation share and the busiest thruster's sign changes.
-  std::size_t sat = 0;
-  std::array<int, kThrusters> changes{};
-  std::array<double, kThrusters> last_sign{};
-  double t_first = -1.0;
-  for (const auto& s : x) {
-    for (int i = 0; i < kThrusters; ++i) {
-      if (std::abs(s.u_cmd(i)) >= p.umax_n - 1e-9) ++sat;
-      if (s.t < p.chatter_after_s) continue;
-      const double sg = s.u_cmd(i) > 0.0 ? 1.0 : (s.u_cmd(i) < 0.0 ? -1.0 : 0.0);
-      const auto ii = static_cast<std::size_t>(i);
-      if (sg != 0.0) {
-        if (last_sign[ii] != 0.0 && sg != last_sign[ii]) ++changes[ii];
-        last_sign[ii] = sg;
-      }
-    }
-    if (s.t >= p.chatter_after_s && t_first < 0.0) t_first = s.t;
-  }
-  m.saturation_fraction = static_cast<double>(sat) / static_cast<double>(n * kThrusters);
-  const double span = t_first >= 0.0 ? x.back().t - t_first : 0.0;
+  m.saturation_fraction = static_cast<double>(saturated_) / static_cast<double>(n_ * kThrusters);
+  const double span = t_first_chatter_ >= 0.0 ? t_last_ - t_first_chatter_ : 0.0;
   int busiest = 0;
-  for (int c : changes) busiest = std::max(busiest, c);
+  for (int c : changes_) busiest = std::max(busiest, c);
   m.chatter_sign_changes_per_s = span > 0.0 ? busiest / span : 0.0;
-  m.beta_hat_end = x.back().beta_hat;
+  m.beta_hat_end = beta_last_;
   return m;
+}
+
+RunMetrics compute_metrics(const std::vector<MetricsSample>& x, std::optional<double> onset,
+                           const MetricsParams& p) {
+  MetricsAccumulator acc(onset, p);
+  for (const auto& s : x) acc.add(s);
+  return acc.result();
+}
+
+std::optional<Divergence> check_divergence(double t, const Vec6& eta, const Vec6& nu, const DivergenceBounds& b) {
+  for (int part = 0; part < 2; ++part) {
+    const Vec6& v = part == 0 ? eta : nu;
+    const double bound = part == 0 ? b.max_abs_eta : b.max_abs_nu;
+    for (int i = 0; i < 6; ++i)
+      if (!(std::abs(v(i)) <= bound))  // also true for NaN
+        return Divergence{t, !std::isfinite(v(i)), part == 1, i, v(i), bound};
+  }
+  return std::nullopt;
 }
 
 }  // namespace auv

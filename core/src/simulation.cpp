@@ -30,13 +30,15 @@ void Simulation::advance(StepRecord& rec) {
   }
 }
 
-void Simulation::run(const std::function<void(const StepRecord&)>& sink) {
+std::optional<Divergence> Simulation::run(const std::function<void(const StepRecord&)>& sink) {
   const long steps = std::lround(config_.duration_s * config_.controller_rate_hz);
   StepRecord rec;
   for (long k = 0; k <= steps; ++k) {
     advance(rec);
     sink(rec);
+    if (auto d = check_divergence(rec.state.t, rec.state.eta, rec.state.nu)) return d;
   }
+  return std::nullopt;
 }
 
 }  // namespace auv

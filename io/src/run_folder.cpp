@@ -161,20 +161,43 @@ std::vector<TimeseriesRow> read_timeseries(const std::string& path) {
   return rows;
 }
 
-RunSummary summarize_run(const std::vector<TimeseriesRow>& rows, const ScenarioConfig& c) {
+namespace {
+
+std::optional<double> onset_of(const ScenarioConfig& c) {
+  return c.faults.size() > 0 ? std::optional<double>(c.faults.first_onset_s()) : std::nullopt;
+}
+
+MetricsParams metrics_params(const ScenarioConfig& c) {
+  MetricsParams mp = c.metrics;
+  mp.umax_n = c.thrusters.umax_n;
+  return mp;
+}
+
+}  // namespace
+
+RunSummaryBuilder::RunSummaryBuilder(const ScenarioConfig& c)
+    : config_(c), metrics_(onset_of(c), metrics_params(c)) {}
+
+bool RunSummaryBuilder::add(const TimeseriesRow& r) {
+  if (failure_) return false;
+  last_t_ = r.t;
+  failure_ = check_divergence(r.t, r.eta, r.nu);
+  if (failure_) return false;
+  metrics_.add(MetricsSample{r.t, r.eta_err, r.nu_err, r.cmd, r.beta_hat});
+  return true;
+}
+
+RunSummary RunSummaryBuilder::finish() const {
+  const ScenarioConfig& c = config_;
   RunSummary s;
   s.scenario = c.name;
   s.controller = to_string(c.controller.mode);
   s.allocation = to_string(c.allocation);
   s.epsilon = c.metrics.epsilon;
-  s.duration_s = rows.empty() ? 0.0 : rows.back().t;
-  if (c.faults.size() > 0) s.fault_onset_s = c.faults.first_onset_s();
-  std::vector<MetricsSample> samples;
-  samples.reserve(rows.size());
-  for (const auto& r : rows) samples.push_back(MetricsSample{r.t, r.eta_err, r.nu_err, r.cmd, r.beta_hat});
-  MetricsParams mp = c.metrics;
-  mp.umax_n = c.thrusters.umax_n;
-  s.metrics = compute_metrics(samples, s.fault_onset_s, mp);
+  s.duration_s = last_t_.value_or(0.0);
+  s.fault_onset_s = onset_of(c);
+  s.failure = failure_;
+  if (!failure_) s.metrics = metrics_.result();
   if (c.faults.size() > 0) {
     const PlantModel plant = true_plant_model(c);
     s.limit_pseudo_inverse_s =
@@ -184,25 +207,53 @@ RunSummary summarize_run(const std::vector<TimeseriesRow>& rows, const ScenarioC
   return s;
 }
 
+RunSummary summarize_run(const std::vector<TimeseriesRow>& rows, const ScenarioConfig& c) {
+  RunSummaryBuilder b(c);
+  for (const auto& r : rows)
+    if (!b.add(r)) break;
+  return b.finish();
+}
+
+std::string describe(const Divergence& d) {
+  const char* const name = d.in_nu ? kNuNames[d.index] : kEtaNames[d.index];
+  return fmt::format("{} at t = {} s: {}[{}] ({}) = {}{}", d.non_finite ? "state not finite" : "state diverged",
+                     d.time_s, d.in_nu ? "nu" : "eta", d.index, name, d.value,
+                     d.non_finite ? "" : fmt::format(", beyond the bound |{}| <= {}", d.in_nu ? "nu" : "eta", d.bound));
+}
+
 std::string to_json(const RunSummary& s) {
+  // A failed run reports no figure as if it were valid: every metric is null. Healthy files keep
+  // their keys; "valid", "failure" and "recovery_note" appear only when they have something to say.
+  const bool ok = !s.failure;
   const RunMetrics& m = s.metrics;
+  auto num = [ok](double v) { return ok ? json_number(v) : std::string("null"); };
   std::string o = "{\n";
   o += "  \"scenario\": " + json_string(s.scenario) + ",\n";
   o += "  \"controller\": " + json_string(s.controller) + ",\n";
   o += "  \"allocation\": " + json_string(s.allocation) + ",\n";
+  if (!ok) {
+    o += "  \"valid\": false,\n";
+    o += "  \"failure\": {\"time_s\": " + json_number(s.failure->time_s) + ", \"reason\": " +
+         json_string(describe(*s.failure)) + "},\n";
+  }
   o += "  \"duration_s\": " + json_number(s.duration_s) + ",\n";
   o += "  \"fault_onset_s\": " + json_opt(s.fault_onset_s) + ",\n";
   o += "  \"epsilon\": " + json_number(s.epsilon) + ",\n";
   o += "  \"settle_time_s\": " + json_opt(m.settle_time_s) + ",\n";
   o += "  \"hold_until_s\": " + json_opt(m.hold_until_s) + ",\n";
   o += "  \"recovery_time_s\": " + json_opt(m.recovery_time_s) + ",\n";
+  if (m.recovery_note == RecoveryNote::kFaultAfterEnd)
+    o += "  \"recovery_note\": " +
+         json_string(fmt::format("fault at {} s is after the end of the run ({} s)", s.fault_onset_s.value_or(0.0),
+                                 s.duration_s)) +
+         ",\n";
   o += "  \"max_abs_eta_error_after_recovery\": " + json_array(m.max_abs_eta_error_after_recovery) + ",\n";
   o += "  \"max_abs_nu_error_after_recovery\": " + json_array(m.max_abs_nu_error_after_recovery) + ",\n";
   o += "  \"rms_position_error_m\": " + json_opt(m.rms_position_error_m) + ",\n";
   o += "  \"rms_attitude_error_rad\": " + json_opt(m.rms_attitude_error_rad) + ",\n";
-  o += "  \"saturation_fraction\": " + json_number(m.saturation_fraction) + ",\n";
-  o += "  \"chatter_sign_changes_per_s\": " + json_number(m.chatter_sign_changes_per_s) + ",\n";
-  o += "  \"beta_hat_end\": " + json_number(m.beta_hat_end) + ",\n";
+  o += "  \"saturation_fraction\": " + num(m.saturation_fraction) + ",\n";
+  o += "  \"chatter_sign_changes_per_s\": " + num(m.chatter_sign_changes_per_s) + ",\n";
+  o += "  \"beta_hat_end\": " + num(m.beta_hat_end) + ",\n";
   o += "  \"physical_limit_s\": {\"pseudo_inverse\": " + json_opt(s.limit_pseudo_inverse_s) +
        ", \"minmax\": " + json_opt(s.limit_minmax_s) + "}\n";
   return o + "}\n";

@@ -1,5 +1,6 @@
 #pragma once
-/// The figures every run reports (spec §5). Offline analysis: allocates, never called in a step.
+/// The figures every run reports (spec §5), computed in one pass with bounded memory, and the
+/// divergence check that decides whether a run has any figures at all.
 #include <array>
 #include <optional>
 #include <vector>
@@ -28,11 +29,18 @@ struct MetricsParams {
   double umax_n = kDefaultUmaxN;    ///< saturation level (N)
 };
 
+/// Why a fault run has no recovery time although it has a fault.
+enum class RecoveryNote {
+  kNone,              ///< recovery_time_s is meaningful (a number, or null: never recovered)
+  kFaultAfterEnd,     ///< the fault's onset is after the last sample: it never happened in the run
+};
+
 /// Spec §5 figures; an empty optional is "null" (never happened).
 struct RunMetrics {
   std::optional<double> settle_time_s;    ///< first time all |η̃ᵢ| ≤ ε, then held ≥ 10 s
   std::optional<double> hold_until_s;     ///< last time the pose band held unbroken from settling
   std::optional<double> recovery_time_s;  ///< s from fault onset until both bands hold to the end
+  RecoveryNote recovery_note = RecoveryNote::kNone;  ///< why recovery_time_s is null when not "never recovered"
   std::optional<std::array<double, 6>> max_abs_eta_error_after_recovery;  ///< from recovery to the end
   std::optional<std::array<double, 6>> max_abs_nu_error_after_recovery;   ///< from recovery to the end
   std::optional<double> rms_position_error_m;    ///< RMS ‖η̃₁..₃‖ from settling (or 30 s) to the end; empty window: null
@@ -47,9 +55,76 @@ bool pose_in_band(const MetricsSample& s, const MetricsParams& p);
 /// True when every |ν̃ᵢ| ≤ ε except the yaw rate, whose band is yaw_rate_band.
 bool velocity_in_band(const MetricsSample& s, const MetricsParams& p);
 
-/// Computes the figures; fault_onset_s empty for a healthy scenario (then "after recovery" means
-/// after settling). Samples must be in time order.
+/// The spec §5 figures of a run fed one sample at a time, in time order: memory does not grow
+/// with the run. Every figure needs only a running state: settling is the first in-band streak
+/// that lasts settle_hold_s; recovery is "both bands hold to the end", i.e. the sample after the
+/// last violation at or after the onset; the maxima and RMS sums restart whenever their window's
+/// start moves (a broken streak, a new violation). No allocation.
+class MetricsAccumulator {
+ public:
+  /// fault_onset_s empty for a healthy scenario (then "after recovery" means after settling).
+  explicit MetricsAccumulator(std::optional<double> fault_onset_s, const MetricsParams& p = MetricsParams{});
+  /// Adds the next sample (t not before the previous one's).
+  void add(const MetricsSample& s);
+  /// The figures of the samples added so far.
+  RunMetrics result() const;
+
+ private:
+  struct Window {  // the running figures from a window's first sample to the latest
+    std::array<double, 6> max_eta{}, max_nu{};
+    double sum_pos = 0.0, sum_att = 0.0;
+    std::size_t count = 0;
+    void reset() { *this = Window{}; }
+    void add(const MetricsSample& s);
+  };
+  std::optional<double> onset_;
+  MetricsParams p_;
+  std::size_t n_ = 0;
+  double t_last_ = 0.0;
+  double beta_last_ = 0.0;
+  // Settling: the current in-band streak (before settling), then the hold after it.
+  std::optional<double> streak_t_;
+  std::optional<double> settle_t_;
+  std::optional<double> hold_until_t_;
+  bool holding_ = false;
+  Window settle_window_;  // from the streak's (then the settle time's) first sample to the end
+  // Recovery: the first sample after the last violation at or after the onset.
+  bool seen_onset_ = false;
+  bool broken_ = false;
+  std::optional<double> from_t_;
+  Window recovery_window_;
+  Window fallback_window_;  // RMS from rms_fallback_start_s when the run never settles
+  // Saturation and chatter.
+  std::size_t saturated_ = 0;
+  std::array<int, kThrusters> changes_{};
+  std::array<double, kThrusters> last_sign_{};
+  double t_first_chatter_ = -1.0;
+};
+
+/// Computes the figures of a whole series (a MetricsAccumulator fed every sample).
 RunMetrics compute_metrics(const std::vector<MetricsSample>& samples, std::optional<double> fault_onset_s,
                            const MetricsParams& p = MetricsParams{});
+
+/// Bounds beyond which a run has diverged: no figure of it means anything. Far outside anything a
+/// 150 N vehicle reaches on its path (metres from the origin, m/s and rad/s), so healthy runs,
+/// even the paper's untuned law, never meet them.
+struct DivergenceBounds {
+  double max_abs_eta = 1e4;  ///< |ηᵢ| (m; rad, angles are unwrapped as integrated)
+  double max_abs_nu = 1e2;   ///< |νᵢ| (m/s, rad/s)
+};
+
+/// Why a sample ends a run: the first non-finite or out-of-bound component of η or ν.
+struct Divergence {
+  double time_s = 0.0;      ///< simulated time of the sample (s)
+  bool non_finite = false;  ///< true: NaN or ±Inf; false: beyond its bound
+  bool in_nu = false;       ///< the component is in ν (else in η)
+  int index = 0;            ///< 0..5
+  double value = 0.0;       ///< the offending value
+  double bound = 0.0;       ///< its bound
+};
+
+/// Empty when η and ν are finite and within bounds, else the first offending component.
+std::optional<Divergence> check_divergence(double t, const Vec6& eta, const Vec6& nu,
+                                           const DivergenceBounds& b = DivergenceBounds{});
 
 }  // namespace auv

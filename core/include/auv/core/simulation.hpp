@@ -2,9 +2,11 @@
 /// The offline closed loop: controller at its rate, true plant at 1 kHz, zero-order hold between.
 /// No I/O: every controller step is handed to a sink, which decides what to keep.
 #include <functional>
+#include <optional>
 
 #include "auv/core/controller.hpp"
 #include "auv/core/effectiveness_estimator.hpp"
+#include "auv/core/metrics.hpp"
 #include "auv/core/plant.hpp"
 #include "auv/core/scenario.hpp"
 
@@ -26,8 +28,10 @@ class Simulation {
   explicit Simulation(const ScenarioConfig& config);
   /// Number of plant steps per controller step.
   int substeps() const { return substeps_; }
-  /// Runs to the configured duration, calling sink once per controller step.
-  void run(const std::function<void(const StepRecord&)>& sink);
+  /// Runs to the configured duration, calling sink once per controller step, and stops after the
+  /// first step whose measured state has diverged (check_divergence): that step is still handed to
+  /// the sink, and its divergence is returned. Empty: the run reached its end.
+  std::optional<Divergence> run(const std::function<void(const StepRecord&)>& sink);
   /// One controller period: control step, then `substeps` plant steps; fills rec.
   void advance(StepRecord& rec);
   /// Current simulated time (s).

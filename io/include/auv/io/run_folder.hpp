@@ -68,10 +68,32 @@ struct RunSummary {
   RunMetrics metrics;                       ///< spec §5
   std::optional<double> limit_pseudo_inverse_s;  ///< physical limit with B⁺ (null: none in the run)
   std::optional<double> limit_minmax_s;          ///< physical limit with min-max allocation
+  std::optional<Divergence> failure;  ///< the run diverged at this sample: metrics are null, "valid": false
 };
 
-/// Metrics of recorded rows under a configuration (also computes the allocation limits).
+/// Builds the RunSummary of rows fed one at a time, in time order, with bounded memory. The
+/// offline run and the monitor (through summarize_run) share it, so both write the same file.
+class RunSummaryBuilder {
+ public:
+  explicit RunSummaryBuilder(const ScenarioConfig& config);
+  /// Adds the next row. The first row whose η or ν has diverged (check_divergence) ends the run:
+  /// it is recorded as the failure, and it and every later row are ignored (returns false).
+  bool add(const TimeseriesRow& row);
+  /// The summary of the rows so far, with the allocation limits up to the last row's time.
+  RunSummary finish() const;
+
+ private:
+  ScenarioConfig config_;
+  MetricsAccumulator metrics_;
+  std::optional<Divergence> failure_;
+  std::optional<double> last_t_;
+};
+
+/// Metrics of recorded rows under a configuration (a RunSummaryBuilder fed every row).
 RunSummary summarize_run(const std::vector<TimeseriesRow>& rows, const ScenarioConfig& config);
+
+/// One line saying why a run failed, e.g. "state not finite at t = 3.2 s: nu[2] (w) = nan".
+std::string describe(const Divergence& d);
 
 /// metrics.json text.
 std::string to_json(const RunSummary& s);
