@@ -139,12 +139,11 @@ RunMetrics compute_metrics(const std::vector<MetricsSample>& x, std::optional<do
 }
 
 std::optional<Divergence> check_divergence(double t, const Vec6& eta, const Vec6& nu, const DivergenceBounds& b) {
-  for (int part = 0; part < 2; ++part) {
-    const Vec6& v = part == 0 ? eta : nu;
-    const double bound = part == 0 ? b.max_abs_eta : b.max_abs_nu;
-    for (int i = 0; i < 6; ++i)
-      if (!(std::abs(v(i)) <= bound))  // also true for NaN
-        return Divergence{t, !std::isfinite(v(i)), part == 1, i, v(i), bound};
+  for (int i = 0; i < 6; ++i)
+    if (!std::isfinite(eta(i))) return Divergence{t, true, false, i, eta(i), 0.0};
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isfinite(nu(i))) return Divergence{t, true, true, i, nu(i), 0.0};
+    if (std::abs(nu(i)) > b.max_abs_nu) return Divergence{t, false, true, i, nu(i), b.max_abs_nu};
   }
   return std::nullopt;
 }

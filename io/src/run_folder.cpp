@@ -218,7 +218,7 @@ std::string describe(const Divergence& d) {
   const char* const name = d.in_nu ? kNuNames[d.index] : kEtaNames[d.index];
   return fmt::format("{} at t = {} s: {}[{}] ({}) = {}{}", d.non_finite ? "state not finite" : "state diverged",
                      d.time_s, d.in_nu ? "nu" : "eta", d.index, name, d.value,
-                     d.non_finite ? "" : fmt::format(", beyond the bound |{}| <= {}", d.in_nu ? "nu" : "eta", d.bound));
+                     d.non_finite ? "" : fmt::format(", beyond the bound |nu| <= {}", d.bound));
 }
 
 std::string to_json(const RunSummary& s) {

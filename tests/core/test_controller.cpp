@@ -148,18 +148,21 @@ TEST_CASE("analytic nu_c rate matches a finite difference along a closed-loop ru
     const ReferenceSample r = sample_reference(helix(), states[i].t);
     return virtual_velocity(states[i].eta, r, pose_error(states[i].eta, r.eta), integral[i], kK1, kK2);
   };
-  int checked = 0;
   for (double t : {0.505, 2.005, 5.555, 9.005, 14.495}) {
     const auto i = static_cast<std::size_t>(std::lround(t / h));  // mid-hold: the plant is smooth around it
+    // The point is inside the recorded run (both neighbours exist) and really at time t.
+    REQUIRE(i >= 1);
+    REQUIRE(i + 1 < states.size());
     const VehicleState& x = states[i];
+    REQUIRE(x.t == Approx(t).margin(1e-9));
     const ReferenceSample r = sample_reference(helix(), x.t);
     const Vec6 an = virtual_velocity_rate(x.eta, x.nu, r, pose_error(x.eta, r.eta), integral[i], kK1, kK2);
     const Vec6 fd = (nu_c_at_index(i + 1) - nu_c_at_index(i - 1)) / (2 * h);
     INFO("t = " << x.t << "\nanalytic " << an.transpose() << "\nfinite d " << fd.transpose());
+    // The comparison is not 0 against 0: ν̇_c moves at every point checked.
+    CHECK(fd.cwiseAbs().maxCoeff() > 1e-3);
     CHECK(max_abs_diff(an, fd) < 1e-4 * (1.0 + fd.cwiseAbs().maxCoeff()));
-    ++checked;
   }
-  CHECK(checked == 5);
 }
 
 TEST_CASE("the control law's terms follow (20) and the reaching term is apism-only", "[control]") {

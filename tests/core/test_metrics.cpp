@@ -215,3 +215,81 @@ TEST_CASE("an empty series gives nulls", "[metrics]") {
   CHECK_FALSE(m.recovery_time_s);
   CHECK(m.saturation_fraction == 0.0);
 }
+
+TEST_CASE("a fault after the last sample has no recovery time, and says why", "[metrics]") {
+  // Old code: recovery_time_s = 0 ("never broke") for a fault that never happened in the run.
+  std::vector<MetricsSample> x;
+  for (int k = 0; k <= 15; ++k) x.push_back(sample(k));
+  const RunMetrics m = compute_metrics(x, 20.0);
+  CHECK_FALSE(m.recovery_time_s);
+  CHECK(m.recovery_note == RecoveryNote::kFaultAfterEnd);
+  CHECK_FALSE(m.max_abs_eta_error_after_recovery);
+  // A fault at the last sample did happen: it never broke, so 0 and no note.
+  const RunMetrics at_end = compute_metrics(x, 15.0);
+  REQUIRE(at_end.recovery_time_s);
+  CHECK(*at_end.recovery_time_s == 0.0);
+  CHECK(at_end.recovery_note == RecoveryNote::kNone);
+}
+
+TEST_CASE("the accumulator fed sample by sample gives compute_metrics' figures", "[metrics]") {
+  // A series that settles, breaks after a fault and recovers; figures read at every prefix.
+  std::vector<MetricsSample> x;
+  for (int k = 0; k <= 400; ++k) {
+    MetricsSample s = sample(0.1 * k, k < 50 ? 0.05 : 0.001 * std::sin(0.3 * k), 0.002);
+    if (k >= 200 && k < 230) s.nu_err(2) = 0.03;
+    s.u_cmd(3) = k % 7 < 3 ? 150.0 : -20.0;
+    s.beta_hat = 0.01 * k;
+    x.push_back(s);
+  }
+  MetricsAccumulator acc(20.0);
+  for (std::size_t n = 0; n < x.size(); ++n) {
+    acc.add(x[n]);
+    if (n % 97 != 0 && n + 1 != x.size()) continue;
+    const RunMetrics a = acc.result();
+    const RunMetrics b = compute_metrics(std::vector<MetricsSample>(x.begin(), x.begin() + static_cast<long>(n) + 1), 20.0);
+    INFO("after " << n + 1 << " samples");
+    CHECK(a.settle_time_s == b.settle_time_s);
+    CHECK(a.hold_until_s == b.hold_until_s);
+    CHECK(a.recovery_time_s == b.recovery_time_s);
+    CHECK(a.rms_position_error_m == b.rms_position_error_m);
+    CHECK(a.saturation_fraction == b.saturation_fraction);
+  }
+  const RunMetrics m = acc.result();
+  REQUIRE(m.settle_time_s);
+  CHECK(*m.settle_time_s == Approx(5.0));
+  REQUIRE(m.recovery_time_s);
+  CHECK(*m.recovery_time_s == Approx(3.0));  // the velocity band breaks last at 22.9 s
+  CHECK(m.beta_hat_end == Approx(4.0));
+}
+
+TEST_CASE("divergence: the first non-finite component of eta or nu, or nu beyond its bound", "[metrics]") {
+  Vec6 eta = Vec6::Constant(1.0), nu = Vec6::Zero();
+  CHECK_FALSE(check_divergence(1.0, eta, nu));
+  eta(5) = 1e6;  // unwrapped yaw and depth grow with a run: no bound on eta
+  CHECK_FALSE(check_divergence(1.0, eta, nu));
+  nu(3) = -DivergenceBounds{}.max_abs_nu;  // on the bound: still fine
+  CHECK_FALSE(check_divergence(1.0, eta, nu));
+  nu(3) = -10.5;
+  auto d = check_divergence(2.5, eta, nu);
+  REQUIRE(d);
+  CHECK(d->time_s == 2.5);
+  CHECK_FALSE(d->non_finite);
+  CHECK(d->in_nu);
+  CHECK(d->index == 3);
+  CHECK(d->value == -10.5);
+  CHECK(d->bound == DivergenceBounds{}.max_abs_nu);
+  nu(3) = 0.0;
+  eta(2) = std::nan("");
+  d = check_divergence(3.0, eta, nu);
+  REQUIRE(d);
+  CHECK(d->non_finite);
+  CHECK_FALSE(d->in_nu);
+  CHECK(d->index == 2);
+  eta(2) = 0.0;
+  nu(1) = -HUGE_VAL;
+  d = check_divergence(3.0, eta, nu);
+  REQUIRE(d);
+  CHECK(d->non_finite);
+  CHECK(d->in_nu);
+  CHECK(d->index == 1);
+}

@@ -196,3 +196,40 @@ TEST_CASE("[project] active allocation keeps fault1 inside the band", "[scenario
   REQUIRE(s.metrics.hold_until_s.has_value());
   CHECK(*s.metrics.hold_until_s >= 149.9);
 }
+
+TEST_CASE("a run whose state blows up stops at its first non-finite or diverged sample", "[scenario]") {
+  io::RunConfig rc = io::load_run_config("healthy");
+  SECTION("1e12 N: non-finite at the first step after the start") {
+    rc.scenario.plant.disturbance.amplitude(0) = 1e12;
+    std::size_t steps = 0;
+    double last_t = -1.0;
+    Simulation sim(rc.scenario);
+    const std::optional<Divergence> d = sim.run([&](const StepRecord& r) {
+      ++steps;
+      last_t = r.state.t;
+    });
+    REQUIRE(d);
+    CHECK(d->non_finite);
+    CHECK(d->time_s == last_t);  // the failing step is the last one handed to the sink
+    CHECK(steps == 2);           // t = 0 is finite, t = 0.01 s is not; nothing after it
+    // Old code: the run went on to 150 s and summarize_run reported "settled 0.01 s, rms 0 m".
+    const io::RunSummary s = io::summarize_run(run_rows(rc.scenario), rc.scenario);
+    REQUIRE(s.failure);
+    CHECK_FALSE(s.metrics.settle_time_s);
+    CHECK_FALSE(s.metrics.rms_position_error_m);
+  }
+  SECTION("1e6 N: finite, but faster than any 150 N vehicle moves") {
+    rc.scenario.plant.disturbance.amplitude(0) = 1e6;
+    Simulation sim(rc.scenario);
+    const std::optional<Divergence> d = sim.run([](const StepRecord&) {});
+    REQUIRE(d);
+    CHECK_FALSE(d->non_finite);
+    CHECK(d->in_nu);
+    CHECK(std::abs(d->value) > DivergenceBounds{}.max_abs_nu);
+    CHECK(d->time_s < 150.0);
+  }
+  SECTION("the default plant runs to the end") {
+    Simulation sim(rc.scenario);
+    CHECK_FALSE(sim.run([](const StepRecord&) {}));
+  }
+}

@@ -91,6 +91,61 @@ else()
   check("replay.csv written" FALSE)
 endif()
 
+
+# 5. replay refuses bad input with exit 2, the file and the line (old code: 1e300 logged a
+#    negative step count and exited 0).
+file(WRITE "${WORK_DIR}/huge.csv" "t,u1,u2,u3,u4,u5,u6,u7,u8\n0,0,0,0,0,0,0,0,0\n1e300,0,0,0,0,0,0,0,0\n")
+execute_process(COMMAND "${AUV_SIM}" replay --thrust "${WORK_DIR}/huge.csv" --out "${WORK_DIR}/huge_out.csv"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+check("replay of a 1e300 s table exits 2 (got ${rc})" rc EQUAL 2)
+string(FIND "${err}" "huge.csv:3: time 1e+300 s is beyond the replay limit" pos)
+check("stderr names the file, the line and the limit (stderr: '${err}')" NOT pos EQUAL -1)
+check("nothing is written for a refused table" NOT EXISTS "${WORK_DIR}/huge_out.csv")
+
+# 6. The README's replay line on a file its earlier lines make: a run folder's timeseries.csv.
+execute_process(COMMAND "${AUV_SIM}" replay --thrust "${WORK_DIR}/run/timeseries.csv" --out "${WORK_DIR}/states.csv"
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+check("replay --thrust RUN/timeseries.csv exits 0 (got ${rc}: ${err})" rc EQUAL 0)
+if(EXISTS "${WORK_DIR}/states.csv")
+  file(STRINGS "${WORK_DIR}/states.csv" rows)
+  list(LENGTH rows n)
+  check("states.csv has a header and 25001 rows for the 25 s run (got ${n} lines)" n EQUAL 25002)
+endif()
+
+# 7. A run that blows up (a 1e12 N disturbance) stops, exits 3 and reports no metrics as valid
+#    (old code: exit 0, "settled 0.01 s, rms 0 m").
+file(WRITE "${WORK_DIR}/blowup.yaml" "scenario: blowup\nplant:\n  disturbance:\n    amplitude: [1e12, 0, 0, 0, 0, 0]\n")
+execute_process(COMMAND "${AUV_SIM}" run --scenario "${WORK_DIR}/blowup.yaml" --out "${WORK_DIR}/blowup" --quiet
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+check("a run that blows up exits 3 (got ${rc})" rc EQUAL 3)
+string(FIND "${err}" "run stopped: state not finite at t = 0.01 s" pos)
+check("the log says why and when (stderr: '${err}')" NOT pos EQUAL -1)
+if(EXISTS "${WORK_DIR}/blowup/metrics.json")
+  file(READ "${WORK_DIR}/blowup/metrics.json" json)
+  string(JSON valid ERROR_VARIABLE jerr GET "${json}" valid)
+  check("metrics.json: valid is false (got '${valid}' ${jerr})" valid STREQUAL "OFF")
+  string(JSON ft ERROR_VARIABLE jerr GET "${json}" failure time_s)
+  check("metrics.json: failure.time_s = 0.01 (got '${ft}')" ft STREQUAL "0.01")
+  foreach(k settle_time_s rms_position_error_m saturation_fraction beta_hat_end)
+    string(JSON t ERROR_VARIABLE jerr TYPE "${json}" ${k})
+    check("metrics.json: ${k} is null (got ${t})" t STREQUAL "NULL")
+  endforeach()
+else()
+  check("metrics.json written for a run that blew up" FALSE)
+endif()
+
+# 8. A fault after the end of the run: recovery null, with the reason (old code: 0).
+execute_process(COMMAND "${AUV_SIM}" run --scenario fault1 --duration 10 --out "${WORK_DIR}/late" --quiet
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+check("a 10 s fault1 run exits 0 (got ${rc})" rc EQUAL 0)
+if(EXISTS "${WORK_DIR}/late/metrics.json")
+  file(READ "${WORK_DIR}/late/metrics.json" json)
+  string(JSON t ERROR_VARIABLE jerr TYPE "${json}" recovery_time_s)
+  check("recovery_time_s is null for a fault after the end (got ${t})" t STREQUAL "NULL")
+  string(JSON note ERROR_VARIABLE jerr GET "${json}" recovery_note)
+  check("recovery_note gives the reason (got '${note}')" note STREQUAL "fault at 20 s is after the end of the run (10 s)")
+endif()
+
 if(failures GREATER 0)
   message(FATAL_ERROR "${failures} auv-sim CLI check(s) failed")
 endif()

@@ -10,6 +10,11 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 
 #include "auv/core/plant.hpp"
@@ -299,4 +304,142 @@ TEST_CASE("replay_open_loop: header, one row per plant step, matches PlantSimula
     }
     CHECK_THROWS_AS(sim::replay_open_loop(rc, (d / "hdr.csv").string(), (d / "o.csv").string()), std::runtime_error);
   }
+}
+
+namespace {
+
+/// The message replay_open_loop refuses `table` with (empty: accepted).
+std::string replay_refusal(const std::string& table, double max_duration_s = sim::kReplayDefaultMaxDurationS) {
+  const fs::path d = tmp_dir("replay_refusal");
+  std::ofstream(d / "in.csv") << table;
+  try {
+    sim::replay_open_loop(io::load_run_config("healthy"), (d / "in.csv").string(), (d / "out.csv").string(),
+                          max_duration_s);
+  } catch (const sim::ReplayInputError& e) {
+    CHECK_FALSE(fs::exists(d / "out.csv"));  // nothing is written for refused input
+    return e.what();
+  }
+  return {};
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+}  // namespace
+
+TEST_CASE("replay refuses each bad table with the line and the reason", "[io]") {
+  const std::string hdr = "t,u1,u2,u3,u4,u5,u6,u7,u8\n";
+  // Old code: "got 10" for 12 columns.
+  std::string e = replay_refusal(hdr + "0,0,0,0,0,0,0,0,0\n0.1,1,2,3,4,5,6,7,8,9,10,11\n");
+  CHECK(contains(e, "in.csv:3: expected 9 columns (as the header), got 12"));
+  // Old code: accepted.
+  e = replay_refusal(hdr + "0,0,0,0,0,0,0,0,0,\n");
+  CHECK(contains(e, "in.csv:2: column 10 is empty"));
+  e = replay_refusal(hdr + "0,0,,0,0,0,0,0,0\n");
+  CHECK(contains(e, "in.csv:2: column 3 is empty"));
+  e = replay_refusal(hdr + "-0.5,0,0,0,0,0,0,0,0\n1,0,0,0,0,0,0,0,0\n");
+  CHECK(contains(e, "in.csv:2: the first time must be >= 0 s, got -0.5"));
+  // Old code: 1e9 s wrote a 1e12-row file; 1e300 logged a negative step count and exited 0.
+  e = replay_refusal(hdr + "0,0,0,0,0,0,0,0,0\n1e9,0,0,0,0,0,0,0,0\n");
+  CHECK(contains(e, "in.csv:3: time 1000000000 s is beyond the replay limit of 3600 s"));
+  e = replay_refusal(hdr + "0,0,0,0,0,0,0,0,0\n1e300,0,0,0,0,0,0,0,0\n");
+  CHECK(contains(e, "in.csv:3: time 1e+300 s is beyond the replay limit"));
+  e = replay_refusal(hdr + "0,0,0,0,0,0,0,0,0\n2,0,0,0,0,0,0,0,0\n", 1.0);
+  CHECK(contains(e, "in.csv:3: time 2 s is beyond the replay limit of 1 s"));
+  e = replay_refusal(hdr + "0,0,0,0,0,0,0,0,0x\n");
+  CHECK(contains(e, "in.csv:2: column 9 (u8): not a number: '0x'"));
+  e = replay_refusal(hdr + "0,0,0,0,0,0,0,0,nan\n");
+  CHECK(contains(e, "in.csv:2: column 9 (u8): non-finite value"));
+  e = replay_refusal("t,v1,v2\n0,0,0\n");
+  CHECK(contains(e, "in.csv:1: the header must name t and u1..u8"));
+  CHECK(replay_refusal(hdr + "0,0,0,0,0,0,0,0,0\n0.01,0,0,0,0,0,0,0,0\n").empty());
+}
+
+TEST_CASE("replay takes a run folder's timeseries.csv, its t and cmd1..cmd8 by header name", "[io]") {
+  const fs::path d = tmp_dir("replay_run") / "run";
+  io::RunConfig rc = io::load_run_config("fault1");
+  rc.scenario.duration_s = 0.5;
+  sim::run_offline(rc, d.string(), false);
+  const fs::path out = d.parent_path() / "states.csv";
+  REQUIRE(sim::replay_open_loop(io::load_run_config("healthy"), (d / "timeseries.csv").string(), out.string()) == 501);
+  // The same commands as a plain thrust table give the same file.
+  const auto rows = io::read_timeseries((d / "timeseries.csv").string());
+  {
+    std::ofstream f(d.parent_path() / "table.csv");
+    f << "t,u1,u2,u3,u4,u5,u6,u7,u8\n";
+    for (const auto& r : rows) {
+      std::string line;
+      io::append_csv_number(line, r.t, false);
+      for (int i = 0; i < 8; ++i) io::append_csv_number(line, r.cmd(i));
+      f << line << '\n';
+    }
+  }
+  const fs::path out2 = d.parent_path() / "states2.csv";
+  sim::replay_open_loop(io::load_run_config("healthy"), (d.parent_path() / "table.csv").string(), out2.string());
+  CHECK(slurp(out) == slurp(out2));
+}
+
+TEST_CASE("a run that blows up writes valid: false, the failure and null metrics", "[io]") {
+  const fs::path d = tmp_dir("blowup") / "out";
+  io::RunConfig rc = io::load_run_config("healthy");
+  rc.scenario.plant.disturbance.amplitude(0) = 1e12;  // old code: "settled 0.01 s, rms 0 m"
+  const io::RunSummary s = sim::run_offline(rc, d.string(), false);
+  REQUIRE(s.failure);
+  CHECK(s.failure->time_s == 0.01);
+  CHECK(s.duration_s == 0.01);
+  const std::string j = slurp(d / "metrics.json");
+  CHECK(j == io::to_json(s));
+  CHECK(contains(j, "\"valid\": false,"));
+  CHECK(contains(j, "\"failure\": {\"time_s\": 0.01, \"reason\": \"state not finite at t = 0.01 s: eta[0] (x) = "));
+  for (const char* key : {"settle_time_s", "hold_until_s", "recovery_time_s", "rms_position_error_m",
+                          "rms_attitude_error_rad", "saturation_fraction", "chatter_sign_changes_per_s", "beta_hat_end"})
+    CHECK(contains(j, std::string("\"") + key + "\": null"));
+  // timeseries.csv ends with the failing row; the monitor's path (summarize_run) says the same.
+  const auto rows = io::read_timeseries((d / "timeseries.csv").string());
+  REQUIRE(rows.size() == 2);
+  CHECK_FALSE(std::isfinite(rows.back().eta(0)));
+  CHECK(io::to_json(io::summarize_run(rows, rc.scenario)) == j);
+  // A healthy run has none of the new keys (its metrics.json is unchanged).
+  rc.scenario.plant.disturbance.amplitude(0) = 5.0;
+  rc.scenario.duration_s = 1.0;
+  const std::string ok = io::to_json(sim::run_offline(rc, d.string(), false));
+  CHECK_FALSE(contains(ok, "valid"));
+  CHECK_FALSE(contains(ok, "failure"));
+}
+
+TEST_CASE("a fault after the end of the run: null recovery and the reason in metrics.json", "[io]") {
+  io::RunConfig rc = io::load_run_config("fault1");  // onset 20 s
+  rc.scenario.duration_s = 10.0;
+  const io::RunSummary s = sim::run_offline(rc, (tmp_dir("late_fault") / "out").string(), false);
+  CHECK_FALSE(s.metrics.recovery_time_s);  // old code: 0
+  const std::string j = io::to_json(s);
+  CHECK(contains(j, "\"recovery_time_s\": null,\n  \"recovery_note\": \"fault at 20 s is after the end of the run (10 s)\",\n"));
+  rc.scenario.duration_s = 25.0;
+  CHECK_FALSE(contains(io::to_json(sim::run_offline(rc, (tmp_dir("late_fault") / "out").string(), false)), "recovery_note"));
+}
+
+TEST_CASE("auv-sim run's memory does not grow with the run (3000 s in under 40 MB)", "[io][memory]") {
+#if defined(__SANITIZE_ADDRESS__)
+  SUCCEED("skipped: AddressSanitizer's shadow memory dominates the figure");
+#else
+  // Old code: rows preallocated for the whole run and copied once more for the metrics, 334 MB.
+  const std::string out = (tmp_dir("memory") / "out").string();
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const int null_fd = open("/dev/null", O_WRONLY);
+    dup2(null_fd, 1);
+    execl(AUV_SIM_EXE, AUV_SIM_EXE, "run", "--scenario", "fault1", "--duration", "3000", "--out", out.c_str(),
+          "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  int status = 0;
+  struct rusage ru {};
+  REQUIRE(wait4(pid, &status, 0, &ru) == pid);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  const double peak_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+  INFO("peak RSS of a 3000 s run: " << peak_mb << " MB");
+  CHECK(peak_mb < 40.0);
+  CHECK(io::read_timeseries(out + "/timeseries.csv").size() == 300001);
+#endif
 }

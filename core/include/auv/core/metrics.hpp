@@ -105,25 +105,25 @@ class MetricsAccumulator {
 RunMetrics compute_metrics(const std::vector<MetricsSample>& samples, std::optional<double> fault_onset_s,
                            const MetricsParams& p = MetricsParams{});
 
-/// Bounds beyond which a run has diverged: no figure of it means anything. Far outside anything a
-/// 150 N vehicle reaches on its path (metres from the origin, m/s and rad/s), so healthy runs,
-/// even the paper's untuned law, never meet them.
+/// The bound beyond which a run has diverged: no figure of it means anything. On velocity, not
+/// on η: the helix's depth and unwrapped yaw grow with the run, while a 150 N vehicle's speeds
+/// stay below 1 m/s and 1 rad/s (0.51 at most in every scenario, the paper's untuned law
+/// included); bounded ν also bounds how far η can go in a run.
 struct DivergenceBounds {
-  double max_abs_eta = 1e4;  ///< |ηᵢ| (m; rad, angles are unwrapped as integrated)
-  double max_abs_nu = 1e2;   ///< |νᵢ| (m/s, rad/s)
+  double max_abs_nu = 10.0;  ///< |νᵢ| (m/s, rad/s)
 };
 
-/// Why a sample ends a run: the first non-finite or out-of-bound component of η or ν.
+/// Why a sample ends a run: the first non-finite component of η or ν, or of ν beyond its bound.
 struct Divergence {
   double time_s = 0.0;      ///< simulated time of the sample (s)
   bool non_finite = false;  ///< true: NaN or ±Inf; false: beyond its bound
   bool in_nu = false;       ///< the component is in ν (else in η)
   int index = 0;            ///< 0..5
   double value = 0.0;       ///< the offending value
-  double bound = 0.0;       ///< its bound
+  double bound = 0.0;       ///< the bound it broke (0 when non-finite)
 };
 
-/// Empty when η and ν are finite and within bounds, else the first offending component.
+/// Empty when η and ν are finite and ν within its bound, else the first offending component.
 std::optional<Divergence> check_divergence(double t, const Vec6& eta, const Vec6& nu,
                                            const DivergenceBounds& b = DivergenceBounds{});
 
