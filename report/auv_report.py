@@ -602,9 +602,15 @@ def write_report(run, healthy):
         L.append("Healthy reference overlaid in the figures: `%s` (controller `%s`)."
                  % (healthy.folder, healthy.controller))
         L.append("")
+    failure = run.get("failure") if run.get("valid") is False else None
+    if failure is not None:
+        L.append("**This run is not valid: %s.** It was stopped at t = %s s; no figure below is a "
+                 "result (metrics.json holds nulls)." % (failure.get("reason", "?"),
+                                                         fmt_num(failure.get("time_s"))))
+        L.append("")
     L.append("## Against the paper")
     L.append("")
-    if rows:
+    if rows and failure is None:
         L.append(_md_table(["metric", "this run", "paper", "pass/fail"], rows))
         L.append("")
         L.append("Overall: **%s**." % overall_verdict(rows))
@@ -614,6 +620,8 @@ def write_report(run, healthy):
             L.append("")
             L.append("Caveat: the run ends %s s after the fault, so the after-recovery figures "
                      "cover only a short window." % fmt_num(dur - onset))
+    elif failure is not None:
+        L.append("No comparison: the run is not valid.")
     else:
         L.append("The paper reports no figure to compare for scenario `%s` "
                  "(it states acceptance figures for fault1 and fault2 only)." % run.scenario)

@@ -223,6 +223,24 @@ class Errors(WorkDir):
         self.assertNotIn("Traceback", p.stderr)
         return p
 
+    def test_invalid_run_is_not_reported_as_results(self):
+        # A run that blew up (auv-sim's "valid": false) must say so and compare nothing.
+        d = make_synthetic_run(os.path.join(self.work, "run"), duration=3.0)
+        path = os.path.join(d, "metrics.json")
+        with open(path) as f:
+            m = json.load(f)
+        m["valid"] = False
+        m["failure"] = {"time_s": 1.5, "reason": "state not finite at t = 1.5 s: nu[0] (u) = nan"}
+        with open(path, "w") as f:
+            json.dump(m, f)
+        p = run_report(d, "--no-figures")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        with open(os.path.join(d, "report.md"), encoding="utf-8") as f:
+            text = f.read()
+        self.assertIn("This run is not valid: state not finite at t = 1.5 s", text)
+        self.assertIn("No comparison: the run is not valid.", text)
+        self.assertNotIn("Overall: **", text)
+
     def test_missing_metrics(self):
         d = make_synthetic_run(os.path.join(self.work, "run"), duration=3.0)
         os.remove(os.path.join(d, "metrics.json"))
