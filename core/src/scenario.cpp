@@ -30,21 +30,9 @@ PlantModel true_plant_model(const ScenarioConfig& c) {
                           c.thrusters.umax_n, c.plant.disturbance);
 }
 
-const char* to_string(ControllerMode m) { return m == ControllerMode::kApismPaper ? "apism-paper" : "apism"; }
-
-const char* to_string(AllocationStrategy s) {
-  return s == AllocationStrategy::kMinMax ? "minmax" : "pseudo_inverse";
-}
-
-const char* to_string(FaultKind k) {
-  switch (k) {
-    case FaultKind::kEffectiveness: return "effectiveness";
-    case FaultKind::kBias: return "bias";
-    case FaultKind::kStuck: return "stuck";
-    case FaultKind::kDead: return "dead";
-    case FaultKind::kIntermittent: return "intermittent";
-  }
-  return "unknown";
-}
+const char* to_string(ControllerMode m) { return enum_name(m); }
+const char* to_string(AllocationStrategy s) { return enum_name(s); }
+const char* to_string(FaultKind k) { return enum_name(k); }
+const char* to_string(ReferenceKind k) { return enum_name(k); }
 
 }  // namespace auv

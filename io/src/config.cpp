@@ -1,14 +1,23 @@
 #include "auv/io/config.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <map>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <type_traits>
+#include <variant>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 
 #include "auv/core/rigid_body.hpp"
+#include "auv/io/config_fields.hpp"
 
 #ifndef AUV_SCENARIO_DIR
 #define AUV_SCENARIO_DIR "deploy/scenarios"
@@ -18,278 +27,489 @@ namespace auv::io {
 namespace {
 
 std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
-
-/// Reads one YAML mapping, remembering which keys were read so unknown ones are refused.
-class Section {
- public:
-  Section(YAML::Node node, std::string path, std::string file)
-      : node_(std::move(node)), path_(std::move(path)), file_(std::move(file)) {
-    if (node_ && !node_.IsNull() && !node_.IsMap()) fail(path_, "expected a mapping of keys to values");
-  }
-
-  bool has(const char* key) const { return node_ && node_.IsMap() && node_[key]; }
-
-  [[noreturn]] void fail(const std::string& key, const std::string& reason) const {
-    throw ConfigError(file_, key.empty() ? "(top level)" : key, reason);
-  }
-
-  double to_number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(key, "expected a number");
-    double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, "expected a number, got '" + n.Scalar() + "'");
-    }
-    if (!std::isfinite(v)) fail(key, "must be a finite number, got '" + n.Scalar() + "'");
-    return v;
-  }
-
-  void num(const char* key, double& out) {
-    if (!take(key)) return;
-    out = to_number(node_[key], join(path_, key));
-  }
-
-  void integer(const char* key, int& out) {
-    if (!take(key)) return;
-    const std::string k = join(path_, key);
-    const double v = to_number(node_[key], k);
-    if (v != std::floor(v) || std::abs(v) > 2e9) fail(k, "expected a whole number");
-    out = static_cast<int>(v);
-  }
-
-  void seed(const char* key, std::uint64_t& out) {
-    if (!take(key)) return;
-    const std::string k = join(path_, key);
-    try {
-      out = node_[key].as<std::uint64_t>();
-    } catch (const YAML::Exception&) {
-      fail(k, "expected a non-negative whole number");
-    }
-  }
-
-  void boolean(const char* key, bool& out) {
-    if (!take(key)) return;
-    try {
-      out = node_[key].as<bool>();
-    } catch (const YAML::Exception&) {
-      fail(join(path_, key), "expected true or false");
-    }
-  }
-
-  void text(const char* key, std::string& out) {
-    if (!take(key)) return;
-    if (!node_[key].IsScalar()) fail(join(path_, key), "expected a string");
-    out = node_[key].Scalar();
-  }
-
-  template <int N>
-  void vec(const char* key, Eigen::Matrix<double, N, 1>& out) {
-    if (!take(key)) return;
-    const std::string k = join(path_, key);
-    const YAML::Node n = node_[key];
-    if (!n.IsSequence() || n.size() != static_cast<std::size_t>(N))
-      fail(k, "expected a list of " + std::to_string(N) + " numbers");
-    for (int i = 0; i < N; ++i)
-      out(i) = to_number(n[static_cast<std::size_t>(i)], k + "[" + std::to_string(i) + "]");
-  }
-
-  template <std::size_t N>
-  void arr(const char* key, std::array<double, N>& out) {
-    Eigen::Matrix<double, static_cast<int>(N), 1> v;
-    for (std::size_t i = 0; i < N; ++i) v(static_cast<int>(i)) = out[i];
-    vec<static_cast<int>(N)>(key, v);
-    for (std::size_t i = 0; i < N; ++i) out[i] = v(static_cast<int>(i));
-  }
-
-  Section sub(const char* key) {
-    take(key);
-    return Section(has(key) ? node_[key] : YAML::Node(), join(path_, key), file_);
-  }
-
-  YAML::Node raw(const char* key) {
-    take(key);
-    return has(key) ? node_[key] : YAML::Node();
-  }
-
-  /// Refuses keys that were never read (typos would otherwise be silently ignored).
-  void finish() const {
-    if (!node_ || !node_.IsMap()) return;
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.Scalar();
-      if (!read_.count(k)) fail(join(path_, k), "unknown key");
-    }
-  }
-
-  const std::string& file() const { return file_; }
-  const std::string& path() const { return path_; }
-
- private:
-  bool take(const char* key) {
-    read_.insert(key);
-    return has(key);
-  }
-  YAML::Node node_;
-  std::string path_;
-  std::string file_;
-  std::set<std::string> read_;
-};
-
-ControllerMode parse_mode(const std::string& s, const Section& sec, const std::string& key) {
-  if (s == "apism") return ControllerMode::kApism;
-  if (s == "apism-paper") return ControllerMode::kApismPaper;
-  sec.fail(key, "unknown controller mode '" + s + "' (expected apism or apism-paper)");
-}
-
-AllocationStrategy parse_allocation(const std::string& s, const Section& sec, const std::string& key) {
-  if (s == "pseudo_inverse") return AllocationStrategy::kPseudoInverse;
-  if (s == "minmax") return AllocationStrategy::kMinMax;
-  sec.fail(key, "unknown allocation '" + s + "' (expected pseudo_inverse or minmax)");
-}
-
-void parse_document(const YAML::Node& root, const std::string& file, RunConfig& rc) {
-  ScenarioConfig& c = rc.scenario;
-  Section top(root, "", file);
-  top.text("scenario", c.name);
-  top.num("duration_s", c.duration_s);
-  {
-    Section s = top.sub("rates");
-    s.num("controller_hz", c.controller_rate_hz);
-    s.num("plant_hz", c.plant_rate_hz);
-    s.finish();
-  }
-  {
-    Section s = top.sub("vehicle");
-    OdinHull& h = c.vehicle;
-    s.num("mass_kg", h.mass_kg);
-    s.num("radius_m", h.radius_m);
-    s.num("cg_below_centre_m", h.cg_below_centre_m);
-    s.num("water_density", h.water_density);
-    s.num("vehicle_density", h.vehicle_density);
-    s.num("gravity_mps2", h.gravity_mps2);
-    s.num("dt1", h.lin_quad_damping);
-    s.num("dt2", h.lin_damping);
-    s.num("d1", h.ang_quad_damping);
-    s.num("d2", h.ang_damping);
-    s.finish();
-  }
-  {
-    Section s = top.sub("thrusters");
-    s.num("umax_n", c.thrusters.umax_n);
-    s.num("vertical_radius_m", c.thrusters.vertical_radius_m);
-    s.num("horizontal_radius_m", c.thrusters.horizontal_radius_m);
-    s.finish();
-  }
-  {
-    Section s = top.sub("plant");
-    s.num("mass_scale", c.plant.scaling.mass);
-    s.num("inertia_scale", c.plant.scaling.inertia);
-    s.num("damping_scale", c.plant.scaling.damping);
-    Section d = s.sub("disturbance");
-    d.vec("amplitude", c.plant.disturbance.amplitude);
-    d.vec("omega_radps", c.plant.disturbance.omega);
-    d.vec("phase_rad", c.plant.disturbance.phase);
-    d.finish();
-    Section i = s.sub("initial");
-    i.vec("eta", c.plant.initial.eta);
-    i.vec("nu", c.plant.initial.nu);
-    i.finish();
-    s.finish();
-  }
-  {
-    Section s = top.sub("controller");
-    ApismParams& p = c.controller;
-    std::string mode = to_string(p.mode), alloc = to_string(c.allocation);
-    s.text("mode", mode);
-    p.mode = parse_mode(mode, s, join(s.path(), "mode"));
-    s.text("allocation", alloc);
-    c.allocation = parse_allocation(alloc, s, join(s.path(), "allocation"));
-    s.vec("k1", p.k1);
-    s.vec("k2", p.k2);
-    s.vec("k3", p.k3);
-    s.arr("alpha", p.alpha);
-    s.vec("ks", p.ks);
-    s.num("boundary_layer", p.boundary_layer);
-    s.num("leakage", p.leakage);
-    s.num("min_width", p.min_width);
-    s.seed("seed", p.seed);
-    s.num("initial_weight_max", p.initial_weight_max);
-    s.boolean("active_allocation", p.active_allocation);
-    s.num("estimator_time_constant_s", p.estimator_time_constant_s);
-    s.finish();
-  }
-  {
-    Section s = top.sub("reference");
-    std::string kind = c.reference.kind == ReferenceKind::kHelix ? "helix" : "setpoint";
-    s.text("kind", kind);
-    if (kind == "helix") c.reference.kind = ReferenceKind::kHelix;
-    else if (kind == "setpoint") c.reference.kind = ReferenceKind::kSetpoint;
-    else s.fail(join(s.path(), "kind"), "unknown reference '" + kind + "' (expected helix or setpoint)");
-    Section h = s.sub("helix");
-    HelixParams& hp = c.reference.helix;
-    h.num("radius_m", hp.radius_m);
-    h.num("omega_radps", hp.omega_radps);
-    h.num("z0_m", hp.z0_m);
-    h.num("climb_mps", hp.climb_mps);
-    h.num("pitch_rad", hp.pitch_rad);
-    h.num("yaw0_rad", hp.yaw0_rad);
-    h.finish();
-    s.vec("setpoint", c.reference.setpoint);
-    s.finish();
-  }
-  {
-    const YAML::Node faults = top.raw("faults");
-    if (faults && !faults.IsNull()) {
-      if (!faults.IsSequence()) top.fail("faults", "expected a list of fault events");
-      c.faults.clear();
-      for (std::size_t i = 0; i < faults.size(); ++i) {
-        const std::string key = "faults[" + std::to_string(i) + "]";
-        const FaultEvent e = parse_fault_event(faults[i], file, key);
-        if (!c.faults.add(e)) top.fail(key, "too many fault events (at most " + std::to_string(kMaxFaultEvents) + ")");
-      }
-    }
-  }
-  {
-    Section s = top.sub("metrics");
-    s.num("epsilon", c.metrics.epsilon);
-    s.num("yaw_rate_band", c.metrics.yaw_rate_band);
-    s.num("settle_hold_s", c.metrics.settle_hold_s);
-    s.finish();
-  }
-  {
-    Section s = top.sub("stack");
-    StackParams& k = rc.stack;
-    s.integer("vehicle_id", k.vehicle_id);
-    s.num("state_rate_hz", k.state_rate_hz);
-    s.num("command_timeout_s", k.command_timeout_s);
-    s.num("state_max_age_s", k.state_max_age_s);
-    s.integer("missing_state_periods", k.missing_state_periods);
-    s.num("liveliness_lease_s", k.liveliness_lease_s);
-    s.num("deadline_periods", k.deadline_periods);
-    s.num("lockstep_timeout_s", k.lockstep_timeout_s);
-    s.num("alarm_position_error_m", k.alarm_position_error_m);
-    s.num("alarm_saturation_fraction", k.alarm_saturation_fraction);
-    s.num("health_rate_hz", k.health_rate_hz);
-    s.finish();
-  }
-  top.finish();
-}
-
-void require(bool ok, const std::string& file, const std::string& key, const std::string& reason) {
-  if (!ok) throw ConfigError(file, key, reason);
-}
-
-template <int N>
-void require_positive(const Eigen::Matrix<double, N, 1>& v, const std::string& file, const std::string& key) {
-  for (int i = 0; i < N; ++i)
-    require(v(i) > 0.0, file, key + "[" + std::to_string(i) + "]", "must be > 0");
-}
+std::string index_key(const std::string& key, std::size_t i) { return key + "[" + std::to_string(i) + "]"; }
 
 std::string fmt_double(double v) {
   std::ostringstream o;
   o.precision(17);
   o << v;
   return o.str();
+}
+
+/// The shortest text that reads back as v (whole numbers without an exponent): for people.
+std::string short_number(double v) {
+  if (v == std::floor(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
+  char buf[32];
+  for (int p = 1; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+/// "> 0", ">= 0", "(0, 86400]", "any": the allowed values of a number.
+std::string range_text(const Range& r) {
+  const bool low = std::isfinite(r.lo), high = std::isfinite(r.hi);
+  if (!low && !high) return "any";
+  if (!high) return (r.lo_open ? "> " : ">= ") + short_number(r.lo);
+  if (!low) return (r.hi_open ? "< " : "<= ") + short_number(r.hi);
+  return (r.lo_open ? "(" : "[") + short_number(r.lo) + ", " + short_number(r.hi) + (r.hi_open ? ")" : "]");
+}
+
+/// "a, b or c": the names an enum accepts.
+template <class E>
+std::string name_list(const char* last_sep) {
+  const auto& names = enum_names(E{});
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i > 0) out += i + 1 == names.size() ? last_sep : ", ";
+    out += names[i].name;
+  }
+  return out;
+}
+
+template <class E>
+E parse_enum(const std::string& s, const std::string& file, const std::string& key, const std::string& what) {
+  for (const auto& n : enum_names(E{}))
+    if (s == n.name) return n.value;
+  throw ConfigError(file, key, "unknown " + what + " '" + s + "' (expected " + name_list<E>(" or ") + ")");
+}
+
+/// Lists of numbers the field lists hold, with their length.
+template <class T>
+struct NumberList : std::false_type {};
+template <int N>
+struct NumberList<Eigen::Matrix<double, N, 1>> : std::true_type {
+  static constexpr std::size_t kSize = N;
+};
+template <std::size_t N>
+struct NumberList<std::array<double, N>> : std::true_type {
+  static constexpr std::size_t kSize = N;
+};
+template <int N>
+double& element(Eigen::Matrix<double, N, 1>& v, std::size_t i) { return v(static_cast<Eigen::Index>(i)); }
+template <std::size_t N>
+double& element(std::array<double, N>& v, std::size_t i) { return v[i]; }
+
+/// The dotted key path a visitor is at.
+class KeyPath {
+ public:
+  std::string at(const char* key) const { return join(path_, key); }
+  /// Runs body with `full` as the current path.
+  template <class Body>
+  void nest(std::string full, Body&& body) {
+    std::swap(path_, full);
+    body();
+    std::swap(path_, full);
+  }
+
+ private:
+  std::string path_;
+};
+
+// ---------------------------------------------------------------- load (YAML → struct), types only
+
+/// Refuses a mapping that names a key twice (yaml-cpp would keep the first silently).
+void check_duplicate_keys(const YAML::Node& map, const std::string& path, const std::string& file) {
+  std::map<std::string, int> first_line;
+  for (const auto& kv : map) {
+    const std::string k = kv.first.Scalar();
+    const int line = kv.first.Mark().line + 1;
+    const auto [it, fresh] = first_line.emplace(k, line);
+    if (!fresh)
+      throw ConfigError(file, join(path, k),
+                        "duplicate key (lines " + std::to_string(it->second) + " and " + std::to_string(line) + ")");
+  }
+}
+
+/// Reads a YAML mapping through a field list. Within each mapping unknown keys are refused first,
+/// then missing required keys and values of the wrong type, in list order.
+class Loader {
+ public:
+  explicit Loader(std::string file) : file_(std::move(file)) {}
+
+  template <class Body>
+  void map(const YAML::Node& node, const std::string& path, Body&& body) {
+    if (!node.IsMap()) fail(path, "expected a mapping of keys to values");
+    check_duplicate_keys(node, path, file_);
+    frames_.push_back(Frame{node, path, {}, true});
+    body();  // collects the keys the list knows
+    const std::set<std::string> known = std::move(frames_.back().known);
+    frames_.pop_back();
+    for (const auto& kv : node)
+      if (!known.count(kv.first.Scalar())) fail(join(path, kv.first.Scalar()), "unknown key");
+    frames_.push_back(Frame{node, path, {}, false});
+    body();
+    frames_.pop_back();
+  }
+
+  template <class T>
+  void field(const Field& f, T& out) {
+    if (collect_key(f.key)) return;
+    const std::string k = join(frames_.back().path, f.key);
+    const std::optional<YAML::Node> n = value(f.key, k);
+    if (n) read(*n, k, f, out);
+    else if (f.required) fail(k, std::string("missing: ") + f.doc);
+  }
+
+  template <class Body>
+  void section(const char* key, const char*, Body&& body) {
+    if (collect_key(key)) return;
+    const std::string k = join(frames_.back().path, key);
+    if (const std::optional<YAML::Node> n = value(key, k)) map(*n, k, body);
+  }
+
+  void events(const Field& f, FaultSchedule& schedule) {
+    if (collect_key(f.key)) return;
+    const std::string k = join(frames_.back().path, f.key);
+    const std::optional<YAML::Node> n = value(f.key, k);
+    if (!n) return;
+    if (!n->IsSequence()) fail(k, "expected a list of fault events");
+    schedule.clear();
+    for (std::size_t i = 0; i < n->size(); ++i) {
+      const std::string ki = index_key(k, i);
+      if (!schedule.add(parse_fault_event((*n)[i], file_, ki)))
+        fail(ki, "too many fault events (at most " + std::to_string(kMaxFaultEvents) + ")");
+    }
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& reason) const {
+    throw ConfigError(file_, key.empty() ? "(top level)" : key, reason);
+  }
+
+ private:
+  struct Frame {
+    YAML::Node node;
+    std::string path;
+    std::set<std::string> known;
+    bool collecting;
+  };
+
+  /// In the first pass over a mapping, records that the list knows `key`; true while doing so.
+  bool collect_key(const char* key) {
+    Frame& fr = frames_.back();
+    if (fr.collecting) fr.known.insert(key);
+    return fr.collecting;
+  }
+
+  /// The value of `key` (full path `full`) in the current mapping; empty when the key is absent.
+  std::optional<YAML::Node> value(const char* key, const std::string& full) const {
+    const YAML::Node& map = frames_.back().node;
+    const YAML::Node n = map[key];
+    if (!n) return std::nullopt;
+    if (n.IsNull()) fail(full, "has no value (a key needs one; is the file cut short?)");
+    return n;
+  }
+
+  double number(const YAML::Node& n, const std::string& k, const Field& f) const {
+    if (!n.IsScalar()) fail(k, "expected a number");
+    if (f.word && n.Scalar() == f.word) return f.word_value;
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(k, "expected a number, got '" + n.Scalar() + "'");
+    }
+    if (!std::isfinite(v)) fail(k, "must be a finite number, got '" + n.Scalar() + "'");
+    return v;
+  }
+  void read(const YAML::Node& n, const std::string& k, const Field& f, double& out) const { out = number(n, k, f); }
+  void read(const YAML::Node& n, const std::string& k, const Field& f, int& out) const {
+    const double v = number(n, k, f);
+    if (v != std::floor(v) || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+      fail(k, "expected a whole number");
+    out = static_cast<int>(v);
+  }
+  void read(const YAML::Node& n, const std::string& k, const Field&, std::uint64_t& out) const {
+    try {
+      if (!n.IsScalar() || n.Scalar().rfind('-', 0) == 0) throw YAML::Exception(n.Mark(), "negative");
+      out = n.as<std::uint64_t>();
+    } catch (const YAML::Exception&) {
+      fail(k, "expected a non-negative whole number");
+    }
+  }
+  void read(const YAML::Node& n, const std::string& k, const Field&, bool& out) const {
+    try {
+      out = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(k, "expected true or false");
+    }
+  }
+  void read(const YAML::Node& n, const std::string& k, const Field&, std::string& out) const {
+    if (!n.IsScalar()) fail(k, "expected a string");
+    out = n.Scalar();
+  }
+  template <class E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
+  void read(const YAML::Node& n, const std::string& k, const Field& f, E& out) const {
+    if (!n.IsScalar()) fail(k, "expected one of " + name_list<E>(" or "));
+    out = parse_enum<E>(n.Scalar(), file_, k, f.key);
+  }
+  template <class L, std::enable_if_t<NumberList<L>::value, int> = 0>
+  void read(const YAML::Node& n, const std::string& k, const Field& f, L& out) const {
+    constexpr std::size_t kN = NumberList<L>::kSize;
+    if (!n.IsSequence() || n.size() != kN) fail(k, "expected a list of " + std::to_string(kN) + " numbers");
+    for (std::size_t i = 0; i < kN; ++i) element(out, i) = number(n[i], index_key(k, i), f);
+  }
+
+  std::string file_;
+  std::vector<Frame> frames_;
+};
+
+// ---------------------------------------------------------------- per-field validation
+
+/// Checks every value against its field's range (also values set after loading, e.g. by a flag).
+class Checker {
+ public:
+  explicit Checker(std::string file) : file_(std::move(file)) {}
+
+  template <class T>
+  void field(const Field& f, T& x) {
+    const std::string k = path_.at(f.key);
+    if constexpr (std::is_same_v<T, double>) {
+      number(f, x, k);
+    } else if constexpr (std::is_same_v<T, int>) {
+      if (!(f.word && x == f.word_value)) number(f, x, k);
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      if (x.empty()) throw ConfigError(file_, k, "must not be empty");
+    } else if constexpr (NumberList<T>::value) {
+      for (std::size_t i = 0; i < NumberList<T>::kSize; ++i) number(f, element(x, i), index_key(k, i));
+    }  // bool, seed and enums: every value their type holds is allowed
+  }
+
+  template <class Body>
+  void section(const char* key, const char*, Body&& body) {
+    path_.nest(path_.at(key), body);
+  }
+
+  void events(const Field& f, FaultSchedule& schedule) {
+    for (int i = 0; i < schedule.size(); ++i)
+      check_fault_event(schedule.event(i), file_, index_key(path_.at(f.key), static_cast<std::size_t>(i)));
+  }
+
+  /// One event: its fields' ranges, then the rules that depend on its kind (core's).
+  static void check_fault_event(FaultEvent e, const std::string& file, const std::string& key) {
+    Checker c(file);
+    c.path_.nest(key, [&] { visit_fields(c, e); });
+    const char* why = nullptr;
+    if (fault_event_is_valid(e, &why)) return;
+    const std::string r = why ? why : "invalid";
+    std::string k = key;
+    if (r.find("effectiveness") != std::string::npos || r.find("thrust value") != std::string::npos)
+      k = join(key, "value");
+    else if (r.find("period") != std::string::npos)
+      k = join(key, "period_s");
+    throw ConfigError(file, k, r);
+  }
+
+ private:
+  void number(const Field& f, double x, const std::string& k) const {
+    if (!std::isfinite(x)) throw ConfigError(file_, k, "must be a finite number");
+    if (f.range.contains(x)) return;
+    const bool interval = std::isfinite(f.range.lo) && std::isfinite(f.range.hi);
+    throw ConfigError(file_, k,
+                      std::string("must be ") + (interval ? "within " : "") + range_text(f.range) +
+                          (*f.unit ? std::string(" ") + f.unit : std::string()) + ", got " + fmt_double(x));
+  }
+
+  std::string file_;
+  KeyPath path_;
+};
+
+// ---------------------------------------------------------------- emit (struct → YAML)
+
+class Emitter {
+ public:
+  explicit Emitter(YAML::Emitter& e) : e_(e) {}
+
+  template <class T>
+  void field(const Field& f, T& x) {
+    e_ << YAML::Key << f.key << YAML::Value;
+    if constexpr (std::is_enum_v<T>) {
+      e_ << enum_name(x);
+    } else if constexpr (NumberList<T>::value) {
+      e_ << YAML::Flow << YAML::BeginSeq;
+      for (std::size_t i = 0; i < NumberList<T>::kSize; ++i) e_ << element(x, i);
+      e_ << YAML::EndSeq;
+    } else if constexpr (std::is_same_v<T, int>) {
+      if (f.word && x == f.word_value) e_ << f.word;
+      else e_ << x;
+    } else {
+      e_ << x;
+    }
+  }
+
+  template <class Body>
+  void section(const char* key, const char*, Body&& body) {
+    e_ << YAML::Key << key << YAML::Value << YAML::BeginMap;
+    body();
+    e_ << YAML::EndMap;
+  }
+
+  void events(const Field& f, FaultSchedule& schedule) {
+    e_ << YAML::Key << f.key << YAML::Value << YAML::BeginSeq;
+    for (int i = 0; i < schedule.size(); ++i) {
+      FaultEvent ev = schedule.event(i);
+      e_ << YAML::Flow << YAML::BeginMap;
+      visit_fields(*this, ev);
+      e_ << YAML::EndMap;
+    }
+    e_ << YAML::EndSeq;
+  }
+
+ private:
+  YAML::Emitter& e_;
+};
+
+// ---------------------------------------------------------------- equality: every value by key
+
+using FieldValue = std::variant<double, long long, unsigned long long, bool, std::string>;
+
+/// Every value of a configuration as (dotted key, value), list elements one by one.
+class Collector {
+ public:
+  template <class T>
+  void field(const Field& f, T& x) {
+    const std::string k = path_.at(f.key);
+    if constexpr (std::is_enum_v<T>) {
+      out.emplace_back(k, static_cast<long long>(x));
+    } else if constexpr (NumberList<T>::value) {
+      for (std::size_t i = 0; i < NumberList<T>::kSize; ++i) out.emplace_back(index_key(k, i), element(x, i));
+    } else if constexpr (std::is_same_v<T, int>) {
+      out.emplace_back(k, static_cast<long long>(x));
+    } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+      out.emplace_back(k, static_cast<unsigned long long>(x));
+    } else {
+      out.emplace_back(k, x);
+    }
+  }
+
+  template <class Body>
+  void section(const char* key, const char*, Body&& body) {
+    path_.nest(path_.at(key), body);
+  }
+
+  void events(const Field& f, FaultSchedule& schedule) {
+    const std::string k = path_.at(f.key);
+    out.emplace_back(k + ".size", static_cast<long long>(schedule.size()));
+    for (int i = 0; i < schedule.size(); ++i) {
+      FaultEvent ev = schedule.event(i);
+      path_.nest(index_key(k, static_cast<std::size_t>(i)), [&] { visit_fields(*this, ev); });
+    }
+  }
+
+  std::vector<std::pair<std::string, FieldValue>> out;  ///< in list order
+
+ private:
+  KeyPath path_;
+};
+
+std::vector<std::pair<std::string, FieldValue>> collect(RunConfig rc) {
+  Collector c;
+  visit_fields(c, rc);
+  return std::move(c.out);
+}
+
+// ---------------------------------------------------------------- the reference (docs/configuration.md)
+
+/// A value as the reference shows it.
+template <class T>
+std::string value_text(const Field& f, const T& x) {
+  if constexpr (std::is_enum_v<T>) {
+    return enum_name(x);
+  } else if constexpr (NumberList<T>::value) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < NumberList<T>::kSize; ++i)
+      s += (i ? ", " : "") + short_number(element(const_cast<T&>(x), i));
+    return s + "]";
+  } else if constexpr (std::is_same_v<T, int>) {
+    return f.word && x == f.word_value ? std::string(f.word) : std::to_string(x);
+  } else if constexpr (std::is_same_v<T, bool>) {
+    return x ? "true" : "false";
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return x;
+  } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+    return std::to_string(x);
+  } else {
+    return short_number(x);
+  }
+}
+
+/// What a key accepts, as the reference shows it.
+template <class T>
+std::string allowed_text(const Field& f) {
+  if constexpr (std::is_enum_v<T>) {
+    return name_list<T>(" or ");
+  } else if constexpr (NumberList<T>::value) {
+    return std::to_string(NumberList<T>::kSize) + " numbers, each " + range_text(f.range);
+  } else if constexpr (std::is_same_v<T, int>) {
+    return "whole number " + range_text(f.range) + (f.word ? std::string(" or ") + f.word : std::string());
+  } else if constexpr (std::is_same_v<T, bool>) {
+    return "true or false";
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return "text, not empty";
+  } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+    return "whole number >= 0";
+  } else {
+    return range_text(f.range);
+  }
+}
+
+/// Writes one Markdown table per top-level section (nested keys dotted), and the fault events'.
+class ReferenceWriter {
+ public:
+  template <class T>
+  void field(const Field& f, T& x) {
+    row(path_.at(f.key), f.unit, f.required ? "required" : value_text(f, x), allowed_text<T>(f), f.doc);
+  }
+
+  template <class Body>
+  void section(const char* key, const char* doc, Body&& body) {
+    const std::string k = path_.at(key);
+    if (depth_ == 0) {
+      current_ = &sections_.emplace_back("## `" + k + "`: " + doc + "\n\n" + kHeader);
+    } else {
+      row(k, "", "", "mapping", doc);
+    }
+    ++depth_;
+    path_.nest(k, body);
+    --depth_;
+    if (depth_ == 0) current_ = &top_;
+  }
+
+  void events(const Field& f, FaultSchedule&) {
+    row(path_.at(f.key), "", "[]", "list of events (below)", f.doc);
+    FaultEvent defaults;
+    ReferenceWriter w;
+    visit_fields(w, defaults);
+    events_ = w.top_;
+  }
+
+  std::string markdown() const {
+    std::string out = "## Top level\n\n" + std::string(kHeader) + top_;
+    for (const std::string& s : sections_) out += "\n" + s;
+    out += "\n## Fault events (`faults[i]`)\n\nEach element of `faults` is a mapping:\n\n" + std::string(kHeader) +
+           events_;
+    return out;
+  }
+
+ private:
+  static constexpr const char* kHeader = "| key | unit | default | allowed | meaning |\n|---|---|---|---|---|\n";
+
+  void row(const std::string& key, const std::string& unit, const std::string& def, const std::string& allowed,
+           const std::string& doc) {
+    *current_ += "| `" + key + "` | " + unit + " | " + def + " | " + allowed + " | " + doc + " |\n";
+  }
+
+  KeyPath path_;
+  int depth_ = 0;
+  std::string top_;
+  std::vector<std::string> sections_;
+  std::string* current_ = &top_;
+  std::string events_;
+};
+
+void require(bool ok, const std::string& file, const std::string& key, const std::string& reason) {
+  if (!ok) throw ConfigError(file, key, reason);
 }
 
 }  // namespace
@@ -301,55 +521,19 @@ ConfigError::ConfigError(std::string file, std::string key, std::string reason)
       reason_(std::move(reason)) {}
 
 FaultKind parse_fault_kind(const std::string& s, const std::string& file, const std::string& key) {
-  if (s == "effectiveness") return FaultKind::kEffectiveness;
-  if (s == "bias") return FaultKind::kBias;
-  if (s == "stuck") return FaultKind::kStuck;
-  if (s == "dead") return FaultKind::kDead;
-  if (s == "intermittent") return FaultKind::kIntermittent;
-  throw ConfigError(file, key, "unknown fault kind '" + s + "' (expected effectiveness, bias, stuck, dead or intermittent)");
+  return parse_enum<FaultKind>(s, file, key, "fault kind");
 }
 
 FaultEvent parse_fault_event(const YAML::Node& node, const std::string& file, const std::string& key) {
-  Section s(node, key, file);
-  if (!node || !node.IsMap()) s.fail(key, "expected a mapping (thruster, kind, value, start_s, …)");
+  if (!node || !node.IsMap()) throw ConfigError(file, key, "expected a mapping (thruster, kind, value, start_s, …)");
   FaultEvent e;
-  require(s.has("kind"), file, join(key, "kind"), "missing (effectiveness, bias, stuck, dead or intermittent)");
-  require(s.has("start_s"), file, join(key, "start_s"), "missing: when the fault begins (s)");
-  std::string kind;
-  s.text("kind", kind);
-  e.kind = parse_fault_kind(kind, file, join(key, "kind"));
-  std::string thr = "all";
-  require(s.has("thruster"), file, join(key, "thruster"), "missing: 1..8 or 'all'");
-  if (s.has("thruster") && node["thruster"].IsScalar() && node["thruster"].Scalar() == "all") {
-    s.text("thruster", thr);
-    e.thruster = kAllThrusters;
-  } else {
-    s.integer("thruster", e.thruster);
-    require(e.thruster >= 1 && e.thruster <= kThrusters, file, join(key, "thruster"),
-            "unknown thruster id " + std::to_string(e.thruster) + " (expected 1..8 or 'all')");
+  Loader loader(file);
+  loader.map(node, key, [&] { visit_fields(loader, e); });
+  if (!node["value"]) {
+    if (e.kind != FaultKind::kDead) loader.fail(join(key, "value"), "missing: effectiveness (0..1) or thrust (N)");
+    e.value = 0.0;  // a dead thruster delivers nothing
   }
-  if (e.kind == FaultKind::kDead) e.value = 0.0;
-  if (e.kind != FaultKind::kDead) {
-    require(s.has("value"), file, join(key, "value"), "missing: effectiveness (0..1) or thrust (N)");
-  }
-  s.num("value", e.value);
-  s.num("start_s", e.start_s);
-  s.num("ramp_s", e.ramp_s);
-  s.num("duration_s", e.duration_s);
-  s.num("period_s", e.period_s);
-  s.boolean("announced", e.announced);
-  s.finish();
-  const char* why = nullptr;
-  if (!fault_event_is_valid(e, &why)) {
-    std::string k = key;
-    const std::string r = why ? why : "invalid";
-    if (r.find("effectiveness") != std::string::npos || r.find("thrust value") != std::string::npos) k = join(key, "value");
-    else if (r.find("start") != std::string::npos) k = join(key, "start_s");
-    else if (r.find("ramp") != std::string::npos) k = join(key, "ramp_s");
-    else if (r.find("duration") != std::string::npos) k = join(key, "duration_s");
-    else if (r.find("period") != std::string::npos) k = join(key, "period_s");
-    throw ConfigError(file, k, r);
-  }
+  Checker::check_fault_event(e, file, key);
   return e;
 }
 
@@ -369,42 +553,27 @@ std::string resolve_scenario_path(const std::string& name) {
 }
 
 void validate(const RunConfig& rc, const std::string& f) {
+  {
+    RunConfig copy = rc;
+    Checker checker(f);
+    visit_fields(checker, copy);
+  }
+  // Rules joining several fields (each field's own range is in its list, config_fields.hpp).
   const ScenarioConfig& c = rc.scenario;
-  require(!c.name.empty(), f, "scenario", "must not be empty");
-  require(c.duration_s > 0.0, f, "duration_s", "must be > 0 s");
-  require(c.controller_rate_hz > 0.0 && c.controller_rate_hz <= 1000.0, f, "rates.controller_hz",
-          "must be within (0, 1000] Hz");
-  require(c.plant_rate_hz > 0.0 && c.plant_rate_hz <= 100000.0, f, "rates.plant_hz", "must be within (0, 1e5] Hz");
   const double ratio = c.plant_rate_hz / c.controller_rate_hz;
   require(ratio >= 1.0 && std::abs(ratio - std::round(ratio)) < 1e-9, f, "rates.plant_hz",
           "must be a whole multiple of rates.controller_hz");
-  const OdinHull& h = c.vehicle;
-  require(h.mass_kg > 0.0, f, "vehicle.mass_kg", "must be > 0 kg");
-  require(h.radius_m > 0.0, f, "vehicle.radius_m", "must be > 0 m");
-  require(h.water_density > 0.0, f, "vehicle.water_density", "must be > 0 kg/m³");
-  require(h.vehicle_density > 0.0, f, "vehicle.vehicle_density", "must be > 0 kg/m³");
-  require(h.gravity_mps2 > 0.0, f, "vehicle.gravity_mps2", "must be > 0 m/s²");
-  require(h.lin_quad_damping >= 0.0, f, "vehicle.dt1", "must be >= 0");
-  require(h.lin_damping >= 0.0, f, "vehicle.dt2", "must be >= 0");
-  require(h.ang_quad_damping >= 0.0, f, "vehicle.d1", "must be >= 0");
-  require(h.ang_damping >= 0.0, f, "vehicle.d2", "must be >= 0");
   {
-    const Mat6 m = mass_matrix(nominal_params(h));
+    const Mat6 m = mass_matrix(nominal_params(c.vehicle));
     const bool symmetric = (m - m.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * m.cwiseAbs().maxCoeff();
     const double min_eig = Eigen::SelfAdjointEigenSolver<Mat6>(m).eigenvalues().minCoeff();
     require(symmetric && min_eig > 0.0, f, "vehicle",
             "the nominal mass matrix is not symmetric positive definite (smallest eigenvalue " + fmt_double(min_eig) +
                 "): check mass_kg, radius_m and cg_below_centre_m");
   }
-  require(c.thrusters.umax_n > 0.0, f, "thrusters.umax_n", "must be > 0 N");
-  require(c.thrusters.vertical_radius_m > 0.0, f, "thrusters.vertical_radius_m", "must be > 0 m");
-  require(c.thrusters.horizontal_radius_m > 0.0, f, "thrusters.horizontal_radius_m", "must be > 0 m");
-  require(c.plant.scaling.mass > 0.0, f, "plant.mass_scale", "must be > 0");
-  require(c.plant.scaling.inertia > 0.0, f, "plant.inertia_scale", "must be > 0");
-  require(c.plant.scaling.damping >= 0.0, f, "plant.damping_scale", "must be >= 0");
   {
     // The true plant integrates M⁻¹(…): its scaled M must be positive definite as well.
-    const Mat6 m = mass_matrix(scaled_params(nominal_params(h), c.plant.scaling));
+    const Mat6 m = mass_matrix(scaled_params(nominal_params(c.vehicle), c.plant.scaling));
     const double min_eig = Eigen::SelfAdjointEigenSolver<Mat6>(m).eigenvalues().minCoeff();
     require(min_eig > 0.0, f, "plant",
             "the true plant's mass matrix is not positive definite (smallest eigenvalue " + fmt_double(min_eig) +
@@ -413,54 +582,34 @@ void validate(const RunConfig& rc, const std::string& f) {
   require(std::abs(std::cos(c.plant.initial.eta(4))) >= 1e-3, f, "plant.initial.eta[4]",
           "pitch at ±π/2 makes the kinematics singular");
   const ApismParams& p = c.controller;
-  require_positive(p.k1, f, "controller.k1");
-  require_positive(p.k2, f, "controller.k2");
-  require_positive(p.k3, f, "controller.k3");
   for (int i = 0; i < 6; ++i)
     require(p.k1(i) * p.k1(i) - 4.0 * p.k2(i) >= 0.0, f, "controller.k2[" + std::to_string(i) + "]",
             "k1² − 4·k2 must be >= 0 (got k1=" + fmt_double(p.k1(i)) + ", k2=" + fmt_double(p.k2(i)) + ")");
-  for (std::size_t i = 0; i < 5; ++i)
-    require(p.alpha[i] > 0.0, f, "controller.alpha[" + std::to_string(i) + "]", "must be > 0");
-  require_positive(p.ks, f, "controller.ks");
-  require(p.boundary_layer >= 0.0, f, "controller.boundary_layer", "must be >= 0 (0 = off)");
-  require(p.leakage >= 0.0, f, "controller.leakage", "must be >= 0 (0 = off)");
-  require(p.min_width > 0.0, f, "controller.min_width", "must be > 0");
-  require(p.initial_weight_max >= 0.0, f, "controller.initial_weight_max", "must be >= 0");
-  require(p.estimator_time_constant_s > 0.0, f, "controller.estimator_time_constant_s", "must be > 0 s");
   require(!(p.active_allocation && p.mode == ControllerMode::kApismPaper), f, "controller.active_allocation",
           "the paper's law is passive FTC: use mode apism for the active allocation");
-  require(c.reference.kind != ReferenceKind::kHelix || c.reference.helix.radius_m >= 0.0, f,
-          "reference.helix.radius_m", "must be >= 0 m");
   require(std::abs(std::cos(c.reference.helix.pitch_rad)) >= 1e-3, f, "reference.helix.pitch_rad",
           "pitch at ±π/2 makes the kinematics singular");
-  require(c.metrics.epsilon > 0.0, f, "metrics.epsilon", "must be > 0");
-  require(c.metrics.yaw_rate_band > 0.0, f, "metrics.yaw_rate_band", "must be > 0");
-  require(c.metrics.settle_hold_s >= 0.0, f, "metrics.settle_hold_s", "must be >= 0 s");
-  const StackParams& k = rc.stack;
-  require(k.vehicle_id >= 0, f, "stack.vehicle_id", "must be >= 0");
-  require(k.state_rate_hz > 0.0 && k.state_rate_hz <= c.plant_rate_hz, f, "stack.state_rate_hz",
-          "must be within (0, rates.plant_hz]");
-  require(k.command_timeout_s > 0.0, f, "stack.command_timeout_s", "must be > 0 s");
-  require(k.state_max_age_s > 0.0, f, "stack.state_max_age_s", "must be > 0 s");
-  require(k.missing_state_periods >= 1, f, "stack.missing_state_periods", "must be >= 1");
-  require(k.liveliness_lease_s >= 0.01, f, "stack.liveliness_lease_s", "must be >= 0.01 s");
-  require(k.deadline_periods >= 1.0, f, "stack.deadline_periods", "must be >= 1");
-  require(k.lockstep_timeout_s > 0.0, f, "stack.lockstep_timeout_s", "must be > 0 s");
-  require(k.alarm_position_error_m > 0.0, f, "stack.alarm_position_error_m", "must be > 0 m");
-  require(k.alarm_saturation_fraction > 0.0 && k.alarm_saturation_fraction <= 1.0, f,
-          "stack.alarm_saturation_fraction", "must be within (0, 1]");
-  require(k.health_rate_hz > 0.0, f, "stack.health_rate_hz", "must be > 0 Hz");
+  require(rc.stack.state_rate_hz <= c.plant_rate_hz, f, "stack.state_rate_hz", "must be <= rates.plant_hz");
 }
 
 RunConfig load_run_config_from_string(const std::string& yaml, const std::string& file) {
-  RunConfig rc;
-  YAML::Node root;
+  std::vector<YAML::Node> docs;
   try {
-    root = YAML::Load(yaml);
+    docs = YAML::LoadAll(yaml);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(file, "line " + std::to_string(e.mark.line + 1), "YAML syntax error: " + e.msg);
   }
-  parse_document(root, file, rc);
+  if (docs.empty() || docs[0].IsNull())
+    throw ConfigError(file, "(file)", "no keys: a scenario is a YAML mapping (e.g. 'scenario: name'), this file is empty");
+  if (docs.size() > 1) {
+    const int line = docs[1].Mark().line;
+    throw ConfigError(file, "(document 2)",
+                      "a second YAML document" + (line >= 0 ? " at line " + std::to_string(line + 1) : std::string()) +
+                          ": a file holds one scenario");
+  }
+  RunConfig rc;
+  Loader loader(file);
+  loader.map(docs[0], "", [&] { visit_fields(loader, rc); });
   validate(rc, file);
   rc.source = file;
   return rc;
@@ -468,6 +617,8 @@ RunConfig load_run_config_from_string(const std::string& yaml, const std::string
 
 RunConfig load_run_config(const std::string& name_or_path) {
   const std::string path = resolve_scenario_path(name_or_path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ConfigError(path, "(file)", "is a directory, not a scenario file");
   std::ifstream in(path);
   if (!in) {
     const bool named = path != name_or_path;
@@ -476,121 +627,54 @@ RunConfig load_run_config(const std::string& name_or_path) {
   }
   std::stringstream ss;
   ss << in.rdbuf();
+  if (in.bad()) throw ConfigError(path, "(file)", "cannot read file");
   return load_run_config_from_string(ss.str(), path);
 }
 
-namespace {
-template <typename V>
-void emit_list(YAML::Emitter& e, const char* key, const V& v, int n) {
-  e << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (int i = 0; i < n; ++i) e << v[i];
-  e << YAML::EndSeq;
-}
-}  // namespace
-
 std::string to_yaml(const RunConfig& rc) {
-  const ScenarioConfig& c = rc.scenario;
+  RunConfig copy = rc;
   YAML::Emitter e;
   e.SetDoublePrecision(17);
   e << YAML::Comment("Resolved configuration (every value); loadable with --scenario this-file.yaml");
   e << YAML::BeginMap;
-  e << YAML::Key << "scenario" << YAML::Value << c.name;
-  e << YAML::Key << "duration_s" << YAML::Value << c.duration_s;
-  e << YAML::Key << "rates" << YAML::Value << YAML::BeginMap << YAML::Key << "controller_hz" << YAML::Value
-    << c.controller_rate_hz << YAML::Key << "plant_hz" << YAML::Value << c.plant_rate_hz << YAML::EndMap;
-  const OdinHull& h = c.vehicle;
-  e << YAML::Key << "vehicle" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "mass_kg" << YAML::Value << h.mass_kg << YAML::Key << "radius_m" << YAML::Value << h.radius_m;
-  e << YAML::Key << "cg_below_centre_m" << YAML::Value << h.cg_below_centre_m;
-  e << YAML::Key << "water_density" << YAML::Value << h.water_density;
-  e << YAML::Key << "vehicle_density" << YAML::Value << h.vehicle_density;
-  e << YAML::Key << "gravity_mps2" << YAML::Value << h.gravity_mps2;
-  e << YAML::Key << "dt1" << YAML::Value << h.lin_quad_damping << YAML::Key << "dt2" << YAML::Value << h.lin_damping;
-  e << YAML::Key << "d1" << YAML::Value << h.ang_quad_damping << YAML::Key << "d2" << YAML::Value << h.ang_damping;
-  e << YAML::EndMap;
-  e << YAML::Key << "thrusters" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "umax_n" << YAML::Value << c.thrusters.umax_n;
-  e << YAML::Key << "vertical_radius_m" << YAML::Value << c.thrusters.vertical_radius_m;
-  e << YAML::Key << "horizontal_radius_m" << YAML::Value << c.thrusters.horizontal_radius_m;
-  e << YAML::EndMap;
-  e << YAML::Key << "plant" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "mass_scale" << YAML::Value << c.plant.scaling.mass;
-  e << YAML::Key << "inertia_scale" << YAML::Value << c.plant.scaling.inertia;
-  e << YAML::Key << "damping_scale" << YAML::Value << c.plant.scaling.damping;
-  e << YAML::Key << "disturbance" << YAML::Value << YAML::BeginMap;
-  emit_list(e, "amplitude", c.plant.disturbance.amplitude, 6);
-  emit_list(e, "omega_radps", c.plant.disturbance.omega, 6);
-  emit_list(e, "phase_rad", c.plant.disturbance.phase, 6);
-  e << YAML::EndMap;
-  e << YAML::Key << "initial" << YAML::Value << YAML::BeginMap;
-  emit_list(e, "eta", c.plant.initial.eta, 6);
-  emit_list(e, "nu", c.plant.initial.nu, 6);
-  e << YAML::EndMap << YAML::EndMap;
-  const ApismParams& p = c.controller;
-  e << YAML::Key << "controller" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "mode" << YAML::Value << to_string(p.mode);
-  e << YAML::Key << "allocation" << YAML::Value << to_string(c.allocation);
-  emit_list(e, "k1", p.k1, 6);
-  emit_list(e, "k2", p.k2, 6);
-  emit_list(e, "k3", p.k3, 6);
-  emit_list(e, "alpha", p.alpha, 5);
-  emit_list(e, "ks", p.ks, 6);
-  e << YAML::Key << "boundary_layer" << YAML::Value << p.boundary_layer;
-  e << YAML::Key << "leakage" << YAML::Value << p.leakage;
-  e << YAML::Key << "min_width" << YAML::Value << p.min_width;
-  e << YAML::Key << "seed" << YAML::Value << p.seed;
-  e << YAML::Key << "initial_weight_max" << YAML::Value << p.initial_weight_max;
-  e << YAML::Key << "active_allocation" << YAML::Value << p.active_allocation;
-  e << YAML::Key << "estimator_time_constant_s" << YAML::Value << p.estimator_time_constant_s;
-  e << YAML::EndMap;
-  const HelixParams& hp = c.reference.helix;
-  e << YAML::Key << "reference" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "kind" << YAML::Value << (c.reference.kind == ReferenceKind::kHelix ? "helix" : "setpoint");
-  e << YAML::Key << "helix" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "radius_m" << YAML::Value << hp.radius_m << YAML::Key << "omega_radps" << YAML::Value
-    << hp.omega_radps;
-  e << YAML::Key << "z0_m" << YAML::Value << hp.z0_m << YAML::Key << "climb_mps" << YAML::Value << hp.climb_mps;
-  e << YAML::Key << "pitch_rad" << YAML::Value << hp.pitch_rad << YAML::Key << "yaw0_rad" << YAML::Value
-    << hp.yaw0_rad;
-  e << YAML::EndMap;
-  emit_list(e, "setpoint", c.reference.setpoint, 6);
-  e << YAML::EndMap;
-  e << YAML::Key << "faults" << YAML::Value << YAML::BeginSeq;
-  for (int i = 0; i < c.faults.size(); ++i) {
-    const FaultEvent& f = c.faults.event(i);
-    e << YAML::Flow << YAML::BeginMap;
-    if (f.thruster == kAllThrusters) e << YAML::Key << "thruster" << YAML::Value << "all";
-    else e << YAML::Key << "thruster" << YAML::Value << f.thruster;
-    e << YAML::Key << "kind" << YAML::Value << to_string(f.kind);
-    e << YAML::Key << "value" << YAML::Value << f.value << YAML::Key << "start_s" << YAML::Value << f.start_s;
-    e << YAML::Key << "ramp_s" << YAML::Value << f.ramp_s << YAML::Key << "duration_s" << YAML::Value
-      << f.duration_s;
-    e << YAML::Key << "period_s" << YAML::Value << f.period_s << YAML::Key << "announced" << YAML::Value
-      << f.announced;
-    e << YAML::EndMap;
-  }
-  e << YAML::EndSeq;
-  e << YAML::Key << "metrics" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "epsilon" << YAML::Value << c.metrics.epsilon;
-  e << YAML::Key << "yaw_rate_band" << YAML::Value << c.metrics.yaw_rate_band;
-  e << YAML::Key << "settle_hold_s" << YAML::Value << c.metrics.settle_hold_s;
-  e << YAML::EndMap;
-  const StackParams& k = rc.stack;
-  e << YAML::Key << "stack" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "vehicle_id" << YAML::Value << k.vehicle_id;
-  e << YAML::Key << "state_rate_hz" << YAML::Value << k.state_rate_hz;
-  e << YAML::Key << "command_timeout_s" << YAML::Value << k.command_timeout_s;
-  e << YAML::Key << "state_max_age_s" << YAML::Value << k.state_max_age_s;
-  e << YAML::Key << "missing_state_periods" << YAML::Value << k.missing_state_periods;
-  e << YAML::Key << "liveliness_lease_s" << YAML::Value << k.liveliness_lease_s;
-  e << YAML::Key << "deadline_periods" << YAML::Value << k.deadline_periods;
-  e << YAML::Key << "lockstep_timeout_s" << YAML::Value << k.lockstep_timeout_s;
-  e << YAML::Key << "alarm_position_error_m" << YAML::Value << k.alarm_position_error_m;
-  e << YAML::Key << "alarm_saturation_fraction" << YAML::Value << k.alarm_saturation_fraction;
-  e << YAML::Key << "health_rate_hz" << YAML::Value << k.health_rate_hz;
-  e << YAML::EndMap;
+  Emitter emitter(e);
+  visit_fields(emitter, copy);
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";
+}
+
+std::string first_difference(const RunConfig& a, const RunConfig& b) {
+  const auto x = collect(a);
+  const auto y = collect(b);
+  for (std::size_t i = 0; i < x.size() && i < y.size(); ++i)
+    if (x[i] != y[i]) return x[i].first;
+  if (x.size() != y.size()) return x.size() < y.size() ? y[x.size()].first : x[y.size()].first;
+  return "";
+}
+
+bool equal(const RunConfig& a, const RunConfig& b) { return first_difference(a, b).empty(); }
+
+std::string configuration_reference_markdown() {
+  RunConfig defaults;
+  ReferenceWriter writer;
+  visit_fields(writer, defaults);
+  return "# Configuration reference\n\n"
+         "<!-- Generated from the field lists in io/include/auv/io/config_fields.hpp: do not edit. Regenerate with\n"
+         "     cmake --build build --target config_reference && build/tests/io/config_reference > "
+         "docs/configuration.md\n"
+         "     (the io test \"docs/configuration.md is generated from the field lists\" fails when it is stale). -->\n\n"
+         "A scenario file (`deploy/scenarios/*.yaml`, or any path given to `--scenario`) is one YAML mapping.\n"
+         "Every key is optional: a key not given keeps the default below (the paper's setup), except the\n"
+         "fault-event keys marked required. `auv-sim check --scenario F --write out.yaml` writes every key.\n\n"
+         "Refused, with the file, the key and the reason (exit status 2): an empty file, a directory, a\n"
+         "second YAML document, a YAML syntax error, an unknown key, a key with no value, a key given twice,\n"
+         "a value of the wrong type, a number that is not finite, and a value outside `allowed`. Rules that\n"
+         "join several keys are checked as well: `rates.plant_hz` is a whole multiple of\n"
+         "`rates.controller_hz`; `stack.state_rate_hz` <= `rates.plant_hz`; k1² − 4·k2 >= 0 for each axis;\n"
+         "the nominal and the true plant's mass matrices are positive definite; pitch (initial and\n"
+         "reference) is not ±π/2; `controller.active_allocation` needs mode `apism`; an event's value\n"
+         "suits its kind (effectiveness in [0, 1], |thrust| <= 1e4 N).\n\n" +
+         writer.markdown();
 }
 
 }  // namespace auv::io

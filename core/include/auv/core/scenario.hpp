@@ -1,6 +1,7 @@
 #pragma once
 /// Everything one run needs, as plain values: the nominal model, the true plant, the controller,
 /// the reference, the fault timeline, rates and metric bands. Loaded and validated by auv_io.
+#include <array>
 #include <string>
 
 #include "auv/core/allocation.hpp"
@@ -57,11 +58,50 @@ Mat68 thruster_matrix(const ScenarioConfig& c);
 /// The true plant model of a scenario.
 PlantModel true_plant_model(const ScenarioConfig& c);
 
+/// One value of an enum and its name as written in configs and on command lines.
+template <class E>
+struct EnumName {
+  E value;           ///< the enumerator
+  const char* name;  ///< its config name
+};
+
+/// Controller modes by name (the first is the default).
+inline constexpr std::array<EnumName<ControllerMode>, 2> kControllerModeNames{
+    {{ControllerMode::kApism, "apism"}, {ControllerMode::kApismPaper, "apism-paper"}}};
+/// Allocation strategies by name.
+inline constexpr std::array<EnumName<AllocationStrategy>, 2> kAllocationNames{
+    {{AllocationStrategy::kPseudoInverse, "pseudo_inverse"}, {AllocationStrategy::kMinMax, "minmax"}}};
+/// Fault kinds by name.
+inline constexpr std::array<EnumName<FaultKind>, 5> kFaultKindNames{{{FaultKind::kEffectiveness, "effectiveness"},
+                                                                     {FaultKind::kBias, "bias"},
+                                                                     {FaultKind::kStuck, "stuck"},
+                                                                     {FaultKind::kDead, "dead"},
+                                                                     {FaultKind::kIntermittent, "intermittent"}}};
+/// Reference kinds by name.
+inline constexpr std::array<EnumName<ReferenceKind>, 2> kReferenceKindNames{
+    {{ReferenceKind::kHelix, "helix"}, {ReferenceKind::kSetpoint, "setpoint"}}};
+
+/// The name table of an enum type (found by overload: `enum_names(E{})`).
+constexpr const auto& enum_names(ControllerMode) { return kControllerModeNames; }
+constexpr const auto& enum_names(AllocationStrategy) { return kAllocationNames; }
+constexpr const auto& enum_names(FaultKind) { return kFaultKindNames; }
+constexpr const auto& enum_names(ReferenceKind) { return kReferenceKindNames; }
+
+/// The config name of an enum value, from its table ("unknown" for a value not in it).
+template <class E>
+constexpr const char* enum_name(E v) {
+  for (const auto& n : enum_names(v))
+    if (n.value == v) return n.name;
+  return "unknown";
+}
+
 /// Name of a controller mode as written in configs ("apism", "apism-paper").
 const char* to_string(ControllerMode m);
 /// Name of an allocation strategy ("pseudo_inverse", "minmax").
 const char* to_string(AllocationStrategy s);
 /// Name of a fault kind ("effectiveness", "bias", "stuck", "dead", "intermittent").
 const char* to_string(FaultKind k);
+/// Name of a reference kind ("helix", "setpoint").
+const char* to_string(ReferenceKind k);
 
 }  // namespace auv

@@ -67,6 +67,15 @@ void validate(const RunConfig& config, const std::string& file);
 /// The complete resolved configuration as YAML (loadable again with load_run_config).
 std::string to_yaml(const RunConfig& config);
 
+/// True when every key of the field lists has the same value in a and b (`source` is not a key).
+bool equal(const RunConfig& a, const RunConfig& b);
+
+/// The first key (e.g. "controller.k1[2]", "faults.size") whose value differs; empty when equal.
+std::string first_difference(const RunConfig& a, const RunConfig& b);
+
+/// docs/configuration.md: every key with its unit, default and allowed values, from the field lists.
+std::string configuration_reference_markdown();
+
 /// Parses one fault event from a YAML map (shared by configs and the fault service's timelines).
 FaultEvent parse_fault_event(const YAML::Node& node, const std::string& file, const std::string& key);
 

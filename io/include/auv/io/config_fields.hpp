@@ -1,0 +1,198 @@
+#pragma once
+/// The one field list of every configuration struct: YAML name, member, unit, allowed range and
+/// meaning, in the manner of Drake's Serialize(Archive*). Loading, per-field validation, to_yaml,
+/// equal() and docs/configuration.md all walk these lists; the default of a key is its member's
+/// initialiser. Rules that join several fields stay explicit in validate().
+///
+/// A visitor V provides:
+///   template <class T> void field(const Field& f, T& member);   // a leaf: number, int, bool,
+///       string, enum (named by enum_names()), Eigen vector or std::array of numbers
+///   template <class Body> void section(const char* key, const char* doc, Body&& body);  // a map
+///   void events(const Field& f, FaultSchedule& schedule);      // the list of fault events
+#include <cstdint>
+#include <limits>
+
+#include "auv/core/scenario.hpp"
+#include "auv/io/config.hpp"
+
+namespace auv::io {
+
+/// Allowed values of a number (of each element of a list): lo..hi, either end open or closed.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();  ///< lower end
+  double hi = std::numeric_limits<double>::infinity();   ///< upper end
+  bool lo_open = false;                                  ///< lo itself refused
+  bool hi_open = false;                                  ///< hi itself refused
+  /// True when x is in the range (non-finite values are refused before this is asked).
+  constexpr bool contains(double x) const { return (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi); }
+};
+
+/// Any finite number.
+constexpr Range any_number() { return {}; }
+/// (0, hi].
+constexpr Range positive(double hi = std::numeric_limits<double>::infinity()) { return {0.0, hi, true, false}; }
+/// [0, hi].
+constexpr Range non_negative(double hi = std::numeric_limits<double>::infinity()) { return {0.0, hi, false, false}; }
+/// [lo, hi].
+constexpr Range within(double lo, double hi) { return {lo, hi, false, false}; }
+
+/// What the list says about one key.
+struct Field {
+  const char* key;                ///< YAML name
+  const char* unit;               ///< unit of the value ("" when unitless)
+  Range range;                    ///< allowed values (numbers, integers and each list element)
+  const char* doc;                ///< one line: what it is
+  bool required = false;          ///< must be given (fault events); otherwise the default stays
+  const char* word = nullptr;     ///< a word accepted and written in place of the number word_value
+  double word_value = 0.0;        ///< the number `word` stands for
+};
+
+/// Longest accepted run, and every time-out's bound (s).
+inline constexpr double kMaxDurationS = 86400.0;
+/// Bound of every time-out, lease and time constant (s).
+inline constexpr double kMaxTimeoutS = 3600.0;
+
+template <class V>
+void visit_fields(V& v, OdinHull& h) {
+  v.field({"mass_kg", "kg", positive(), "m̄, the hull's mass"}, h.mass_kg);
+  v.field({"radius_m", "m", positive(), "r0, the sphere's radius"}, h.radius_m);
+  v.field({"cg_below_centre_m", "m", any_number(), "zd, centre of gravity below the centre"}, h.cg_below_centre_m);
+  v.field({"water_density", "kg/m³", positive(), "ρ1"}, h.water_density);
+  v.field({"vehicle_density", "kg/m³", positive(), "ρ2"}, h.vehicle_density);
+  v.field({"gravity_mps2", "m/s²", positive(), "g"}, h.gravity_mps2);
+  v.field({"dt1", "N·s²/m²", non_negative(), "quadratic translational damping"}, h.lin_quad_damping);
+  v.field({"dt2", "N·s/m", non_negative(), "linear translational damping"}, h.lin_damping);
+  v.field({"d1", "N·m·s²", non_negative(), "quadratic rotational damping"}, h.ang_quad_damping);
+  v.field({"d2", "N·m·s", non_negative(), "linear rotational damping"}, h.ang_damping);
+}
+
+template <class V>
+void visit_fields(V& v, ThrusterParams& t) {
+  v.field({"umax_n", "N", positive(), "saturation: the one limit the law, plant and metrics use"}, t.umax_n);
+  v.field({"vertical_radius_m", "m", positive(), "L, vertical thrusters' distance from the centre"},
+          t.vertical_radius_m);
+  v.field({"horizontal_radius_m", "m", positive(), "Lz, horizontal thrusters' radial distance"},
+          t.horizontal_radius_m);
+}
+
+template <class V>
+void visit_fields(V& v, DisturbanceParams& d) {
+  v.field({"amplitude", "N, N·m", any_number(), "Aᵢ of τdᵢ = Aᵢ sin(ωᵢt + φᵢ)"}, d.amplitude);
+  v.field({"omega_radps", "rad/s", any_number(), "ωᵢ"}, d.omega);
+  v.field({"phase_rad", "rad", any_number(), "φᵢ (π/2 turns a sine into a cosine)"}, d.phase);
+}
+
+template <class V>
+void visit_fields(V& v, HelixParams& h) {
+  v.field({"radius_m", "m", non_negative(), "R"}, h.radius_m);
+  v.field({"omega_radps", "rad/s", any_number(), "ω"}, h.omega_radps);
+  v.field({"z0_m", "m", any_number(), "depth at t = 0"}, h.z0_m);
+  v.field({"climb_mps", "m/s", any_number(), "depth rate ċ (positive is deeper)"}, h.climb_mps);
+  v.field({"pitch_rad", "rad", any_number(), "θd (not ±π/2)"}, h.pitch_rad);
+  v.field({"yaw0_rad", "rad", any_number(), "ψd at t = 0"}, h.yaw0_rad);
+}
+
+template <class V>
+void visit_fields(V& v, MetricsParams& m) {
+  v.field({"epsilon", "m, rad, m/s, rad/s", positive(), "pose and velocity band ε"}, m.epsilon);
+  v.field({"yaw_rate_band", "rad/s", positive(), "the yaw-rate error's band"}, m.yaw_rate_band);
+  v.field({"settle_hold_s", "s", non_negative(kMaxDurationS), "how long the pose band must hold to count as settled"},
+          m.settle_hold_s);
+}
+
+template <class V>
+void visit_fields(V& v, FaultEvent& e) {
+  v.field({"thruster", "", within(1, kThrusters), "thruster id, or all", true, "all", kAllThrusters}, e.thruster);
+  v.field({"kind", "", any_number(), "what fails", true}, e.kind);
+  v.field({"value", "1 or N", any_number(),
+           "effectiveness 0..1 (effectiveness, intermittent) or thrust (bias, stuck); not needed for dead"},
+          e.value);
+  v.field({"start_s", "s", non_negative(kMaxDurationS), "onset (simulated time)", true}, e.start_s);
+  v.field({"ramp_s", "s", non_negative(kMaxDurationS), "0: abrupt; else linear transition time"}, e.ramp_s);
+  v.field({"duration_s", "s", non_negative(kMaxDurationS), "0: permanent; else cleared at start + duration"},
+          e.duration_s);
+  v.field({"period_s", "s", positive(kMaxDurationS), "intermittent faults: on/off period"}, e.period_s);
+  v.field({"announced", "", any_number(), "false: a silent fault, the controller is not told"}, e.announced);
+}
+
+template <class V>
+void visit_fields(V& v, StackParams& k) {
+  v.field({"vehicle_id", "", within(0, std::numeric_limits<int>::max()),
+           "key of every topic instance this vehicle publishes"},
+          k.vehicle_id);
+  v.field({"state_rate_hz", "Hz", positive(1e5), "VehicleState publication rate (at most rates.plant_hz)"},
+          k.state_rate_hz);
+  v.field({"command_timeout_s", "s", positive(kMaxTimeoutS), "plant failsafe: zero thrust when commands are older"},
+          k.command_timeout_s);
+  v.field({"state_max_age_s", "s", positive(kMaxTimeoutS), "controller rejects state older than this (wall, realtime)"},
+          k.state_max_age_s);
+  v.field({"missing_state_periods", "", within(1, 1e6), "controller commands zero thrust after this many periods without state"},
+          k.missing_state_periods);
+  v.field({"liveliness_lease_s", "s", within(0.01, kMaxTimeoutS), "controller's manual liveliness lease"},
+          k.liveliness_lease_s);
+  v.field({"deadline_periods", "periods", within(1, 1000), "state/command topic deadline, in controller periods"},
+          k.deadline_periods);
+  v.field({"lockstep_timeout_s", "s", positive(kMaxTimeoutS), "plant's bounded wait for the answering command"},
+          k.lockstep_timeout_s);
+  v.field({"alarm_position_error_m", "m", positive(), "monitor: tracking alarm when ‖η̃₁..₃‖ exceeds this"},
+          k.alarm_position_error_m);
+  v.field({"alarm_saturation_fraction", "", positive(1.0), "monitor: alarm when this share of a 1 s window saturates"},
+          k.alarm_saturation_fraction);
+  v.field({"health_rate_hz", "Hz", positive(1000), "HealthStatus publication rate"}, k.health_rate_hz);
+}
+
+template <class V>
+void visit_fields(V& v, ScenarioConfig& c) {
+  v.field({"scenario", "", any_number(), "name in reports and metrics.json (not empty)"}, c.name);
+  v.field({"duration_s", "s", positive(kMaxDurationS), "simulated length"}, c.duration_s);
+  v.section("rates", "loop rates", [&] {
+    v.field({"controller_hz", "Hz", positive(1000), "control law rate"}, c.controller_rate_hz);
+    v.field({"plant_hz", "Hz", positive(1e5), "RK4 rate: a whole multiple of controller_hz"}, c.plant_rate_hz);
+  });
+  v.section("vehicle", "the controller's nominal model (ODIN)", [&] { visit_fields(v, c.vehicle); });
+  v.section("thrusters", "the thrusters' layout and limit", [&] { visit_fields(v, c.thrusters); });
+  v.section("plant", "the true plant (never seen by the controller)", [&] {
+    v.field({"mass_scale", "", positive(), "factor on the rigid-body mass"}, c.plant.scaling.mass);
+    v.field({"inertia_scale", "", positive(), "factor on I"}, c.plant.scaling.inertia);
+    v.field({"damping_scale", "", non_negative(), "factor on all four damping coefficients"}, c.plant.scaling.damping);
+    v.section("disturbance", "τd(t)", [&] { visit_fields(v, c.plant.disturbance); });
+    v.section("initial", "initial state", [&] {
+      v.field({"eta", "m, rad", any_number(), "initial pose η (NED); pitch not ±π/2"}, c.plant.initial.eta);
+      v.field({"nu", "m/s, rad/s", any_number(), "initial body velocity ν"}, c.plant.initial.nu);
+    });
+  });
+  v.section("controller", "gains and switches (the paper's Table 1)", [&] {
+    ApismParams& p = c.controller;
+    v.field({"mode", "", any_number(), "law variant"}, p.mode);
+    v.field({"allocation", "", any_number(), "τ → u"}, c.allocation);
+    v.field({"k1", "1/s", positive(), "K1 (k1² − 4·k2 ≥ 0)"}, p.k1);
+    v.field({"k2", "1/s²", positive(), "K2"}, p.k2);
+    v.field({"k3", "s", positive(), "K3"}, p.k3);
+    v.field({"alpha", "", positive(), "α1..α5 of (25)–(26)"}, p.alpha);
+    v.field({"ks", "1/s", positive(), "[project] reaching gain Ks, apism mode only"}, p.ks);
+    v.field({"boundary_layer", "", non_negative(), "[project] δ: Ξᵀ/max(‖Ξ‖, δ); 0 = off (paper)"}, p.boundary_layer);
+    v.field({"leakage", "", non_negative(), "[project] σ: β̂̇ = α5(‖Ξ‖ − σβ̂); 0 = off (paper)"}, p.leakage);
+    v.field({"min_width", "", positive(), "[project] projection floor of b̂j"}, p.min_width);
+    v.field({"seed", "", any_number(), "seed of Ŵ, Ĥ's initial values"}, p.seed);
+    v.field({"initial_weight_max", "", non_negative(), "Ŵ, Ĥ uniform in [0, this]"}, p.initial_weight_max);
+    v.field({"active_allocation", "", any_number(), "[project] allocate with (BÊ)⁺ from telemetry (mode apism only)"},
+            p.active_allocation);
+    v.field({"estimator_time_constant_s", "s", positive(kMaxTimeoutS), "[project] Ê filter time constant"},
+            p.estimator_time_constant_s);
+  });
+  v.section("reference", "ηd(t)", [&] {
+    v.field({"kind", "", any_number(), "which trajectory"}, c.reference.kind);
+    v.section("helix", "used when kind is helix", [&] { visit_fields(v, c.reference.helix); });
+    v.field({"setpoint", "m, rad", any_number(), "used when kind is setpoint"}, c.reference.setpoint);
+  });
+  v.events({"faults", "", any_number(), "the fault timeline: a list of events"}, c.faults);
+  v.section("metrics", "bands of spec §5", [&] { visit_fields(v, c.metrics); });
+}
+
+template <class V>
+void visit_fields(V& v, RunConfig& rc) {
+  visit_fields(v, rc.scenario);
+  v.section("stack", "the multi-process stack (unused offline)", [&] { visit_fields(v, rc.stack); });
+}
+
+}  // namespace auv::io
