@@ -149,7 +149,7 @@ class Loader {
     const std::string k = join(frames_.back().path, f.key);
     const std::optional<YAML::Node> n = value(f.key, k);
     if (n) read(*n, k, f, out);
-    else if (f.required) fail(k, std::string("missing: ") + f.doc);
+    else if (f.required && !(excused_ && std::string(excused_) == f.key)) fail(k, std::string("missing: ") + f.doc);
   }
 
   template <class Body>
@@ -172,6 +172,9 @@ class Loader {
         fail(ki, "too many fault events (at most " + std::to_string(kMaxFaultEvents) + ")");
     }
   }
+
+  /// Lets one required key be absent (the caller gives it its value).
+  void excuse(const char* key) { excused_ = key; }
 
   [[noreturn]] void fail(const std::string& key, const std::string& reason) const {
     throw ConfigError(file_, key.empty() ? "(top level)" : key, reason);
@@ -253,6 +256,7 @@ class Loader {
 
   std::string file_;
   std::vector<Frame> frames_;
+  const char* excused_ = nullptr;
 };
 
 // ---------------------------------------------------------------- per-field validation
@@ -528,11 +532,11 @@ FaultEvent parse_fault_event(const YAML::Node& node, const std::string& file, co
   if (!node || !node.IsMap()) throw ConfigError(file, key, "expected a mapping (thruster, kind, value, start_s, …)");
   FaultEvent e;
   Loader loader(file);
+  const YAML::Node kind = node["kind"];
+  const bool dead = kind && kind.IsScalar() && kind.Scalar() == enum_name(FaultKind::kDead);
+  if (dead) loader.excuse("value");  // a dead thruster delivers nothing: its value is 0
   loader.map(node, key, [&] { visit_fields(loader, e); });
-  if (!node["value"]) {
-    if (e.kind != FaultKind::kDead) loader.fail(join(key, "value"), "missing: effectiveness (0..1) or thrust (N)");
-    e.value = 0.0;  // a dead thruster delivers nothing
-  }
+  if (dead && !node["value"]) e.value = 0.0;
   Checker::check_fault_event(e, file, key);
   return e;
 }
@@ -592,7 +596,7 @@ void validate(const RunConfig& rc, const std::string& f) {
   require(rc.stack.state_rate_hz <= c.plant_rate_hz, f, "stack.state_rate_hz", "must be <= rates.plant_hz");
 }
 
-RunConfig load_run_config_from_string(const std::string& yaml, const std::string& file) {
+YAML::Node load_yaml_string(const std::string& yaml, const std::string& file) {
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(yaml);
@@ -607,28 +611,41 @@ RunConfig load_run_config_from_string(const std::string& yaml, const std::string
                       "a second YAML document" + (line >= 0 ? " at line " + std::to_string(line + 1) : std::string()) +
                           ": a file holds one scenario");
   }
+  return docs[0];
+}
+
+YAML::Node load_yaml_file(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw ConfigError(path, "(file)", "is a directory, not a scenario file");
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path, "(file)", "cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw ConfigError(path, "(file)", "cannot read file");
+  return load_yaml_string(ss.str(), path);
+}
+
+namespace {
+RunConfig load_document(const YAML::Node& root, const std::string& file) {
   RunConfig rc;
   Loader loader(file);
-  loader.map(docs[0], "", [&] { visit_fields(loader, rc); });
+  loader.map(root, "", [&] { visit_fields(loader, rc); });
   validate(rc, file);
   rc.source = file;
   return rc;
+}
+}  // namespace
+
+RunConfig load_run_config_from_string(const std::string& yaml, const std::string& file) {
+  return load_document(load_yaml_string(yaml, file), file);
 }
 
 RunConfig load_run_config(const std::string& name_or_path) {
   const std::string path = resolve_scenario_path(name_or_path);
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw ConfigError(path, "(file)", "is a directory, not a scenario file");
-  std::ifstream in(path);
-  if (!in) {
-    const bool named = path != name_or_path;
-    throw ConfigError(path, "(file)",
-                      named ? "no such scenario '" + name_or_path + "' (looked for " + path + ")" : "cannot open file");
-  }
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw ConfigError(path, "(file)", "cannot read file");
-  return load_run_config_from_string(ss.str(), path);
+  if (path != name_or_path && !std::filesystem::exists(path, ec))
+    throw ConfigError(path, "(file)", "no such scenario '" + name_or_path + "' (looked for " + path + ")");
+  return load_document(load_yaml_file(path), path);
 }
 
 std::string to_yaml(const RunConfig& rc) {

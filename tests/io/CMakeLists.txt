@@ -1,10 +1,15 @@
 # Tests of auv_io and auv-sim (label: io).
-add_executable(io_tests test_main.cpp test_config.cpp test_run_folder.cpp)
+add_executable(io_tests test_main.cpp test_config.cpp test_config_fields.cpp test_run_folder.cpp)
 target_link_libraries(io_tests PRIVATE auv_io auv_sim_lib Catch2::Catch2)
 target_compile_definitions(io_tests PRIVATE
   AUV_TEST_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"
-  AUV_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  AUV_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  AUV_TEST_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 catch_discover_tests(io_tests PROPERTIES LABELS io)
+
+# Prints docs/configuration.md from the field lists (io_tests checks the committed file equals it).
+add_executable(config_reference config_reference.cpp)
+target_link_libraries(config_reference PRIVATE auv_io auv_warnings)
 
 # The auv-sim command line, driven by a CMake script.
 if(TARGET auv-sim)

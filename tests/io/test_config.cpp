@@ -1,5 +1,6 @@
 // YAML configuration (auv_io): shipped scenarios, to_yaml round trip, and every rejection naming
-// the file, the key and a reason.
+// the file, the key and a reason. The field-list tests (every field round-trips, the reference
+// is generated) are in test_config_fields.cpp.
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -35,52 +36,6 @@ ConfigError expect_error(const std::string& yaml, const std::string& key) {
   }
   FAIL("no ConfigError for:\n" << yaml);
   return ConfigError("", "", "");
-}
-
-void check_same(const ScenarioConfig& a, const ScenarioConfig& b) {
-  CHECK(a.name == b.name);
-  CHECK(a.duration_s == b.duration_s);
-  CHECK(a.controller_rate_hz == b.controller_rate_hz);
-  CHECK(a.plant_rate_hz == b.plant_rate_hz);
-  CHECK(a.vehicle.mass_kg == b.vehicle.mass_kg);
-  CHECK(a.vehicle.radius_m == b.vehicle.radius_m);
-  CHECK(a.vehicle.cg_below_centre_m == b.vehicle.cg_below_centre_m);
-  CHECK(a.vehicle.ang_damping == b.vehicle.ang_damping);
-  CHECK(a.thrusters.umax_n == b.thrusters.umax_n);
-  CHECK(a.thrusters.vertical_radius_m == b.thrusters.vertical_radius_m);
-  CHECK(a.plant.scaling.mass == b.plant.scaling.mass);
-  CHECK(a.plant.scaling.damping == b.plant.scaling.damping);
-  CHECK((a.plant.disturbance.amplitude - b.plant.disturbance.amplitude).norm() == 0.0);
-  CHECK((a.plant.disturbance.phase - b.plant.disturbance.phase).norm() == 0.0);
-  CHECK((a.plant.initial.eta - b.plant.initial.eta).norm() == 0.0);
-  CHECK(a.controller.mode == b.controller.mode);
-  CHECK(a.allocation == b.allocation);
-  CHECK((a.controller.k1 - b.controller.k1).norm() == 0.0);
-  CHECK((a.controller.k2 - b.controller.k2).norm() == 0.0);
-  CHECK((a.controller.k3 - b.controller.k3).norm() == 0.0);
-  CHECK((a.controller.ks - b.controller.ks).norm() == 0.0);
-  CHECK(a.controller.alpha == b.controller.alpha);
-  CHECK(a.controller.seed == b.controller.seed);
-  CHECK(a.controller.boundary_layer == b.controller.boundary_layer);
-  CHECK(a.controller.leakage == b.controller.leakage);
-  CHECK(a.reference.kind == b.reference.kind);
-  CHECK(a.reference.helix.pitch_rad == b.reference.helix.pitch_rad);
-  CHECK(a.reference.helix.omega_radps == b.reference.helix.omega_radps);
-  CHECK(a.metrics.epsilon == b.metrics.epsilon);
-  CHECK(a.metrics.yaw_rate_band == b.metrics.yaw_rate_band);
-  REQUIRE(a.faults.size() == b.faults.size());
-  for (int i = 0; i < a.faults.size(); ++i) {
-    const FaultEvent& x = a.faults.event(i);
-    const FaultEvent& y = b.faults.event(i);
-    CHECK(x.thruster == y.thruster);
-    CHECK(x.kind == y.kind);
-    CHECK(x.value == y.value);
-    CHECK(x.start_s == y.start_s);
-    CHECK(x.ramp_s == y.ramp_s);
-    CHECK(x.duration_s == y.duration_s);
-    CHECK(x.period_s == y.period_s);
-    CHECK(x.announced == y.announced);
-  }
 }
 
 }  // namespace
@@ -125,9 +80,8 @@ TEST_CASE("to_yaml -> load round-trips to the same configuration", "[config]") {
     const io::RunConfig a = io::load_run_config(name);
     const std::string y = io::to_yaml(a);
     const io::RunConfig b = io::load_run_config_from_string(y, std::string(name) + " (round trip)");
-    check_same(a.scenario, b.scenario);
-    CHECK(a.stack.vehicle_id == b.stack.vehicle_id);
-    CHECK(a.stack.command_timeout_s == b.stack.command_timeout_s);
+    CHECK(io::first_difference(a, b).empty());
+    CHECK(io::equal(a, b));
     CHECK(io::to_yaml(b) == y);  // a fixed point
   }
   // Non-default values survive too (awkward doubles, every switch, a setpoint).
@@ -142,7 +96,7 @@ TEST_CASE("to_yaml -> load round-trips to the same configuration", "[config]") {
   c.scenario.reference.setpoint << 1, 2, 3, 0.1, 0.2, 0.3;
   c.scenario.plant.initial.eta(0) = 0.1 + 0.2;
   const io::RunConfig d = io::load_run_config_from_string(io::to_yaml(c), "rt.yaml");
-  check_same(c.scenario, d.scenario);
+  CHECK(io::first_difference(c, d).empty());
   CHECK((c.scenario.reference.setpoint - d.scenario.reference.setpoint).norm() == 0.0);
   CHECK(d.scenario.plant.initial.eta(0) == 0.1 + 0.2);
 }
@@ -276,4 +230,83 @@ TEST_CASE("AUV_SCENARIO_DIR overrides the scenario directory", "[config]") {
   CHECK(rc.scenario.name == "mine");
   CHECK(rc.scenario.duration_s == 7.0);
   CHECK(io::scenario_directory() == std::string(AUV_TEST_SCENARIO_DIR));
+}
+
+TEST_CASE("YAML that is not a scenario is refused (issue 8)", "[config]") {
+  SECTION("an empty file, or one with only comments") {
+    expect_error("", "(file)");
+    const ConfigError e = expect_error("# a scenario\n\n# nothing else\n", "(file)");
+    CHECK(e.reason().find("empty") != std::string::npos);
+    expect_error("---\n", "(file)");
+  }
+  SECTION("a path that is a directory") {
+    const std::filesystem::path dir = std::filesystem::path(AUV_TEST_TMP_DIR) / "a_directory.yaml";
+    std::filesystem::create_directories(dir);
+    try {
+      io::load_run_config(dir.string());
+      FAIL("a directory loaded as a scenario");
+    } catch (const ConfigError& e) {
+      CHECK(e.file() == dir.string());
+      CHECK(e.reason().find("directory") != std::string::npos);
+    }
+  }
+  SECTION("a truncated mapping: a key present with no value") {
+    ConfigError e = expect_error("scenario: cut\nstack:\n", "stack");
+    CHECK(e.reason().find("no value") != std::string::npos);
+    e = expect_error("plant:\n  mass_scale:", "plant.mass_scale");
+    CHECK(e.reason().find("no value") != std::string::npos);
+    expect_error("controller:\n  mode: apism\n  k1:\n", "controller.k1");
+    expect_error("faults:\n", "faults");
+    expect_error("faults:\n  - {thruster: 1, kind: bias, value: 3, start_s: 1, ramp_s: }\n", "faults[0].ramp_s");
+    expect_error("scenario:\n", "scenario");
+  }
+  SECTION("a duplicate key at any level names the key and both lines") {
+    ConfigError e = expect_error("duration_s: 10\nduration_s: 20\n", "duration_s");
+    CHECK(e.reason().find("duplicate") != std::string::npos);
+    CHECK(e.reason().find("lines 1 and 2") != std::string::npos);
+    e = expect_error("controller:\n  leakage: 0\n  mode: apism\n  leakage: 1\n", "controller.leakage");
+    CHECK(e.reason().find("lines 2 and 4") != std::string::npos);
+    expect_error("faults:\n  - {thruster: 1, kind: bias, value: 3, start_s: 1, value: 4}\n", "faults[0].value");
+    expect_error("plant:\n  disturbance:\n    phase_rad: [0, 0, 0, 0, 0, 0]\n    phase_rad: [0, 0, 0, 0, 0, 0]\n",
+                 "plant.disturbance.phase_rad");
+  }
+  SECTION("a second YAML document") {
+    const ConfigError e = expect_error("duration_s: 10\n---\nduration_s: 20\n", "document 2");
+    CHECK(e.reason().find("line 3") != std::string::npos);
+    expect_error("---\nscenario: a\n---\nscenario: b\n", "document 2");
+  }
+  SECTION("an unknown key inside a fault event is reported as unknown, before any missing key") {
+    ConfigError e = expect_error("faults:\n  - {thruster: 1, kind: bias, value: 3, startt: 1}\n", "faults[0].startt");
+    CHECK(e.reason() == "unknown key");
+    e = expect_error("faults:\n  - {thruster: 1, knd: bias}\n", "faults[0].knd");
+    CHECK(e.reason() == "unknown key");
+    // With every key known, a missing one is still reported as missing.
+    e = expect_error("faults:\n  - {thruster: 1, kind: bias, value: 3}\n", "faults[0].start_s");
+    CHECK(e.reason().find("missing") != std::string::npos);
+  }
+  SECTION("durations, rates and time-outs are bounded to their documented ranges") {
+    ConfigError e = expect_error("duration_s: 1e308\n", "duration_s");
+    CHECK(e.reason().find("86400") != std::string::npos);
+    expect_error("duration_s: 86400.5\n", "duration_s");
+    expect_error("rates:\n  controller_hz: 1000\n  plant_hz: 1e6\n", "rates.plant_hz");
+    expect_error("stack:\n  health_rate_hz: 1e300\n", "stack.health_rate_hz");
+    expect_error("stack:\n  command_timeout_s: 1e300\n", "stack.command_timeout_s");
+    expect_error("stack:\n  state_max_age_s: 4000\n", "stack.state_max_age_s");
+    expect_error("stack:\n  liveliness_lease_s: 1e9\n", "stack.liveliness_lease_s");
+    expect_error("stack:\n  lockstep_timeout_s: 1e9\n", "stack.lockstep_timeout_s");
+    expect_error("stack:\n  deadline_periods: 1e300\n", "stack.deadline_periods");
+    expect_error("stack:\n  missing_state_periods: 2000000000\n", "stack.missing_state_periods");
+    expect_error("controller:\n  estimator_time_constant_s: 1e300\n", "controller.estimator_time_constant_s");
+    expect_error("metrics:\n  settle_hold_s: 1e300\n", "metrics.settle_hold_s");
+    expect_error("faults:\n  - {thruster: 1, kind: dead, start_s: 1e300}\n", "faults[0].start_s");
+    expect_error("faults:\n  - {thruster: 1, kind: dead, start_s: 1, duration_s: 1e300}\n", "faults[0].duration_s");
+    // The bounds themselves are accepted.
+    CHECK(io::load_run_config_from_string("duration_s: 86400\n", "ok.yaml").scenario.duration_s == 86400.0);
+    // validate() applies the same ranges to values set after loading (a command-line override).
+    io::RunConfig rc = io::load_run_config("fault1");
+    rc.scenario.duration_s = 1e308;
+    CHECK_THROWS_AS(io::validate(rc, "override"), ConfigError);
+    rc.scenario.duration_s = std::nan("");
+    CHECK_THROWS_AS(io::validate(rc, "override"), ConfigError);
+  }
 }

@@ -61,6 +61,13 @@ RunConfig load_run_config(const std::string& name_or_path);
 /// Loads from YAML text (tests); `file` names it in errors.
 RunConfig load_run_config_from_string(const std::string& yaml, const std::string& file);
 
+/// Reads the one YAML document of a file. Refuses, as ConfigError: a directory, a file that cannot
+/// be read, a syntax error, an empty file (or only comments) and a second document.
+YAML::Node load_yaml_file(const std::string& path);
+
+/// The same for YAML text; `file` names it in errors.
+YAML::Node load_yaml_string(const std::string& yaml, const std::string& file);
+
 /// Semantic checks on a whole configuration; throws ConfigError naming the key.
 void validate(const RunConfig& config, const std::string& file);
 

@@ -105,7 +105,7 @@ void visit_fields(V& v, FaultEvent& e) {
   v.field({"thruster", "", within(1, kThrusters), "thruster id, or all", true, "all", kAllThrusters}, e.thruster);
   v.field({"kind", "", any_number(), "what fails", true}, e.kind);
   v.field({"value", "1 or N", any_number(),
-           "effectiveness 0..1 (effectiveness, intermittent) or thrust (bias, stuck); not needed for dead"},
+           "effectiveness 0..1 (effectiveness, intermittent) or thrust (bias, stuck); dead: not needed (0)", true},
           e.value);
   v.field({"start_s", "s", non_negative(kMaxDurationS), "onset (simulated time)", true}, e.start_s);
   v.field({"ramp_s", "s", non_negative(kMaxDurationS), "0: abrupt; else linear transition time"}, e.ramp_s);
@@ -143,7 +143,7 @@ void visit_fields(V& v, StackParams& k) {
 
 template <class V>
 void visit_fields(V& v, ScenarioConfig& c) {
-  v.field({"scenario", "", any_number(), "name in reports and metrics.json (not empty)"}, c.name);
+  v.field({"scenario", "", any_number(), "name in reports and metrics.json"}, c.name);
   v.field({"duration_s", "s", positive(kMaxDurationS), "simulated length"}, c.duration_s);
   v.section("rates", "loop rates", [&] {
     v.field({"controller_hz", "Hz", positive(1000), "control law rate"}, c.controller_rate_hz);
