@@ -107,6 +107,14 @@ class KeyPath {
   std::string path_;
 };
 
+/// Why x is refused by f's range: "must be within (0, 86400] s, got 1e+308".
+std::string out_of_range(const Field& f, double x) {
+  const bool interval = std::isfinite(f.range.lo) && std::isfinite(f.range.hi);
+  return std::string("must be ") + (interval ? "within " : "") + range_text(f.range) +
+         (*f.unit ? std::string(" ") + f.unit : std::string()) +
+         (f.word ? std::string(" or ") + f.word : std::string()) + ", got " + fmt_double(x);
+}
+
 // ---------------------------------------------------------------- load (YAML → struct), types only
 
 /// Refuses a mapping that names a key twice (yaml-cpp would keep the first silently).
@@ -221,6 +229,8 @@ class Loader {
     const double v = number(n, k, f);
     if (v != std::floor(v) || v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
       fail(k, "expected a whole number");
+    // The word's number itself (thruster 0 for "all") is accepted only as the word.
+    if (f.word && n.Scalar() != f.word && !f.range.contains(v)) fail(k, out_of_range(f, v));
     out = static_cast<int>(v);
   }
   void read(const YAML::Node& n, const std::string& k, const Field&, std::uint64_t& out) const {
@@ -308,11 +318,7 @@ class Checker {
  private:
   void number(const Field& f, double x, const std::string& k) const {
     if (!std::isfinite(x)) throw ConfigError(file_, k, "must be a finite number");
-    if (f.range.contains(x)) return;
-    const bool interval = std::isfinite(f.range.lo) && std::isfinite(f.range.hi);
-    throw ConfigError(file_, k,
-                      std::string("must be ") + (interval ? "within " : "") + range_text(f.range) +
-                          (*f.unit ? std::string(" ") + f.unit : std::string()) + ", got " + fmt_double(x));
+    if (!f.range.contains(x)) throw ConfigError(file_, k, out_of_range(f, x));
   }
 
   std::string file_;

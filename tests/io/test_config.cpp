@@ -166,6 +166,12 @@ TEST_CASE("rejections name the file, the key and a reason", "[config]") {
   SECTION("thruster 9") {
     expect_error("faults:\n  - {thruster: 1, kind: dead, start_s: 5}\n  - {thruster: 9, kind: dead, start_s: 20}\n",
                  "faults[1].thruster");
+    // 0 means every thruster inside the program, but a file says "all".
+    const ConfigError e = expect_error("faults:\n  - {thruster: 0, kind: dead, start_s: 5}\n", "faults[0].thruster");
+    CHECK(e.reason().find("all") != std::string::npos);
+    CHECK(io::load_run_config_from_string("faults:\n  - {thruster: all, kind: dead, start_s: 5}\n", "all.yaml")
+              .scenario.faults.event(0)
+              .thruster == kAllThrusters);
   }
   SECTION("unknown fault kind") {
     const ConfigError e = expect_error("faults:\n  - {thruster: 1, kind: stuk, value: 3, start_s: 20}\n", "faults[0].kind");
