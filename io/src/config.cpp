@@ -70,8 +70,7 @@ std::string name_list(const char* last_sep) {
 
 template <class E>
 E parse_enum(const std::string& s, const std::string& file, const std::string& key, const std::string& what) {
-  for (const auto& n : enum_names(E{}))
-    if (s == n.name) return n.value;
+  if (const std::optional<E> v = enum_value<E>(s)) return *v;
   throw ConfigError(file, key, "unknown " + what + " '" + s + "' (expected " + name_list<E>(" or ") + ")");
 }
 

@@ -197,6 +197,9 @@ TEST_CASE("enum names are written once and parse back", "[config]") {
     CHECK(std::string(to_string(n.value)) == n.name);
   }
   CHECK_THROWS_AS(io::parse_fault_kind("stuk", "f", "k"), io::ConfigError);
+  CHECK(enum_value<AllocationStrategy>("minmax") == AllocationStrategy::kMinMax);
+  CHECK_FALSE(enum_value<ControllerMode>("pid").has_value());
+  CHECK(enum_name_list<ControllerMode>() == std::vector<std::string>{"apism", "apism-paper"});
 }
 
 TEST_CASE("docs/configuration.md is generated from the field lists", "[config]") {

@@ -2,7 +2,10 @@
 /// Everything one run needs, as plain values: the nominal model, the true plant, the controller,
 /// the reference, the fault timeline, rates and metric bands. Loaded and validated by auv_io.
 #include <array>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "auv/core/allocation.hpp"
 #include "auv/core/controller.hpp"
@@ -93,6 +96,22 @@ constexpr const char* enum_name(E v) {
   for (const auto& n : enum_names(v))
     if (n.value == v) return n.name;
   return "unknown";
+}
+
+/// The enum value a config name stands for; empty when no value has that name.
+template <class E>
+constexpr std::optional<E> enum_value(std::string_view name) {
+  for (const auto& n : enum_names(E{}))
+    if (name == n.name) return n.value;
+  return std::nullopt;
+}
+
+/// Every name of an enum, in table order (e.g. for a command line's list of choices).
+template <class E>
+std::vector<std::string> enum_name_list() {
+  std::vector<std::string> out;
+  for (const auto& n : enum_names(E{})) out.emplace_back(n.name);
+  return out;
 }
 
 /// Name of a controller mode as written in configs ("apism", "apism-paper").
