@@ -89,6 +89,10 @@ template <int N>
 double& element(Eigen::Matrix<double, N, 1>& v, std::size_t i) { return v(static_cast<Eigen::Index>(i)); }
 template <std::size_t N>
 double& element(std::array<double, N>& v, std::size_t i) { return v[i]; }
+template <int N>
+double element(const Eigen::Matrix<double, N, 1>& v, std::size_t i) { return v(static_cast<Eigen::Index>(i)); }
+template <std::size_t N>
+double element(const std::array<double, N>& v, std::size_t i) { return v[i]; }
 
 /// The dotted key path a visitor is at.
 class KeyPath {
@@ -428,7 +432,7 @@ std::string value_text(const Field& f, const T& x) {
   } else if constexpr (NumberList<T>::value) {
     std::string s = "[";
     for (std::size_t i = 0; i < NumberList<T>::kSize; ++i)
-      s += (i ? ", " : "") + short_number(element(const_cast<T&>(x), i));
+      s += (i ? ", " : "") + short_number(element(x, i));
     return s + "]";
   } else if constexpr (std::is_same_v<T, int>) {
     return f.word && x == f.word_value ? std::string(f.word) : std::to_string(x);
