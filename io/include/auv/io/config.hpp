@@ -61,11 +61,27 @@ RunConfig load_run_config(const std::string& name_or_path);
 /// Loads from YAML text (tests); `file` names it in errors.
 RunConfig load_run_config_from_string(const std::string& yaml, const std::string& file);
 
+/// Reads the one YAML document of a file. Refuses, as ConfigError: a directory, a file that cannot
+/// be read, a syntax error, an empty file (or only comments) and a second document.
+YAML::Node load_yaml_file(const std::string& path);
+
+/// The same for YAML text; `file` names it in errors.
+YAML::Node load_yaml_string(const std::string& yaml, const std::string& file);
+
 /// Semantic checks on a whole configuration; throws ConfigError naming the key.
 void validate(const RunConfig& config, const std::string& file);
 
 /// The complete resolved configuration as YAML (loadable again with load_run_config).
 std::string to_yaml(const RunConfig& config);
+
+/// True when every key of the field lists has the same value in a and b (`source` is not a key).
+bool equal(const RunConfig& a, const RunConfig& b);
+
+/// The first key (e.g. "controller.k1[2]", "faults.size") whose value differs; empty when equal.
+std::string first_difference(const RunConfig& a, const RunConfig& b);
+
+/// docs/configuration.md: every key with its unit, default and allowed values, from the field lists.
+std::string configuration_reference_markdown();
 
 /// Parses one fault event from a YAML map (shared by configs and the fault service's timelines).
 FaultEvent parse_fault_event(const YAML::Node& node, const std::string& file, const std::string& key);
