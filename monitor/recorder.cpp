@@ -5,19 +5,76 @@
 #include <fmt/format.h>
 
 #include "auv/core/controller.hpp"
+#include "auv/dds/msg_fields.hpp"
 
 namespace auv::monitor {
 namespace {
 
-template <typename V>
-void put(std::string& b, const V& v, int n) {
-  for (int i = 0; i < n; ++i) io::append_csv_number(b, v(i));
+template <class T>
+struct IsBoolArray : std::false_type {};
+template <std::size_t N>
+struct IsBoolArray<std::array<bool, N>> : std::true_type {};
+
+// One CSV cell per value of a core field, each after a comma; the table says how many.
+template <class W, class C>
+void put_value(std::string& b, const C& c) {
+  if constexpr (std::is_same_v<C, std::string>) {
+    std::string v = c;
+    for (char& ch : v)
+      if (ch == ',' || ch == '\n') ch = ';';  // one cell, one line
+    b += ',';
+    b += v;
+  } else if constexpr (dds::detail::IsOptional<C>::value) {
+    if (c) put_value<W>(b, *c);
+    else b.append(std::extent_v<W>, ',');  // no value yet: empty cells, never a made-up one
+  } else if constexpr (std::is_enum_v<C>) {
+    b += ',';
+    b += dds::EnumNames<C>::name(c);
+  } else if constexpr (std::is_same_v<C, bool>) {
+    b += c ? ",1" : ",0";
+  } else if constexpr (std::is_floating_point_v<C>) {
+    io::append_csv_number(b, c);
+  } else if constexpr (std::is_integral_v<C>) {
+    b += fmt::format(",{}", c);
+  } else if constexpr (IsBoolArray<C>::value) {
+    for (bool f : c) b += f ? ",1" : ",0";
+  } else {
+    for (Eigen::Index i = 0; i < c.size(); ++i) io::append_csv_number(b, c[i]);
+  }
 }
 
-std::string names(const char* prefix, int n) {
-  std::string s;
-  for (int i = 1; i <= n; ++i) s += fmt::format(",{}{}", prefix, i);
-  return s;
+// The columns of Msg's topics/*.csv, from its description.
+template <class Msg>
+std::string csv_header() {
+  std::string h;
+  dds::for_each_field<Msg>([&](const auto& f) {
+    using W = typename std::decay_t<decltype(f)>::Wire;
+    if constexpr (std::decay_t<decltype(f)>::kind() == dds::FieldKind::kArray) {
+      for (std::size_t i = 0; i < std::extent_v<W>; ++i)
+        h += f.elems ? fmt::format(",{}", f.elems[i]) : fmt::format(",{}{}", f.column(), i + 1);
+    } else {
+      h += fmt::format(",{}", f.column());
+    }
+  });
+  h.erase(0, 1);  // the first column has no comma before it
+  return h + '\n';
+}
+
+// One line of Msg's topics/*.csv.
+template <class Msg>
+void append_row(std::string& b, const typename dds::MsgDesc<Msg>::Sample& s) {
+  std::string line;
+  dds::for_each_field<Msg>([&](const auto& f) { put_value<typename std::decay_t<decltype(f)>::Wire>(line, f.core(s)); });
+  b.append(line, 1, std::string::npos);
+  b += '\n';
+}
+
+// Writes dir/<Msg's file> with every sample.
+template <class Msg, class Samples>
+void write_topic(const std::string& dir, const Samples& samples) {
+  std::string b = csv_header<Msg>();
+  for (const auto& s : samples) append_row<Msg>(b, s);
+  io::write_text_file((std::filesystem::path(dir) / dds::MsgDesc<Msg>::kCsvFile).string(), b);
 }
 
 }  // namespace
@@ -74,88 +131,15 @@ std::vector<io::TimeseriesRow> Recorder::rows(const ReferenceParams& reference, 
 }
 
 void Recorder::write_topics(const std::string& dir) const {
-  namespace fs = std::filesystem;
-  fs::create_directories(dir);
-  auto path = [&](const char* name) { return (fs::path(dir) / name).string(); };
-  {
-    std::string b = "vehicle_id,seq,stamp_ns,t,x,y,z,phi,theta,psi,u,v,w,p,q,r\n";
-    for (const auto& s : states_) {
-      b += fmt::format("{},{},{}", s.vehicle_id, s.seq, s.stamp_ns);
-      io::append_csv_number(b, s.state.t);
-      put(b, s.state.eta, 6);
-      put(b, s.state.nu, 6);
-      b += '\n';
-    }
-    io::write_text_file(path("vehicle_state.csv"), b);
-  }
-  {
-    std::string b = "vehicle_id,seq,state_seq,mode,status" + names("u", 8) + names("saturated", 8) + "\n";
-    for (const auto& s : commands_) {
-      b += fmt::format("{},{},{},{},{}", s.vehicle_id, s.seq, s.state_seq, to_string(s.mode), static_cast<int>(s.status));
-      put(b, s.u, 8);
-      for (bool f : s.saturated) b += f ? ",1" : ",0";
-      b += '\n';
-    }
-    io::write_text_file(path("thruster_command.csv"), b);
-  }
-  {
-    std::string b = "vehicle_id,seq,t,failsafe" + names("commanded", 8) + names("applied", 8) + names("e", 8) + "\n";
-    for (const auto& s : thruster_) {
-      b += fmt::format("{},{}", s.vehicle_id, s.seq);
-      io::append_csv_number(b, s.sim_time);
-      b += s.failsafe ? ",1" : ",0";
-      put(b, s.commanded, 8);
-      put(b, s.applied, 8);
-      put(b, s.effectiveness, 8);
-      b += '\n';
-    }
-    io::write_text_file(path("thruster_status.csv"), b);
-  }
-  {
-    std::string b = "vehicle_id,seq,t" + names("eta_err", 6) + names("nu_err", 6) + names("s", 6) + ",beta_hat" +
-                    names("tau_model", 6) + names("tau_pi", 6) + names("tau_switch", 6) + names("tau_nn", 6) +
-                    names("tau_reach", 6) +
-                    ",compute_time_ns,period_mean_ns,period_max_ns,period_jitter_ns,deadline_misses,stale_rejected,"
-                    "nonfinite_rejected,zero_thrust_failsafe\n";
-    for (const auto& s : controller_) {
-      b += fmt::format("{},{}", s.vehicle_id, s.seq);
-      io::append_csv_number(b, s.sim_time);
-      put(b, s.eta_err, 6);
-      put(b, s.nu_err, 6);
-      put(b, s.s, 6);
-      io::append_csv_number(b, s.beta_hat);
-      for (const Vec6* v : {&s.tau_model, &s.tau_pi, &s.tau_switch, &s.tau_nn, &s.tau_reach}) put(b, *v, 6);
-      const auto& t = s.timing;
-      b += fmt::format(",{},{},{},{},{},{},{},{}\n", t.compute_time_ns, t.period_mean_ns, t.period_max_ns,
-                       t.period_jitter_ns, t.deadline_misses, t.stale_rejected, t.nonfinite_rejected,
-                       t.zero_thrust_failsafe ? 1 : 0);
-    }
-    io::write_text_file(path("controller_status.csv"), b);
-  }
-  {
-    std::string b = "vehicle_id,event_id,timeline_size,thruster,kind,value,start_s,ramp_s,duration_s,period_s,announced\n";
-    for (const auto& [id, s] : faults_) {
-      const FaultEvent& e = s.event;
-      b += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", s.vehicle_id, s.event_id, s.timeline_size, e.thruster,
-                       to_string(e.kind), e.value, e.start_s, e.ramp_s, e.duration_s, e.period_s, e.announced ? 1 : 0);
-    }
-    io::write_text_file(path("fault_command.csv"), b);
-  }
-  {
-    std::string b = "vehicle_id,seq,stamp_ns,controller_alive,plant_alive,faults_alive,deadline_misses,alarms,message" +
-                    names("e_hat", 8) + "\n";
-    for (const auto& s : health_) {
-      std::string msg = s.message;
-      for (char& c : msg)
-        if (c == ',' || c == '\n') c = ';';
-      b += fmt::format("{},{},{},{},{},{},{},{},{}", s.vehicle_id, s.seq, s.stamp_ns, s.controller_alive ? 1 : 0,
-                       s.plant_alive ? 1 : 0, s.faults_alive ? 1 : 0, s.deadline_misses, s.alarms, msg);
-      if (s.effectiveness_estimate) put(b, *s.effectiveness_estimate, 8);
-      else b += ",,,,,,,,";  // no estimate yet: empty, never a made-up 1
-      b += '\n';
-    }
-    io::write_text_file(path("health_status.csv"), b);
-  }
+  std::filesystem::create_directories(dir);
+  write_topic<auv_msgs_VehicleState>(dir, states_);
+  write_topic<auv_msgs_ThrusterCommand>(dir, commands_);
+  write_topic<auv_msgs_ThrusterStatus>(dir, thruster_);
+  write_topic<auv_msgs_ControllerStatus>(dir, controller_);
+  std::vector<dds::FaultSample> faults;
+  for (const auto& [id, s] : faults_) faults.push_back(s);
+  write_topic<auv_msgs_FaultCommand>(dir, faults);
+  write_topic<auv_msgs_HealthStatus>(dir, health_);
 }
 
 std::string Recorder::summary() const {

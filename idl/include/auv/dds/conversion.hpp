@@ -25,6 +25,13 @@ enum HealthAlarm : std::uint32_t {
   kAlarmNonFinite = 1u << 6,       ///< non-finite data was rejected somewhere
   kAlarmFailsafe = 1u << 7,        ///< zero-thrust failsafe engaged
 };
+/// Number of HealthAlarm bits.
+inline constexpr int kAlarmCount = 8;
+/// The name of HealthAlarm bit i (1u << i), as logs and auv-tap show it.
+inline constexpr const char* kAlarmNames[kAlarmCount] = {"controller-lost", "plant-lost", "faults-lost", "deadline",
+                                                         "tracking",        "saturation", "rejected-data", "failsafe"};
+/// "plant-lost,deadline" for the set bits of alarms; "" for none.
+std::string alarm_names(std::uint32_t alarms);
 
 /// A VehicleState sample: header plus the core state (state.t = sim_time).
 struct StateSample {
@@ -73,6 +80,7 @@ struct ControllerTiming {
   std::uint64_t deadline_misses = 0;    ///< state deadline misses seen
   std::uint64_t stale_rejected = 0;     ///< states rejected as stale/out of order
   std::uint64_t nonfinite_rejected = 0; ///< samples rejected by from_msg
+  std::uint64_t loop_overruns = 0;      ///< loop periods the controller overran (not DDS deadline misses)
   bool zero_thrust_failsafe = false;    ///< controller is commanding zero thrust
 };
 

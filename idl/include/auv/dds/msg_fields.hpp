@@ -1,0 +1,456 @@
+#pragma once
+/// The one description of every IDL type (idl/auv_msgs.idl): per field its IDL name, its member in the
+/// generated struct, where it lives in the core sample (conversion.hpp), its unit and its validator.
+/// The kind (scalar, array, enum, string) follows from the member's type. This table drives
+/// from_msg/to_msg (conversion.cpp), the recorder's topics/*.csv columns and values, and auv-tap
+/// echo's lines: adding a field to a message touches the IDL and this file.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+
+#include "auv/core/scenario.hpp"
+#include "auv/dds/conversion.hpp"
+
+namespace auv::dds {
+
+// ---- enums: the names, once ------------------------------------------------------------------
+
+/// Names of a core enum in the order of its IDL twin (the IDL and core enums share their order).
+template <class E>
+struct EnumNames;
+
+/// ControllerMode: the configuration's names (core to_string).
+template <>
+struct EnumNames<ControllerMode> {
+  static constexpr int kCount = 2;  ///< enumerators
+  /// The name of m.
+  static const char* name(ControllerMode m) { return to_string(m); }
+};
+/// ControlStatus: why a command is zero thrust.
+template <>
+struct EnumNames<ControlStatus> {
+  static constexpr int kCount = 5;  ///< enumerators
+  /// The name of s.
+  static const char* name(ControlStatus s) {
+    static constexpr const char* kNames[kCount] = {"ok", "non-finite-input", "singular-attitude",
+                                                   "non-finite-output", "no-fresh-state"};
+    return kNames[static_cast<int>(s)];
+  }
+};
+/// FaultKind: the configuration's names (core to_string).
+template <>
+struct EnumNames<FaultKind> {
+  static constexpr int kCount = 5;  ///< enumerators
+  /// The name of k.
+  static const char* name(FaultKind k) { return to_string(k); }
+};
+static_assert(auv_msgs_APISM + 1 == EnumNames<ControllerMode>::kCount, "IDL ControllerMode and core differ");
+static_assert(auv_msgs_STATUS_NO_FRESH_STATE + 1 == EnumNames<ControlStatus>::kCount, "IDL ControlStatus and core differ");
+static_assert(auv_msgs_INTERMITTENT + 1 == EnumNames<FaultKind>::kCount, "IDL FaultKind and core differ");
+static_assert(static_cast<int>(ControlStatus::kNoFreshState) + 1 == EnumNames<ControlStatus>::kCount, "core ControlStatus grew");
+static_assert(static_cast<int>(FaultKind::kIntermittent) + 1 == EnumNames<FaultKind>::kCount, "core FaultKind grew");
+
+/// The 32 bits of a wire enum, read as bits (a wire value may be outside the enumerators).
+template <class E>
+std::int32_t raw_enum(const E& e) {  // by reference: copying an out-of-range enum by value is already UB
+  static_assert(sizeof(E) == sizeof(std::int32_t), "idlc enums are 32-bit");
+  std::int32_t v = 0;
+  std::memcpy(&v, &e, sizeof v);
+  return v;
+}
+
+// ---- a field ---------------------------------------------------------------------------------
+
+/// What a field's wire value must satisfy (beyond what its kind implies: enums in range, strings terminated).
+enum class Check : std::uint8_t {
+  kNone,         ///< any value
+  kFinite,       ///< every number finite
+  kUnit,         ///< every number finite and in [0, 1]
+  kNonNegative,  ///< >= 0
+  kRange,        ///< in [lo, hi]
+};
+
+/// How auv-tap shows a field.
+enum class TapStyle : std::uint8_t {
+  kValue,     ///< label=value
+  kHidden,    ///< not shown (another field shows it)
+  kAge,       ///< a wall-clock stamp (ns): shown as age=…ms
+  kOutOf,     ///< label=value/<the `of` field>
+  kZeroAll,   ///< 0 shown as "all" (thruster ids)
+  kAlarms,    ///< HealthAlarm bits: 0x…[names]
+};
+
+/// What kind of value a field holds, from its member type.
+enum class FieldKind : std::uint8_t { kScalar, kArray, kEnum, kString };
+
+/// One field of IDL type Msg. Core is a captureless accessor: (auto& sample) -> auto& the core value.
+template <class Msg, class Member, class Core>
+struct Field {
+  using Wire = Member;                      ///< the generated C member type
+  const char* name;                         ///< IDL member name
+  Member Msg::*member;                      ///< the member in the generated struct
+  Core core;                                ///< the value in the core sample
+  const char* unit = "";                    ///< SI unit (m, rad, N, s, ns), "" for none
+  Check check = Check::kNone;               ///< validator of the wire value
+  double lo = 0.0, hi = 0.0;                ///< bounds of Check::kRange
+  const char* csv = nullptr;                ///< CSV column (stem of an array's columns); nullptr: name
+  const char* const* elems = nullptr;       ///< names of an array's CSV columns; nullptr: <csv>1..<csv>N
+  const char* tap = nullptr;                ///< auv-tap label; nullptr: name
+  TapStyle tap_style = TapStyle::kValue;    ///< how auv-tap shows it
+  std::int32_t Msg::*of = nullptr;          ///< TapStyle::kOutOf: the denominator
+  bool Msg::*present = nullptr;             ///< optional value: the wire flag saying it is there (core: std::optional)
+
+  /// The kind of this field.
+  static constexpr FieldKind kind() {
+    using B = std::remove_all_extents_t<Member>;
+    if constexpr (std::is_same_v<B, char>) return FieldKind::kString;
+    else if constexpr (std::is_array_v<Member>) return FieldKind::kArray;
+    else if constexpr (std::is_enum_v<Member>) return FieldKind::kEnum;
+    else return FieldKind::kScalar;
+  }
+  /// Builders, so a table line reads as a sentence.
+  constexpr Field u(const char* s) const { auto f = *this; f.unit = s; return f; }
+  constexpr Field finite() const { auto f = *this; f.check = Check::kFinite; return f; }       ///< see Check
+  constexpr Field unit_interval() const { auto f = *this; f.check = Check::kUnit; return f; }  ///< see Check
+  constexpr Field non_negative() const { auto f = *this; f.check = Check::kNonNegative; return f; }  ///< see Check
+  constexpr Field range(double a, double b) const {  ///< see Check
+    auto f = *this;
+    f.check = Check::kRange;
+    f.lo = a;
+    f.hi = b;
+    return f;
+  }
+  constexpr Field col(const char* c, const char* const* e = nullptr) const {  ///< CSV name(s)
+    auto f = *this;
+    f.csv = c;
+    f.elems = e;
+    return f;
+  }
+  constexpr Field label(const char* l, TapStyle st = TapStyle::kValue) const {  ///< auv-tap label and style
+    auto f = *this;
+    f.tap = l;
+    f.tap_style = st;
+    return f;
+  }
+  constexpr Field out_of(std::int32_t Msg::*d) const { auto f = *this; f.of = d; f.tap_style = TapStyle::kOutOf; return f; }  ///< a/b
+  constexpr Field hidden() const { auto f = *this; f.tap_style = TapStyle::kHidden; return f; }  ///< not in auv-tap
+  constexpr Field when(bool Msg::*flag) const { auto f = *this; f.present = flag; return f; }    ///< optional value
+  /// The CSV column stem.
+  const char* column() const { return csv ? csv : name; }
+  /// The auv-tap label.
+  const char* tap_label() const { return tap ? tap : name; }
+};
+
+/// A field of Msg: name, member, accessor into the core sample.
+template <class Msg, class Member, class Core>
+constexpr Field<Msg, Member, Core> field(const char* name, Member Msg::*member, Core core) {
+  return Field<Msg, Member, Core>{name, member, core};
+}
+
+// ---- the tables ------------------------------------------------------------------------------
+
+inline constexpr const char* kPoseNames[kDof] = {"x", "y", "z", "phi", "theta", "psi"};  ///< η columns
+inline constexpr const char* kTwistNames[kDof] = {"u", "v", "w", "p", "q", "r"};         ///< ν columns
+
+/// The description of IDL type Msg: Sample (the core sample), kName, kCsvFile, fields().
+template <class Msg>
+struct MsgDesc;
+
+#define AUV_CORE(expr) [](auto& s) -> auto& { return expr; }
+
+/// Plant → controller, monitor.
+template <>
+struct MsgDesc<auv_msgs_VehicleState> {
+  using Msg = auv_msgs_VehicleState;
+  using Sample = StateSample;
+  static constexpr const char* kName = "VehicleState";
+  static constexpr const char* kCsvFile = "vehicle_state.csv";
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
+        field("seq", &Msg::seq, AUV_CORE(s.seq)),
+        field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge),
+        field("sim_time", &Msg::sim_time, AUV_CORE(s.state.t)).u("s").finite().col("t").label("t"),
+        field("eta", &Msg::eta, AUV_CORE(s.state.eta)).u("m, rad").finite().col("eta", kPoseNames),
+        field("nu", &Msg::nu, AUV_CORE(s.state.nu)).u("m/s, rad/s").finite().col("nu", kTwistNames));
+  }
+};
+
+/// Controller → plant.
+template <>
+struct MsgDesc<auv_msgs_ThrusterCommand> {
+  using Msg = auv_msgs_ThrusterCommand;
+  using Sample = CommandSample;
+  static constexpr const char* kName = "ThrusterCommand";
+  static constexpr const char* kCsvFile = "thruster_command.csv";
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
+        field("seq", &Msg::seq, AUV_CORE(s.seq)),
+        field("state_seq", &Msg::state_seq, AUV_CORE(s.state_seq)),
+        field("u", &Msg::u, AUV_CORE(s.u)).u("N").finite(),
+        field("saturated", &Msg::saturated, AUV_CORE(s.saturated)).label("sat"),
+        field("mode", &Msg::mode, AUV_CORE(s.mode)),
+        field("status", &Msg::status, AUV_CORE(s.status)));
+  }
+};
+
+/// Plant → monitor (and an active controller).
+template <>
+struct MsgDesc<auv_msgs_ThrusterStatus> {
+  using Msg = auv_msgs_ThrusterStatus;
+  using Sample = ThrusterStatusSample;
+  static constexpr const char* kName = "ThrusterStatus";
+  static constexpr const char* kCsvFile = "thruster_status.csv";
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
+        field("seq", &Msg::seq, AUV_CORE(s.seq)),
+        field("sim_time", &Msg::sim_time, AUV_CORE(s.sim_time)).u("s").finite().col("t").label("t"),
+        field("commanded", &Msg::commanded, AUV_CORE(s.commanded)).u("N").finite().label("cmd"),
+        field("applied", &Msg::applied, AUV_CORE(s.applied)).u("N").finite(),
+        field("effectiveness", &Msg::effectiveness, AUV_CORE(s.effectiveness)).unit_interval().col("e").label("e"),
+        field("failsafe", &Msg::failsafe, AUV_CORE(s.failsafe)));
+  }
+};
+
+/// Faults → plant, monitor. Whole-event rules (fault_event_is_valid) are checked after the fields.
+template <>
+struct MsgDesc<auv_msgs_FaultCommand> {
+  using Msg = auv_msgs_FaultCommand;
+  using Sample = FaultSample;
+  static constexpr const char* kName = "FaultCommand";
+  static constexpr const char* kCsvFile = "fault_command.csv";
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
+        field("event_id", &Msg::event_id, AUV_CORE(s.event_id)).label("event").out_of(&Msg::timeline_size),
+        field("thruster", &Msg::thruster, AUV_CORE(s.event.thruster))
+            .range(kAllThrusters, kThrusters)
+            .label("thruster", TapStyle::kZeroAll),
+        field("kind", &Msg::kind, AUV_CORE(s.event.kind)),
+        field("value", &Msg::value, AUV_CORE(s.event.value)).u("1 or N"),
+        field("start_s", &Msg::start_s, AUV_CORE(s.event.start_s)).u("s").label("start"),
+        field("ramp_s", &Msg::ramp_s, AUV_CORE(s.event.ramp_s)).u("s").label("ramp"),
+        field("duration_s", &Msg::duration_s, AUV_CORE(s.event.duration_s)).u("s").label("duration"),
+        field("period_s", &Msg::period_s, AUV_CORE(s.event.period_s)).u("s").label("period"),
+        field("announced", &Msg::announced, AUV_CORE(s.event.announced)),
+        field("timeline_size", &Msg::timeline_size, AUV_CORE(s.timeline_size)).range(0, kMaxFaultEvents).hidden());
+  }
+};
+
+/// Controller → monitor.
+template <>
+struct MsgDesc<auv_msgs_ControllerStatus> {
+  using Msg = auv_msgs_ControllerStatus;
+  using Sample = ControllerStatusSample;
+  static constexpr const char* kName = "ControllerStatus";
+  static constexpr const char* kCsvFile = "controller_status.csv";
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
+        field("seq", &Msg::seq, AUV_CORE(s.seq)),
+        field("sim_time", &Msg::sim_time, AUV_CORE(s.sim_time)).u("s").finite().col("t").label("t"),
+        field("eta_err", &Msg::eta_err, AUV_CORE(s.eta_err)).u("m, rad").finite(),
+        field("nu_err", &Msg::nu_err, AUV_CORE(s.nu_err)).u("m/s, rad/s").finite(),
+        field("s", &Msg::s, AUV_CORE(s.s)).finite(),
+        field("beta_hat", &Msg::beta_hat, AUV_CORE(s.beta_hat)).finite(),
+        field("tau_model", &Msg::tau_model, AUV_CORE(s.tau_model)).u("N, N m").finite(),
+        field("tau_pi", &Msg::tau_pi, AUV_CORE(s.tau_pi)).u("N, N m").finite(),
+        field("tau_switch", &Msg::tau_switch, AUV_CORE(s.tau_switch)).u("N, N m").finite(),
+        field("tau_nn", &Msg::tau_nn, AUV_CORE(s.tau_nn)).u("N, N m").finite(),
+        field("tau_reach", &Msg::tau_reach, AUV_CORE(s.tau_reach)).u("N, N m").finite(),
+        field("compute_time_ns", &Msg::compute_time_ns, AUV_CORE(s.timing.compute_time_ns)).u("ns").non_negative(),
+        field("period_mean_ns", &Msg::period_mean_ns, AUV_CORE(s.timing.period_mean_ns)).u("ns").non_negative(),
+        field("period_max_ns", &Msg::period_max_ns, AUV_CORE(s.timing.period_max_ns)).u("ns").non_negative(),
+        field("period_jitter_ns", &Msg::period_jitter_ns, AUV_CORE(s.timing.period_jitter_ns)).u("ns").non_negative(),
+        field("deadline_misses", &Msg::deadline_misses, AUV_CORE(s.timing.deadline_misses)),
+        field("stale_rejected", &Msg::stale_rejected, AUV_CORE(s.timing.stale_rejected)),
+        field("nonfinite_rejected", &Msg::nonfinite_rejected, AUV_CORE(s.timing.nonfinite_rejected)),
+        field("zero_thrust_failsafe", &Msg::zero_thrust_failsafe, AUV_CORE(s.timing.zero_thrust_failsafe)),
+        field("loop_overruns", &Msg::loop_overruns, AUV_CORE(s.timing.loop_overruns)));
+  }
+};
+
+/// Monitor → controller, people.
+template <>
+struct MsgDesc<auv_msgs_HealthStatus> {
+  using Msg = auv_msgs_HealthStatus;
+  using Sample = HealthSample;
+  static constexpr const char* kName = "HealthStatus";
+  static constexpr const char* kCsvFile = "health_status.csv";
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
+        field("seq", &Msg::seq, AUV_CORE(s.seq)),
+        field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge),
+        field("controller_alive", &Msg::controller_alive, AUV_CORE(s.controller_alive)),
+        field("plant_alive", &Msg::plant_alive, AUV_CORE(s.plant_alive)),
+        field("faults_alive", &Msg::faults_alive, AUV_CORE(s.faults_alive)),
+        field("deadline_misses", &Msg::deadline_misses, AUV_CORE(s.deadline_misses)),
+        field("alarms", &Msg::alarms, AUV_CORE(s.alarms)).label("alarms", TapStyle::kAlarms),
+        field("message", &Msg::message, AUV_CORE(s.message)).label("msg"),
+        field("effectiveness_estimate", &Msg::effectiveness_estimate, AUV_CORE(s.effectiveness_estimate))
+            .unit_interval()
+            .when(&Msg::effectiveness_valid)
+            .col("e_hat")
+            .label("E"));
+  }
+};
+
+#undef AUV_CORE
+
+/// Calls fn(field) for every field of Msg, in IDL order.
+template <class Msg, class F>
+void for_each_field(F&& fn) {
+  std::apply([&](const auto&... f) { (fn(f), ...); }, MsgDesc<Msg>::fields());
+}
+
+// ---- what the table drives: validation and conversion ----------------------------------------
+
+namespace detail {
+
+template <class T>
+struct IsOptional : std::false_type {};
+template <class T>
+struct IsOptional<std::optional<T>> : std::true_type {};
+
+template <class W>
+bool numbers_pass(const W& w, Check c, double lo, double hi) {
+  if constexpr (std::is_array_v<W>) {
+    for (const auto& x : w)
+      if (!numbers_pass(x, c, lo, hi)) return false;
+    return true;
+  } else if constexpr (std::is_arithmetic_v<W>) {
+    const double v = static_cast<double>(w);
+    switch (c) {
+      case Check::kNone: return true;
+      case Check::kFinite: return std::isfinite(v);
+      case Check::kUnit: return std::isfinite(v) && v >= 0.0 && v <= 1.0;
+      case Check::kNonNegative: return v >= 0.0;
+      case Check::kRange: return v >= lo && v <= hi;
+    }
+    return true;
+  } else {
+    return true;
+  }
+}
+
+inline std::string num(double v) {
+  std::string s = std::to_string(v);
+  s.erase(s.find_last_not_of('0') + 1);
+  if (!s.empty() && s.back() == '.') s.pop_back();
+  return s;
+}
+
+// Wire → core.
+template <class W, class C>
+void from_wire(const W& w, C& c) {
+  if constexpr (std::is_array_v<W> && std::is_same_v<std::remove_all_extents_t<W>, char>) {
+    c.assign(w, strnlen(w, sizeof w));
+  } else if constexpr (std::is_array_v<W> && std::is_same_v<std::remove_all_extents_t<W>, bool>) {
+    static_assert(std::tuple_size_v<C> == std::extent_v<W>, "IDL array and core array differ in size");
+    for (std::size_t i = 0; i < std::extent_v<W>; ++i) c[i] = w[i];
+  } else if constexpr (std::is_array_v<W>) {
+    static_assert(static_cast<std::size_t>(C::RowsAtCompileTime) == std::extent_v<W>, "IDL array and core vector differ");
+    for (std::size_t i = 0; i < std::extent_v<W>; ++i) c[static_cast<Eigen::Index>(i)] = w[i];
+  } else if constexpr (std::is_enum_v<W>) {
+    c = static_cast<C>(raw_enum(w));  // range checked before
+  } else {
+    c = static_cast<C>(w);
+  }
+}
+
+// Core → wire.
+template <class W, class C>
+void to_wire(const C& c, W& w) {
+  if constexpr (std::is_array_v<W> && std::is_same_v<std::remove_all_extents_t<W>, char>) {
+    const std::size_t n = std::min(c.size(), sizeof w - 1);
+    std::memcpy(w, c.data(), n);
+    w[n] = '\0';
+  } else if constexpr (std::is_array_v<W> && std::is_same_v<std::remove_all_extents_t<W>, bool>) {
+    for (std::size_t i = 0; i < std::extent_v<W>; ++i) w[i] = c[i];
+  } else if constexpr (std::is_array_v<W>) {
+    for (std::size_t i = 0; i < std::extent_v<W>; ++i) w[i] = c[static_cast<Eigen::Index>(i)];
+  } else if constexpr (std::is_enum_v<W>) {
+    w = static_cast<W>(static_cast<int>(c));
+  } else {
+    w = static_cast<W>(c);
+  }
+}
+
+}  // namespace detail
+
+/// Why the wire value of field f in m is refused, or nullptr-equivalent empty string when it passes.
+template <class Msg, class F>
+std::string field_problem(const Msg& m, const F& f) {
+  using W = typename F::Wire;
+  if (f.present && !(m.*(f.present))) return {};
+  const W& w = m.*(f.member);
+  if constexpr (F::kind() == FieldKind::kString) {
+    if (!std::memchr(w, '\0', sizeof w)) return std::string(f.name) + " is not terminated";
+  } else if constexpr (F::kind() == FieldKind::kEnum) {
+    using C = std::decay_t<decltype(f.core(std::declval<typename MsgDesc<Msg>::Sample&>()))>;
+    const std::int32_t v = raw_enum(w);
+    if (v < 0 || v >= EnumNames<C>::kCount) return std::string("unknown ") + f.name + " " + std::to_string(v);
+  } else if (!detail::numbers_pass(w, f.check, f.lo, f.hi)) {
+    switch (f.check) {
+      case Check::kFinite: return std::string(f.name) + " is not finite";
+      case Check::kUnit: return std::string(f.name) + " outside [0, 1] or not finite";
+      case Check::kNonNegative: return std::string(f.name) + " is negative";
+      case Check::kRange: return std::string(f.name) + " outside [" + detail::num(f.lo) + ", " + detail::num(f.hi) + "]";
+      case Check::kNone: break;
+    }
+  }
+  return {};
+}
+
+/// Wire → core through the table: the first refused field gives *reason ("<Type>: <field> <why>").
+template <class Msg>
+std::optional<typename MsgDesc<Msg>::Sample> decode(const Msg& m, std::string* reason) {
+  using D = MsgDesc<Msg>;
+  typename D::Sample s;
+  std::string why;
+  for_each_field<Msg>([&](const auto& f) {
+    if (!why.empty()) return;
+    why = field_problem(m, f);
+    if (!why.empty()) return;
+    auto& core = f.core(s);
+    if constexpr (detail::IsOptional<std::decay_t<decltype(core)>>::value) {
+      if (m.*(f.present)) detail::from_wire(m.*(f.member), core.emplace());
+      else core.reset();
+    } else {
+      detail::from_wire(m.*(f.member), core);
+    }
+  });
+  if (!why.empty()) {
+    if (reason) *reason = std::string(D::kName) + ": " + why;
+    return std::nullopt;
+  }
+  return s;
+}
+
+/// Core → wire through the table (no validation: core samples are the stack's own).
+template <class Msg>
+Msg encode(const typename MsgDesc<Msg>::Sample& s) {
+  Msg m{};
+  for_each_field<Msg>([&](const auto& f) {
+    const auto& core = f.core(s);
+    if constexpr (detail::IsOptional<std::decay_t<decltype(core)>>::value) {
+      m.*(f.present) = core.has_value();
+      if (core) detail::to_wire(*core, m.*(f.member));
+    } else {
+      detail::to_wire(core, m.*(f.member));
+    }
+  });
+  return m;
+}
+
+}  // namespace auv::dds
