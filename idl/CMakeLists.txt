@@ -16,6 +16,7 @@ add_library(auv_dds STATIC
 )
 add_library(auv::dds ALIAS auv_dds)
 target_include_directories(auv_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(auv_dds PUBLIC auv_msgs CycloneDDS::ddsc auv::core spdlog::spdlog PRIVATE auv_warnings)
+# auv_node: take_valid.hpp rate-limits its warning with node::RateLimiter.
+target_link_libraries(auv_dds PUBLIC auv_msgs CycloneDDS::ddsc auv::core auv_node spdlog::spdlog PRIVATE auv_warnings)
 target_compile_features(auv_dds PUBLIC cxx_std_17)
 set_target_properties(auv_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -7,6 +7,8 @@
 #include <spdlog/spdlog.h>
 
 #include "auv/dds/conversion.hpp"
+#include "auv/dds/msg_fields.hpp"
+#include "auv/dds/take_valid.hpp"
 #include "auv/node/runtime.hpp"
 
 namespace auv::monitor {
@@ -15,15 +17,6 @@ namespace {
 using std::chrono::nanoseconds;
 
 constexpr std::int64_t kDrainPeriodNs = 20'000'000;  // 50 Hz batches
-
-std::string alarm_names(std::uint32_t a) {
-  static const char* const kNames[] = {"controller-lost", "plant-lost", "faults-lost", "deadline",
-                                       "tracking", "saturation", "rejected-data", "failsafe"};
-  std::string s;
-  for (int i = 0; i < 8; ++i)
-    if (a & (1u << i)) s += (s.empty() ? "" : ",") + std::string(kNames[i]);
-  return s.empty() ? "none" : s;
-}
 
 }  // namespace
 
@@ -51,31 +44,25 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
 }
 
 template <class Msg, class F>
-void MonitorNode::take_valid(dds::DataReader<Msg>& reader, F&& on_sample) {
-  reader.take_each([&](const Msg& m, const dds_sample_info_t&) {
-    std::string why;
-    auto s = dds::from_msg(m, &why);
-    if (!s) {
-      ++rejected_;  // counted and raised as an alarm; never recorded
-      spdlog::warn("refused a sample: {}", why);
-      return;
-    }
-    if (s->vehicle_id == config_.stack.vehicle_id) on_sample(*s);
-  });
+void MonitorNode::take_mine(dds::DataReader<Msg>& reader, F&& on_sample) {
+  // Refused samples are counted and raised as an alarm; never recorded.
+  dds::take_valid(
+      reader, [&](const auto& s) { if (s.vehicle_id == config_.stack.vehicle_id) on_sample(s); },
+      dds::RejectCounter{rejected_, reject_log_, dds::MsgDesc<Msg>::kName});
 }
 
 void MonitorNode::drain() {
-  take_valid(state_reader_, [&](const dds::StateSample& s) { recorder_.add(s); });
-  take_valid(command_reader_, [&](const dds::CommandSample& s) { recorder_.add(s); });
-  take_valid(thruster_reader_, [&](const dds::ThrusterStatusSample& s) {
+  take_mine(state_reader_, [&](const dds::StateSample& s) { recorder_.add(s); });
+  take_mine(command_reader_, [&](const dds::CommandSample& s) { recorder_.add(s); });
+  take_mine(thruster_reader_, [&](const dds::ThrusterStatusSample& s) {
     recorder_.add(s);
     evaluator_.observe(s);
   });
-  take_valid(controller_reader_, [&](const dds::ControllerStatusSample& s) {
+  take_mine(controller_reader_, [&](const dds::ControllerStatusSample& s) {
     recorder_.add(s);
     evaluator_.observe(s);
   });
-  take_valid(fault_reader_, [&](const dds::FaultSample& s) {
+  take_mine(fault_reader_, [&](const dds::FaultSample& s) {
     spdlog::info("fault event {}: thruster {} {} {} from t = {} s", s.event_id, s.event.thruster,
                  to_string(s.event.kind), s.event.value, s.event.start_s);
     recorder_.add(s);
@@ -101,7 +88,8 @@ void MonitorNode::publish_health() {
   h.stamp_ns = node::wall_ns();
   if (h.alarms != last_alarms_) {
     const auto log = h.alarms & ~last_alarms_ ? spdlog::level::warn : spdlog::level::info;
-    spdlog::log(log, "health: alarms {} ({})", alarm_names(h.alarms), h.message);
+    const std::string names = dds::alarm_names(h.alarms);
+    spdlog::log(log, "health: alarms {} ({})", names.empty() ? "none" : names, h.message);
     last_alarms_ = h.alarms;
   }
   if (const dds_return_t rc = health_writer_.write(dds::to_msg(h)); rc != DDS_RETCODE_OK)

@@ -5,6 +5,7 @@
 
 #include "auv/dds/dds.hpp"
 #include "auv/io/config.hpp"
+#include "auv/node/runtime.hpp"
 #include "health_evaluator.hpp"
 #include "recorder.hpp"
 
@@ -20,9 +21,9 @@ class MonitorNode {
 
  private:
   void drain();
-  /// Takes every sample of reader; valid ones of this vehicle go to on_sample, the rest are counted.
+  /// dds::take_valid over reader: valid samples of this vehicle go to on_sample, refused ones are counted.
   template <class Msg, class F>
-  void take_valid(dds::DataReader<Msg>& reader, F&& on_sample);
+  void take_mine(dds::DataReader<Msg>& reader, F&& on_sample);
   void publish_health();
   int write_run_folder();
 
@@ -44,6 +45,7 @@ class MonitorNode {
   Recorder recorder_;
   HealthEvaluator evaluator_;
   std::uint64_t rejected_ = 0;
+  node::RateLimiter reject_log_;  // the refused-sample warning, at most once a second
   std::uint64_t health_seq_ = 0;
   std::uint32_t last_alarms_ = 0;
   bool seen_controller_ = false, seen_plant_ = false;

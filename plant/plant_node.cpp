@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include "auv/dds/conversion.hpp"
+#include "auv/dds/take_valid.hpp"
 #include "auv/node/runtime.hpp"
 
 namespace auv::plant {
@@ -41,22 +42,20 @@ PlantNode::PlantNode(const io::RunConfig& config, dds::DomainParticipant& partic
 
 void PlantNode::poll_faults() {
   bool changed = false;
-  fault_reader_.take_each([&](const auv_msgs_FaultCommand& msg, const dds_sample_info_t&) {
-    std::string why;
-    const auto f = dds::from_msg(msg, &why);
-    if (!f) {
-      spdlog::error("rejected a fault command: {}", why);
-      return;
-    }
-    if (f->vehicle_id != config_.stack.vehicle_id) return;
-    faults_[f->event_id] = f->event;
-    timeline_size_ = std::max(timeline_size_, f->timeline_size);
-    changed = true;
-    spdlog::info("fault event {} received: thruster {} {} value {} from t = {} s (ramp {} s, duration {} s){}",
-                 f->event_id, f->event.thruster == 0 ? std::string("all") : std::to_string(f->event.thruster),
-                 to_string(f->event.kind), f->event.value, f->event.start_s, f->event.ramp_s, f->event.duration_s,
-                 f->event.announced ? "" : ", silent");
-  });
+  dds::take_valid(
+      fault_reader_,
+      [&](const dds::FaultSample& f) {
+        if (f.vehicle_id != config_.stack.vehicle_id) return;
+        faults_[f.event_id] = f.event;
+        timeline_size_ = std::max(timeline_size_, f.timeline_size);
+        changed = true;
+        spdlog::info("fault event {} received: thruster {} {} value {} from t = {} s (ramp {} s, duration {} s){}",
+                     f.event_id, f.event.thruster == 0 ? std::string("all") : std::to_string(f.event.thruster),
+                     to_string(f.event.kind), f.event.value, f.event.start_s, f.event.ramp_s, f.event.duration_s,
+                     f.event.announced ? "" : ", silent");
+      },
+      // Fault events are few and each one matters: every refusal is logged.
+      [](const auv_msgs_FaultCommand&, const std::string& why) { spdlog::error("rejected a fault command: {}", why); });
   if (!changed) return;
   FaultSchedule& s = plant_.faults();
   s.clear();
@@ -67,18 +66,13 @@ void PlantNode::poll_faults() {
 
 template <class F>
 void PlantNode::take_commands(F&& on_command) {
-  command_reader_.take_each([&](const auv_msgs_ThrusterCommand& msg, const dds_sample_info_t&) {
-    std::string why;
-    const auto c = dds::from_msg(msg, &why);
-    if (!c) {
-      // Malformed or non-finite: counted and logged, never applied.
-      ++report_.commands_rejected;
-      if (reject_log_.allow())
-        spdlog::warn("rejected a thruster command: {} ({} more held back)", why, reject_log_.suppressed());
-      return;
-    }
-    if (c->vehicle_id == config_.stack.vehicle_id) on_command(*c);
-  });
+  // Malformed or non-finite commands are counted and logged, never applied.
+  dds::take_valid(
+      command_reader_,
+      [&](const dds::CommandSample& c) {
+        if (c.vehicle_id == config_.stack.vehicle_id) on_command(c);
+      },
+      dds::RejectCounter{report_.commands_rejected, reject_log_, "thruster command"});
 }
 
 void PlantNode::publish_state() {

@@ -1,0 +1,51 @@
+#pragma once
+/// The one take → validate → count loop of every reader of the stack (monitor, plant, auv-tap, controller).
+#include <cstdint>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include <spdlog/spdlog.h>
+
+#include "auv/dds/conversion.hpp"
+#include "auv/dds/reader.hpp"
+#include "auv/node/runtime.hpp"
+
+namespace auv::dds {
+
+/// Where refused samples go: counted in *count and warned about at most once per limiter interval
+/// ("<what>: refused a sample: <reason> (<n> more held back)"). Holds references: the node owns both.
+struct RejectCounter {
+  std::uint64_t& count;        ///< refused samples so far
+  node::RateLimiter& limiter;  ///< rate of the warning
+  const char* what;            ///< the reader, for the log ("thruster command")
+  /// Counts one refused sample and maybe logs why.
+  template <class Msg>
+  void operator()(const Msg&, const std::string& why) const {
+    ++count;
+    if (limiter.allow()) spdlog::warn("{}: refused a sample: {} ({} more held back)", what, why, limiter.suppressed());
+  }
+};
+
+/// Takes every available sample of reader and converts it with from_msg (conversion.hpp). A valid one
+/// goes to on_valid(const Sample&) — or on_valid(const Sample&, const Msg&) when the raw sample is wanted
+/// too; a refused one to on_reject(const Msg&, const std::string& reason) (e.g. a RejectCounter) and never
+/// further. Returns the number of valid samples. Throws what take_each throws (a DDS error).
+template <class Msg, class OnValid, class OnReject>
+std::size_t take_valid(DataReader<Msg>& reader, OnValid&& on_valid, OnReject&& on_reject) {
+  std::size_t valid = 0;
+  std::string why;
+  reader.take_each([&](const Msg& m, const dds_sample_info_t&) {
+    const auto s = from_msg(m, &why);
+    if (!s) {
+      on_reject(m, why);
+      return;
+    }
+    ++valid;
+    if constexpr (std::is_invocable_v<OnValid&, const decltype(*s)&, const Msg&>) on_valid(*s, m);
+    else on_valid(*s);
+  });
+  return valid;
+}
+
+}  // namespace auv::dds
