@@ -19,29 +19,33 @@ std::chrono::nanoseconds deadline_for(std::chrono::nanoseconds period, int perio
   return period * periods;
 }
 
-Qos vehicle_state_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease) {
+Qos periodic_qos() {
   Qos q;
-  q.reliable().durability_volatile().keep_last(1).deadline(deadline).liveliness(DDS_LIVELINESS_AUTOMATIC, lease);
+  q.reliable().durability_volatile().keep_last(1);
+  return q;
+}
+
+Qos vehicle_state_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease) {
+  Qos q = periodic_qos();
+  q.deadline(deadline).liveliness(DDS_LIVELINESS_AUTOMATIC, lease);
   return q;
 }
 
 Qos thruster_command_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease) {
-  Qos q;
-  q.reliable().durability_volatile().keep_last(1).deadline(deadline).liveliness(DDS_LIVELINESS_MANUAL_BY_PARTICIPANT,
-                                                                                 lease);
+  Qos q = periodic_qos();
+  q.deadline(deadline).liveliness(DDS_LIVELINESS_MANUAL_BY_PARTICIPANT, lease);
   return q;
 }
 
 Qos thruster_status_qos(std::chrono::nanoseconds deadline) {
-  Qos q;
-  q.reliable().durability_volatile().keep_last(1).deadline(deadline);
+  Qos q = periodic_qos();
+  q.deadline(deadline);
   return q;
 }
 
 Qos controller_status_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease) {
-  Qos q;
-  q.reliable().durability_volatile().keep_last(1).deadline(deadline).liveliness(DDS_LIVELINESS_MANUAL_BY_PARTICIPANT,
-                                                                                 lease);
+  Qos q = periodic_qos();
+  q.deadline(deadline).liveliness(DDS_LIVELINESS_MANUAL_BY_PARTICIPANT, lease);
   return q;
 }
 

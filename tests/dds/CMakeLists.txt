@@ -10,7 +10,7 @@ add_executable(dds_tests
   test_local.cpp
   test_cross_process.cpp
 )
-target_link_libraries(dds_tests PRIVATE auv_dds Catch2::Catch2 auv_warnings)
+target_link_libraries(dds_tests PRIVATE auv_dds auv_io Catch2::Catch2 auv_warnings)
 target_compile_definitions(dds_tests PRIVATE
   AUV_DDS_TEST_PEER="$<TARGET_FILE:dds_test_peer>"
   AUV_DDS_TEST_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml"

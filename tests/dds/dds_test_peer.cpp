@@ -52,8 +52,8 @@ int run_echo(dds_domainid_t domain) {
   DomainParticipant p(domain);
   Topic<auv_msgs_VehicleState> st(p, kVehicleStateTopic);
   Topic<auv_msgs_ThrusterCommand> ct(p, kThrusterCommandTopic);
-  DataReader<auv_msgs_VehicleState> reader(p, st, vehicle_state_qos());
-  DataWriter<auv_msgs_ThrusterCommand> writer(p, ct, thruster_command_qos());
+  DataReader<auv_msgs_VehicleState> reader(p, st, vehicle_state_qos(1s));
+  DataWriter<auv_msgs_ThrusterCommand> writer(p, ct, thruster_command_qos(1s));
   WaitSet ws(p);
   ws.attach_status(reader, DDS_DATA_AVAILABLE_STATUS, 1);
   ready();

@@ -41,8 +41,8 @@ TEST_CASE("VehicleState and ThrusterCommand cross between two processes, content
   DomainParticipant p(domain);
   Topic<auv_msgs_VehicleState> st(p, kVehicleStateTopic);
   Topic<auv_msgs_ThrusterCommand> ct(p, kThrusterCommandTopic);
-  DataWriter<auv_msgs_VehicleState> writer(p, st, vehicle_state_qos());
-  DataReader<auv_msgs_ThrusterCommand> reader(p, ct, thruster_command_qos());
+  DataWriter<auv_msgs_VehicleState> writer(p, st, vehicle_state_qos(1s));
+  DataReader<auv_msgs_ThrusterCommand> reader(p, ct, thruster_command_qos(1s));
   WaitSet ws(p);
   ws.attach_status(reader, DDS_DATA_AVAILABLE_STATUS, 1);
 

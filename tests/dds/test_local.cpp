@@ -3,10 +3,12 @@
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <set>
 #include <stdexcept>
 
 #include "auv/dds/conversion.hpp"
+#include "auv/io/config.hpp"
 #include "test_support.hpp"
 
 using namespace std::chrono_literals;
@@ -41,7 +43,7 @@ TEST_CASE("Qos builder copies deeply and profiles hold their policies", "[dds][q
   b.keep_all();  // a moved-from builder is usable again
   CHECK(b.get() != nullptr);
 
-  const Qos cmd = thruster_command_qos();
+  const Qos cmd = thruster_command_qos(30ms);
   dds_liveliness_kind_t lk{};
   dds_duration_t lease = 0;
   REQUIRE(dds_qget_liveliness(cmd.get(), &lk, &lease));
@@ -63,7 +65,7 @@ TEST_CASE("Qos builder copies deeply and profiles hold their policies", "[dds][q
   REQUIRE(dds_qget_reliability(health_status_qos().get(), &kind, &blocking));
   CHECK(kind == DDS_RELIABILITY_RELIABLE);
   CHECK(deadline_for(10ms, 3) == 30ms);
-  CHECK_THROWS(deadline_for(0ms));
+  CHECK_THROWS(deadline_for(0ms, 3));
 }
 
 TEST_CASE("Setup failures throw with the DDS return code", "[dds]") {
@@ -201,4 +203,17 @@ TEST_CASE("Reliable reader vs best-effort writer is requested_incompatible_qos",
   DataReader<auv_msgs_VehicleState> be_reader(sub, st, best_effort);
   DataWriter<auv_msgs_VehicleState> rel_writer(pub, pt, reliable);
   CHECK(be_reader.wait_for_writers(2, 10s));  // both writers: best-effort and reliable
+}
+
+TEST_CASE("The periodic topics' deadline is the configuration's stack.deadline_periods, the only default", "[dds]") {
+  const auv::io::StackParams stack;  // the one default (5 periods)
+  const double rate_hz = 100.0;
+  const StackProfiles p(rate_hz, stack.deadline_periods, stack.liveliness_lease_s);
+  const auto expected = static_cast<dds_duration_t>(std::llround(stack.deadline_periods * 1e9 / rate_hz));
+  for (const Qos* q : {&p.state, &p.command, &p.thruster_status, &p.controller_status}) {
+    dds_duration_t deadline = 0;
+    REQUIRE(dds_qget_deadline(q->get(), &deadline));
+    CHECK(deadline == expected);
+  }
+  CHECK(expected == DDS_MSECS(50));  // 5 periods at 100 Hz, not the 3 the QoS layer once assumed
 }

@@ -15,10 +15,8 @@ inline constexpr const char* kFaultCommandTopic = "auv_FaultCommand";
 inline constexpr const char* kControllerStatusTopic = "auv_ControllerStatus";
 inline constexpr const char* kHealthStatusTopic = "auv_HealthStatus";
 
-/// Nominal control period (100 Hz).
-inline constexpr std::chrono::milliseconds kDefaultControlPeriod{10};
-/// Deadline = this many periods: one late sample is tolerated, three in a row are not.
-inline constexpr int kDeadlinePeriods = 3;
+// No deadline default here: the deadline is stack.deadline_periods control periods of the configuration
+// (io::StackParams), built once per process by StackProfiles.
 /// Controller liveliness lease: a hung control loop is seen lost within about this time.
 inline constexpr std::chrono::milliseconds kControllerLease{200};
 /// Plant (state writer) liveliness lease, AUTOMATIC: catches a dead plant process before the participant lease.
@@ -31,25 +29,25 @@ std::chrono::nanoseconds from_seconds(double s);
 std::chrono::nanoseconds periodic_deadline(double rate_hz, double periods);
 
 /// periods × period, the deadline the periodic topics use.
-std::chrono::nanoseconds deadline_for(std::chrono::nanoseconds period, int periods = kDeadlinePeriods);
+std::chrono::nanoseconds deadline_for(std::chrono::nanoseconds period, int periods);
+
+/// What the four periodic topics share: RELIABLE, VOLATILE, KEEP_LAST 1 (the profiles below add deadline and lease).
+Qos periodic_qos();
 
 /// VehicleState: RELIABLE + KEEP_LAST 1 — lockstep needs every state answered, and keep-last 1 means a writer
 /// never blocks and a repair only ever resends the newest state (no stale backlog); VOLATILE, deadline, AUTOMATIC lease.
-Qos vehicle_state_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaultControlPeriod),
-                      std::chrono::nanoseconds lease = kPlantLease);
+Qos vehicle_state_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease = kPlantLease);
 
 /// ThrusterCommand: as the state (reliable keep-last 1, deadline) plus MANUAL_BY_PARTICIPANT liveliness so a
 /// controller whose loop hangs (process alive, Cyclone threads still running) is seen lost after `lease`.
-Qos thruster_command_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaultControlPeriod),
-                         std::chrono::nanoseconds lease = kControllerLease);
+Qos thruster_command_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease = kControllerLease);
 
 /// ThrusterStatus: plant telemetry for the monitor; reliable keep-last 1 with a deadline, like the state.
-Qos thruster_status_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaultControlPeriod));
+Qos thruster_status_qos(std::chrono::nanoseconds deadline);
 
 /// ControllerStatus: controller telemetry; keep-last 1 and MANUAL_BY_PARTICIPANT like the command, so the monitor
 /// sees a hung controller loop on this topic too (one write on either topic asserts the whole participant).
-Qos controller_status_qos(std::chrono::nanoseconds deadline = deadline_for(kDefaultControlPeriod),
-                          std::chrono::nanoseconds lease = kControllerLease);
+Qos controller_status_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease = kControllerLease);
 
 /// The periodic topics' profiles of one stack, built from the three numbers every process reads
 /// from the same configuration — so every reader and writer of a topic agree on deadline and lease.
