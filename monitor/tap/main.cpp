@@ -1,6 +1,7 @@
 // auv-tap: look at the stack's topics from outside, like `ros2 topic` (list, echo, hz).
 // Thin main: parse, resolve the topic, run the Tap command. Exit 0 ok, 1 DDS failure, 2 bad input,
-// 3 (kExitTimedOut) when --count samples / --wait-for's writer did not arrive within --duration.
+// 3 (kExitTimedOut) when --count samples / --wait-for's writer did not arrive within --duration, or echo's
+// first sample not within --timeout.
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -20,6 +21,7 @@ constexpr int kExitDdsError = 1;
 constexpr int kExitBadInput = 2;
 constexpr double kListDefaultS = 2.0;
 constexpr double kDefaultWindowS = 10.0;
+constexpr double kEchoTimeoutS = 10.0;
 
 std::chrono::nanoseconds seconds(double s) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
@@ -43,6 +45,7 @@ int main(int argc, char** argv) {
   double duration_s = -1.0;
   std::uint64_t count = 0;
   double window_s = kDefaultWindowS;
+  double timeout_s = kEchoTimeoutS;
   bool source_time = false;
   std::string wait_for_name;
 
@@ -58,6 +61,9 @@ int main(int argc, char** argv) {
                         ->check(auv::io::cli::positive());
   echo->add_option("--duration", duration_s, "stop after S seconds (default: until Ctrl-C)")
       ->check(auv::io::cli::positive());
+  echo->add_option("--timeout", timeout_s, "exit 3 with a message if no sample arrives within S seconds")
+      ->check(auv::io::cli::positive())
+      ->capture_default_str();
 
   auto* hz = app.add_subcommand("hz", "print a topic's arrival rate every second");
   add_process_options(*hz, common);
@@ -93,7 +99,7 @@ int main(int argc, char** argv) {
     if (echo->parsed()) {
       std::optional<std::uint64_t> n;
       if (count_opt->count() > 0) n = count;
-      return tap.echo(*topic, n, duration, stdout);
+      return tap.echo(*topic, n, duration, seconds(timeout_s), stdout);
     }
     return tap.hz(*topic, seconds(window_s), duration, source_time, stdout);
   } catch (const std::exception& e) {

@@ -1,11 +1,15 @@
 #include "tap.hpp"
 
+#include <array>
+#include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
 #include <spdlog/spdlog.h>
 
+#include "auv/dds/take_valid.hpp"
 #include "auv/node/runtime.hpp"
 #include "rate_meter.hpp"
 #include "sample_format.hpp"
@@ -48,6 +52,31 @@ void log_reader_status(const dds::DataReader<T>& reader, const TopicInfo& topic)
                  incompatible.last_policy_id);
 }
 
+// The QoS every live writer of each topic offers, as discovery (DCPSPublication) reports it, by topic name.
+std::map<std::string, std::set<std::string>> offered_qos(const dds::Entity& publications) {
+  constexpr std::int32_t kMax = 256;  // endpoints read at once: far more than a stack has
+  std::array<void*, kMax> buf{};
+  std::array<dds_sample_info_t, kMax> info{};
+  const dds_return_t n =
+      dds::check(dds_read_mask(publications.handle(), buf.data(), info.data(), kMax, kMax,
+                               DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE),
+                 "dds_read_mask(DCPSPublication)");
+  std::map<std::string, std::set<std::string>> out;
+  for (dds_return_t i = 0; i < n; ++i) {
+    if (!info[static_cast<std::size_t>(i)].valid_data) continue;
+    const auto* ep = static_cast<const dds_builtintopic_endpoint_t*>(buf[static_cast<std::size_t>(i)]);
+    out[ep->topic_name].insert(describe_qos(ep->qos));
+  }
+  if (n > 0) (void)dds_return_loan(publications.handle(), buf.data(), n);
+  return out;
+}
+
+std::string join(const std::set<std::string>& s) {
+  std::string r;
+  for (const auto& x : s) r += (r.empty() ? "" : " | ") + x;
+  return r.empty() ? std::string("-") : r;
+}
+
 // One reader of the `list` command, type-erased: list only needs the handle for status queries.
 struct ListEntry {
   const TopicInfo* topic = nullptr;
@@ -57,10 +86,14 @@ struct ListEntry {
 
 }  // namespace
 
-Tap::Tap(int domain) : participant_(static_cast<dds_domainid_t>(domain)) {}
+Tap::Tap(int domain) : domain_(domain), participant_(static_cast<dds_domainid_t>(domain)) {}
 
 int Tap::list(nanoseconds duration, std::optional<TopicId> wait_for, std::FILE* out) {
   std::vector<ListEntry> entries;
+  // Discovery's own record of every writer, with the QoS it offers (not the profile we would guess).
+  const dds::Entity publications(dds::check(
+      dds_create_reader(participant_.handle(), DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
+      "dds_create_reader(DCPSPublication)"));
   dds::WaitSet waitset(participant_);
   for (const auto& t : topics()) {
     ListEntry e;
@@ -98,12 +131,14 @@ int Tap::list(nanoseconds duration, std::optional<TopicId> wait_for, std::FILE* 
     found = wanted_found();
   }
 
-  std::fprintf(out, "%-22s %-18s %-27s %7s  %s\n", "TOPIC", "SHORT", "TYPE", "WRITERS", "QOS (writers' profile)");
+  const auto offered = offered_qos(publications);
+  std::fprintf(out, "%-22s %-18s %-27s %7s  %s\n", "TOPIC", "SHORT", "TYPE", "WRITERS", "QOS (offered by the writers)");
   for (const auto& e : entries) {
     dds_requested_incompatible_qos_status_t inc{};
     dds::check(dds_get_requested_incompatible_qos_status(e.reader->handle(), &inc),
                "dds_get_requested_incompatible_qos_status");
-    std::string qos = describe_qos(writer_profile(e.topic->id));
+    const auto it = offered.find(e.topic->name);
+    std::string qos = it == offered.end() ? std::string("-") : join(it->second);
     if (inc.total_count > 0) qos += " [" + std::to_string(inc.total_count) + " writer(s) with incompatible QoS]";
     std::fprintf(out, "%-22s %-18s %-27s %7u  %s\n", e.topic->name, e.topic->short_name, e.topic->type_name,
                  static_cast<unsigned>(writers(e)), qos.c_str());
@@ -117,9 +152,9 @@ int Tap::list(nanoseconds duration, std::optional<TopicId> wait_for, std::FILE* 
 }
 
 int Tap::echo(TopicId topic, std::optional<std::uint64_t> count, std::optional<nanoseconds> duration,
-              std::FILE* out) {
+              nanoseconds timeout, std::FILE* out) {
   return visit_type(topic, [&](auto tag) {
-    return echo_typed<typename decltype(tag)::type>(info(topic), count, duration, out);
+    return echo_typed<typename decltype(tag)::type>(info(topic), count, duration, timeout, out);
   });
 }
 
@@ -132,7 +167,7 @@ int Tap::hz(TopicId topic, nanoseconds window, std::optional<nanoseconds> durati
 
 template <class T>
 int Tap::echo_typed(const TopicInfo& info, std::optional<std::uint64_t> count, std::optional<nanoseconds> duration,
-                    std::FILE* out) {
+                    nanoseconds timeout, std::FILE* out) {
   dds::Topic<T> topic(participant_, info.name);
   dds::DataReader<T> reader(participant_, topic, tap_reader_qos(writer_profile(info.id)));
   dds::ReadCondition data(reader, DDS_ANY_STATE);
@@ -142,22 +177,42 @@ int Tap::echo_typed(const TopicInfo& info, std::optional<std::uint64_t> count, s
                         kStatusToken);
 
   const auto until = deadline_after(duration);
-  std::uint64_t printed = 0;
+  const auto first_by = Clock::now() + timeout;
+  std::uint64_t printed = 0, invalid = 0;
   auto done = [&] { return count && printed >= *count; };
+  // Valid or not, every sample is shown (format_sample marks the invalid ones); the invalid are counted.
+  auto print = [&](const T& sample) {
+    if (done()) return;  // the rest of the batch is beyond --count
+    std::fprintf(out, "%s\n", format_sample(sample).c_str());
+    ++printed;
+  };
   while (!done() && !node::stop_requested()) {
-    const nanoseconds wait = next_wait(until);
+    nanoseconds wait = next_wait(until);
     if (wait == nanoseconds::zero()) break;
+    if (printed == 0) {
+      const auto left = first_by - Clock::now();
+      if (left <= nanoseconds::zero()) {
+        const auto matched = reader.subscription_matched_status().current_count;
+        spdlog::error("no sample on {} in domain {} within {:g} s ({} writer(s) matched){}", info.name, domain_,
+                      std::chrono::duration<double>(timeout).count(), matched,
+                      matched ? "" : ": is the stack running on this domain, with the same CYCLONEDDS_URI?");
+        return kExitTimedOut;
+      }
+      wait = std::min<nanoseconds>(wait, left);
+    }
     for (dds_attach_t token : waitset.wait(wait)) {
       if (token == kStatusToken) log_reader_status(reader, info);
     }
     // Take even when only the status fired: cheap, and the condition is level-triggered anyway.
-    reader.take_each([&](const T& sample, const dds_sample_info_t&) {
-      if (done()) return;  // the rest of the batch is beyond --count
-      std::fprintf(out, "%s\n", format_sample(sample).c_str());
-      ++printed;
-    });
+    dds::take_valid(
+        reader, [&](const auto&, const T& sample) { print(sample); },
+        [&](const T& sample, const std::string&) {
+          ++invalid;
+          print(sample);
+        });
     std::fflush(out);
   }
+  if (invalid > 0) spdlog::warn("{}: {} sample(s) refused by validation (marked INVALID)", info.name, invalid);
   if (count && printed < *count && !node::stop_requested()) {
     spdlog::warn("{}: {} of {} sample(s) before the duration ran out", info.name, printed, *count);
     return kExitTimedOut;

@@ -11,7 +11,8 @@
 
 namespace auv::tap {
 
-/// Exit status when --count samples (or --wait-for's writer) did not arrive within --duration.
+/// Exit status when --count samples (or --wait-for's writer) did not arrive within --duration, or echo's
+/// first sample not within --timeout.
 inline constexpr int kExitTimedOut = 3;
 
 /// A read-only participant on one domain; it never writes, so tapping cannot disturb the stack.
@@ -20,14 +21,16 @@ class Tap {
   /// Joins domain; throws std::runtime_error on failure.
   explicit Tap(int domain);
 
-  /// Prints the six topics, their types, the writers' QoS profile and how many writers each has now.
+  /// Prints the six topics, their types, how many writers each has now and the QoS those writers offer
+  /// (from discovery's DCPSPublication topic; "-" when none).
   /// Discovers for `duration`, or less once wait_for (if set) has a writer. Exit status (0, or kExitTimedOut).
   int list(std::chrono::nanoseconds duration, std::optional<TopicId> wait_for, std::FILE* out);
 
   /// Prints every sample of topic, one line each, until count samples, duration, or a signal.
-  /// Exit status: 0, or kExitTimedOut when count was set and not reached before duration ran out.
+  /// Exit status: 0, or kExitTimedOut when no sample arrived within timeout (an error names the topic and
+  /// domain) or count was set and not reached before duration ran out.
   int echo(TopicId topic, std::optional<std::uint64_t> count, std::optional<std::chrono::nanoseconds> duration,
-           std::FILE* out);
+           std::chrono::nanoseconds timeout, std::FILE* out);
 
   /// Prints the arrival rate of topic once a second over the last `window`, until duration or a signal.
   /// source_time: use the writers' source timestamps instead of reception time. Exit status 0.
@@ -37,11 +40,12 @@ class Tap {
  private:
   template <class T>
   int echo_typed(const TopicInfo& topic, std::optional<std::uint64_t> count,
-                 std::optional<std::chrono::nanoseconds> duration, std::FILE* out);
+                 std::optional<std::chrono::nanoseconds> duration, std::chrono::nanoseconds timeout, std::FILE* out);
   template <class T>
   int hz_typed(const TopicInfo& topic, std::chrono::nanoseconds window,
                std::optional<std::chrono::nanoseconds> duration, bool source_time, std::FILE* out);
 
+  int domain_;  // for messages
   dds::DomainParticipant participant_;
 };
 

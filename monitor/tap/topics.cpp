@@ -49,11 +49,11 @@ std::string topic_names() {
 
 dds::Qos writer_profile(TopicId id) {
   switch (id) {
-    case TopicId::kVehicleState: return dds::vehicle_state_qos();
-    case TopicId::kThrusterCommand: return dds::thruster_command_qos();
-    case TopicId::kThrusterStatus: return dds::thruster_status_qos();
+    case TopicId::kVehicleState:
+    case TopicId::kThrusterCommand:
+    case TopicId::kThrusterStatus:
+    case TopicId::kControllerStatus: return dds::periodic_qos();
     case TopicId::kFaultCommand: return dds::fault_command_qos();
-    case TopicId::kControllerStatus: return dds::controller_status_qos();
     case TopicId::kHealthStatus: break;
   }
   return dds::health_status_qos();
@@ -76,8 +76,9 @@ dds::Qos tap_reader_qos(const dds::Qos& profile) {
   return q;
 }
 
-std::string describe_qos(const dds::Qos& qos) {
-  const dds_qos_t* q = qos.get();
+std::string describe_qos(const dds::Qos& qos) { return describe_qos(qos.get()); }
+
+std::string describe_qos(const dds_qos_t* q) {
   std::string s;
   dds_reliability_kind_t rel{};
   dds_duration_t blocking = 0;

@@ -31,7 +31,8 @@ const TopicInfo& info(TopicId id);
 /// "auv_VehicleState (state), auv_ThrusterCommand (command), …" for error messages.
 std::string topic_names();
 
-/// The profile the stack's writers use on the topic (qos_profiles.hpp, default arguments).
+/// The policies a reader of the topic must match (qos_profiles.hpp): reliability and durability. The
+/// deadline and leases come from the stack's configuration; `list` reads the writers' own from discovery.
 dds::Qos writer_profile(TopicId id);
 
 /// A reader QoS that matches any writer of the profile: the profile's reliability and durability, no deadline and
@@ -41,6 +42,8 @@ dds::Qos tap_reader_qos(const dds::Qos& profile);
 
 /// "reliable, transient-local, keep-last 1, deadline 30 ms, liveliness manual-by-participant 200 ms".
 std::string describe_qos(const dds::Qos& qos);
+/// See above (a QoS from discovery, e.g. dds_builtintopic_endpoint_t::qos).
+std::string describe_qos(const dds_qos_t* qos);
 
 /// Calls fn(TypeTag<auv_msgs_X>{}) with the IDL type of id; returns what fn returns.
 template <class T>

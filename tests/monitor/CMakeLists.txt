@@ -1,0 +1,16 @@
+# Monitor tests: the health evaluator's thresholds and the recorder (pure logic, no DDS), and auv-tap's
+# formatting, `list` QoS from discovery and `echo` timeout (in-process DDS on domains 223-225: run in a netns).
+add_executable(monitor_tests
+  test_main.cpp
+  test_health_evaluator.cpp
+  test_recorder.cpp
+  test_tap.cpp
+)
+target_link_libraries(monitor_tests PRIVATE auv_monitor_lib auv_tap Catch2::Catch2 auv_warnings)
+target_compile_definitions(monitor_tests PRIVATE AUV_DDS_TEST_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
+catch_discover_tests(monitor_tests PROPERTIES LABELS monitor TIMEOUT 60)
+
+add_test(NAME tap_echo_timeout
+         COMMAND ${CMAKE_COMMAND} -DTAP=$<TARGET_FILE:auv-tap>
+                 -DCONFIG=${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml -P ${CMAKE_CURRENT_SOURCE_DIR}/tap_echo_timeout.cmake)
+set_tests_properties(tap_echo_timeout PROPERTIES LABELS monitor TIMEOUT 60)

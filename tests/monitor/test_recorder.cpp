@@ -1,0 +1,194 @@
+// The recorder: topics/*.csv columns (from the message descriptions), one row's values, the counts, and
+// the join of the timeseries rows.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "auv/dds/msg_fields.hpp"
+#include "recorder.hpp"
+
+using namespace auv;
+using auv::monitor::Recorder;
+
+namespace {
+
+std::vector<std::string> lines(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+std::filesystem::path temp_dir(const char* name) {
+  auto d = std::filesystem::temp_directory_path() / (std::string("auv_recorder_") + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  return d;
+}
+
+dds::StateSample state(double t, std::uint64_t seq) {
+  dds::StateSample s;
+  s.vehicle_id = 1;
+  s.seq = seq;
+  s.stamp_ns = 1000 + static_cast<std::int64_t>(seq);
+  s.state.t = t;
+  s.state.eta << 1, 2, 3, 0.1, 0.2, 0.3;
+  s.state.nu << 0.5, 0, 0, 0, 0, -0.25;
+  return s;
+}
+
+dds::ControllerStatusSample controller(double t) {
+  dds::ControllerStatusSample s;
+  s.vehicle_id = 1;
+  s.seq = 4;
+  s.sim_time = t;
+  s.eta_err << 0.01, 0, 0, 0, 0, 0;
+  s.beta_hat = 0.125;
+  s.timing.compute_time_ns = 700;
+  s.timing.deadline_misses = 2;
+  s.timing.loop_overruns = 7;
+  return s;
+}
+
+dds::ThrusterStatusSample thrusters(double t) {
+  dds::ThrusterStatusSample s;
+  s.vehicle_id = 1;
+  s.seq = 5;
+  s.sim_time = t;
+  s.commanded.setConstant(10.0);
+  s.applied.setConstant(8.3);
+  s.effectiveness.setConstant(0.83);
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("Recorder writes every topic with the described columns and values", "[monitor][recorder]") {
+  Recorder r;
+  r.add(state(0.01, 1));
+  r.add(state(0.02, 2));
+  dds::CommandSample c;
+  c.vehicle_id = 1;
+  c.seq = 3;
+  c.state_seq = 2;
+  c.u.setConstant(-1.5);
+  c.saturated[7] = true;
+  c.status = ControlStatus::kNoFreshState;
+  r.add(c);
+  r.add(thrusters(0.01));
+  r.add(controller(0.01));
+  dds::FaultSample f;
+  f.vehicle_id = 1;
+  f.event_id = 2;
+  f.timeline_size = 2;
+  f.event.thruster = 3;
+  f.event.value = 0.83;
+  f.event.start_s = 20;
+  r.add(f);
+  dds::HealthSample h;
+  h.vehicle_id = 1;
+  h.seq = 9;
+  h.alarms = dds::kAlarmTracking;
+  h.message = "position error 0.2 m, rising\nfast";
+  r.add(h);
+  h.effectiveness_estimate = Vec8::Constant(0.5);
+  r.add(h);
+
+  CHECK(r.summary() == "2 states, 1 commands, 1 thruster status, 1 controller status, 1 fault events, 2 health");
+
+  const auto dir = temp_dir("topics");
+  r.write_topics(dir.string());
+
+  const auto st = lines(dir / "vehicle_state.csv");
+  REQUIRE(st.size() == 3);  // header + 2 samples
+  CHECK(st[0] == "vehicle_id,seq,stamp_ns,t,x,y,z,phi,theta,psi,u,v,w,p,q,r");
+  CHECK(st[1] == "1,1,1001,0.01,1,2,3,0.1,0.2,0.3,0.5,0,0,0,0,-0.25");
+
+  const auto cmd = lines(dir / "thruster_command.csv");
+  REQUIRE(cmd.size() == 2);
+  CHECK(cmd[0] ==
+        "vehicle_id,seq,state_seq,u1,u2,u3,u4,u5,u6,u7,u8,saturated1,saturated2,saturated3,saturated4,saturated5,"
+        "saturated6,saturated7,saturated8,mode,status");
+  CHECK(cmd[1] == "1,3,2,-1.5,-1.5,-1.5,-1.5,-1.5,-1.5,-1.5,-1.5,0,0,0,0,0,0,0,1,apism,no-fresh-state");
+
+  const auto ts = lines(dir / "thruster_status.csv");
+  REQUIRE(ts.size() == 2);
+  CHECK(ts[0].rfind("vehicle_id,seq,t,commanded1,", 0) == 0);
+  CHECK(ts[0].find(",e1,e2,") != std::string::npos);
+  CHECK(ts[1].rfind("1,5,0.01,10,", 0) == 0);
+  CHECK(ts[1].find(",8.3,") != std::string::npos);
+
+  // The new loop_overruns column comes from the description, beside the other timing columns.
+  const auto cs = lines(dir / "controller_status.csv");
+  REQUIRE(cs.size() == 2);
+  CHECK(cs[0].rfind("vehicle_id,seq,t,eta_err1,", 0) == 0);
+  const std::string tail = ",compute_time_ns,period_mean_ns,period_max_ns,period_jitter_ns,deadline_misses,"
+                           "stale_rejected,nonfinite_rejected,zero_thrust_failsafe,loop_overruns";
+  CHECK(cs[0].substr(cs[0].size() - tail.size()) == tail);
+  REQUIRE(cs[1].size() > 20);
+  CHECK(cs[1].substr(cs[1].size() - 20) == ",700,0,0,0,2,0,0,0,7");
+
+  const auto fc = lines(dir / "fault_command.csv");
+  REQUIRE(fc.size() == 2);
+  CHECK(fc[0] == "vehicle_id,event_id,thruster,kind,value,start_s,ramp_s,duration_s,period_s,announced,timeline_size");
+  CHECK(fc[1] == "1,2,3,effectiveness,0.83,20,0,0,1,1,2");
+
+  const auto hs = lines(dir / "health_status.csv");
+  REQUIRE(hs.size() == 3);
+  CHECK(hs[0] == "vehicle_id,seq,stamp_ns,controller_alive,plant_alive,faults_alive,deadline_misses,alarms,message,"
+                 "e_hat1,e_hat2,e_hat3,e_hat4,e_hat5,e_hat6,e_hat7,e_hat8");
+  // Commas and newlines in the message stay inside one cell; no Ê yet is empty, never a made-up 1.
+  CHECK(hs[1] == "1,9,0,0,0,0,0,16,position error 0.2 m; rising;fast,,,,,,,,");
+  CHECK(hs[2] == "1,9,0,0,0,0,0,16,position error 0.2 m; rising;fast,0.5,0.5,0.5,0.5,0.5,0.5,0.5,0.5");
+  std::filesystem::remove_all(dir);
+
+  const FaultSchedule sched = r.fault_schedule();
+  CHECK(sched.size() == 1);
+}
+
+TEST_CASE("Recorder rows join state, thruster status and controller status by simulated time", "[monitor][recorder]") {
+  Recorder r;
+  r.add(state(0.01, 1));
+  r.add(state(0.02, 2));
+  r.add(thrusters(0.01));
+  r.add(controller(0.01));
+  r.add(controller(0.02));  // no thruster status at 0.02: incomplete
+  auto failsafe = controller(0.03);
+  failsafe.timing.zero_thrust_failsafe = true;  // failsafe steps are not control steps of the run
+  r.add(failsafe);
+  std::size_t incomplete = 0;
+  const auto rows = r.rows(ReferenceParams{}, &incomplete);
+  REQUIRE(rows.size() == 1);
+  CHECK(incomplete == 1);
+  CHECK(rows[0].t == 0.01);
+  CHECK(rows[0].eta(2) == 3.0);
+  CHECK(rows[0].eta_err(0) == 0.01);
+  CHECK(rows[0].applied(0) == 8.3);
+  CHECK(rows[0].effectiveness(7) == 0.83);
+  CHECK(rows[0].beta_hat == 0.125);
+}
+
+TEST_CASE("Every described field has its CSV columns", "[monitor][recorder]") {
+  // By construction: a field added to the IDL and its description shows up in the recorder's file.
+  Recorder r;
+  r.add(controller(0.01));
+  const auto dir = temp_dir("fields");
+  r.write_topics(dir.string());
+  const auto cs = lines(dir / "controller_status.csv");
+  REQUIRE(!cs.empty());
+  std::size_t columns = 0;
+  dds::for_each_field<auv_msgs_ControllerStatus>([&](const auto& f) {
+    using W = typename std::decay_t<decltype(f)>::Wire;
+    columns += std::is_array_v<W> ? std::extent_v<W> : 1;
+    CHECK(cs[0].find(f.column()) != std::string::npos);
+  });
+  CHECK(static_cast<std::size_t>(std::count(cs[0].begin(), cs[0].end(), ',')) + 1 == columns);
+  CHECK(static_cast<std::size_t>(std::count(cs[1].begin(), cs[1].end(), ',')) + 1 == columns);
+  std::filesystem::remove_all(dir);
+}
