@@ -4,7 +4,7 @@
 
 #include <spdlog/fmt/fmt.h>
 
-#include "auv/dds/msg_fields.hpp"
+#include "auv/dds/conversion.hpp"
 #include "auv/node/runtime.hpp"
 
 namespace auv::tap {

@@ -77,6 +77,22 @@ std::string join(const std::set<std::string>& s) {
   return r.empty() ? std::string("-") : r;
 }
 
+// A tap reader of one topic and the waitset that wakes on its data and on its match/QoS statuses.
+template <class T>
+struct TopicTap {
+  TopicTap(const dds::DomainParticipant& p, const TopicInfo& info)
+      : topic(p, info.name), reader(p, topic, tap_reader_qos(writer_profile(info.id))), data(reader, DDS_ANY_STATE),
+        waitset(p) {
+    waitset.attach(data, kDataToken);
+    waitset.attach_status(reader, DDS_SUBSCRIPTION_MATCHED_STATUS | DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS,
+                          kStatusToken);
+  }
+  dds::Topic<T> topic;
+  dds::DataReader<T> reader;
+  dds::ReadCondition data;
+  dds::WaitSet waitset;
+};
+
 // One reader of the `list` command, type-erased: list only needs the handle for status queries.
 struct ListEntry {
   const TopicInfo* topic = nullptr;
@@ -168,13 +184,9 @@ int Tap::hz(TopicId topic, nanoseconds window, std::optional<nanoseconds> durati
 template <class T>
 int Tap::echo_typed(const TopicInfo& info, std::optional<std::uint64_t> count, std::optional<nanoseconds> duration,
                     nanoseconds timeout, std::FILE* out) {
-  dds::Topic<T> topic(participant_, info.name);
-  dds::DataReader<T> reader(participant_, topic, tap_reader_qos(writer_profile(info.id)));
-  dds::ReadCondition data(reader, DDS_ANY_STATE);
-  dds::WaitSet waitset(participant_);
-  waitset.attach(data, kDataToken);
-  waitset.attach_status(reader, DDS_SUBSCRIPTION_MATCHED_STATUS | DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS,
-                        kStatusToken);
+  TopicTap<T> tap(participant_, info);
+  auto& reader = tap.reader;
+  auto& waitset = tap.waitset;
 
   const auto until = deadline_after(duration);
   const auto first_by = Clock::now() + timeout;
@@ -224,13 +236,9 @@ int Tap::echo_typed(const TopicInfo& info, std::optional<std::uint64_t> count, s
 template <class T>
 int Tap::hz_typed(const TopicInfo& info, nanoseconds window, std::optional<nanoseconds> duration, bool source_time,
                   std::FILE* out) {
-  dds::Topic<T> topic(participant_, info.name);
-  dds::DataReader<T> reader(participant_, topic, tap_reader_qos(writer_profile(info.id)));
-  dds::ReadCondition data(reader, DDS_ANY_STATE);
-  dds::WaitSet waitset(participant_);
-  waitset.attach(data, kDataToken);
-  waitset.attach_status(reader, DDS_SUBSCRIPTION_MATCHED_STATUS | DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS,
-                        kStatusToken);
+  TopicTap<T> tap(participant_, info);
+  auto& reader = tap.reader;
+  auto& waitset = tap.waitset;
 
   RateMeter meter(window.count());
   // Reception time uses the monotonic clock; source timestamps are the writers' wall clock, so compare

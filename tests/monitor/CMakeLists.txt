@@ -1,7 +1,7 @@
 # Monitor tests: the health evaluator's thresholds and the recorder (pure logic, no DDS), and auv-tap's
 # formatting, `list` QoS from discovery and `echo` timeout (in-process DDS on domains 223-225: run in a netns).
 add_executable(monitor_tests
-  test_main.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/../dds/test_main.cpp  # the DDS tests' main: loopback configuration
   test_health_evaluator.cpp
   test_recorder.cpp
   test_tap.cpp

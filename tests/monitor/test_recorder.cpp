@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "auv/dds/msg_fields.hpp"
+#include "auv/dds/conversion.hpp"
 #include "recorder.hpp"
 
 using namespace auv;

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "auv/dds/dds.hpp"
-#include "auv/dds/msg_fields.hpp"
+#include "auv/dds/conversion.hpp"
 #include "sample_format.hpp"
 #include "tap.hpp"
 

@@ -1,9 +1,9 @@
 #pragma once
-/// The one description of every IDL type (idl/auv_msgs.idl): per field its IDL name, its member in the
-/// generated struct, where it lives in the core sample (conversion.hpp), its unit and its validator.
+/// The core sample of every IDL type (idl/auv_msgs.idl) and its one description: per field its IDL name,
+/// its member in the generated struct, where it lives in the core sample, its unit and its validator.
 /// The kind (scalar, array, enum, string) follows from the member's type. This table drives
 /// from_msg/to_msg (conversion.cpp), the recorder's topics/*.csv columns and values, and auv-tap
-/// echo's lines: adding a field to a message touches the IDL and this file.
+/// echo's lines: adding a field to a message touches the IDL and this file (its sample struct and its line).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -15,10 +15,101 @@
 #include <type_traits>
 #include <utility>
 
+#include "auv/core/controller.hpp"
+#include "auv/core/faults.hpp"
 #include "auv/core/scenario.hpp"
-#include "auv/dds/conversion.hpp"
+#include "auv/core/types.hpp"
+#include "auv_msgs.h"
 
 namespace auv::dds {
+
+// ---- the core samples ------------------------------------------------------------------------
+
+/// A VehicleState sample: header plus the core state (state.t = sim_time).
+struct StateSample {
+  std::int32_t vehicle_id = 0;  ///< key
+  std::uint64_t seq = 0;        ///< sample counter
+  std::int64_t stamp_ns = 0;    ///< wall clock at publication
+  VehicleState state;           ///< η, ν, t
+};
+
+/// A ThrusterCommand sample.
+struct CommandSample {
+  std::int32_t vehicle_id = 0;                 ///< key
+  std::uint64_t seq = 0;                       ///< sample counter
+  std::uint64_t state_seq = 0;                 ///< the state this answers
+  Vec8 u = Vec8::Zero();                       ///< command (N)
+  std::array<bool, kThrusters> saturated{};    ///< clipped thrusters
+  ControllerMode mode = ControllerMode::kApism;  ///< law that produced it
+  ControlStatus status = ControlStatus::kOk;   ///< kOk or why u is zero
+};
+
+/// A ThrusterStatus sample.
+struct ThrusterStatusSample {
+  std::int32_t vehicle_id = 0;               ///< key
+  std::uint64_t seq = 0;                     ///< sample counter
+  double sim_time = 0.0;                     ///< simulated time (s)
+  Vec8 commanded = Vec8::Zero();             ///< N
+  Vec8 applied = Vec8::Zero();               ///< N
+  Vec8 effectiveness = Vec8::Ones();         ///< true e_i in [0, 1]
+  bool failsafe = false;                     ///< plant applied zero thrust
+};
+
+/// A FaultCommand sample: instance key (vehicle_id, event_id) plus the core event.
+struct FaultSample {
+  std::int32_t vehicle_id = 0;  ///< key
+  std::int32_t event_id = 0;    ///< key
+  std::int32_t timeline_size = 0;  ///< events in its timeline (an ad hoc event is a timeline of one)
+  FaultEvent event;             ///< the event
+};
+
+/// Timing and rejection counters of the control loop (plain numbers, no DDS).
+struct ControllerTiming {
+  std::int64_t compute_time_ns = 0;     ///< last step's compute time
+  std::int64_t period_mean_ns = 0;      ///< mean loop period
+  std::int64_t period_max_ns = 0;       ///< longest loop period
+  std::int64_t period_jitter_ns = 0;    ///< period standard deviation
+  std::uint64_t deadline_misses = 0;    ///< state deadline misses seen
+  std::uint64_t stale_rejected = 0;     ///< states rejected as stale/out of order
+  std::uint64_t nonfinite_rejected = 0; ///< samples rejected by from_msg
+  std::uint64_t loop_overruns = 0;      ///< loop periods the controller overran (not DDS deadline misses)
+  bool zero_thrust_failsafe = false;    ///< controller is commanding zero thrust
+};
+
+/// A ControllerStatus sample.
+struct ControllerStatusSample {
+  std::int32_t vehicle_id = 0;  ///< key
+  std::uint64_t seq = 0;        ///< sample counter
+  double sim_time = 0.0;        ///< simulated time of the step (s)
+  Vec6 eta_err = Vec6::Zero();  ///< η̃
+  Vec6 nu_err = Vec6::Zero();   ///< ν̃
+  Vec6 s = Vec6::Zero();        ///< sliding variable
+  double beta_hat = 0.0;        ///< β̂
+  Vec6 tau_model = Vec6::Zero();   ///< τ1
+  Vec6 tau_pi = Vec6::Zero();      ///< τ2
+  Vec6 tau_switch = Vec6::Zero();  ///< τ3
+  Vec6 tau_nn = Vec6::Zero();      ///< τ4
+  Vec6 tau_reach = Vec6::Zero();   ///< τ5
+  ControllerTiming timing;         ///< loop timing
+};
+
+/// A HealthStatus sample.
+struct HealthSample {
+  std::int32_t vehicle_id = 0;         ///< key
+  std::uint64_t seq = 0;               ///< sample counter
+  std::int64_t stamp_ns = 0;           ///< wall clock at publication
+  bool controller_alive = false;       ///< controller writers alive
+  bool plant_alive = false;            ///< plant writers alive
+  bool faults_alive = false;           ///< fault injector alive
+  std::uint64_t deadline_misses = 0;   ///< total deadline misses seen by the monitor
+  std::uint32_t alarms = 0;            ///< HealthAlarm bits
+  std::string message;                 ///< human-readable, truncated to 128 chars on the wire
+  std::optional<Vec8> effectiveness_estimate;  ///< Ê when the monitor has one
+};
+
+/// Most characters HealthStatus.message carries.
+inline constexpr std::size_t kHealthMessageMax = 128;
+
 
 // ---- enums: the names, once ------------------------------------------------------------------
 

@@ -14,7 +14,7 @@
 namespace auv::dds {
 
 /// Where refused samples go: counted in *count and warned about at most once per limiter interval
-/// ("<what>: refused a sample: <reason> (<n> more held back)"). Holds references: the node owns both.
+/// ("rejected a <what>: <reason> (<n> more held back)"). Holds references: the node owns both.
 struct RejectCounter {
   std::uint64_t& count;        ///< refused samples so far
   node::RateLimiter& limiter;  ///< rate of the warning
@@ -23,7 +23,7 @@ struct RejectCounter {
   template <class Msg>
   void operator()(const Msg&, const std::string& why) const {
     ++count;
-    if (limiter.allow()) spdlog::warn("{}: refused a sample: {} ({} more held back)", what, why, limiter.suppressed());
+    if (limiter.allow()) spdlog::warn("rejected a {}: {} ({} more held back)", what, why, limiter.suppressed());
   }
 };
 
