@@ -43,11 +43,18 @@ dds::StateSample state(double t, std::uint64_t seq) {
   return s;
 }
 
-dds::ControllerStatusSample controller(double t) {
-  dds::ControllerStatusSample s;
+// A sample of vehicle 1 with a counter and a simulated time.
+template <class S>
+S stamped(std::uint64_t seq, double t) {
+  S s;
   s.vehicle_id = 1;
-  s.seq = 4;
+  s.seq = seq;
   s.sim_time = t;
+  return s;
+}
+
+dds::ControllerStatusSample controller(double t) {
+  auto s = stamped<dds::ControllerStatusSample>(4, t);
   s.eta_err << 0.01, 0, 0, 0, 0, 0;
   s.beta_hat = 0.125;
   s.timing.compute_time_ns = 700;
@@ -57,10 +64,7 @@ dds::ControllerStatusSample controller(double t) {
 }
 
 dds::ThrusterStatusSample thrusters(double t) {
-  dds::ThrusterStatusSample s;
-  s.vehicle_id = 1;
-  s.seq = 5;
-  s.sim_time = t;
+  auto s = stamped<dds::ThrusterStatusSample>(5, t);
   s.commanded.setConstant(10.0);
   s.applied.setConstant(8.3);
   s.effectiveness.setConstant(0.83);

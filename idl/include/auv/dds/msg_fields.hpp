@@ -256,17 +256,32 @@ struct MsgDesc;
 
 #define AUV_CORE(expr) [](auto& s) -> auto& { return expr; }
 
+/// The key every type carries: vehicle_id (shown as vid).
+template <class Msg>
+constexpr auto vehicle_id_field() {
+  return field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid");
+}
+/// The per-writer sample counter of the periodic types.
+template <class Msg>
+constexpr auto seq_field() {
+  return field("seq", &Msg::seq, AUV_CORE(s.seq));
+}
+
+/// Opens the description of auv_msgs_<T>: core sample S, recorder file F; the body that follows is fields().
+#define AUV_DESCRIBE(T, S, F)                  \
+  template <>                                  \
+  struct MsgDesc<auv_msgs_##T> {               \
+    using Msg = auv_msgs_##T;                  \
+    using Sample = S;                          \
+    static constexpr const char* kName = #T;   \
+    static constexpr const char* kCsvFile = F; \
+    static constexpr auto fields()
+
 /// Plant → controller, monitor.
-template <>
-struct MsgDesc<auv_msgs_VehicleState> {
-  using Msg = auv_msgs_VehicleState;
-  using Sample = StateSample;
-  static constexpr const char* kName = "VehicleState";
-  static constexpr const char* kCsvFile = "vehicle_state.csv";
-  static constexpr auto fields() {
+AUV_DESCRIBE(VehicleState, StateSample, "vehicle_state.csv") {
     return std::make_tuple(
-        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
-        field("seq", &Msg::seq, AUV_CORE(s.seq)),
+        vehicle_id_field<Msg>(),
+        seq_field<Msg>(),
         field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge),
         field("sim_time", &Msg::sim_time, AUV_CORE(s.state.t)).u("s").finite().col("t").label("t"),
         field("eta", &Msg::eta, AUV_CORE(s.state.eta)).u("m, rad").finite().col("eta", kPoseNames),
@@ -275,16 +290,10 @@ struct MsgDesc<auv_msgs_VehicleState> {
 };
 
 /// Controller → plant.
-template <>
-struct MsgDesc<auv_msgs_ThrusterCommand> {
-  using Msg = auv_msgs_ThrusterCommand;
-  using Sample = CommandSample;
-  static constexpr const char* kName = "ThrusterCommand";
-  static constexpr const char* kCsvFile = "thruster_command.csv";
-  static constexpr auto fields() {
+AUV_DESCRIBE(ThrusterCommand, CommandSample, "thruster_command.csv") {
     return std::make_tuple(
-        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
-        field("seq", &Msg::seq, AUV_CORE(s.seq)),
+        vehicle_id_field<Msg>(),
+        seq_field<Msg>(),
         field("state_seq", &Msg::state_seq, AUV_CORE(s.state_seq)),
         field("u", &Msg::u, AUV_CORE(s.u)).u("N").finite(),
         field("saturated", &Msg::saturated, AUV_CORE(s.saturated)).label("sat"),
@@ -294,16 +303,10 @@ struct MsgDesc<auv_msgs_ThrusterCommand> {
 };
 
 /// Plant → monitor (and an active controller).
-template <>
-struct MsgDesc<auv_msgs_ThrusterStatus> {
-  using Msg = auv_msgs_ThrusterStatus;
-  using Sample = ThrusterStatusSample;
-  static constexpr const char* kName = "ThrusterStatus";
-  static constexpr const char* kCsvFile = "thruster_status.csv";
-  static constexpr auto fields() {
+AUV_DESCRIBE(ThrusterStatus, ThrusterStatusSample, "thruster_status.csv") {
     return std::make_tuple(
-        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
-        field("seq", &Msg::seq, AUV_CORE(s.seq)),
+        vehicle_id_field<Msg>(),
+        seq_field<Msg>(),
         field("sim_time", &Msg::sim_time, AUV_CORE(s.sim_time)).u("s").finite().col("t").label("t"),
         field("commanded", &Msg::commanded, AUV_CORE(s.commanded)).u("N").finite().label("cmd"),
         field("applied", &Msg::applied, AUV_CORE(s.applied)).u("N").finite(),
@@ -313,15 +316,9 @@ struct MsgDesc<auv_msgs_ThrusterStatus> {
 };
 
 /// Faults → plant, monitor. Whole-event rules (fault_event_is_valid) are checked after the fields.
-template <>
-struct MsgDesc<auv_msgs_FaultCommand> {
-  using Msg = auv_msgs_FaultCommand;
-  using Sample = FaultSample;
-  static constexpr const char* kName = "FaultCommand";
-  static constexpr const char* kCsvFile = "fault_command.csv";
-  static constexpr auto fields() {
+AUV_DESCRIBE(FaultCommand, FaultSample, "fault_command.csv") {
     return std::make_tuple(
-        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
+        vehicle_id_field<Msg>(),
         field("event_id", &Msg::event_id, AUV_CORE(s.event_id)).label("event").out_of(&Msg::timeline_size),
         field("thruster", &Msg::thruster, AUV_CORE(s.event.thruster))
             .range(kAllThrusters, kThrusters)
@@ -338,16 +335,10 @@ struct MsgDesc<auv_msgs_FaultCommand> {
 };
 
 /// Controller → monitor.
-template <>
-struct MsgDesc<auv_msgs_ControllerStatus> {
-  using Msg = auv_msgs_ControllerStatus;
-  using Sample = ControllerStatusSample;
-  static constexpr const char* kName = "ControllerStatus";
-  static constexpr const char* kCsvFile = "controller_status.csv";
-  static constexpr auto fields() {
+AUV_DESCRIBE(ControllerStatus, ControllerStatusSample, "controller_status.csv") {
     return std::make_tuple(
-        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
-        field("seq", &Msg::seq, AUV_CORE(s.seq)),
+        vehicle_id_field<Msg>(),
+        seq_field<Msg>(),
         field("sim_time", &Msg::sim_time, AUV_CORE(s.sim_time)).u("s").finite().col("t").label("t"),
         field("eta_err", &Msg::eta_err, AUV_CORE(s.eta_err)).u("m, rad").finite(),
         field("nu_err", &Msg::nu_err, AUV_CORE(s.nu_err)).u("m/s, rad/s").finite(),
@@ -371,16 +362,10 @@ struct MsgDesc<auv_msgs_ControllerStatus> {
 };
 
 /// Monitor → controller, people.
-template <>
-struct MsgDesc<auv_msgs_HealthStatus> {
-  using Msg = auv_msgs_HealthStatus;
-  using Sample = HealthSample;
-  static constexpr const char* kName = "HealthStatus";
-  static constexpr const char* kCsvFile = "health_status.csv";
-  static constexpr auto fields() {
+AUV_DESCRIBE(HealthStatus, HealthSample, "health_status.csv") {
     return std::make_tuple(
-        field("vehicle_id", &Msg::vehicle_id, AUV_CORE(s.vehicle_id)).label("vid"),
-        field("seq", &Msg::seq, AUV_CORE(s.seq)),
+        vehicle_id_field<Msg>(),
+        seq_field<Msg>(),
         field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge),
         field("controller_alive", &Msg::controller_alive, AUV_CORE(s.controller_alive)),
         field("plant_alive", &Msg::plant_alive, AUV_CORE(s.plant_alive)),
@@ -396,6 +381,7 @@ struct MsgDesc<auv_msgs_HealthStatus> {
   }
 };
 
+#undef AUV_DESCRIBE
 #undef AUV_CORE
 
 /// Calls fn(field) for every field of Msg, in IDL order.
