@@ -201,7 +201,9 @@ TEST_CASE("ControllerStatus from ControlOutput and timing, NaN rejected", "[dds]
   timing.compute_time_ns = 12000;
   timing.deadline_misses = 2;
   timing.zero_thrust_failsafe = true;
+  timing.loop_overruns = 4;  // loop periods overrun: its own field, not the deadline misses
   auto m = to_status_msg(out, timing, 1, 77, 3.25);
+  CHECK(m.loop_overruns == 4);
   CHECK(m.seq == 77);
   CHECK(m.sim_time == 3.25);
   CHECK(m.compute_time_ns == 12000);
@@ -211,6 +213,7 @@ TEST_CASE("ControllerStatus from ControlOutput and timing, NaN rejected", "[dds]
   CHECK(back->eta_err == out.eta_err);
   CHECK(back->tau_reach == out.tau_reach);
   CHECK(back->timing.deadline_misses == 2);
+  CHECK(back->timing.loop_overruns == 4);
 
   auto bad = m;
   bad.beta_hat = kNan;
@@ -220,7 +223,23 @@ TEST_CASE("ControllerStatus from ControlOutput and timing, NaN rejected", "[dds]
   CHECK_FALSE(from_msg(bad));
   bad = m;
   bad.period_max_ns = -1;
-  CHECK_FALSE(from_msg(bad));
+  std::string why;
+  CHECK_FALSE(from_msg(bad, &why));
+  CHECK(why == "ControllerStatus: period_max_ns is negative");  // the field is named, not "a number"
+}
+
+TEST_CASE("Enum names are written once and every IDL value has one", "[dds][conversion]") {
+  CHECK(std::string(EnumNames<auv::ControlStatus>::name(auv::ControlStatus::kNoFreshState)) == "no-fresh-state");
+  CHECK(std::string(EnumNames<auv::FaultKind>::name(auv::FaultKind::kStuck)) == auv::to_string(auv::FaultKind::kStuck));
+  CHECK(alarm_names(kAlarmPlantLost | kAlarmFailsafe) == "plant-lost,failsafe");
+  CHECK(alarm_names(0).empty());
+  for (int i = 0; i < kAlarmCount; ++i) CHECK(alarm_names(1u << i) == kAlarmNames[i]);
+  // An out-of-range status is refused by the table's enum check, naming the field.
+  auto m = to_command_msg(auv::ControlOutput{}, auv::ControllerMode::kApism, 1, 1, 1);
+  set_raw(m.status, EnumNames<auv::ControlStatus>::kCount);
+  std::string why;
+  CHECK_FALSE(from_msg(m, &why));
+  CHECK(why == "ThrusterCommand: unknown status 5");
 }
 
 TEST_CASE("HealthStatus: message bounded, effectiveness estimate validated", "[dds][conversion]") {

@@ -4,10 +4,13 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
+#include <vector>
 #include <set>
 #include <stdexcept>
 
 #include "auv/dds/conversion.hpp"
+#include "auv/dds/take_valid.hpp"
 #include "auv/io/config.hpp"
 #include "test_support.hpp"
 
@@ -216,4 +219,49 @@ TEST_CASE("The periodic topics' deadline is the configuration's stack.deadline_p
     CHECK(deadline == expected);
   }
   CHECK(expected == DDS_MSECS(50));  // 5 periods at 100 Hz, not the 3 the QoS layer once assumed
+}
+
+TEST_CASE("take_valid hands on valid samples, counts and refuses the rest", "[dds]") {
+  const auto domain = domain_for(9);
+  DomainParticipant pub(domain);
+  DomainParticipant sub(domain);
+  Topic<auv_msgs_VehicleState> pt(pub, kVehicleStateTopic);
+  Topic<auv_msgs_VehicleState> st(sub, kVehicleStateTopic);
+  Qos keep_all = vehicle_state_qos(1s);
+  keep_all.keep_all();  // every sample reaches the reader: the counts are exact
+  DataWriter<auv_msgs_VehicleState> writer(pub, pt, keep_all);
+  DataReader<auv_msgs_VehicleState> reader(sub, st, keep_all);
+  REQUIRE(writer.wait_for_readers(1, 10s));
+  REQUIRE(reader.wait_for_writers(1, 10s));
+
+  auto bad = state_msg(1, 2);
+  bad.nu[4] = std::numeric_limits<double>::quiet_NaN();
+  writer.write_or_throw(state_msg(1, 1));
+  writer.write_or_throw(bad);
+  writer.write_or_throw(state_msg(1, 3));
+
+  std::vector<std::uint64_t> valid;
+  std::vector<std::uint64_t> raw_seen;
+  std::uint64_t rejected = 0;
+  auv::node::RateLimiter limiter;
+  std::string last_reason;
+  REQUIRE(wait_until(
+      [&] {
+        take_valid(
+            reader,
+            [&](const StateSample& s, const auv_msgs_VehicleState& m) {
+              valid.push_back(s.seq);
+              raw_seen.push_back(m.seq);
+            },
+            [&](const auv_msgs_VehicleState& m, const std::string& why) {
+              RejectCounter{rejected, limiter, "state"}(m, why);
+              last_reason = why;
+            });
+        return valid.size() + rejected >= 3;
+      },
+      10000ms));
+  CHECK(valid == std::vector<std::uint64_t>{1, 3});
+  CHECK(raw_seen == valid);
+  CHECK(rejected == 1);
+  CHECK(last_reason == "VehicleState: nu is not finite");
 }
