@@ -63,11 +63,20 @@ std::optional<auv_msgs_FaultCommand> to_msg(const FaultSample& s, std::string* r
 
 // ---- the nodes' conveniences ------------------------------------------------------------------------
 
-auv_msgs_VehicleState to_msg(const VehicleState& state, std::int32_t vehicle_id, std::uint64_t seq,
-                             std::int64_t stamp_ns) {
-  StateSample s;
+namespace {
+// A sample of type S with its key and counter set.
+template <class S>
+S with_header(std::int32_t vehicle_id, std::uint64_t seq) {
+  S s;
   s.vehicle_id = vehicle_id;
   s.seq = seq;
+  return s;
+}
+}  // namespace
+
+auv_msgs_VehicleState to_msg(const VehicleState& state, std::int32_t vehicle_id, std::uint64_t seq,
+                             std::int64_t stamp_ns) {
+  auto s = with_header<StateSample>(vehicle_id, seq);
   s.stamp_ns = stamp_ns;
   s.state = state;
   return to_msg(s);
@@ -75,9 +84,7 @@ auv_msgs_VehicleState to_msg(const VehicleState& state, std::int32_t vehicle_id,
 
 auv_msgs_ThrusterCommand to_command_msg(const ControlOutput& out, ControllerMode mode, std::int32_t vehicle_id,
                                         std::uint64_t seq, std::uint64_t state_seq) {
-  CommandSample s;
-  s.vehicle_id = vehicle_id;
-  s.seq = seq;
+  auto s = with_header<CommandSample>(vehicle_id, seq);
   s.state_seq = state_seq;
   s.u = out.u;
   s.saturated = out.clipped;
@@ -88,9 +95,7 @@ auv_msgs_ThrusterCommand to_command_msg(const ControlOutput& out, ControllerMode
 
 auv_msgs_ControllerStatus to_status_msg(const ControlOutput& out, const ControllerTiming& timing,
                                         std::int32_t vehicle_id, std::uint64_t seq, double sim_time) {
-  ControllerStatusSample s;
-  s.vehicle_id = vehicle_id;
-  s.seq = seq;
+  auto s = with_header<ControllerStatusSample>(vehicle_id, seq);
   s.sim_time = sim_time;
   s.eta_err = out.eta_err;
   s.nu_err = out.nu_err;

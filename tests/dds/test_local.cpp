@@ -30,6 +30,20 @@ auv_msgs_VehicleState state_msg(std::int32_t vehicle, std::uint64_t seq) {
 }
 }  // namespace
 
+// A VehicleState writer and reader with qos on two participants of one domain, matched.
+struct StateLink {
+  StateLink(dds_domainid_t domain, const Qos& qos)
+      : pub(domain), sub(domain), pt(pub, kVehicleStateTopic), st(sub, kVehicleStateTopic), writer(pub, pt, qos),
+        reader(sub, st, qos) {
+    REQUIRE(writer.wait_for_readers(1, 10s));
+    REQUIRE(reader.wait_for_writers(1, 10s));
+  }
+  DomainParticipant pub, sub;
+  Topic<auv_msgs_VehicleState> pt, st;
+  DataWriter<auv_msgs_VehicleState> writer;
+  DataReader<auv_msgs_VehicleState> reader;
+};
+
 TEST_CASE("Qos builder copies deeply and profiles hold their policies", "[dds][qos]") {
   Qos a;
   a.reliable().keep_last(1);
@@ -84,15 +98,10 @@ TEST_CASE("Setup failures throw with the DDS return code", "[dds]") {
 }
 
 TEST_CASE("Two participants exchange keyed samples, waitset, read condition, disposal", "[dds]") {
-  const auto domain = domain_for(0);
-  DomainParticipant pub(domain);
-  DomainParticipant sub(domain);
-  Topic<auv_msgs_VehicleState> pt(pub, kVehicleStateTopic);
-  Topic<auv_msgs_VehicleState> st(sub, kVehicleStateTopic);
-  DataWriter<auv_msgs_VehicleState> writer(pub, pt, vehicle_state_qos(1s));
-  DataReader<auv_msgs_VehicleState> reader(sub, st, vehicle_state_qos(1s));
-  REQUIRE(writer.wait_for_readers(1, 10s));
-  REQUIRE(reader.wait_for_writers(1, 10s));
+  StateLink link(domain_for(0), vehicle_state_qos(1s));
+  DomainParticipant& sub = link.sub;
+  auto& writer = link.writer;
+  auto& reader = link.reader;
 
   WaitSet ws(sub);
   ReadCondition unread(reader, DDS_NOT_READ_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ANY_INSTANCE_STATE);
@@ -222,17 +231,11 @@ TEST_CASE("The periodic topics' deadline is the configuration's stack.deadline_p
 }
 
 TEST_CASE("take_valid hands on valid samples, counts and refuses the rest", "[dds]") {
-  const auto domain = domain_for(9);
-  DomainParticipant pub(domain);
-  DomainParticipant sub(domain);
-  Topic<auv_msgs_VehicleState> pt(pub, kVehicleStateTopic);
-  Topic<auv_msgs_VehicleState> st(sub, kVehicleStateTopic);
   Qos keep_all = vehicle_state_qos(1s);
   keep_all.keep_all();  // every sample reaches the reader: the counts are exact
-  DataWriter<auv_msgs_VehicleState> writer(pub, pt, keep_all);
-  DataReader<auv_msgs_VehicleState> reader(sub, st, keep_all);
-  REQUIRE(writer.wait_for_readers(1, 10s));
-  REQUIRE(reader.wait_for_writers(1, 10s));
+  StateLink link(domain_for(9), keep_all);
+  auto& writer = link.writer;
+  auto& reader = link.reader;
 
   auto bad = state_msg(1, 2);
   bad.nu[4] = std::numeric_limits<double>::quiet_NaN();
