@@ -245,6 +245,7 @@ TEST_CASE("take_valid hands on valid samples, counts and refuses the rest", "[dd
 
   std::vector<std::uint64_t> valid;
   std::vector<std::uint64_t> raw_seen;
+  std::set<dds_instance_handle_t> writers;  // for per-writer sequences
   std::uint64_t rejected = 0;
   auv::node::RateLimiter limiter;
   std::string last_reason;
@@ -252,9 +253,10 @@ TEST_CASE("take_valid hands on valid samples, counts and refuses the rest", "[dd
       [&] {
         take_valid(
             reader,
-            [&](const StateSample& s, const auv_msgs_VehicleState& m) {
+            [&](const StateSample& s, const auv_msgs_VehicleState& m, const dds_sample_info_t& info) {
               valid.push_back(s.seq);
               raw_seen.push_back(m.seq);
+              writers.insert(info.publication_handle);
             },
             [&](const auv_msgs_VehicleState& m, const std::string& why) {
               RejectCounter{rejected, limiter, "state"}(m, why);
@@ -265,6 +267,8 @@ TEST_CASE("take_valid hands on valid samples, counts and refuses the rest", "[dd
       10000ms));
   CHECK(valid == std::vector<std::uint64_t>{1, 3});
   CHECK(raw_seen == valid);
+  CHECK(writers.size() == 1);
+  CHECK(*writers.begin() != 0);
   CHECK(rejected == 1);
   CHECK(last_reason == "VehicleState: nu is not finite");
 }

@@ -29,21 +29,27 @@ struct RejectCounter {
 
 /// Takes every available sample of reader and converts it with from_msg (conversion.hpp). A valid one
 /// goes to on_valid(const Sample&) — or on_valid(const Sample&, const Msg&) when the raw sample is wanted
-/// too; a refused one to on_reject(const Msg&, const std::string& reason) (e.g. a RejectCounter) and never
+/// too, or on_valid(const Sample&, const Msg&, const dds_sample_info_t&) for the writer's publication_handle
+/// (per-writer sequences); a refused one to on_reject(const Msg&, const std::string& reason) (e.g. a RejectCounter) and never
 /// further. Returns the number of valid samples. Throws what take_each throws (a DDS error).
 template <class Msg, class OnValid, class OnReject>
 std::size_t take_valid(DataReader<Msg>& reader, OnValid&& on_valid, OnReject&& on_reject) {
   std::size_t valid = 0;
   std::string why;
-  reader.take_each([&](const Msg& m, const dds_sample_info_t&) {
+  reader.take_each([&](const Msg& m, const dds_sample_info_t& info) {
     const auto s = from_msg(m, &why);
     if (!s) {
       on_reject(m, why);
       return;
     }
     ++valid;
-    if constexpr (std::is_invocable_v<OnValid&, const decltype(*s)&, const Msg&>) on_valid(*s, m);
-    else on_valid(*s);
+    using Sample = std::decay_t<decltype(*s)>;
+    if constexpr (std::is_invocable_v<OnValid&, const Sample&, const Msg&, const dds_sample_info_t&>)
+      on_valid(*s, m, info);
+    else if constexpr (std::is_invocable_v<OnValid&, const Sample&, const Msg&>)
+      on_valid(*s, m);
+    else
+      on_valid(*s);
   });
   return valid;
 }
