@@ -1,5 +1,5 @@
 # Tests mirror the modules: core (math), io (config, run folder, auv-sim CLI), scenario (closed-loop
-# runs), dds (the C++ layer across processes), faults (timeline), controller (the DDS-free loop and a
+# runs), dds (the C++ layer across processes), faults (timeline), monitor (recorder, health, tap), controller (the DDS-free loop and a
 # restarted plant), stack (the four processes), deploy (launcher, tools, README lines), report.
 add_subdirectory(core)
 add_subdirectory(io)
@@ -7,6 +7,7 @@ add_subdirectory(report)
 if(TARGET auv_dds)
   add_subdirectory(dds)
   add_subdirectory(faults)
+  add_subdirectory(monitor)
   add_subdirectory(stack)
   add_subdirectory(controller)
   add_subdirectory(deploy)

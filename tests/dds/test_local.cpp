@@ -3,10 +3,15 @@
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <cmath>
+#include <limits>
+#include <vector>
 #include <set>
 #include <stdexcept>
 
 #include "auv/dds/conversion.hpp"
+#include "auv/dds/take_valid.hpp"
+#include "auv/io/config.hpp"
 #include "test_support.hpp"
 
 using namespace std::chrono_literals;
@@ -25,6 +30,20 @@ auv_msgs_VehicleState state_msg(std::int32_t vehicle, std::uint64_t seq) {
 }
 }  // namespace
 
+// A VehicleState writer and reader with qos on two participants of one domain, matched.
+struct StateLink {
+  StateLink(dds_domainid_t domain, const Qos& qos)
+      : pub(domain), sub(domain), pt(pub, kVehicleStateTopic), st(sub, kVehicleStateTopic), writer(pub, pt, qos),
+        reader(sub, st, qos) {
+    REQUIRE(writer.wait_for_readers(1, 10s));
+    REQUIRE(reader.wait_for_writers(1, 10s));
+  }
+  DomainParticipant pub, sub;
+  Topic<auv_msgs_VehicleState> pt, st;
+  DataWriter<auv_msgs_VehicleState> writer;
+  DataReader<auv_msgs_VehicleState> reader;
+};
+
 TEST_CASE("Qos builder copies deeply and profiles hold their policies", "[dds][qos]") {
   Qos a;
   a.reliable().keep_last(1);
@@ -41,7 +60,7 @@ TEST_CASE("Qos builder copies deeply and profiles hold their policies", "[dds][q
   b.keep_all();  // a moved-from builder is usable again
   CHECK(b.get() != nullptr);
 
-  const Qos cmd = thruster_command_qos();
+  const Qos cmd = thruster_command_qos(30ms);
   dds_liveliness_kind_t lk{};
   dds_duration_t lease = 0;
   REQUIRE(dds_qget_liveliness(cmd.get(), &lk, &lease));
@@ -63,7 +82,7 @@ TEST_CASE("Qos builder copies deeply and profiles hold their policies", "[dds][q
   REQUIRE(dds_qget_reliability(health_status_qos().get(), &kind, &blocking));
   CHECK(kind == DDS_RELIABILITY_RELIABLE);
   CHECK(deadline_for(10ms, 3) == 30ms);
-  CHECK_THROWS(deadline_for(0ms));
+  CHECK_THROWS(deadline_for(0ms, 3));
 }
 
 TEST_CASE("Setup failures throw with the DDS return code", "[dds]") {
@@ -79,15 +98,10 @@ TEST_CASE("Setup failures throw with the DDS return code", "[dds]") {
 }
 
 TEST_CASE("Two participants exchange keyed samples, waitset, read condition, disposal", "[dds]") {
-  const auto domain = domain_for(0);
-  DomainParticipant pub(domain);
-  DomainParticipant sub(domain);
-  Topic<auv_msgs_VehicleState> pt(pub, kVehicleStateTopic);
-  Topic<auv_msgs_VehicleState> st(sub, kVehicleStateTopic);
-  DataWriter<auv_msgs_VehicleState> writer(pub, pt, vehicle_state_qos(1s));
-  DataReader<auv_msgs_VehicleState> reader(sub, st, vehicle_state_qos(1s));
-  REQUIRE(writer.wait_for_readers(1, 10s));
-  REQUIRE(reader.wait_for_writers(1, 10s));
+  StateLink link(domain_for(0), vehicle_state_qos(1s));
+  DomainParticipant& sub = link.sub;
+  auto& writer = link.writer;
+  auto& reader = link.reader;
 
   WaitSet ws(sub);
   ReadCondition unread(reader, DDS_NOT_READ_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ANY_INSTANCE_STATE);
@@ -201,4 +215,60 @@ TEST_CASE("Reliable reader vs best-effort writer is requested_incompatible_qos",
   DataReader<auv_msgs_VehicleState> be_reader(sub, st, best_effort);
   DataWriter<auv_msgs_VehicleState> rel_writer(pub, pt, reliable);
   CHECK(be_reader.wait_for_writers(2, 10s));  // both writers: best-effort and reliable
+}
+
+TEST_CASE("The periodic topics' deadline is the configuration's stack.deadline_periods, the only default", "[dds]") {
+  const auv::io::StackParams stack;  // the one default (5 periods)
+  const double rate_hz = 100.0;
+  const StackProfiles p(rate_hz, stack.deadline_periods, stack.liveliness_lease_s);
+  const auto expected = static_cast<dds_duration_t>(std::llround(stack.deadline_periods * 1e9 / rate_hz));
+  for (const Qos* q : {&p.state, &p.command, &p.thruster_status, &p.controller_status}) {
+    dds_duration_t deadline = 0;
+    REQUIRE(dds_qget_deadline(q->get(), &deadline));
+    CHECK(deadline == expected);
+  }
+  CHECK(expected == DDS_MSECS(50));  // 5 periods at 100 Hz, not the 3 the QoS layer once assumed
+}
+
+TEST_CASE("take_valid hands on valid samples, counts and refuses the rest", "[dds]") {
+  Qos keep_all = vehicle_state_qos(1s);
+  keep_all.keep_all();  // every sample reaches the reader: the counts are exact
+  StateLink link(domain_for(9), keep_all);
+  auto& writer = link.writer;
+  auto& reader = link.reader;
+
+  auto bad = state_msg(1, 2);
+  bad.nu[4] = std::numeric_limits<double>::quiet_NaN();
+  writer.write_or_throw(state_msg(1, 1));
+  writer.write_or_throw(bad);
+  writer.write_or_throw(state_msg(1, 3));
+
+  std::vector<std::uint64_t> valid;
+  std::vector<std::uint64_t> raw_seen;
+  std::set<dds_instance_handle_t> writers;  // for per-writer sequences
+  std::uint64_t rejected = 0;
+  auv::node::RateLimiter limiter;
+  std::string last_reason;
+  REQUIRE(wait_until(
+      [&] {
+        take_valid(
+            reader,
+            [&](const StateSample& s, const auv_msgs_VehicleState& m, const dds_sample_info_t& info) {
+              valid.push_back(s.seq);
+              raw_seen.push_back(m.seq);
+              writers.insert(info.publication_handle);
+            },
+            [&](const auv_msgs_VehicleState& m, const std::string& why) {
+              RejectCounter{rejected, limiter, "state"}(m, why);
+              last_reason = why;
+            });
+        return valid.size() + rejected >= 3;
+      },
+      10000ms));
+  CHECK(valid == std::vector<std::uint64_t>{1, 3});
+  CHECK(raw_seen == valid);
+  CHECK(writers.size() == 1);
+  CHECK(*writers.begin() != 0);
+  CHECK(rejected == 1);
+  CHECK(last_reason == "VehicleState: nu is not finite");
 }
