@@ -92,6 +92,8 @@ class ControlLoop {
 
   /// Counts a sample the node's validation refused (non-finite…).
   void count_invalid() { ++counters_.invalid_rejected; }
+  /// The same counter, for the node's dds::RejectCounter (which counts through a reference).
+  std::uint64_t& invalid_counter() { return counters_.invalid_rejected; }
   /// The state reader's DDS requested-deadline-missed total (kept apart from overruns).
   void set_dds_deadline_misses(std::uint64_t total) { counters_.dds_deadline_misses = total; }
   /// Ê for the allocation (active FTC); nullopt for the passive B⁺.

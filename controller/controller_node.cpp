@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "auv/dds/take_valid.hpp"
 #include "loop_timing.hpp"
 
 namespace auv::controller {
@@ -76,19 +77,14 @@ Instant ControllerNode::now() { return Instant{node::monotonic_ns(), node::wall_
 
 std::optional<StateInput> ControllerNode::take_state() {
   std::optional<StateInput> newest;
-  state_reader_.take_each([&](const auv_msgs_VehicleState& msg, const dds_sample_info_t& info) {
-    std::string why;
-    const auto s = dds::from_msg(msg, &why);
-    if (!s) {
-      loop_.count_invalid();
-      if (invalid_log_.allow())
-        spdlog::warn("refused a state sample: {} ({} more held back)", why, invalid_log_.suppressed());
-      return;
-    }
-    if (s->vehicle_id != config_.stack.vehicle_id) return;
-    // Sequences are per writer: a restarted plant or bridge is a new writer whose seq starts at 1.
-    newest = StateInput{info.publication_handle, s->seq, s->stamp_ns, s->state};
-  });
+  dds::take_valid(
+      state_reader_,
+      [&](const dds::StateSample& s, const auv_msgs_VehicleState&, const dds_sample_info_t& info) {
+        if (s.vehicle_id != config_.stack.vehicle_id) return;
+        // Sequences are per writer: a restarted plant or bridge is a new writer whose seq starts at 1.
+        newest = StateInput{info.publication_handle, s.seq, s.stamp_ns, s.state};
+      },
+      dds::RejectCounter{loop_.invalid_counter(), invalid_log_, "state sample"});
   return newest;
 }
 
@@ -129,18 +125,14 @@ void ControllerNode::handle(const LoopResult& r, const std::optional<StateInput>
 
 void ControllerNode::update_effectiveness(std::optional<double> until_t) {
   auto take = [&] {
-    telemetry_reader_->take_each([&](const auv_msgs_ThrusterStatus& msg, const dds_sample_info_t&) {
-      std::string why;
-      const auto s = dds::from_msg(msg, &why);
-      if (!s) {
-        loop_.count_invalid();
-        if (telemetry_log_.allow()) spdlog::warn("refused thruster telemetry: {}", why);
-        return;
-      }
-      if (s->vehicle_id != config_.stack.vehicle_id || s->sim_time <= last_telemetry_t_) return;
-      estimator_.update(s->commanded, s->applied, loop_.period_s());
-      last_telemetry_t_ = s->sim_time;
-    });
+    dds::take_valid(
+        *telemetry_reader_,
+        [&](const dds::ThrusterStatusSample& s) {
+          if (s.vehicle_id != config_.stack.vehicle_id || s.sim_time <= last_telemetry_t_) return;
+          estimator_.update(s.commanded, s.applied, loop_.period_s());
+          last_telemetry_t_ = s.sim_time;
+        },
+        dds::RejectCounter{loop_.invalid_counter(), telemetry_log_, "thruster telemetry sample"});
   };
   take();
   if (mode_ == TimingMode::kLockstep && until_t) {

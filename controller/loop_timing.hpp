@@ -16,9 +16,8 @@ inline dds::ControllerTiming controller_timing(const ControlLoop& loop, std::int
   t.period_mean_ns = loop.periods().mean_ns();
   t.period_max_ns = loop.periods().max_ns();
   t.period_jitter_ns = loop.periods().jitter_ns();
-  // ControllerTiming has one count for both until it carries loop_overruns: their sum, so neither
-  // is lost (the loop keeps them apart).
-  t.deadline_misses = c.dds_deadline_misses + c.overruns;
+  t.deadline_misses = c.dds_deadline_misses;  // DDS's requested-deadline-missed total
+  t.loop_overruns = c.overruns;               // periods the loop itself overran: never mixed in
   t.stale_rejected = c.stale_rejected;
   t.nonfinite_rejected = c.invalid_rejected;
   t.zero_thrust_failsafe = c.failsafe;

@@ -60,14 +60,9 @@ Timeline load_scenario_timeline(const std::string& name_or_path) {
 }
 
 Timeline load_timeline_file(const std::string& path) {
-  YAML::Node top;
-  try {
-    top = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw io::ConfigError(path, "(file)", "cannot open file");
-  } catch (const YAML::Exception& e) {
-    throw io::ConfigError(path, "(syntax)", e.what());
-  }
+  // The configuration's loader: an empty file, a directory, a duplicate key or a second document
+  // is refused here exactly as in a scenario.
+  const YAML::Node top = io::load_yaml_file(path);
   YAML::Node list;
   std::string prefix;
   if (top.IsSequence()) {

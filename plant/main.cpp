@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "auv/io/cli.hpp"
+#include "auv/io/overrides.hpp"
 #include "auv/io/run_checked.hpp"
 #include "auv/node/runtime.hpp"
 #include "plant_node.hpp"
@@ -12,12 +13,12 @@ int main(int argc, char** argv) {
   auv::node::CommonOptions common;
   auv::node::add_common_options(app, common);
   std::string mode = "lockstep";
-  double duration = 0.0;
+  auv::io::RunOverrides overrides;
   auv::plant::PlantOptions opt;
   app.add_option("--mode", mode, "lockstep (deterministic, as fast as possible) | realtime (wall clock)")
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
-  app.add_option("--duration", duration, "simulated seconds (default: the scenario's)")->check(auv::io::cli::positive());
+  overrides.add_to(app, auv::io::kOverrideDuration);
   app.add_option("--expect-readers", opt.expect_readers, "state readers to wait for before starting")
       ->check(auv::io::cli::range(0, 64))
       ->capture_default_str();
@@ -31,8 +32,7 @@ int main(int argc, char** argv) {
   opt.mode = mode == "realtime" ? auv::plant::TimingMode::kRealtime : auv::plant::TimingMode::kLockstep;
   return auv::io::run_checked([&] {
     auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
-    if (duration > 0.0) rc.scenario.duration_s = duration;
-    auv::io::validate(rc, rc.source);
+    overrides.apply(rc);
     spdlog::info("{} on domain {}, {} mode, {:.0f} s at {:.0f} Hz (state at {:.0f} Hz)", rc.scenario.name, domain,
                  mode, rc.scenario.duration_s, rc.scenario.plant_rate_hz,
                  opt.mode == auv::plant::TimingMode::kLockstep ? rc.scenario.controller_rate_hz : rc.stack.state_rate_hz);

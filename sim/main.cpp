@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "auv/io/cli.hpp"
+#include "auv/io/overrides.hpp"
 #include "auv/io/run_checked.hpp"
 #include "offline_run.hpp"
 
@@ -30,21 +31,14 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")->capture_default_str();
 
   auto* run = app.add_subcommand("run", "Closed-loop run of a scenario; writes a run folder (exit 3: the state diverged)");
-  std::string scenario = "fault1", controller, allocation, out_dir;
-  double duration = 0.0, rate = 0.0;
-  bool quiet = false, active = false;
+  std::string scenario = "fault1", out_dir;
+  auv::io::RunOverrides run_overrides;
+  bool quiet = false;
   run->add_option("--scenario", scenario, "healthy | fault1 | fault2 | stuck | dead | bias | intermittent | FILE.yaml")
       ->capture_default_str();
-  run->add_option("--controller", controller, "apism (default, with the project's reaching term) | apism-paper")
-      ->check(CLI::IsMember({"apism", "apism-paper"}));
-  run->add_option("--allocation", allocation, "pseudo_inverse (the paper's B⁺) | minmax (project)")
-      ->check(CLI::IsMember({"pseudo_inverse", "minmax"}));
   run->add_option("--out", out_dir, "run folder to write")->required();
-  run->add_option("--duration", duration, "simulated seconds (default: the scenario's, 150 s)")->check(auv::io::cli::positive());
-  run->add_option("--rate", rate, "controller rate in Hz (default 100; the plant runs at 1 kHz)")
-      ->check(auv::io::cli::range(1.0, 1000.0));
+  run_overrides.add_to(*run, auv::io::kOverrideAll);
   run->add_flag("--quiet", quiet, "no progress lines");
-  run->add_flag("--active", active, "[project] active FTC: allocate with (BÊ)⁺, Ê estimated from thruster telemetry");
 
   auto* replay = app.add_subcommand("replay", "Open-loop replay of a thrust table through the default true plant");
   std::string thrust_csv, replay_out, replay_scenario = "healthy";
@@ -61,17 +55,11 @@ int main(int argc, char** argv) {
   replay->add_option("--scenario", replay_scenario, "configuration whose plant is used (faults ignored)")->capture_default_str();
 
   auto* check = app.add_subcommand("check", "Validate a configuration (with overrides) and write it fully resolved");
-  std::string check_scenario = "fault1", check_write, check_controller, check_allocation;
-  bool check_active = false;
-  double check_duration = 0.0, check_rate = 0.0;
+  std::string check_scenario = "fault1", check_write;
+  auv::io::RunOverrides check_overrides;
   check->add_option("--scenario", check_scenario, "scenario name or FILE.yaml")->capture_default_str();
-  check->add_option("--controller", check_controller, "apism | apism-paper")->check(CLI::IsMember({"apism", "apism-paper"}));
-  check->add_option("--allocation", check_allocation, "pseudo_inverse | minmax")
-      ->check(CLI::IsMember({"pseudo_inverse", "minmax"}));
-  check->add_option("--duration", check_duration, "simulated seconds")->check(auv::io::cli::positive());
-  check->add_option("--rate", check_rate, "controller rate (Hz)")->check(auv::io::cli::range(1.0, 1000.0));
+  check_overrides.add_to(*check, auv::io::kOverrideAll);
   check->add_option("--write", check_write, "write the resolved configuration to this file");
-  check->add_flag("--active", check_active, "[project] active FTC (allocation with Ê)");
 
   if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   // Logs go to stderr: stdout carries only results ("run folder: …", check's summary line).
@@ -81,16 +69,7 @@ int main(int argc, char** argv) {
   return auv::io::run_checked([&] {
     if (*check) {
       auv::io::RunConfig rc = auv::io::load_run_config(check_scenario);
-      if (!check_controller.empty())
-        rc.scenario.controller.mode =
-            check_controller == "apism-paper" ? auv::ControllerMode::kApismPaper : auv::ControllerMode::kApism;
-      if (!check_allocation.empty())
-        rc.scenario.allocation =
-            check_allocation == "minmax" ? auv::AllocationStrategy::kMinMax : auv::AllocationStrategy::kPseudoInverse;
-      if (check_duration > 0.0) rc.scenario.duration_s = check_duration;
-      if (check_rate > 0.0) rc.scenario.controller_rate_hz = check_rate;
-      if (check_active) rc.scenario.controller.active_allocation = true;
-      auv::io::validate(rc, rc.source + " (with command-line overrides)");
+      check_overrides.apply(rc);
       if (!check_write.empty()) auv::io::write_text_file(check_write, auv::io::to_yaml(rc));
       // One machine-readable line for scripts.
       std::printf("ok scenario=%s duration_s=%g faults=%d controller=%s allocation=%s active=%d\n",
@@ -101,16 +80,7 @@ int main(int argc, char** argv) {
     }
     if (*run) {
       auv::io::RunConfig rc = auv::io::load_run_config(scenario);
-      if (!controller.empty())
-        rc.scenario.controller.mode =
-            controller == "apism-paper" ? auv::ControllerMode::kApismPaper : auv::ControllerMode::kApism;
-      if (!allocation.empty())
-        rc.scenario.allocation =
-            allocation == "minmax" ? auv::AllocationStrategy::kMinMax : auv::AllocationStrategy::kPseudoInverse;
-      if (duration > 0.0) rc.scenario.duration_s = duration;
-      if (rate > 0.0) rc.scenario.controller_rate_hz = rate;
-      if (active) rc.scenario.controller.active_allocation = true;
-      auv::io::validate(rc, rc.source + " (with command-line overrides)");
+      run_overrides.apply(rc);
       spdlog::info("running {} with {} ({}), {:.0f} s at {:.0f} Hz", rc.scenario.name,
                    auv::to_string(rc.scenario.controller.mode), auv::to_string(rc.scenario.allocation),
                    rc.scenario.duration_s, rc.scenario.controller_rate_hz);

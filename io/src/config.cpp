@@ -133,6 +133,17 @@ void check_duplicate_keys(const YAML::Node& map, const std::string& path, const 
   }
 }
 
+/// check_duplicate_keys on every mapping of a document, at any depth (scenarios and timelines alike).
+void check_duplicate_keys_everywhere(const YAML::Node& node, const std::string& path, const std::string& file) {
+  if (node.IsMap()) {
+    check_duplicate_keys(node, path, file);
+    for (const auto& kv : node) check_duplicate_keys_everywhere(kv.second, join(path, kv.first.Scalar()), file);
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      check_duplicate_keys_everywhere(node[i], path + "[" + std::to_string(i) + "]", file);
+  }
+}
+
 /// Reads a YAML mapping through a field list. Within each mapping unknown keys are refused first,
 /// then missing required keys and values of the wrong type, in list order.
 class Loader {
@@ -142,7 +153,7 @@ class Loader {
   template <class Body>
   void map(const YAML::Node& node, const std::string& path, Body&& body) {
     if (!node.IsMap()) fail(path, "expected a mapping of keys to values");
-    check_duplicate_keys(node, path, file_);
+    check_duplicate_keys(node, path, file_);  // also for nodes that did not come through load_yaml_string
     frames_.push_back(Frame{node, path, {}, true});
     body();  // collects the keys the list knows
     const std::set<std::string> known = std::move(frames_.back().known);
@@ -620,6 +631,7 @@ YAML::Node load_yaml_string(const std::string& yaml, const std::string& file) {
                       "a second YAML document" + (line >= 0 ? " at line " + std::to_string(line + 1) : std::string()) +
                           ": a file holds one scenario");
   }
+  check_duplicate_keys_everywhere(docs[0], "", file);
   return docs[0];
 }
 

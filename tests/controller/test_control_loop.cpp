@@ -282,10 +282,12 @@ TEST_CASE("overruns and DDS deadline misses are kept apart and both published", 
   loop.set_dds_deadline_misses(6);  // the DDS total moves on: the overruns stay
   CHECK(loop.counters().overruns == 2);
   const dds::ControllerTiming t = controller_timing(loop, 0);
-  CHECK(t.deadline_misses == 8);  // until ControllerTiming carries loop_overruns: their sum
+  CHECK(t.deadline_misses == 6);  // DDS's count alone
+  CHECK(t.loop_overruns == 2);    // the loop's own, in its own field
   const ControlOutput out;
   const auv_msgs_ControllerStatus msg = dds::to_status_msg(out, t, 1, 1, 0.0);
-  CHECK(msg.deadline_misses == 8);
+  CHECK(msg.deadline_misses == 6);
+  CHECK(msg.loop_overruns == 2);
 }
 
 TEST_CASE("realtime period statistics: mean, max and jitter of the wake-ups", "[control_loop]") {

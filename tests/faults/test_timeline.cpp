@@ -136,8 +136,18 @@ TEST_CASE("timeline file errors name the file's key", "[faults][timeline]") {
         "faults");
   CHECK(config_error_key([] { auv::faults::load_timeline_file(write_file("scalar.yaml", "just words\n")); }) ==
         "(top level)");
+  // The configuration's own loader reads timeline files: the same refusals, the same keys.
   CHECK(config_error_key([] { auv::faults::load_timeline_file(write_file("syntax.yaml", "faults: [\n")); }) ==
-        "(syntax)");
+        "line 2");
+  CHECK(config_error_key([] { auv::faults::load_timeline_file(write_file("empty.yaml", "# nothing\n")); }) ==
+        "(file)");
+  CHECK(config_error_key([] { auv::faults::load_timeline_file(std::string(AUV_TEST_TMP_DIR)); }) == "(file)");
+  CHECK(config_error_key([] {
+          auv::faults::load_timeline_file(write_file("two_docs.yaml", "faults: []\n---\nfaults: []\n"));
+        }) == "(document 2)");
+  CHECK(config_error_key([] {
+          auv::faults::load_timeline_file(write_file("dup.yaml", "faults: []\nfaults: []\n"));
+        }) == "faults");
   CHECK(config_error_key([] { auv::faults::load_timeline_file(std::string(AUV_TEST_TMP_DIR) + "/missing.yaml"); }) ==
         "(file)");
   std::string many;
