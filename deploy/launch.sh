@@ -236,7 +236,7 @@ progress_loop() {
     esac
     if [ -n "$t" ]; then
       rtf=$(awk -v t="$t" -v tp="$t_prev" -v w="$now" -v wp="$w_prev" 'BEGIN { printf "%.1f", (t - tp) / (w - wp) }')
-      log "t = $t / $sim_duration s simulated, ${rtf}x real time, alarms: $a"
+      log "t = $(awk -v t="$t" 'BEGIN { printf "%.1f", t }') / $sim_duration s simulated, ${rtf}x real time, alarms: $a"
       t_prev=$t w_prev=$now
     else
       log "no ControllerStatus yet (starting), alarms: $a"

@@ -111,6 +111,7 @@ void PlantNode::publish_thruster_status(double sim_time, const Vec8& commanded, 
   s.applied = plant_.applied();
   s.effectiveness = plant_.fault_state().effectiveness;
   s.failsafe = failsafe;
+  s.commands_rejected = report_.commands_rejected;
   if (const dds_return_t rc = status_writer_.write(dds::to_msg(s)); rc != DDS_RETCODE_OK)
     spdlog::error("ThrusterStatus write failed: {}", dds_strretcode(rc));
 }

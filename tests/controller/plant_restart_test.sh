@@ -26,7 +26,7 @@ start() {  # log name, then the command; sets $last_pid
 # ControllerStatus lines after line $1 as "t failsafe", one per line.
 statuses_after() {
   tail -n +"$(( $1 + 1 ))" "$status" 2>/dev/null |
-    sed -n 's/^ControllerStatus .* t=\([-0-9.]*\) .* failsafe=\([a-z]*\).*/\1 \2/p'
+    sed -n 's/^ControllerStatus .* t=\([-0-9.]*\) .*[ _]failsafe=\([a-z]*\).*/\1 \2/p'
 }
 # Polls (every 0.1 s, at most $1 s) until `statuses_after $2 | awk "$3"` prints something; prints it.
 wait_for() {

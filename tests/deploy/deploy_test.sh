@@ -116,7 +116,8 @@ EOF
     cat "$work/launch.err"
     check "the launcher reports an interrupted run (130)" test "$r" -eq 130
     check "the recorded fault timeline holds the ad hoc event (thruster 3 at 0.5)" \
-      grep -qE '^1,[0-9]+,[0-9]+,3,effectiveness,0.5,1000,' "$work/stack/topics/fault_command.csv"
+      /usr/bin/python3 -c "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if x['vehicle_id'] == '1' and x['thruster'] == '3' and x['kind'] == 'effectiveness' and float(x['value']) == 0.5 and float(x['start_s']) == 1000]; sys.exit(0 if r else 1)" \
+      "$work/stack/topics/fault_command.csv"
     check "launch.sh printed >= 3 progress reports" test "$(progress_lines "$work/launch.err" | wc -l)" -ge 3
     check "the last realtime report's factor is about 1 (0.5-1.5)" \
       awk -v f="$(rtfs "$work/launch.err" | tail -n 1)" 'BEGIN { exit !(f >= 0.5 && f <= 1.5) }'

@@ -27,6 +27,10 @@ int main(int argc, char** argv) {
     const dds::StackProfiles qos(100.0, 5.0, 0.2);
     dds::DataWriter<auv_msgs_ThrusterCommand> commands(participant, command_topic, qos.command);
     dds::DataWriter<auv_msgs_VehicleState> states(participant, state_topic, qos.state);
+    // The plant's states pace the attack: a bad state written right after a good one is what the
+    // controller's keep-last-1 reader holds at its next take (written at a random phase instead, the
+    // next good state would overwrite most of them before the controller ever saw them).
+    dds::DataReader<auv_msgs_VehicleState> plant_states(participant, state_topic, qos.state);
     // Bounded wait for the plant, controller and monitor to match: without them there is no test.
     if (!commands.wait_for_readers(2, std::chrono::seconds(10)) || !states.wait_for_readers(2, std::chrono::seconds(10))) {
       std::fprintf(stderr, "rogue_publisher: the stack's readers did not appear\n");
@@ -34,7 +38,22 @@ int main(int argc, char** argv) {
     }
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const double inf = std::numeric_limits<double>::infinity();
-    for (int k = 1; k <= count; ++k) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    int plant_samples = 0;
+    for (int k = 1; k <= count;) {
+      if (std::chrono::steady_clock::now() > give_up) {
+        std::fprintf(stderr, "rogue_publisher: the plant stopped publishing after %d of %d bad samples\n", k - 1, count);
+        return 1;
+      }
+      bool fresh = false;
+      plant_samples += static_cast<int>(plant_states.take_each([&](const auv_msgs_VehicleState& m, const dds_sample_info_t&) {
+        if (m.seq < 2000000) fresh = true;  // the plant's, not our own
+      }));
+      // Every second plant state (20 ms at 100 Hz): the stack keeps tracking between attacks.
+      if (!fresh || plant_samples % 2 != 0) {
+        std::this_thread::sleep_for(std::chrono::microseconds(100));  // poll interval, not a wait for an event
+        continue;
+      }
       auv_msgs_ThrusterCommand c{};
       c.vehicle_id = 1;
       c.seq = static_cast<unsigned long long>(1000000 + k);
@@ -50,9 +69,7 @@ int main(int argc, char** argv) {
       s.sim_time = 1.0;
       s.eta[k % 6] = nan;
       states.write_or_throw(s);
-      // Pacing, not synchronisation: slower than the 10 ms control period, so the plant's
-      // keep-last-1 reader sees most of them even across this VM's scheduling stalls.
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      ++k;
     }
     // Reliable: make sure every bad sample was delivered before leaving.
     (void)dds_wait_for_acks(commands.handle(), DDS_SECS(5));

@@ -137,13 +137,12 @@ case "$case_name" in
     check "the stack still ended cleanly" test "$r" -eq 0
     check "no process is left behind" no_process_left "$work/stack"
     # Keep-last 1 (freshest command) may let a later sample overwrite one before it is read: most,
-    # not necessarily all 40, are seen — and none is ever applied (checked below). The plant's count
-    # is on no topic (ThrusterStatus has no counter): its end-of-run report line is where it is.
-    check "the plant counted the refused commands in its report" /usr/bin/python3 -c \
-      "import re,sys; m=re.search(r'(\d+) rejected', open(sys.argv[1]).read()); print('  plant rejected', m and m.group(1)); sys.exit(0 if m and int(m.group(1)) >= 10 else 1)" \
-      "$work/stack/logs/plant.log"
+    # not necessarily all 40, are seen — and none is ever applied (checked below).
+    check "the plant counted the refused commands (ThrusterStatus.commands_rejected)" /usr/bin/python3 -c \
+      "import csv,sys; n=max((int(x['commands_rejected']) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  plant rejected', n); sys.exit(0 if n >= 20 else 1)" \
+      "$work/stack/topics/thruster_status.csv"
     check "the controller refused and counted the bad states (ControllerStatus.nonfinite_rejected)" /usr/bin/python3 -c \
-      "import csv,sys; n=max((int(x['nonfinite_rejected']) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  controller refused', n); sys.exit(0 if n >= 10 else 1)" \
+      "import csv,sys; n=max((int(x['nonfinite_rejected']) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  controller refused', n); sys.exit(0 if n >= 20 else 1)" \
       "$work/stack/topics/controller_status.csv"
     check "the monitor's HealthStatus reported the rejected samples" /usr/bin/python3 -c \
       "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if 'samples rejected' in x['message']]; print('  health rows reporting rejections', len(r)); sys.exit(0 if r and int(r[-1]['alarms']) != 0 else 1)" \

@@ -53,6 +53,7 @@ struct ThrusterStatusSample {
   Vec8 applied = Vec8::Zero();               ///< N
   Vec8 effectiveness = Vec8::Ones();         ///< true e_i in [0, 1]
   bool failsafe = false;                     ///< plant applied zero thrust
+  std::uint64_t commands_rejected = 0;       ///< commands refused so far (never applied)
 };
 
 /// A FaultCommand sample: instance key (vehicle_id, event_id) plus the core event.
@@ -311,7 +312,8 @@ AUV_DESCRIBE(ThrusterStatus, ThrusterStatusSample, "thruster_status.csv") {
         field("commanded", &Msg::commanded, AUV_CORE(s.commanded)).u("N").finite().label("cmd"),
         field("applied", &Msg::applied, AUV_CORE(s.applied)).u("N").finite(),
         field("effectiveness", &Msg::effectiveness, AUV_CORE(s.effectiveness)).unit_interval().col("e").label("e"),
-        field("failsafe", &Msg::failsafe, AUV_CORE(s.failsafe)));
+        field("failsafe", &Msg::failsafe, AUV_CORE(s.failsafe)),
+        field("commands_rejected", &Msg::commands_rejected, AUV_CORE(s.commands_rejected)));
   }
 };
 
