@@ -64,10 +64,12 @@ void PlantNode::poll_faults() {
   bool changed = false;
   dds::take_valid(
       fault_reader_,
-      [&](const dds::FaultSample& f) {
+      [&](const dds::FaultSample& f, const auv_msgs_FaultCommand&, const dds_sample_info_t& info) {
         if (f.vehicle_id != config_.stack.vehicle_id) return;
         faults_[f.event_id] = f.event;
-        timeline_size_ = std::max(timeline_size_, f.timeline_size);
+        WriterTimeline& w = fault_writers_[info.publication_handle];
+        w.event_ids.insert(f.event_id);
+        w.size = std::max(w.size, f.timeline_size);
         changed = true;
         spdlog::info("fault event {} received: thruster {} {} value {} from t = {} s (ramp {} s, duration {} s){}",
                      f.event_id, f.event.thruster == 0 ? std::string("all") : std::to_string(f.event.thruster),
@@ -82,6 +84,22 @@ void PlantNode::poll_faults() {
   for (const auto& [id, e] : faults_)
     if (!s.add(e)) spdlog::error("fault event {} dropped: the schedule holds at most {} events", id, kMaxFaultEvents);
   report_.faults_known = static_cast<int>(faults_.size());
+}
+
+bool PlantNode::timeline_complete() const {
+  // The stack's own timeline is the configuration's: some injector must announce one of that size
+  // (an ad hoc injector's timeline of one is not it), and no injector may be missing an event.
+  const int expected = config_.scenario.faults.size();
+  const auto whole = [](const auto& w) { return static_cast<int>(w.second.event_ids.size()) >= w.second.size; };
+  const bool ours = std::any_of(fault_writers_.begin(), fault_writers_.end(),
+                                [&](const auto& w) { return w.second.size == expected; });
+  return !fault_writers_.empty() && ours && std::all_of(fault_writers_.begin(), fault_writers_.end(), whole);
+}
+
+int PlantNode::timeline_events_expected() const {
+  int n = 0;
+  for (const auto& w : fault_writers_) n += w.second.size;
+  return n;
 }
 
 template <class F>
@@ -161,13 +179,13 @@ bool PlantNode::wait_for_peers() {
     ws.attach_status(fault_reader_, DDS_DATA_AVAILABLE_STATUS, 1);
     for (;;) {
       poll_faults();
-      if (timeline_size_ > 0 && static_cast<int>(faults_.size()) >= timeline_size_) break;
+      if (timeline_complete()) break;
       if (node::stop_requested()) {
         spdlog::info("stop requested while waiting for the fault timeline");
         return false;
       }
       if (remaining() <= nanoseconds(0)) {
-        spdlog::error("fault timeline incomplete: {} of {} events", faults_.size(), timeline_size_);
+        spdlog::error("fault timeline incomplete: {} of {} events", faults_.size(), timeline_events_expected());
         return false;
       }
       ws.wait(std::min(remaining(), nanoseconds(std::chrono::milliseconds(100))));

@@ -3,6 +3,7 @@
 /// thruster hardware. It owns simulated time.
 #include <cstdint>
 #include <map>
+#include <set>
 
 #include "auv/core/plant.hpp"
 #include "auv/dds/dds.hpp"
@@ -75,7 +76,18 @@ class PlantNode {
   dds::WaitSet waitset_;
   PlantSimulator plant_;
   std::map<int, FaultEvent> faults_;  // by event_id: the timeline is rebuilt in id order
-  int timeline_size_ = 0;
+  /// Per fault writer (injector): the event ids it sent and the size of its timeline. The timeline
+  /// is complete when every writer's is: an ad hoc injector's one event does not stand for a
+  /// scenario's whole timeline.
+  struct WriterTimeline {
+    std::set<int> event_ids;
+    int size = 0;
+  };
+  std::map<dds_instance_handle_t, WriterTimeline> fault_writers_;
+  /// True once an injector's timeline of the configuration's size is here and none is missing an event.
+  bool timeline_complete() const;
+  /// Events held of the timelines announced (for the log).
+  int timeline_events_expected() const;
   std::uint64_t state_seq_ = 0;
   std::uint64_t status_seq_ = 0;
   PlantReport report_;

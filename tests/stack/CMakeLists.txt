@@ -12,6 +12,7 @@ target_link_libraries(stalled_reader PRIVATE auv_dds auv_warnings)
 set_target_properties(stalled_reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(_stack_cases
   "lockstep_fault1 211 300"
+  "lockstep_after_adhoc 226 300"
   "lockstep_fault2 212 300"
   "lockstep_active_dead 216 300"
   "realtime_healthy 213 180"

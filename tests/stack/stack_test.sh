@@ -53,6 +53,26 @@ lockstep_vs_offline() {  # scenario duration events [--active]: events = the sce
 }
 
 case "$case_name" in
+  lockstep_after_adhoc)
+    # An ad hoc injector already holds one event (a timeline of one, after the run's end) when a
+    # lockstep fault1 stack starts. The plant must still wait for fault1's whole timeline: each
+    # injector's timeline is complete or the start waits (one injector's event is not another's).
+    "$bin/auv-tap" echo fault --count 1 --duration 30 --domain "$domain" > "$work/adhoc_tap.log" 2>&1 &
+    tp=$!
+    "$bin/auv-faults" --thruster 5 --dead --at 1000 --allow-no-plant --exit-after 120 --domain "$domain" \
+      > "$work/adhoc.log" 2>&1 &
+    ap=$!
+    check "the ad hoc event is on the topic before the stack starts" wait "$tp"
+    check "launch.sh runs fault1 in lockstep beside the ad hoc injector" \
+      "$launch" --scenario fault1 --mode lockstep --out "$work/stack" --domain "$domain" --bin "$bin"
+    kill "$ap" 2>/dev/null; wait "$ap"
+    check "offline auv-sim runs the stack's resolved config.yaml" \
+      "$bin/auv-sim" run --scenario "$work/stack/config.yaml" --out "$work/offline" --quiet
+    for f in timeseries.csv metrics.json; do
+      check "stack $f equals offline $f byte for byte (fault1's timeline was applied from the start)" \
+        cmp "$work/stack/$f" "$work/offline/$f"
+    done
+    ;;
   lockstep_fault1)
     lockstep_vs_offline fault1 150 2
     check "fault1 recovered within 15 s" /usr/bin/python3 -c \
