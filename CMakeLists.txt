@@ -13,6 +13,10 @@ endif()
 option(AUV_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(AUV_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(AUV_BUILD_DDS "Build the DDS layer and the processes of the stack" ON)
+option(AUV_BUILD_FUZZ "Build the libFuzzer targets (clang only, in its own build dir: fuzz/run.sh)" OFF)
+if(AUV_BUILD_FUZZ)
+  include(fuzz/sanitizer_flags.cmake)  # before any target: every library is instrumented
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
@@ -36,6 +40,10 @@ if(AUV_BUILD_DDS)
       add_subdirectory(${dir})
     endif()
   endforeach()
+endif()
+
+if(AUV_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(AUV_BUILD_TESTS)

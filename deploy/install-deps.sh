@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages this project needs; does nothing when they are all present.
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config cyclonedds-dev cyclonedds-tools libeigen3-dev libspdlog-dev
-      catch2 libyaml-cpp-dev libcli11-dev libbenchmark-dev python3 python3-matplotlib python3-numpy)
+      catch2 libyaml-cpp-dev libcli11-dev libbenchmark-dev python3 python3-matplotlib python3-numpy
+      clang-14 libclang-rt-14-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

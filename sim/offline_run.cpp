@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <optional>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -140,10 +141,7 @@ std::array<std::size_t, 9> thrust_columns(const std::vector<std::string_view>& h
 
 }  // namespace
 
-long replay_open_loop(const io::RunConfig& rc, const std::string& thrust_csv, const std::string& out_csv,
-                      double max_duration_s) {
-  std::ifstream in(thrust_csv);
-  if (!in) throw ReplayInputError(thrust_csv + ": cannot open");
+ThrustTable parse_thrust_table(std::istream& in, const std::string& thrust_csv, double max_duration_s) {
   std::string header_line;
   if (!std::getline(in, header_line)) throw ReplayInputError(thrust_csv + ": empty file");
   if (!header_line.empty() && header_line.back() == '\r') header_line.pop_back();
@@ -185,6 +183,16 @@ long replay_open_loop(const io::RunConfig& rc, const std::string& thrust_csv, co
     thrust.push_back(u);
   }
   if (times.empty()) throw ReplayInputError(thrust_csv + ": no data rows");
+  return ThrustTable{std::move(times), std::move(thrust)};
+}
+
+long replay_open_loop(const io::RunConfig& rc, const std::string& thrust_csv, const std::string& out_csv,
+                      double max_duration_s) {
+  std::ifstream in(thrust_csv);
+  if (!in) throw ReplayInputError(thrust_csv + ": cannot open");
+  const ThrustTable table = parse_thrust_table(in, thrust_csv, max_duration_s);
+  const std::vector<double>& times = table.times;
+  const std::vector<Vec8>& thrust = table.thrust;
 
   const ScenarioConfig& c = rc.scenario;
   PlantSimulator plant(true_plant_model(c), c.plant.initial, FaultSchedule{});

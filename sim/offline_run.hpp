@@ -1,7 +1,9 @@
 #pragma once
 /// The offline run and the open-loop replay behind `auv-sim` (files in, files out).
+#include <iosfwd>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "auv/io/config.hpp"
 #include "auv/io/run_folder.hpp"
@@ -21,6 +23,17 @@ class ReplayInputError : public std::runtime_error {
 constexpr double kReplayDefaultMaxDurationS = 3600.0;
 /// The largest bound --max-duration accepts (s): one day.
 constexpr double kReplayMaxDurationS = 86400.0;
+
+/// A replay's thrust table: row times (s, non-decreasing, first >= 0) and their thrusts (N).
+struct ThrustTable {
+  std::vector<double> times;  ///< s
+  std::vector<Vec8> thrust;   ///< N, one per time
+};
+
+/// Reads a thrust table (the CSV replay_open_loop takes) from `in`; `file` names it in errors.
+/// Throws ReplayInputError naming the file, line and reason; never anything else for any bytes.
+ThrustTable parse_thrust_table(std::istream& in, const std::string& file,
+                               double max_duration_s = kReplayDefaultMaxDurationS);
 
 /// Drives the true plant of `config` open loop from its initial state with the thrust table in
 /// thrust_csv (zero-order hold) and writes one state row per plant step to out_csv. thrust_csv is

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <Eigen/Eigenvalues>
+#include <yaml-cpp/eventhandler.h>
 
 #include "auv/core/rigid_body.hpp"
 #include "auv/io/config_fields.hpp"
@@ -45,6 +46,30 @@ std::string short_number(double v) {
     if (std::strtod(buf, nullptr) == v) break;
   }
   return buf;
+}
+
+/// The index of the first byte of s that does not belong to a well-formed UTF-8 sequence
+/// (no overlong forms, surrogates or code points above U+10FFFF); npos when s is UTF-8.
+std::size_t utf8_error_at(const std::string& s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    std::size_t n = 0;
+    std::uint32_t cp = 0, min = 0;
+    if (b < 0x80) { ++i; continue; }
+    if ((b & 0xe0) == 0xc0) { n = 1; cp = b & 0x1fu; min = 0x80; }
+    else if ((b & 0xf0) == 0xe0) { n = 2; cp = b & 0x0fu; min = 0x800; }
+    else if ((b & 0xf8) == 0xf0) { n = 3; cp = b & 0x07u; min = 0x10000; }
+    else return i;
+    if (i + n >= s.size()) return i;  // cut short
+    for (std::size_t j = 1; j <= n; ++j) {
+      const auto c = static_cast<unsigned char>(s[i + j]);
+      if ((c & 0xc0) != 0x80) return i;
+      cp = (cp << 6) | (c & 0x3fu);
+    }
+    if (cp < min || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return i;
+    i += n + 1;
+  }
+  return std::string::npos;
 }
 
 /// "> 0", ">= 0", "(0, 86400]", "any": the allowed values of a number.
@@ -299,6 +324,10 @@ class Checker {
       if (!(f.word && x == f.word_value)) number(f, x, k);
     } else if constexpr (std::is_same_v<T, std::string>) {
       if (x.empty()) throw ConfigError(file_, k, "must not be empty");
+      // The YAML writer replaces bytes that are not UTF-8 with U+FFFD: such text would not survive
+      // a run folder's config.yaml.
+      if (const std::size_t bad = utf8_error_at(x); bad != std::string::npos)
+        throw ConfigError(file_, k, "must be UTF-8 text (byte " + std::to_string(bad + 1) + " is not)");
     } else if constexpr (NumberList<T>::value) {
       for (std::size_t i = 0; i < NumberList<T>::kSize; ++i) number(f, element(x, i), index_key(k, i));
     }  // bool, seed and enums: every value their type holds is allowed
@@ -616,23 +645,75 @@ void validate(const RunConfig& rc, const std::string& f) {
   require(rc.stack.state_rate_hz <= c.plant_rate_hz, f, "stack.state_rate_hz", "must be <= rates.plant_hz");
 }
 
+namespace {
+
+/// Counts a stream's documents and keeps the mark of the second one's root, building no nodes.
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark&) override { root_ = true; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { on_node(m, true); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { on_node(m, false); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override {
+    on_node(m, false);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    on_node(m, false);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    on_node(m, false);
+  }
+  void OnMapEnd() override {}
+
+  /// Parses every document of `text` (throws YAML::ParserException as YAML::LoadAll does).
+  void count(const std::string& text) {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    // yaml-cpp 0.7 (Debian 12) reports an endless run of null documents, each at the same place,
+    // for some text (a stray leading ','): YAML::LoadAll then never returns and fills memory
+    // (yaml-cpp issue 1040, fixed upstream by PR 1319). A document that did not move is not a document.
+    while (parser.HandleNextDocument(*this) && !stuck_) ++documents_;
+  }
+  int documents() const { return documents_; }
+  /// Where the second document's root is (line -1 when unknown).
+  const YAML::Mark& second() const { return second_; }
+
+ private:
+  void on_node(const YAML::Mark& m, bool null) {
+    if (!root_) return;
+    root_ = false;
+    stuck_ = null && last_null_pos_ == m.pos;
+    last_null_pos_ = null ? m.pos : -1;
+    if (documents_ == 1) second_ = m;
+  }
+  bool root_ = false, stuck_ = false;
+  int last_null_pos_ = -1;
+  int documents_ = 0;
+  YAML::Mark second_ = YAML::Mark::null_mark();
+};
+
+}  // namespace
+
 YAML::Node load_yaml_string(const std::string& yaml, const std::string& file) {
-  std::vector<YAML::Node> docs;
+  DocumentCounter counter;
+  YAML::Node first;
   try {
-    docs = YAML::LoadAll(yaml);
+    counter.count(yaml);
+    if (counter.documents() > 0) first = YAML::Load(yaml);  // the first document only
   } catch (const YAML::ParserException& e) {
     throw ConfigError(file, "line " + std::to_string(e.mark.line + 1), "YAML syntax error: " + e.msg);
   }
-  if (docs.empty() || docs[0].IsNull())
+  if (counter.documents() == 0 || first.IsNull())
     throw ConfigError(file, "(file)", "no keys: a scenario is a YAML mapping (e.g. 'scenario: name'), this file is empty");
-  if (docs.size() > 1) {
-    const int line = docs[1].Mark().line;
+  if (counter.documents() > 1) {
+    const int line = counter.second().line;
     throw ConfigError(file, "(document 2)",
                       "a second YAML document" + (line >= 0 ? " at line " + std::to_string(line + 1) : std::string()) +
                           ": a file holds one scenario");
   }
-  check_duplicate_keys_everywhere(docs[0], "", file);
-  return docs[0];
+  check_duplicate_keys_everywhere(first, "", file);
+  return first;
 }
 
 YAML::Node load_yaml_file(const std::string& path) {

@@ -7,6 +7,10 @@
 #include <fstream>
 #include <string>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <Eigen/Eigenvalues>
 
@@ -315,4 +319,57 @@ TEST_CASE("YAML that is not a scenario is refused (issue 8)", "[config]") {
     rc.scenario.duration_s = std::nan("");
     CHECK_THROWS_AS(io::validate(rc, "override"), ConfigError);
   }
+}
+
+namespace {
+
+/// True when load_run_config_from_string(yaml) ends within `seconds` with a ConfigError (run in a
+/// child process, so a loader that never returns fails the test instead of hanging it).
+bool refused_in_time(const std::string& yaml, int seconds) {
+  const pid_t child = fork();
+  if (child == 0) {
+    alarm(static_cast<unsigned>(seconds));  // SIGALRM ends a child that hangs
+    try {
+      io::load_run_config_from_string(yaml, "bad.yaml");
+    } catch (const ConfigError&) {
+      _exit(0);
+    } catch (...) {
+    }
+    _exit(1);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("text yaml-cpp 0.7 parses into endless empty documents is refused, not looped on (fuzz)", "[config]") {
+  // Old code: YAML::LoadAll never returned on these and grew by ~100 MB/s (fuzz_config found it;
+  // the inputs are in fuzz/corpus/fuzz_config/regress_*).
+  REQUIRE(refused_in_time(",", 5));
+  REQUIRE(refused_in_time(",\n", 5));
+  REQUIRE(refused_in_time(", rampi\n", 5));
+  REQUIRE(refused_in_time("scenario: a\n,\n", 5));
+  const ConfigError e = expect_error(",", "(file)");
+  CHECK(e.reason().find("empty") != std::string::npos);
+  // Documents are still counted as before.
+  expect_error("duration_s: 10\n---\n---\n", "document 2");
+  expect_error("---\n---\n", "(file)");
+  CHECK(io::load_run_config_from_string("scenario: a\n...\n", "ok.yaml").scenario.name == "a");
+}
+
+TEST_CASE("text that is not UTF-8 is refused, since config.yaml could not carry it (fuzz)", "[config]") {
+  // Old code: accepted; to_yaml wrote U+FFFD for each bad byte, so the run folder's config.yaml named
+  // another scenario (fuzz_config found it: fuzz/corpus/fuzz_config/regress_name_not_utf8.yaml).
+  ConfigError e = expect_error("scenario: ab\xff\n", "scenario");
+  CHECK(e.reason() == "must be UTF-8 text (byte 3 is not)");
+  expect_error("scenario: a\xe9" "b\n", "scenario");          // Latin-1 é: a lone lead byte
+  expect_error("scenario: a\xc0\xaf\n", "scenario");       // overlong '/'
+  expect_error("scenario: a\xed\xa0\x80\n", "scenario");   // a surrogate
+  expect_error("scenario: a\xe2\x82\n", "scenario");       // cut short
+  // UTF-8 names load, and survive to_yaml.
+  const io::RunConfig rc = io::load_run_config_from_string("scenario: \"é \\t ∑ \U0001F30A\"\n", "ok.yaml");
+  CHECK(rc.scenario.name == "é \t ∑ \U0001F30A");
+  CHECK(io::load_run_config_from_string(io::to_yaml(rc), "again.yaml").scenario.name == rc.scenario.name);
 }

@@ -443,3 +443,22 @@ TEST_CASE("auv-sim run's memory does not grow with the run (3000 s in under 40 M
   CHECK(io::read_timeseries(out + "/timeseries.csv").size() == 300001);
 #endif
 }
+
+TEST_CASE("parse_thrust_table reads replay's table from a stream, naming the given file in errors", "[io]") {
+  std::istringstream ok("t,u1,u2,u3,u4,u5,u6,u7,u8\r\n0,1,2,3,4,5,6,7,8\r\n\r\n0.5,-1,0,0,0,0,0,0,0x1p3\n");
+  const sim::ThrustTable table = sim::parse_thrust_table(ok, "mem.csv");
+  REQUIRE(table.times == std::vector<double>{0.0, 0.5});
+  REQUIRE(table.thrust.size() == 2);
+  CHECK(table.thrust[0](7) == 8.0);
+  CHECK(table.thrust[1](0) == -1.0);
+  CHECK(table.thrust[1](7) == 8.0);
+  std::istringstream backwards("t,u1,u2,u3,u4,u5,u6,u7,u8\n1,0,0,0,0,0,0,0,0\n0.5,0,0,0,0,0,0,0,0\n");
+  try {
+    sim::parse_thrust_table(backwards, "mem.csv");
+    FAIL("accepted a time going backwards");
+  } catch (const sim::ReplayInputError& e) {
+    CHECK(std::string(e.what()) == "mem.csv:3: time goes backwards");
+  }
+  std::istringstream empty("");
+  CHECK_THROWS_AS(sim::parse_thrust_table(empty, "mem.csv"), sim::ReplayInputError);
+}

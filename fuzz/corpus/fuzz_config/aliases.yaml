@@ -1,0 +1,4 @@
+a: &x [1, 2]
+b: *x
+? [complex]
+: key

@@ -1,0 +1,2 @@
+scenario: a
+scenario: b

@@ -1,0 +1,2 @@
+controller:
+  k1: [1, 2, 3]

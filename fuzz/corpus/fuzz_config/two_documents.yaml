@@ -1,0 +1,3 @@
+scenario: a
+---
+scenario: b
