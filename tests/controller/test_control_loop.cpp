@@ -12,10 +12,22 @@
 #include "control_loop.hpp"
 #include "loop_timing.hpp"
 
-// Counts every heap allocation of this test binary (for "no allocation in a step").
+// Counts every heap allocation of this test binary (for "no allocation in a step"). AddressSanitizer
+// brings its own operator new and delete: there the hook stays out and the count is not checked.
+#if defined(__SANITIZE_ADDRESS__)
+#define AUV_COUNT_ALLOCATIONS 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define AUV_COUNT_ALLOCATIONS 0
+#endif
+#endif
+#ifndef AUV_COUNT_ALLOCATIONS
+#define AUV_COUNT_ALLOCATIONS 1
+#endif
 namespace {
 std::atomic<std::size_t> g_allocations{0};
 }
+#if AUV_COUNT_ALLOCATIONS
 void* operator new(std::size_t n) {
   ++g_allocations;
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
@@ -23,6 +35,7 @@ void* operator new(std::size_t n) {
 }
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 namespace auv::controller {
 namespace {
@@ -359,6 +372,7 @@ TEST_CASE("dt: lockstep the nominal period, realtime the sim-time gap clamped to
   CHECK(realtime != lockstep);  // the rules differ observably
 }
 
+#if AUV_COUNT_ALLOCATIONS  // (under AddressSanitizer the hook is out)
 TEST_CASE("a step allocates nothing", "[control_loop]") {
   {
     const std::size_t before = g_allocations.load();
@@ -383,5 +397,6 @@ TEST_CASE("a step allocates nothing", "[control_loop]") {
     CHECK(g_allocations.load() == before);
   }
 }
+#endif
 
 }  // namespace auv::controller

@@ -55,7 +55,11 @@ int main(int argc, char** argv) {
         continue;
       }
       auv_msgs_ThrusterCommand c{};
-      c.vehicle_id = 1;
+      // Half on the stack's own vehicle (the realistic forgery; a keep-last-1 reader may drop one
+      // when the next good sample overwrites it first), half on another vehicle's instance, which
+      // nothing overwrites: validation comes before the vehicle filter, so each must be refused.
+      const int vehicle = (k % 2) ? 1 : 2;
+      c.vehicle_id = vehicle;
       c.seq = static_cast<unsigned long long>(1000000 + k);
       c.state_seq = static_cast<unsigned long long>(k);
       for (double& u : c.u) u = 10.0;
@@ -64,7 +68,7 @@ int main(int argc, char** argv) {
       c.status = auv_msgs_STATUS_OK;
       commands.write_or_throw(c);
       auv_msgs_VehicleState s{};
-      s.vehicle_id = 1;
+      s.vehicle_id = vehicle;
       s.seq = static_cast<unsigned long long>(2000000 + k);
       s.sim_time = 1.0;
       s.eta[k % 6] = nan;

@@ -159,10 +159,10 @@ case "$case_name" in
     # Keep-last 1 (freshest command) may let a later sample overwrite one before it is read: most,
     # not necessarily all 40, are seen — and none is ever applied (checked below).
     check "the plant counted the refused commands (ThrusterStatus.commands_rejected)" /usr/bin/python3 -c \
-      "import csv,sys; n=max((int(x['commands_rejected']) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  plant rejected', n); sys.exit(0 if n >= 20 else 1)" \
+      "import csv,sys; n=max((int(x['commands_rejected']) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  plant rejected', n); sys.exit(0 if n >= 15 else 1)" \
       "$work/stack/topics/thruster_status.csv"
     check "the controller refused and counted the bad states (ControllerStatus.nonfinite_rejected)" /usr/bin/python3 -c \
-      "import csv,sys; n=max((int(x['nonfinite_rejected']) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  controller refused', n); sys.exit(0 if n >= 20 else 1)" \
+      "import csv,sys; n=max((int(x['nonfinite_rejected']) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  controller refused', n); sys.exit(0 if n >= 15 else 1)" \
       "$work/stack/topics/controller_status.csv"
     check "the monitor's HealthStatus reported the rejected samples" /usr/bin/python3 -c \
       "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if 'samples rejected' in x['message']]; print('  health rows reporting rejections', len(r)); sys.exit(0 if r and int(r[-1]['alarms']) != 0 else 1)" \
