@@ -22,6 +22,9 @@ no_process_left() {  # every pid the launcher recorded is gone
 json() {  # file key: prints the value (python, for nulls and lists)
   /usr/bin/python3 -c "import json,sys; v=json.load(open(sys.argv[1]))[sys.argv[2]]; print('null' if v is None else v)" "$1" "$2"
 }
+csv_max_at_least() {  # file column min label: the column's largest whole number is >= min
+  /usr/bin/python3 -c "import csv,sys; n=max((int(x[sys.argv[2]]) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  ' + sys.argv[4], n); sys.exit(0 if n >= int(sys.argv[3]) else 1)" "$@"
+}
 finish() {
   echo "$passed passed, $failed failed"
   [ "$failed" -eq 0 ]
@@ -156,14 +159,12 @@ case "$case_name" in
     cat "$work/launch.out"
     check "the stack still ended cleanly" test "$r" -eq 0
     check "no process is left behind" no_process_left "$work/stack"
-    # Keep-last 1 (freshest command) may let a later sample overwrite one before it is read: most,
-    # not necessarily all 40, are seen — and none is ever applied (checked below).
-    check "the plant counted the refused commands (ThrusterStatus.commands_rejected)" /usr/bin/python3 -c \
-      "import csv,sys; n=max((int(x['commands_rejected']) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  plant rejected', n); sys.exit(0 if n >= 15 else 1)" \
-      "$work/stack/topics/thruster_status.csv"
-    check "the controller refused and counted the bad states (ControllerStatus.nonfinite_rejected)" /usr/bin/python3 -c \
-      "import csv,sys; n=max((int(x['nonfinite_rejected']) for x in csv.DictReader(open(sys.argv[1]))), default=0); print('  controller refused', n); sys.exit(0 if n >= 15 else 1)" \
-      "$work/stack/topics/controller_status.csv"
+    # Half the bad samples share vehicle 1's keep-last-1 instance, where a good sample may overwrite
+    # one before it is read; the other half (vehicle 2) cannot be overwritten. None is ever applied.
+    check "the plant counted the refused commands (ThrusterStatus.commands_rejected)" \
+      csv_max_at_least "$work/stack/topics/thruster_status.csv" commands_rejected 15 "plant rejected"
+    check "the controller refused and counted the bad states (ControllerStatus.nonfinite_rejected)" \
+      csv_max_at_least "$work/stack/topics/controller_status.csv" nonfinite_rejected 15 "controller refused"
     check "the monitor's HealthStatus reported the rejected samples" /usr/bin/python3 -c \
       "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if 'samples rejected' in x['message']]; print('  health rows reporting rejections', len(r)); sys.exit(0 if r and int(r[-1]['alarms']) != 0 else 1)" \
       "$work/stack/topics/health_status.csv"
