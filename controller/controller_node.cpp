@@ -90,7 +90,7 @@ std::optional<StateInput> ControllerNode::take_state() {
 
 void ControllerNode::publish(const LoopResult& r) {
   const auto cmd = dds::to_command_msg(r.output, config_.scenario.controller.mode, config_.stack.vehicle_id,
-                                       ++command_seq_, r.state_seq);
+                                       ++command_seq_, r.state_seq, node::wall_ns());
   if (const dds_return_t rc = command_writer_.write(cmd); rc != DDS_RETCODE_OK)
     spdlog::error("ThrusterCommand write failed: {}", dds_strretcode(rc));
   const auto st = dds::to_status_msg(r.output, controller_timing(loop_, compute_time_ns_), config_.stack.vehicle_id,

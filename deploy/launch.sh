@@ -5,7 +5,7 @@
 #
 #   deploy/launch.sh [run] --scenario NAME|FILE --mode lockstep|realtime --out DIR [--duration S] [--domain N]
 #                    [--controller apism|apism-paper] [--allocation pseudo_inverse|minmax] [--active] [--bin DIR]
-#                    [--progress S] [--quiet]
+#                    [--progress S] [--quiet] [--respawn NAMES] [--respawn-delay S] [--respawn-max N]
 #   deploy/launch.sh status [--out DIR]     which processes of a stack are running (exit 0: some are)
 #   deploy/launch.sh stop   [--out DIR]     stop a running stack
 #
@@ -15,6 +15,13 @@
 # process's id (printed at the start). The DDS configuration is the one every process and tool of
 # the project finds by itself (deploy/cyclonedds-loopback.xml unless CYCLONEDDS_URI says otherwise).
 # status and stop act only on processes that are still the ones started (pid and start time).
+#
+# --respawn controller,faults,monitor (any of those and plant) restarts a process that fails (a
+# crash, a kill, a non-zero exit), like ROS 2 launch's respawn or systemd's Restart=on-failure,
+# while the others keep running: after --respawn-delay S (default 0.5), doubled after each
+# restart that follows a run shorter than 10 s, at most 8 s; after --respawn-max N restarts of
+# one process (default 10) the stack stops. Without it, any process that exits early stops the
+# stack. A restarted monitor records into a new segment (segment-2/, … of the run folder).
 #
 # Exit status: 0 when every process ended well, 2 for a usage error or a configuration that did not
 # validate (no process is started then), 1 when any process failed, 130 when stopped early.
@@ -42,13 +49,15 @@ esac
 
 scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation="" active=0
 progress_s=5
+respawn="" respawn_delay=0.5 respawn_max=10
 bin="${AUV_BIN:-$repo/build/bin}"
 while [ $# -gt 0 ]; do
   opt=$1
   case "$opt" in
     -h|--help) usage; exit 0 ;;
     --out) ;;
-    --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--quiet)
+    --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--quiet|\
+    --respawn|--respawn-delay|--respawn-max)
       [ "$cmd" = run ] || usage_error "$cmd takes only --out, not '$opt'" ;;
     *) usage_error "unknown argument '$opt'" ;;
   esac
@@ -67,6 +76,9 @@ while [ $# -gt 0 ]; do
     --allocation) allocation=$2 ;;
     --bin) bin=$2 ;;
     --progress) progress_s=$2 ;;
+    --respawn) respawn=$2 ;;
+    --respawn-delay) respawn_delay=$2 ;;
+    --respawn-max) respawn_max=$2 ;;
   esac
   shift 2
 done
@@ -141,6 +153,15 @@ case "$domain" in *[!0-9]*) usage_error "--domain must be a number in 0..232, no
 [ "$domain" -le 232 ] || usage_error "--domain must be a number in 0..232, not '$domain'"
 [[ "$progress_s" =~ ^[0-9]*\.?[0-9]+$ ]] && awk "BEGIN { exit !($progress_s > 0) }" ||
   usage_error "--progress must be a number of seconds > 0, not '$progress_s'"
+declare -A respawns=()
+IFS=, read -ra _names <<< "$respawn"
+for n in "${_names[@]}"; do
+  case " ${procs[*]} " in *" $n "*) respawns[$n]=1 ;; *) usage_error "--respawn takes names among ${procs[*]}, not '$n'" ;; esac
+done
+[[ "$respawn_delay" =~ ^[0-9]*\.?[0-9]+$ ]] && awk "BEGIN { exit !($respawn_delay > 0 && $respawn_delay <= 60) }" ||
+  usage_error "--respawn-delay must be a number of seconds in (0, 60], not '$respawn_delay'"
+[[ "$respawn_max" =~ ^[0-9]+$ ]] && [ "$respawn_max" -ge 1 ] ||
+  usage_error "--respawn-max must be a whole number >= 1, not '$respawn_max'"
 for b in auv-sim auv-monitor auv-faults auv-controller auv-plant auv-tap; do
   [ -x "$bin/$b" ] || die "$bin/$b not found: build first (cmake --build build) or pass --bin DIR" 1
 done
@@ -173,24 +194,42 @@ sim_duration=$(sed -n 's/.* duration_s=\([^ ]*\).*/\1/p' <<< "$summary")
 log "$summary; mode $mode, domain $domain, run folder $out"
 log "watch it: $bin/auv-tap echo health --domain $domain   (stop it: deploy/launch.sh stop --out $out)"
 
-declare -A pid rc
+declare -A pid rc started restarts delay timer
 echo "launch $$ $(start_ticks $$)" > "$out/stack.pids"
 mkdir -p "$state_dir" && echo "$out" > "$state_dir/last"
 
-start() {  # name, then the command
-  local name=$1; shift
-  "$@" > "$out/logs/$name.log" 2>&1 &
-  pid[$name]=$!
-  echo "$name ${pid[$name]} $(start_ticks "${pid[$name]}")" >> "$out/stack.pids"
+write_pids() {  # stack.pids: the launcher, then each process's current pid and start time
+  local n tmp="$out/stack.pids.tmp"
+  echo "launch $$ $(start_ticks $$)" > "$tmp"
+  for n in "${procs[@]}"; do
+    [ -n "${pid[$n]:-}" ] && echo "$n ${pid[$n]} ${started[$n]:-}" >> "$tmp"
+  done
+  mv -f "$tmp" "$out/stack.pids"
 }
 
 common=(--scenario "$config" --domain "$domain")
-start monitor "$bin/auv-monitor" "${common[@]}" --out "$out"
-start faults "$bin/auv-faults" "${common[@]}"
-start controller "$bin/auv-controller" "${common[@]}" --mode "$mode"
-plant_args=("${common[@]}" --mode "$mode" --expect-readers 2)
-[ "${nfaults:-0}" -gt 0 ] && plant_args+=(--expect-faults)
-start plant "$bin/auv-plant" "${plant_args[@]}"
+monitor_cmd=("$bin/auv-monitor" "${common[@]}" --out "$out")
+faults_cmd=("$bin/auv-faults" "${common[@]}")
+controller_cmd=("$bin/auv-controller" "${common[@]}" --mode "$mode")
+plant_cmd=("$bin/auv-plant" "${common[@]}" --mode "$mode" --expect-readers 2)
+[ "${nfaults:-0}" -gt 0 ] && plant_cmd+=(--expect-faults)
+
+start() {  # name: starts its command (a restart appends to its log, under a marked line)
+  local name=$1
+  local -n argv="${name}_cmd"
+  if [ -n "${restarts[$name]:-}" ]; then
+    printf '\n==== %s restart %s at %s ====\n' "$name" "${restarts[$name]}" "$(date -u +%FT%T.%3NZ)" >> "$out/logs/$name.log"
+    "${argv[@]}" >> "$out/logs/$name.log" 2>&1 &
+  else
+    "${argv[@]}" > "$out/logs/$name.log" 2>&1 &
+  fi
+  pid[$name]=$!
+  started[$name]=$(start_ticks "${pid[$name]}")
+  since[$name]=$SECONDS
+  write_pids
+}
+declare -A since
+for n in "${procs[@]}"; do start "$n"; done
 
 stop_one() {  # name: TERM, then KILL after 15 s; records the exit status
   local name=$1 p=${pid[$1]:-}
@@ -250,18 +289,51 @@ interrupted=0
 on_signal() { interrupted=1; log "interrupted: stopping the stack"; }
 trap on_signal INT TERM
 
-# The plant owns simulated time: the run ends when it does (or on Ctrl-C, or if a process dies).
-name_of() { local n; for n in "${procs[@]}"; do [ "${pid[$n]}" = "$1" ] && echo "$n"; done; }
+# The plant owns simulated time: the run ends when it ends well (or on Ctrl-C, or when a process
+# ends and is not to be restarted). A process to restart waits out its back-off on a timer (a
+# sleep process), so the launcher still answers signals and other exits meanwhile.
+name_of() { local n; for n in "${procs[@]}"; do [ "${pid[$n]:-}" = "$1" ] && echo "$n"; done; }
+timer_of() { local n; for n in "${!timer[@]}"; do [ "${timer[$n]}" = "$1" ] && echo "$n"; done; }
+respawned=0
 while [ $interrupted -eq 0 ]; do
   done_pid=""
-  wait -n -p done_pid "${pid[@]}"; r=$?
+  waitees=()
+  for n in "${procs[@]}"; do [ -n "${pid[$n]:-}" ] && waitees+=("${pid[$n]}"); done
+  waitees+=("${timer[@]}")
+  wait -n -p done_pid "${waitees[@]}"; r=$?
   [ -n "${done_pid:-}" ] || continue       # a trapped signal woke us
+  name=$(timer_of "$done_pid")
+  if [ -n "$name" ]; then                  # a back-off ended: start it again
+    unset "timer[$name]"
+    log "$name restarted (restart ${restarts[$name]} of at most $respawn_max)"
+    start "$name"
+    continue
+  fi
   name=$(name_of "$done_pid")
+  [ -n "$name" ] || continue
+  ran=$((SECONDS - ${since[$name]}))
+  if [ "$r" -ne 0 ] && [ -n "${respawns[$name]:-}" ] && [ "${restarts[$name]:-0}" -lt "$respawn_max" ]; then
+    restarts[$name]=$(( ${restarts[$name]:-0} + 1 ))
+    # Back-off: the initial delay after a run of 10 s or more, else twice the last one, at most 8 s.
+    if [ "$ran" -ge 10 ] || [ -z "${delay[$name]:-}" ]; then delay[$name]=$respawn_delay
+    else delay[$name]=$(awk -v d="${delay[$name]}" 'BEGIN { d *= 2; print (d > 8 ? 8 : d) }'); fi
+    log "$name ended (status $r) after ${ran} s: restarting it in ${delay[$name]} s; the other processes keep running"
+    unset "pid[$name]"
+    write_pids
+    sleep "${delay[$name]}" & timer[$name]=$!
+    respawned=1
+    continue
+  fi
   rc[$name]=$r
-  [ "$name" = plant ] && break
-  log "$name exited early (status $r): stopping the stack"
+  [ "$name" = plant ] && [ "$r" -eq 0 ] && break
+  if [ -n "${respawns[$name]:-}" ] && [ "$r" -ne 0 ]; then
+    log "$name ended (status $r) after $respawn_max restarts: stopping the stack"
+  else
+    log "$name exited early (status $r): stopping the stack"
+  fi
   interrupted=1
 done
+for n in "${!timer[@]}"; do kill "${timer[$n]}" 2>/dev/null; done
 if [ -n "$progress_pid" ]; then kill "$progress_pid" 2>/dev/null; wait "$progress_pid" 2>/dev/null; fi
 
 stop_one plant
@@ -278,15 +350,26 @@ for name in "${procs[@]}"; do
     status=1
   fi
 done
-if [ ! -s "$out/metrics.json" ]; then
-  printf '[launch] no metrics.json was written\n' >&2
+# A restarted monitor writes its figures into its own segment folder: the last one has the latest.
+metrics="$out/metrics.json"
+if [ -n "${restarts[monitor]:-}" ]; then
+  last_segment=$(ls -d "$out"/segment-* 2>/dev/null | sort -V | tail -n 1)
+  [ -n "$last_segment" ] && metrics="$last_segment/metrics.json"
+fi
+if [ ! -s "$metrics" ]; then
+  printf '[launch] no %s was written\n' "${metrics#"$out/"}" >&2
   status=1
+fi
+if [ "$respawned" -eq 1 ]; then
+  summary_r=""
+  for n in "${procs[@]}"; do [ -n "${restarts[$n]:-}" ] && summary_r+=" $n ${restarts[$n]},"; done
+  log "restarts:${summary_r%,} (see the marked lines in their logs)"
 fi
 [ $interrupted -eq 1 ] && [ $status -eq 0 ] && status=130
 if [ $status -eq 0 ]; then
   log "all processes ended cleanly"
   [ "$quiet" -eq 1 ] ||
-    grep -E '"(settle_time_s|hold_until_s|recovery_time_s|rms_position_error_m)"' "$out/metrics.json" | sed 's/^ */[launch]   /' >&2
+    grep -E '"(settle_time_s|hold_until_s|recovery_time_s|rms_position_error_m)"' "$metrics" | sed 's/^ */[launch]   /' >&2
 fi
 log "logs: $out/logs/{$(IFS=,; echo "${procs[*]}")}.log"
 echo "run folder: $out"

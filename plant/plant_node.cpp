@@ -40,6 +40,24 @@ bool wait_unless_stopped(Done&& done, nanoseconds timeout) {
 
 }  // namespace
 
+void CommandAgeStats::add(std::int64_t age_ns) {
+  const std::int64_t bin = std::clamp<std::int64_t>(age_ns / 1'000'000, 0, kBins - 1);
+  ++bins_[static_cast<std::size_t>(bin)];
+  ++n_;
+  max_ns_ = std::max(max_ns_, age_ns);
+}
+
+double CommandAgeStats::quantile_s(double q) const {
+  if (n_ == 0) return 0.0;
+  const auto want = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(n_)));
+  std::uint64_t seen = 0;
+  for (int b = 0; b < kBins; ++b) {
+    seen += bins_[static_cast<std::size_t>(b)];
+    if (seen >= want) return (b + 1) * 1e-3;
+  }
+  return kBins * 1e-3;
+}
+
 PlantNode::PlantNode(const io::RunConfig& config, dds::DomainParticipant& participant, const PlantOptions& options)
     : config_(config),
       options_(options),
@@ -130,6 +148,7 @@ void PlantNode::publish_thruster_status(double sim_time, const Vec8& commanded, 
   s.effectiveness = plant_.fault_state().effectiveness;
   s.failsafe = failsafe;
   s.commands_rejected = report_.commands_rejected;
+  s.stamp_ns = node::wall_ns();
   if (const dds_return_t rc = status_writer_.write(dds::to_msg(s)); rc != DDS_RETCODE_OK)
     spdlog::error("ThrusterStatus write failed: {}", dds_strretcode(rc));
 }
@@ -205,6 +224,11 @@ int PlantNode::run() {
                plant_.state().t, report_.steps, report_.states_published, report_.commands_applied,
                report_.commands_rejected, report_.failsafe_periods, report_.lockstep_timeouts, report_.overruns,
                report_.faults_known);
+  if (const CommandAgeStats& a = report_.command_age; a.count() > 0)
+    spdlog::info("command age at the plant: p50 {:.0f} ms, p99 {:.0f} ms, p99.9 {:.0f} ms, max {:.1f} ms over {} steps; "
+                 "{} failsafe trips (stack.command_timeout_s = {:.3f} s)",
+                 a.quantile_s(0.5) * 1e3, a.quantile_s(0.99) * 1e3, a.quantile_s(0.999) * 1e3, a.max_s() * 1e3,
+                 a.count(), report_.failsafe_trips, config_.stack.command_timeout_s);
   return rc;
 }
 
@@ -302,7 +326,11 @@ int PlantNode::run_realtime() {
     });
     // Failsafe: a command older than the timeout (or none yet) never reaches the thrusters.
     failsafe = command_rx_ns < 0 || now - command_rx_ns > timeout_ns;
-    if (failsafe != was_failsafe) {
+    if (command_rx_ns >= 0) report_.command_age.add(now - command_rx_ns);
+    // A change is reported at once, not at the next state period: the zero-thrust latency is measured from it.
+    const bool changed = failsafe != was_failsafe;
+    if (changed) {
+      if (failsafe && command_rx_ns >= 0) ++report_.failsafe_trips;
       if (failsafe && command_rx_ns >= 0)
         spdlog::warn("commands stale for more than {:.3f} s at t = {:.3f} s: zero thrust (failsafe)",
                      config_.stack.command_timeout_s, plant_.state().t);
@@ -320,7 +348,7 @@ int PlantNode::run_realtime() {
     plant_.set_command(applied_cmd);
     plant_.step(h);
     ++report_.steps;
-    if (n % state_div == 0) publish_thruster_status(t, applied_cmd, failsafe);
+    if (n % state_div == 0 || changed) publish_thruster_status(t, applied_cmd, failsafe);
     if (t >= next_progress) {
       spdlog::info("t = {:.0f} / {:.0f} s simulated", t, sc.duration_s);
       next_progress += sc.duration_s / 4.0;

@@ -1,6 +1,7 @@
 #pragma once
 /// The plant emulator: the true plant of the core behind the DDS topics, standing in for the
 /// thruster hardware. It owns simulated time.
+#include <array>
 #include <cstdint>
 #include <map>
 #include <set>
@@ -27,6 +28,26 @@ struct PlantOptions {
   int max_lockstep_timeouts = 3;            ///< consecutive missing commands before giving up (lockstep)
 };
 
+/// Age of the newest command at each realtime plant step (after the first command), in 1 ms bins:
+/// the data that chooses stack.command_timeout_s (the shortest timeout no healthy run trips).
+class CommandAgeStats {
+ public:
+  static constexpr int kBins = 2000;  ///< 0 to 2 s in 1 ms bins; older ages count in the last bin
+  /// Counts one step's command age (ns).
+  void add(std::int64_t age_ns);
+  /// Steps counted.
+  std::uint64_t count() const { return n_; }
+  /// The q-quantile (0..1) of the ages, as the upper edge of its bin (s); 0 before any.
+  double quantile_s(double q) const;
+  /// The largest age counted (s).
+  double max_s() const { return static_cast<double>(max_ns_) * 1e-9; }
+
+ private:
+  std::array<std::uint64_t, kBins> bins_{};
+  std::uint64_t n_ = 0;
+  std::int64_t max_ns_ = 0;
+};
+
 /// Counters the plant reports at the end.
 struct PlantReport {
   std::uint64_t steps = 0;               ///< plant steps integrated
@@ -34,6 +55,8 @@ struct PlantReport {
   std::uint64_t commands_applied = 0;    ///< commands received and applied
   std::uint64_t commands_rejected = 0;   ///< non-finite or malformed commands refused
   std::uint64_t failsafe_periods = 0;    ///< control periods (or state periods) at zero thrust
+  std::uint64_t failsafe_trips = 0;      ///< realtime: times the failsafe engaged after commands had arrived
+  CommandAgeStats command_age;           ///< realtime: the newest command's age at each step
   std::uint64_t lockstep_timeouts = 0;   ///< bounded waits that expired
   std::uint64_t overruns = 0;            ///< realtime steps that started late by more than one step
   int faults_known = 0;                  ///< fault events held

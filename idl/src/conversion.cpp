@@ -83,9 +83,10 @@ auv_msgs_VehicleState to_msg(const VehicleState& state, std::int32_t vehicle_id,
 }
 
 auv_msgs_ThrusterCommand to_command_msg(const ControlOutput& out, ControllerMode mode, std::int32_t vehicle_id,
-                                        std::uint64_t seq, std::uint64_t state_seq) {
+                                        std::uint64_t seq, std::uint64_t state_seq, std::int64_t stamp_ns) {
   auto s = with_header<CommandSample>(vehicle_id, seq);
   s.state_seq = state_seq;
+  s.stamp_ns = stamp_ns;
   s.u = out.u;
   s.saturated = out.clipped;
   s.mode = mode;

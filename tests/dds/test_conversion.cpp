@@ -71,8 +71,9 @@ TEST_CASE("ThrusterCommand from a ControlOutput, bad thrust or enums rejected", 
   for (int i = 0; i < 8; ++i) out.u[i] = 10.0 * i;
   out.clipped[7] = true;
   out.status = auv::ControlStatus::kSingularAttitude;
-  auto m = to_command_msg(out, auv::ControllerMode::kApismPaper, 2, 9, 8);
+  auto m = to_command_msg(out, auv::ControllerMode::kApismPaper, 2, 9, 8, 4242);
   CHECK(m.state_seq == 8);
+  CHECK(m.stamp_ns == 4242);  // the publication time, so a command's age can be judged from a recording
   CHECK(m.mode == auv_msgs_APISM_PAPER);
   CHECK(m.status == auv_msgs_STATUS_SINGULAR_ATTITUDE);
   CHECK(m.saturated[7]);
@@ -82,6 +83,7 @@ TEST_CASE("ThrusterCommand from a ControlOutput, bad thrust or enums rejected", 
   CHECK(back->u == out.u);
   CHECK(back->status == auv::ControlStatus::kSingularAttitude);
   CHECK(back->mode == auv::ControllerMode::kApismPaper);
+  CHECK(back->stamp_ns == 4242);
 
   std::string why;
   auto bad = m;
@@ -235,7 +237,7 @@ TEST_CASE("Enum names are written once and every IDL value has one", "[dds][conv
   CHECK(alarm_names(0).empty());
   for (int i = 0; i < kAlarmCount; ++i) CHECK(alarm_names(1u << i) == kAlarmNames[i]);
   // An out-of-range status is refused by the table's enum check, naming the field.
-  auto m = to_command_msg(auv::ControlOutput{}, auv::ControllerMode::kApism, 1, 1, 1);
+  auto m = to_command_msg(auv::ControlOutput{}, auv::ControllerMode::kApism, 1, 1, 1, 1);
   set_raw(m.status, EnumNames<auv::ControlStatus>::kCount);
   std::string why;
   CHECK_FALSE(from_msg(m, &why));

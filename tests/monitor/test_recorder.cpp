@@ -118,8 +118,8 @@ TEST_CASE("Recorder writes every topic with the described columns and values", "
   REQUIRE(cmd.size() == 2);
   CHECK(cmd[0] ==
         "vehicle_id,seq,state_seq,u1,u2,u3,u4,u5,u6,u7,u8,saturated1,saturated2,saturated3,saturated4,saturated5,"
-        "saturated6,saturated7,saturated8,mode,status");
-  CHECK(cmd[1] == "1,3,2,-1.5,-1.5,-1.5,-1.5,-1.5,-1.5,-1.5,-1.5,0,0,0,0,0,0,0,1,apism,no-fresh-state");
+        "saturated6,saturated7,saturated8,mode,status,stamp_ns");
+  CHECK(cmd[1] == "1,3,2,-1.5,-1.5,-1.5,-1.5,-1.5,-1.5,-1.5,-1.5,0,0,0,0,0,0,0,1,apism,no-fresh-state,0");
 
   const auto ts = lines(dir / "thruster_status.csv");
   REQUIRE(ts.size() == 2);

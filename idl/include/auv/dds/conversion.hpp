@@ -53,7 +53,7 @@ auv_msgs_VehicleState to_msg(const VehicleState& state, std::int32_t vehicle_id,
 auv_msgs_ThrusterCommand to_msg(const CommandSample& sample);
 /// A control step's output → ThrusterCommand answering state_seq (u, clipped flags, status).
 auv_msgs_ThrusterCommand to_command_msg(const ControlOutput& out, ControllerMode mode, std::int32_t vehicle_id,
-                                        std::uint64_t seq, std::uint64_t state_seq);
+                                        std::uint64_t seq, std::uint64_t state_seq, std::int64_t stamp_ns);
 /// core → ThrusterStatus.
 auv_msgs_ThrusterStatus to_msg(const ThrusterStatusSample& sample);
 /// core → FaultCommand; nullopt (and *reason) when fault_event_is_valid refuses the event.

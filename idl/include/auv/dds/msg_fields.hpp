@@ -42,6 +42,7 @@ struct CommandSample {
   std::array<bool, kThrusters> saturated{};    ///< clipped thrusters
   ControllerMode mode = ControllerMode::kApism;  ///< law that produced it
   ControlStatus status = ControlStatus::kOk;   ///< kOk or why u is zero
+  std::int64_t stamp_ns = 0;                   ///< wall clock at publication
 };
 
 /// A ThrusterStatus sample.
@@ -54,6 +55,7 @@ struct ThrusterStatusSample {
   Vec8 effectiveness = Vec8::Ones();         ///< true e_i in [0, 1]
   bool failsafe = false;                     ///< plant applied zero thrust
   std::uint64_t commands_rejected = 0;       ///< commands refused so far (never applied)
+  std::int64_t stamp_ns = 0;                 ///< wall clock at publication
 };
 
 /// A FaultCommand sample: instance key (vehicle_id, event_id) plus the core event.
@@ -299,7 +301,8 @@ AUV_DESCRIBE(ThrusterCommand, CommandSample, "thruster_command.csv") {
         field("u", &Msg::u, AUV_CORE(s.u)).u("N").finite(),
         field("saturated", &Msg::saturated, AUV_CORE(s.saturated)).label("sat"),
         field("mode", &Msg::mode, AUV_CORE(s.mode)),
-        field("status", &Msg::status, AUV_CORE(s.status)));
+        field("status", &Msg::status, AUV_CORE(s.status)),
+        field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge));
   }
 };
 
@@ -313,7 +316,8 @@ AUV_DESCRIBE(ThrusterStatus, ThrusterStatusSample, "thruster_status.csv") {
         field("applied", &Msg::applied, AUV_CORE(s.applied)).u("N").finite(),
         field("effectiveness", &Msg::effectiveness, AUV_CORE(s.effectiveness)).unit_interval().col("e").label("e"),
         field("failsafe", &Msg::failsafe, AUV_CORE(s.failsafe)),
-        field("commands_rejected", &Msg::commands_rejected, AUV_CORE(s.commands_rejected)));
+        field("commands_rejected", &Msg::commands_rejected, AUV_CORE(s.commands_rejected)),
+        field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge));
   }
 };
 

@@ -1,0 +1,143 @@
+#!/usr/bin/env python3
+"""Figures of a process fault, measured from a stack's recorded topics (topics/*.csv) and the wall
+time of the fault. Prints each figure on one line as `name value` (for the test's log and for
+docs/reliability.md) and exits 1 when a bound given on the command line is broken.
+
+  fault_figures.py RUN_DIR KIND FAULT_NS [END_NS] [--bound NAME=VALUE|FIGURE ...]
+
+KIND: controller-kill | controller-stop | plant-kill. FAULT_NS: CLOCK_REALTIME ns of the fault
+(kill or SIGSTOP); END_NS: of its end (SIGCONT), where there is one.
+"""
+import argparse
+import csv
+import os
+import sys
+
+
+def rows(run, topic):
+    path = os.path.join(run, "topics", topic + ".csv")
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def config_value(config, section_name, key, default):
+    """A scalar key of a section of the resolved stack-config.yaml, else the default."""
+    try:
+        section = None
+        for line in open(config):
+            if not line.startswith(" ") and line.rstrip().endswith(":"):
+                section = line.strip()[:-1]
+            elif section == section_name and line.strip().startswith(key + ":"):
+                return float(line.split(":", 1)[1].split("#")[0])
+    except OSError:
+        pass
+    return default
+
+
+def first(items, pred):
+    return next((x for x in items if pred(x)), None)
+
+
+def max_abs_eta_err(r):
+    return max(abs(float(r["eta_err%d" % i])) for i in range(1, 7))
+
+
+def band_back_after(cs, t_from, band):
+    """Simulated time after t_from from which every |η̃ᵢ| stays within band to the end; None if never."""
+    after = [r for r in cs if float(r["t"]) > t_from and r["zero_thrust_failsafe"] == "0"]
+    if not after:
+        return None
+    last_out = None
+    for r in after:
+        if max_abs_eta_err(r) > band:
+            last_out = float(r["t"])
+    if last_out is None:
+        return float(after[0]["t"])
+    tail = [float(r["t"]) for r in after if float(r["t"]) > last_out]
+    return tail[0] if tail else None
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run")
+    ap.add_argument("kind", choices=["controller-kill", "controller-stop", "plant-kill"])
+    ap.add_argument("fault_ns", type=int)
+    ap.add_argument("end_ns", type=int, nargs="?")
+    ap.add_argument("--bound", action="append", default=[], help="NAME=VALUE: fail when figure NAME exceeds VALUE")
+    args = ap.parse_args()
+    k = args.fault_ns
+    config = os.path.join(args.run, "stack-config.yaml")
+    timeout_s = config_value(config, "stack", "command_timeout_s", 0.25)
+    max_age_s = config_value(config, "stack", "state_max_age_s", 0.1)
+    plant_hz = config_value(config, "rates", "plant_hz", 1000.0)
+    fig = {}
+
+    states = rows(args.run, "vehicle_state")
+    status = rows(args.run, "thruster_status")
+    health = rows(args.run, "health_status")
+    commands = rows(args.run, "thruster_command")
+    cs = rows(args.run, "controller_status")
+    before = [r for r in states if int(r["stamp_ns"]) <= k]
+    fig["fault_sim_time_s"] = float(before[-1]["t"]) if before else None
+
+    if args.kind in ("controller-kill", "controller-stop"):
+        z = first(status, lambda r: int(r["stamp_ns"]) > k and r["failsafe"] == "1")
+        fig["zero_thrust_latency_s"] = (int(z["stamp_ns"]) - k) * 1e-9 if z else None
+        if z:
+            fig["zero_thrust_applied_max_n"] = max(abs(float(z["applied%d" % i])) for i in range(1, 9))
+        lost = first(health, lambda r: int(r["stamp_ns"]) > k and r["controller_alive"] == "0")
+        fig["controller_lost_latency_s"] = (int(lost["stamp_ns"]) - k) * 1e-9 if lost else None
+        fig["command_timeout_s"] = timeout_s
+        fig["zero_thrust_bound_s"] = timeout_s + 1.0 / plant_hz  # the issue's bound: timeout plus one plant period
+    if args.kind == "controller-kill":
+        back = band_back_after(cs, fig["fault_sim_time_s"], 0.01)
+        fig["pose_band_back_after_s"] = back - fig["fault_sim_time_s"] if back is not None else None
+        resumed = first(commands, lambda r: int(r["stamp_ns"]) > k and r["status"] == "ok")
+        fig["commands_resumed_after_s"] = (int(resumed["stamp_ns"]) - k) * 1e-9 if resumed else None
+    if args.kind == "controller-stop":
+        end = args.end_ns
+        during = [r for r in status if k < int(r["stamp_ns"]) < end]
+        fig["thrust_zeroed_while_hung"] = int(any(r["failsafe"] == "1" for r in during))
+        back = first(health, lambda r: int(r["stamp_ns"]) > end and r["controller_alive"] == "1")
+        fig["controller_alive_again_after_s"] = (int(back["stamp_ns"]) - end) * 1e-9 if back else None
+        # After SIGCONT every command must answer a state that was fresh when the command left.
+        state_stamp = {r["seq"]: int(r["stamp_ns"]) for r in states}
+        after = [r for r in commands if int(r["stamp_ns"]) > end and r["status"] == "ok"]
+        ages = [(int(r["stamp_ns"]) - state_stamp[r["state_seq"]]) * 1e-9 for r in after if r["state_seq"] in state_stamp]
+        fig["commands_after_resume"] = len(after)
+        fig["stale_commands_after_resume"] = sum(a > max_age_s for a in ages)
+        fig["oldest_state_answered_after_resume_s"] = max(ages) if ages else None
+        resumed = first(after, lambda r: True)
+        fig["commands_resumed_after_s"] = (int(resumed["stamp_ns"]) - end) * 1e-9 if resumed else None
+    if args.kind == "plant-kill":
+        zero = first(commands, lambda r: int(r["stamp_ns"]) > k and r["status"] == "no-fresh-state")
+        fig["controller_zero_latency_s"] = (int(zero["stamp_ns"]) - k) * 1e-9 if zero else None
+        if zero:
+            fig["controller_zero_max_n"] = max(abs(float(zero["u%d" % i])) for i in range(1, 9))
+        lost = first(health, lambda r: int(r["stamp_ns"]) > k and r["plant_alive"] == "0")
+        fig["plant_lost_latency_s"] = (int(lost["stamp_ns"]) - k) * 1e-9 if lost else None
+        # The new plant is a new writer: its sequence starts at 1 again.
+        restart = first([r for r in states if int(r["stamp_ns"]) > k], lambda r: r["seq"] == "1")
+        fig["new_plant_first_state_after_s"] = (int(restart["stamp_ns"]) - k) * 1e-9 if restart else None
+        if restart:
+            new_seqs = {r["seq"] for r in states if int(r["stamp_ns"]) >= int(restart["stamp_ns"])}
+            ok = first(commands, lambda r: int(r["stamp_ns"]) > int(restart["stamp_ns"]) and r["status"] == "ok"
+                       and r["state_seq"] in new_seqs)
+            fig["commands_resumed_after_new_plant_s"] = (
+                (int(ok["stamp_ns"]) - int(restart["stamp_ns"])) * 1e-9 if ok else None)
+
+    for name, v in fig.items():
+        print("%s %s" % (name, "null" if v is None else ("%.4f" % v if isinstance(v, float) else v)))
+    failed = False
+    for b in args.bound:
+        name, limit = b.split("=", 1)
+        limit = fig[limit] if limit in fig else float(limit)  # a bound may name another figure
+        v = fig.get(name)
+        if v is None or v > limit:
+            print("BOUND BROKEN %s = %s > %s" % (name, v, limit))
+            failed = True
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
