@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <initializer_list>
+#include <iterator>
 
 #include <spdlog/spdlog.h>
 
@@ -40,6 +42,7 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
                          dds::recorder_reader_qos(qos_.controller_status)),
       fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
       health_writer_(participant, health_topic_, dds::health_status_qos()),
+      liveliness_waitset_(participant),
       evaluator_(config.stack, config.scenario) {
 }
 
@@ -69,7 +72,7 @@ void MonitorNode::drain() {
   });
 }
 
-void MonitorNode::publish_health() {
+bool MonitorNode::publish_health(bool force) {
   Liveliness l;
   l.controller_alive = command_reader_.liveliness_changed_status().alive_count > 0 ||
                        controller_reader_.liveliness_changed_status().alive_count > 0;
@@ -84,6 +87,11 @@ void MonitorNode::publish_health() {
   dds::HealthSample h = evaluator_.evaluate(l);
   if (!seen_controller_) h.alarms &= ~static_cast<std::uint32_t>(dds::kAlarmControllerLost);
   if (!seen_plant_) h.alarms &= ~static_cast<std::uint32_t>(dds::kAlarmPlantLost);
+  // A change is news now, not at the next fixed-rate sample: a lost controller is told within its lease.
+  const bool changed = !last_health_ || h.alarms != last_health_->alarms ||
+                       h.controller_alive != last_health_->controller_alive ||
+                       h.plant_alive != last_health_->plant_alive || h.faults_alive != last_health_->faults_alive;
+  if (!force && !changed) return false;
   h.seq = ++health_seq_;
   h.stamp_ns = node::wall_ns();
   if (h.alarms != last_alarms_) {
@@ -95,34 +103,79 @@ void MonitorNode::publish_health() {
   if (const dds_return_t rc = health_writer_.write(dds::to_msg(h)); rc != DDS_RETCODE_OK)
     spdlog::error("HealthStatus write failed: {}", dds_strretcode(rc));
   recorder_.add(h);
+  last_health_ = std::move(h);
+  return true;
+}
+
+void MonitorNode::wait_until(std::int64_t deadline_ns) {
+  dds_attach_t tokens[5];
+  for (std::int64_t now = node::monotonic_ns(); now < deadline_ns && !node::stop_requested(); now = node::monotonic_ns()) {
+    const dds_return_t n = liveliness_waitset_.wait(tokens, std::size(tokens), nanoseconds(deadline_ns - now));
+    if (n > 0) {
+      publish_health(false);  // reading the liveliness statuses resets their triggers
+    } else if (n < 0) {
+      spdlog::error("waiting on the liveliness statuses failed: {}", dds_strretcode(n));
+      node::sleep_until_monotonic(deadline_ns);
+      return;
+    }
+  }
+}
+
+void MonitorNode::stream() {
+  try {
+    recorder_.flush();
+  } catch (const std::exception& e) {
+    // The samples stay in memory for the end of the run; the monitor goes on judging health.
+    if (write_error_log_.allow()) spdlog::error("streaming the topics failed: {}", e.what());
+    stream_failed_ = true;
+  }
 }
 
 int MonitorNode::run() {
+  namespace fs = std::filesystem;
+  segment_ = choose_segment_dir(out_dir_);
+  if (segment_.number > 1)
+    spdlog::warn("{} already holds an earlier monitor's recording ({}/ exists): recording segment {} into {}, "
+                 "leaving the earlier one untouched",
+                 out_dir_, (fs::path(out_dir_) / kTopicsDir).string(), segment_.number, segment_.dir);
+  recorder_.stream_topics((fs::path(segment_.dir) / kTopicsDir).string());
+  int token = 0;
+  for (dds::Entity* r : std::initializer_list<dds::Entity*>{&command_reader_, &controller_reader_, &state_reader_, &fault_reader_})
+    liveliness_waitset_.attach_status(*r, DDS_LIVELINESS_CHANGED_STATUS, token++);
   const auto health_period_ns = static_cast<std::int64_t>(1e9 / config_.stack.health_rate_hz);
   std::int64_t next_health = node::monotonic_ns();
   std::int64_t next_drain = next_health;
-  spdlog::info("monitoring vehicle {}; recording into {}", config_.stack.vehicle_id, out_dir_);
+  spdlog::info("monitoring vehicle {}; recording into {}", config_.stack.vehicle_id, segment_.dir);
   while (!node::stop_requested()) {
     // The readers keep every sample (KEEP_ALL), so draining in batches loses nothing and leaves
     // the CPU to the control loop: a wake-up per sample would cost a lockstep run a third of its speed.
     next_drain += kDrainPeriodNs;
-    node::sleep_until_monotonic(next_drain);
+    wait_until(next_drain);
     drain();
-    if (node::monotonic_ns() >= next_health) {
-      publish_health();
+    stream();
+    const bool due = node::monotonic_ns() >= next_health;
+    publish_health(due);
+    if (due) {
       next_health += health_period_ns;
       if (next_health < node::monotonic_ns()) next_health = node::monotonic_ns() + health_period_ns;
     }
   }
   drain();  // whatever arrived before the stop
-  publish_health();
+  publish_health(true);
+  stream();
+  if (stream_failed_) {  // a write failed on the way: one more try at the whole of every topic
+    try {
+      recorder_.stream_topics((fs::path(segment_.dir) / kTopicsDir).string());
+    } catch (const std::exception& e) {
+      spdlog::error("rewriting the topics failed: {}", e.what());
+    }
+  }
   return write_run_folder();
 }
 
 int MonitorNode::write_run_folder() {
   namespace fs = std::filesystem;
   try {
-    fs::create_directories(out_dir_);
     spdlog::info("recorded {}", recorder_.summary());
     // Metrics come from what was recorded, faults included: the run as the vehicle lived it.
     io::RunConfig recorded = config_;
@@ -132,19 +185,17 @@ int MonitorNode::write_run_folder() {
     if (incomplete > 0) spdlog::warn("{} control steps lacked their state or thruster status and were left out", incomplete);
     if (rows.empty()) {
       spdlog::error("nothing to write: no complete control step was recorded");
-      recorder_.write_topics((fs::path(out_dir_) / "topics").string());
       return 1;
     }
     recorded.scenario.duration_s = rows.back().t;
-    io::write_text_file((fs::path(out_dir_) / "config.yaml").string(), io::to_yaml(recorded));
+    io::write_text_file((fs::path(segment_.dir) / "config.yaml").string(), io::to_yaml(recorded));
     {
-      io::TimeseriesWriter csv((fs::path(out_dir_) / "timeseries.csv").string());
+      io::TimeseriesWriter csv((fs::path(segment_.dir) / "timeseries.csv").string());
       for (const auto& r : rows) csv.write(r);
       csv.close();
     }
     const io::RunSummary summary = io::summarize_run(rows, recorded.scenario);
-    io::write_text_file((fs::path(out_dir_) / "metrics.json").string(), io::to_json(summary));
-    recorder_.write_topics((fs::path(out_dir_) / "topics").string());
+    io::write_text_file((fs::path(segment_.dir) / "metrics.json").string(), io::to_json(summary));
     const auto& m = summary.metrics;
     auto opt = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("null"); };
     spdlog::info("wrote {} rows; settle {} s, hold until {} s, recovery {} s, rms position {} m", rows.size(),

@@ -1,6 +1,8 @@
 #pragma once
 /// The health monitor: listens to every topic, judges liveliness and alarms, publishes
-/// HealthStatus, and at the end writes the run folder (timeseries, metrics, raw topics).
+/// HealthStatus, streams the raw topics to the run folder as they come and at the end writes
+/// timeseries and metrics.
+#include <optional>
 #include <string>
 
 #include "auv/dds/dds.hpp"
@@ -8,6 +10,7 @@
 #include "auv/node/runtime.hpp"
 #include "health_evaluator.hpp"
 #include "recorder.hpp"
+#include "segment.hpp"
 
 namespace auv::monitor {
 
@@ -16,15 +19,22 @@ class MonitorNode {
  public:
   /// Creates the readers and the health writer; throws std::runtime_error on DDS setup failure.
   MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir);
-  /// Runs until a stop signal, then writes the run folder; returns the exit status.
+  /// Claims its segment of the run folder, streams every topic into it until a stop signal, then
+  /// writes the rest of the folder; returns the exit status.
   int run();
 
  private:
   void drain();
+  /// Sleeps until deadline_ns (monotonic), publishing health at once whenever a writer's liveliness changes.
+  void wait_until(std::int64_t deadline_ns);
+  /// Appends the new samples to the segment's topics files; a failed write is logged, never fatal.
+  void stream();
   /// dds::take_valid over reader: valid samples of this vehicle go to on_sample, refused ones are counted.
   template <class Msg, class F>
   void take_mine(dds::DataReader<Msg>& reader, F&& on_sample);
-  void publish_health();
+  /// Publishes a HealthStatus when forced (the fixed rate) or when an alarm bit or a liveliness flag
+  /// differs from the last one published; true when it published.
+  bool publish_health(bool force);
   int write_run_folder();
 
   io::RunConfig config_;
@@ -42,12 +52,17 @@ class MonitorNode {
   dds::DataReader<auv_msgs_ControllerStatus> controller_reader_;
   dds::DataReader<auv_msgs_FaultCommand> fault_reader_;
   dds::DataWriter<auv_msgs_HealthStatus> health_writer_;
+  dds::WaitSet liveliness_waitset_;  // wakes the loop on any reader's liveliness change
+  RunSegment segment_;               // where this monitor records (chosen in run())
   Recorder recorder_;
   HealthEvaluator evaluator_;
   std::uint64_t rejected_ = 0;
   node::RateLimiter reject_log_;  // the refused-sample warning, at most once a second
   std::uint64_t health_seq_ = 0;
   std::uint32_t last_alarms_ = 0;
+  std::optional<dds::HealthSample> last_health_;  // the last one published
+  node::RateLimiter write_error_log_;
+  bool stream_failed_ = false;  // some append failed: the topics are rewritten whole at the end
   bool seen_controller_ = false, seen_plant_ = false;
 };
 

@@ -1,7 +1,14 @@
 #include "recorder.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <stdexcept>
+
 #include <fmt/format.h>
 
 #include "auv/core/controller.hpp"
@@ -69,14 +76,6 @@ void append_row(std::string& b, const typename dds::MsgDesc<Msg>::Sample& s) {
   b += '\n';
 }
 
-// Writes dir/<Msg's file> with every sample.
-template <class Msg, class Samples>
-void write_topic(const std::string& dir, const Samples& samples) {
-  std::string b = csv_header<Msg>();
-  for (const auto& s : samples) append_row<Msg>(b, s);
-  io::write_text_file((std::filesystem::path(dir) / dds::MsgDesc<Msg>::kCsvFile).string(), b);
-}
-
 }  // namespace
 
 std::int64_t time_key(double t) { return std::llround(t * 1e6); }
@@ -130,16 +129,73 @@ std::vector<io::TimeseriesRow> Recorder::rows(const ReferenceParams& reference, 
   return out;
 }
 
-void Recorder::write_topics(const std::string& dir) const {
+Recorder::~Recorder() {
+  for (Stream* f : {&state_file_, &command_file_, &thruster_file_, &controller_file_, &fault_file_, &health_file_})
+    if (f->fd >= 0) ::close(f->fd);
+}
+
+void Recorder::append(Stream& s, const std::string& text) {
+  // One write() per batch: the kernel holds the whole lines once it returns, whatever kills us next.
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(s.fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::runtime_error(fmt::format("{}: cannot write: {}", s.path, std::strerror(errno)));
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+template <class Msg, class Samples>
+void Recorder::open_topic(Stream& s, const std::string& dir, const Samples& samples) {
+  s.path = (std::filesystem::path(dir) / dds::MsgDesc<Msg>::kCsvFile).string();
+  if (s.fd >= 0) ::close(s.fd);
+  s.fd = ::open(s.path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
+  if (s.fd < 0) throw std::runtime_error(fmt::format("{}: cannot create: {}", s.path, std::strerror(errno)));
+  append(s, csv_header<Msg>());
+  s.written = 0;
+  flush_topic<Msg>(s, samples);
+}
+
+template <class Msg, class Samples>
+void Recorder::flush_topic(Stream& s, const Samples& samples) {
+  if (s.written == samples.size()) return;
+  std::string b;
+  for (std::size_t i = s.written; i < samples.size(); ++i) append_row<Msg>(b, samples[i]);
+  append(s, b);
+  s.written = samples.size();
+}
+
+void Recorder::stream_topics(const std::string& dir) {
   std::filesystem::create_directories(dir);
-  write_topic<auv_msgs_VehicleState>(dir, states_);
-  write_topic<auv_msgs_ThrusterCommand>(dir, commands_);
-  write_topic<auv_msgs_ThrusterStatus>(dir, thruster_);
-  write_topic<auv_msgs_ControllerStatus>(dir, controller_);
-  std::vector<dds::FaultSample> faults;
-  for (const auto& [id, s] : faults_) faults.push_back(s);
-  write_topic<auv_msgs_FaultCommand>(dir, faults);
-  write_topic<auv_msgs_HealthStatus>(dir, health_);
+  open_topic<auv_msgs_VehicleState>(state_file_, dir, states_);
+  open_topic<auv_msgs_ThrusterCommand>(command_file_, dir, commands_);
+  open_topic<auv_msgs_ThrusterStatus>(thruster_file_, dir, thruster_);
+  open_topic<auv_msgs_ControllerStatus>(controller_file_, dir, controller_);
+  open_topic<auv_msgs_FaultCommand>(fault_file_, dir, std::vector<dds::FaultSample>{});
+  fault_rows_written_.clear();
+  open_topic<auv_msgs_HealthStatus>(health_file_, dir, health_);
+  streaming_ = true;
+  flush();
+}
+
+void Recorder::flush() {
+  if (!streaming_) return;
+  flush_topic<auv_msgs_VehicleState>(state_file_, states_);
+  flush_topic<auv_msgs_ThrusterCommand>(command_file_, commands_);
+  flush_topic<auv_msgs_ThrusterStatus>(thruster_file_, thruster_);
+  flush_topic<auv_msgs_ControllerStatus>(controller_file_, controller_);
+  // Fault events are kept by event_id: a row for each new event, and another when one changes.
+  std::string b;
+  for (const auto& [id, f] : faults_) {
+    std::string row;
+    append_row<auv_msgs_FaultCommand>(row, f);
+    auto [it, added] = fault_rows_written_.try_emplace(id, row);
+    if (!added && it->second == row) continue;
+    it->second = row;
+    b += row;
+  }
+  if (!b.empty()) append(fault_file_, b);
+  flush_topic<auv_msgs_HealthStatus>(health_file_, health_);
 }
 
 std::string Recorder::summary() const {

@@ -1,9 +1,12 @@
-# Monitor tests: the health evaluator's thresholds and the recorder (pure logic, no DDS), and auv-tap's
-# formatting, `list` QoS from discovery and `echo` timeout (in-process DDS on domains 223-225: run in a netns).
+# Monitor tests: the health evaluator's thresholds, the recorder and its segments (pure logic, no DDS),
+# auv-tap's formatting, `list` QoS from discovery and `echo` timeout (in-process DDS on domains 223-225),
+# the node's prompt health (in-process DDS, domain 206) and a monitor killed and restarted (processes,
+# domain 207): run them in a netns.
 add_executable(monitor_tests
   ${CMAKE_CURRENT_SOURCE_DIR}/../dds/test_main.cpp  # the DDS tests' main: loopback configuration
   test_health_evaluator.cpp
   test_recorder.cpp
+  test_monitor_node.cpp
   test_tap.cpp
 )
 target_link_libraries(monitor_tests PRIVATE auv_monitor_lib auv_tap Catch2::Catch2 auv_warnings)

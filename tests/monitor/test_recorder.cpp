@@ -1,5 +1,5 @@
-// The recorder: topics/*.csv columns (from the message descriptions), one row's values, the counts, and
-// the join of the timeseries rows.
+// The recorder: topics/*.csv columns (from the message descriptions), one row's values, the counts,
+// the streaming to disk at each flush, the join of the timeseries rows, and the choice of a segment.
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
@@ -13,6 +13,7 @@
 
 #include "auv/dds/conversion.hpp"
 #include "recorder.hpp"
+#include "segment.hpp"
 
 using namespace auv;
 using auv::monitor::Recorder;
@@ -107,7 +108,7 @@ TEST_CASE("Recorder writes every topic with the described columns and values", "
   CHECK(r.summary() == "2 states, 1 commands, 1 thruster status, 1 controller status, 1 fault events, 2 health");
 
   const auto dir = temp_dir("topics");
-  r.write_topics(dir.string());
+  r.stream_topics(dir.string());
 
   const auto st = lines(dir / "vehicle_state.csv");
   REQUIRE(st.size() == 3);  // header + 2 samples
@@ -183,7 +184,7 @@ TEST_CASE("Every described field has its CSV columns", "[monitor][recorder]") {
   Recorder r;
   r.add(controller(0.01));
   const auto dir = temp_dir("fields");
-  r.write_topics(dir.string());
+  r.stream_topics(dir.string());
   const auto cs = lines(dir / "controller_status.csv");
   REQUIRE(!cs.empty());
   std::size_t columns = 0;
@@ -195,4 +196,92 @@ TEST_CASE("Every described field has its CSV columns", "[monitor][recorder]") {
   CHECK(static_cast<std::size_t>(std::count(cs[0].begin(), cs[0].end(), ',')) + 1 == columns);
   CHECK(static_cast<std::size_t>(std::count(cs[1].begin(), cs[1].end(), ',')) + 1 == columns);
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("Recorder streams each flush to disk, before any stop", "[monitor][recorder]") {
+  Recorder r;
+  r.add(state(0.01, 1));
+  const auto dir = temp_dir("stream");
+  r.stream_topics(dir.string());
+  // Headers at once, and what was there already.
+  CHECK(lines(dir / "vehicle_state.csv").size() == 2);
+  CHECK(lines(dir / "thruster_command.csv").size() == 1);
+  CHECK(lines(dir / "fault_command.csv").size() == 1);
+
+  r.add(state(0.02, 2));
+  r.add(state(0.03, 3));
+  r.add(controller(0.01));
+  CHECK(lines(dir / "vehicle_state.csv").size() == 2);  // nothing before the flush
+  r.flush();
+  auto st = lines(dir / "vehicle_state.csv");
+  REQUIRE(st.size() == 4);
+  CHECK(st[3] == "1,3,1003,0.03,1,2,3,0.1,0.2,0.3,0.5,0,0,0,0,-0.25");
+  CHECK(lines(dir / "controller_status.csv").size() == 2);
+  r.flush();  // nothing new: nothing appended
+  CHECK(lines(dir / "vehicle_state.csv").size() == 4);
+
+  // A fault event once when first seen, again only when its content changes.
+  dds::FaultSample f;
+  f.vehicle_id = 1;
+  f.event_id = 2;
+  f.timeline_size = 2;
+  f.event.thruster = 3;
+  f.event.value = 0.83;
+  f.event.start_s = 20;
+  r.add(f);
+  r.flush();
+  r.add(f);  // the same event again (a re-announcement)
+  r.flush();
+  CHECK(lines(dir / "fault_command.csv").size() == 2);
+  f.event.value = 0.5;
+  r.add(f);
+  f.event_id = 1;
+  r.add(f);
+  r.flush();
+  const auto fc = lines(dir / "fault_command.csv");
+  REQUIRE(fc.size() == 4);
+  CHECK(fc[1] == "1,2,3,effectiveness,0.83,20,0,0,1,1,2");
+  CHECK(fc[2] == "1,1,3,effectiveness,0.5,20,0,0,1,1,2");
+  CHECK(fc[3] == "1,2,3,effectiveness,0.5,20,0,0,1,1,2");
+  CHECK(r.fault_schedule().size() == 2);  // the schedule holds each event once, its latest content
+
+  // The streamed file is what one write of everything gives.
+  const auto whole = temp_dir("stream_whole");
+  r.stream_topics(whole.string());
+  CHECK(lines(whole / "vehicle_state.csv") == lines(dir / "vehicle_state.csv"));
+  CHECK(lines(whole / "controller_status.csv") == lines(dir / "controller_status.csv"));
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(whole);
+}
+
+TEST_CASE("A recorder whose folder cannot be written says which file", "[monitor][recorder]") {
+  Recorder r;
+  const auto dir = temp_dir("unwritable");
+  std::filesystem::create_directories(dir / "vehicle_state.csv");  // a folder where the file should go
+  CHECK_THROWS_WITH(r.stream_topics(dir.string()), Catch::Contains("vehicle_state.csv: cannot create"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("choose_segment_dir records beside an earlier recording, never over it", "[monitor][segment]") {
+  namespace fs = std::filesystem;
+  const auto dir = temp_dir("segments");
+  // What launch.sh leaves before the monitor starts is no recording.
+  fs::create_directories(dir / "logs");
+  std::ofstream(dir / "stack.pids") << "launch 1 2\n";
+  const auto first = monitor::choose_segment_dir(dir.string());
+  CHECK(first.number == 1);
+  CHECK(fs::path(first.dir) == dir);
+  CHECK(fs::is_directory(dir / "topics"));  // claimed
+  const auto second = monitor::choose_segment_dir(dir.string());
+  CHECK(second.number == 2);
+  CHECK(fs::path(second.dir) == dir / "segment-2");
+  CHECK(fs::is_directory(dir / "segment-2" / "topics"));
+  const auto third = monitor::choose_segment_dir(dir.string());
+  CHECK(third.number == 3);
+  CHECK(fs::path(third.dir) == dir / "segment-3");
+  // A folder that does not exist yet is the first segment.
+  const auto fresh = monitor::choose_segment_dir((dir / "new" / "run").string());
+  CHECK(fresh.number == 1);
+  CHECK(fs::is_directory(dir / "new" / "run" / "topics"));
+  fs::remove_all(dir);
 }

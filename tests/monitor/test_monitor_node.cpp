@@ -1,0 +1,90 @@
+// The monitor node in-process over DDS (domain 206: run in a netns): a controller that goes silent is
+// published lost within its liveliness lease, not at the next fixed-rate HealthStatus.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "auv/dds/conversion.hpp"
+#include "auv/dds/dds.hpp"
+#include "auv/node/runtime.hpp"
+#include "monitor_node.hpp"
+
+using namespace auv;
+
+namespace {
+
+constexpr int kDomain = 206;
+
+// The first HealthStatus on reader whose controller_alive is alive, within timeout; its arrival time
+// (monotonic ns), or empty.
+std::optional<std::int64_t> wait_health(dds::WaitSet& ws, dds::DataReader<auv_msgs_HealthStatus>& reader, bool alive,
+                                        std::chrono::milliseconds timeout) {
+  const std::int64_t end = node::monotonic_ns() + std::chrono::nanoseconds(timeout).count();
+  for (std::int64_t now = node::monotonic_ns(); now < end; now = node::monotonic_ns()) {
+    ws.wait(std::chrono::nanoseconds(end - now));
+    const std::int64_t at = node::monotonic_ns();
+    bool found = false;
+    reader.take_each([&](const auv_msgs_HealthStatus& h, const dds_sample_info_t&) {
+      found = found || h.controller_alive == alive;
+    });
+    if (found) return at;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+TEST_CASE("A controller gone silent is published lost within its lease, not at the next fixed-rate sample",
+          "[monitor][node][dds]") {
+  io::RunConfig config;
+  config.stack.health_rate_hz = 0.1;  // the fixed rate alone would tell it up to 10 s later
+  const double lease_s = config.stack.liveliness_lease_s;
+  const auto dir = std::filesystem::temp_directory_path() / ("auv_monitor_node_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+
+  dds::DomainParticipant monitor_participant(kDomain);
+  monitor::MonitorNode node(config, monitor_participant, dir.string());
+  std::thread monitor([&] { node.run(); });
+
+  // A stand-in controller: commands with the stack's QoS (MANUAL_BY_PARTICIPANT liveliness, writes assert it).
+  dds::DomainParticipant controller_participant(kDomain);
+  const dds::StackProfiles qos(config.scenario.controller_rate_hz, config.stack.deadline_periods, lease_s);
+  dds::Topic<auv_msgs_ThrusterCommand> command_topic(controller_participant, dds::kThrusterCommandTopic);
+  dds::DataWriter<auv_msgs_ThrusterCommand> commands(controller_participant, command_topic,
+                                                     dds::recorded_writer_qos(qos.command));
+  dds::Topic<auv_msgs_HealthStatus> health_topic(controller_participant, dds::kHealthStatusTopic);
+  dds::DataReader<auv_msgs_HealthStatus> health(controller_participant, health_topic, dds::health_status_qos());
+  dds::WaitSet ws(controller_participant);
+  dds::ReadCondition health_arrived(health);
+  ws.attach(health_arrived, 0);
+
+  dds::CommandSample c;
+  c.vehicle_id = config.stack.vehicle_id;
+  std::int64_t last_write = 0;
+  bool seen_alive = false;
+  // Command at 100 Hz until the monitor has published the controller alive (bounded: 20 s).
+  for (int i = 0; i < 2000 && !seen_alive; ++i) {
+    c.seq = static_cast<std::uint64_t>(i + 1);
+    REQUIRE(commands.write(dds::to_msg(c)) == DDS_RETCODE_OK);
+    last_write = node::monotonic_ns();
+    seen_alive = wait_health(ws, health, true, std::chrono::milliseconds(10)).has_value();
+  }
+  REQUIRE(seen_alive);
+  // Then silence, as a kill -9 or a hung loop: the lease runs out lease_s after the last write.
+  const std::optional<std::int64_t> lost_at = wait_health(ws, health, false, std::chrono::seconds(5));
+  node::request_stop();
+  monitor.join();
+  std::filesystem::remove_all(dir);
+  REQUIRE(lost_at);
+  const double latency_ms = static_cast<double>(*lost_at - last_write) * 1e-6;
+  WARN("controller lost published " << latency_ms << " ms after its last command (lease " << lease_s * 1e3
+                                    << " ms)");
+  CHECK(latency_ms >= lease_s * 1e3 * 0.5);  // not before the lease could have run out
+  CHECK(latency_ms <= lease_s * 1e3 + 100.0);  // the lease plus a loaded VM's scheduling, not 10 s
+}
