@@ -17,3 +17,8 @@ add_test(NAME tap_echo_timeout
          COMMAND ${CMAKE_COMMAND} -DTAP=$<TARGET_FILE:auv-tap>
                  -DCONFIG=${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml -P ${CMAKE_CURRENT_SOURCE_DIR}/tap_echo_timeout.cmake)
 set_tests_properties(tap_echo_timeout PROPERTIES LABELS monitor TIMEOUT 60)
+
+add_test(NAME monitor_restart
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/monitor_restart.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR} 207
+                 ${CMAKE_CURRENT_BINARY_DIR}/work_monitor_restart)
+set_tests_properties(monitor_restart PROPERTIES LABELS monitor TIMEOUT 120)
