@@ -24,15 +24,21 @@ finish() {
   exit $?
 }
 wait_lines() {  # file n pid: bounded wait (30 s) until file has >= n lines, while pid runs
-  for _ in $(seq 1 3000); do
+  local end=$((SECONDS + 30))
+  while [ $SECONDS -lt $end ]; do
     [ "$(wc -l < "$1" 2>/dev/null || echo 0)" -ge "$2" ] && return 0
     kill -0 "$3" 2>/dev/null || return 1
-    sleep 0.01
+    sleep 0.02
   done
   return 1
 }
 wait_log() {  # file pattern pid: bounded wait (30 s) until pattern is in file, while pid runs
-  for _ in $(seq 1 3000); do grep -q "$2" "$1" 2>/dev/null && return 0; kill -0 "$3" 2>/dev/null || return 1; sleep 0.01; done
+  local end=$((SECONDS + 30))
+  while [ $SECONDS -lt $end ]; do
+    grep -q "$2" "$1" 2>/dev/null && return 0
+    kill -0 "$3" 2>/dev/null || return 1
+    sleep 0.02
+  done
   return 1
 }
 topics_complete() {  # dir: every topics file ends with a newline and each row has the header's columns
