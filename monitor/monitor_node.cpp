@@ -74,8 +74,10 @@ void MonitorNode::drain() {
 
 bool MonitorNode::publish_health(bool force) {
   Liveliness l;
-  l.controller_alive = command_reader_.liveliness_changed_status().alive_count > 0 ||
-                       controller_reader_.liveliness_changed_status().alive_count > 0;
+  // Each status is read (never short-circuited): reading it is what resets the waitset's trigger.
+  const bool commands_alive = command_reader_.liveliness_changed_status().alive_count > 0;
+  const bool controller_status_alive = controller_reader_.liveliness_changed_status().alive_count > 0;
+  l.controller_alive = commands_alive || controller_status_alive;
   l.plant_alive = state_reader_.liveliness_changed_status().alive_count > 0;
   l.faults_alive = fault_reader_.liveliness_changed_status().alive_count > 0;
   l.deadline_misses = state_reader_.requested_deadline_missed_status().total_count +
@@ -112,7 +114,7 @@ void MonitorNode::wait_until(std::int64_t deadline_ns) {
   for (std::int64_t now = node::monotonic_ns(); now < deadline_ns && !node::stop_requested(); now = node::monotonic_ns()) {
     const dds_return_t n = liveliness_waitset_.wait(tokens, std::size(tokens), nanoseconds(deadline_ns - now));
     if (n > 0) {
-      publish_health(false);  // reading the liveliness statuses resets their triggers
+      publish_health(false);  // reads every liveliness status, which resets the triggers
     } else if (n < 0) {
       spdlog::error("waiting on the liveliness statuses failed: {}", dds_strretcode(n));
       node::sleep_until_monotonic(deadline_ns);

@@ -2,6 +2,8 @@
 // published lost within its liveliness lease, not at the next fixed-rate HealthStatus.
 #include <catch2/catch.hpp>
 
+#include <pthread.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -58,6 +60,9 @@ TEST_CASE("A controller gone silent is published lost within its lease, not at t
   dds::Topic<auv_msgs_ThrusterCommand> command_topic(controller_participant, dds::kThrusterCommandTopic);
   dds::DataWriter<auv_msgs_ThrusterCommand> commands(controller_participant, command_topic,
                                                      dds::recorded_writer_qos(qos.command));
+  dds::Topic<auv_msgs_ControllerStatus> status_topic(controller_participant, dds::kControllerStatusTopic);
+  dds::DataWriter<auv_msgs_ControllerStatus> statuses(controller_participant, status_topic,
+                                                      dds::recorded_writer_qos(qos.controller_status));
   dds::Topic<auv_msgs_HealthStatus> health_topic(controller_participant, dds::kHealthStatusTopic);
   dds::DataReader<auv_msgs_HealthStatus> health(controller_participant, health_topic, dds::health_status_qos());
   dds::WaitSet ws(controller_participant);
@@ -66,16 +71,36 @@ TEST_CASE("A controller gone silent is published lost within its lease, not at t
 
   dds::CommandSample c;
   c.vehicle_id = config.stack.vehicle_id;
+  dds::ControllerStatusSample cs;
+  cs.vehicle_id = c.vehicle_id;
   std::int64_t last_write = 0;
-  bool seen_alive = false;
-  // Command at 100 Hz until the monitor has published the controller alive (bounded: 20 s).
-  for (int i = 0; i < 2000 && !seen_alive; ++i) {
-    c.seq = static_cast<std::uint64_t>(i + 1);
+  auto control_step = [&](int i) {  // one 100 Hz period of a controller: both its topics, then 10 ms
+    c.seq = cs.seq = static_cast<std::uint64_t>(i + 1);
+    cs.sim_time = 0.01 * (i + 1);
     REQUIRE(commands.write(dds::to_msg(c)) == DDS_RETCODE_OK);
+    REQUIRE(statuses.write(dds::to_msg(cs)) == DDS_RETCODE_OK);
     last_write = node::monotonic_ns();
-    seen_alive = wait_health(ws, health, true, std::chrono::milliseconds(10)).has_value();
-  }
+    return wait_health(ws, health, true, std::chrono::milliseconds(10)).has_value();
+  };
+  bool seen_alive = false;
+  int step = 0;
+  // Until the monitor has published the controller alive (bounded: 20 s).
+  while (step < 2000 && !seen_alive) seen_alive = control_step(step++);
   REQUIRE(seen_alive);
+  // Half a second of a live controller: the monitor waits on the liveliness statuses, it must not spin
+  // on them (a status left unread keeps its trigger set).
+  clockid_t monitor_clock;
+  REQUIRE(pthread_getcpuclockid(monitor.native_handle(), &monitor_clock) == 0);
+  auto cpu_ns = [&] {
+    timespec ts{};
+    clock_gettime(monitor_clock, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+  };
+  const std::int64_t cpu0 = cpu_ns(), wall0 = node::monotonic_ns();
+  for (const int end = step + 50; step < end;) control_step(step++);
+  const double busy = static_cast<double>(cpu_ns() - cpu0) / static_cast<double>(node::monotonic_ns() - wall0);
+  WARN("monitor thread busy " << 100.0 * busy << " % of the wall time beside a live controller");
+  CHECK(busy < 0.3);
   // Then silence, as a kill -9 or a hung loop: the lease runs out lease_s after the last write.
   const std::optional<std::int64_t> lost_at = wait_health(ws, health, false, std::chrono::seconds(5));
   node::request_stop();
