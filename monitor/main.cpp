@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   auv::node::CommonOptions common;
   auv::node::add_common_options(app, common);
   std::string out_dir;
-  app.add_option("--out", out_dir, "run folder to write (timeseries.csv, metrics.json, config.yaml, topics/)")->required();
+  app.add_option("--out", out_dir, "run folder: topics/ streamed as samples come, timeseries.csv, metrics.json, config.yaml at the stop; "
+                 "one that already holds a recording (topics/) gets a new segment-N/ beside it (docs/run-folder.md)")->required();
   if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   const int domain = auv::node::setup_process("monitor", common);
   auv::node::install_signal_handlers();
