@@ -1,5 +1,6 @@
 // The monitor node in-process over DDS (domain 206: run in a netns): a controller that goes silent is
-// published lost within its liveliness lease, not at the next fixed-rate HealthStatus.
+// published lost within its liveliness lease, and a rising alarm at the next drain, not at the next
+// fixed-rate HealthStatus; waiting on the liveliness statuses does not keep the monitor busy.
 #include <catch2/catch.hpp>
 
 #include <pthread.h>
@@ -23,9 +24,10 @@ namespace {
 
 constexpr int kDomain = 206;
 
-// The first HealthStatus on reader whose controller_alive is alive, within timeout; its arrival time
-// (monotonic ns), or empty.
-std::optional<std::int64_t> wait_health(dds::WaitSet& ws, dds::DataReader<auv_msgs_HealthStatus>& reader, bool alive,
+// The arrival time (monotonic ns) of the first HealthStatus on reader for which is(h) holds, within
+// timeout, or empty.
+template <class Pred>
+std::optional<std::int64_t> wait_health(dds::WaitSet& ws, dds::DataReader<auv_msgs_HealthStatus>& reader, Pred is,
                                         std::chrono::milliseconds timeout) {
   const std::int64_t end = node::monotonic_ns() + std::chrono::nanoseconds(timeout).count();
   for (std::int64_t now = node::monotonic_ns(); now < end; now = node::monotonic_ns()) {
@@ -33,16 +35,20 @@ std::optional<std::int64_t> wait_health(dds::WaitSet& ws, dds::DataReader<auv_ms
     const std::int64_t at = node::monotonic_ns();
     bool found = false;
     reader.take_each([&](const auv_msgs_HealthStatus& h, const dds_sample_info_t&) {
-      found = found || h.controller_alive == alive;
+      found = found || is(h);
     });
     if (found) return at;
   }
   return std::nullopt;
 }
 
+auto controller_alive(bool alive) {
+  return [alive](const auv_msgs_HealthStatus& h) { return h.controller_alive == alive; };
+}
+
 }  // namespace
 
-TEST_CASE("A controller gone silent is published lost within its lease, not at the next fixed-rate sample",
+TEST_CASE("Health is published at once when a liveliness flag or an alarm bit changes, not at the fixed rate",
           "[monitor][node][dds]") {
   io::RunConfig config;
   config.stack.health_rate_hz = 0.1;  // the fixed rate alone would tell it up to 10 s later
@@ -74,13 +80,16 @@ TEST_CASE("A controller gone silent is published lost within its lease, not at t
   dds::ControllerStatusSample cs;
   cs.vehicle_id = c.vehicle_id;
   std::int64_t last_write = 0;
-  auto control_step = [&](int i) {  // one 100 Hz period of a controller: both its topics, then 10 ms
+  auto publish = [&](int i) {  // what a controller publishes each period: both its topics
     c.seq = cs.seq = static_cast<std::uint64_t>(i + 1);
     cs.sim_time = 0.01 * (i + 1);
     REQUIRE(commands.write(dds::to_msg(c)) == DDS_RETCODE_OK);
     REQUIRE(statuses.write(dds::to_msg(cs)) == DDS_RETCODE_OK);
     last_write = node::monotonic_ns();
-    return wait_health(ws, health, true, std::chrono::milliseconds(10)).has_value();
+  };
+  auto control_step = [&](int i) {  // one 100 Hz period: publish, then 10 ms of health
+    publish(i);
+    return wait_health(ws, health, controller_alive(true), std::chrono::milliseconds(10)).has_value();
   };
   bool seen_alive = false;
   int step = 0;
@@ -101,8 +110,22 @@ TEST_CASE("A controller gone silent is published lost within its lease, not at t
   const double busy = static_cast<double>(cpu_ns() - cpu0) / static_cast<double>(node::monotonic_ns() - wall0);
   WARN("monitor thread busy " << 100.0 * busy << " % of the wall time beside a live controller");
   CHECK(busy < 0.3);
+
+  // An alarm bit that rises is published at the next drain (20 ms batches), not at the fixed rate.
+  cs.eta_err << 0.5, 0, 0, 0, 0, 0;  // 0.5 m > stack.alarm_position_error_m
+  publish(step++);
+  const std::int64_t raised = last_write;
+  const auto tracking_at = wait_health(
+      ws, health, [](const auv_msgs_HealthStatus& h) { return (h.alarms & dds::kAlarmTracking) != 0; },
+      std::chrono::seconds(5));
+  REQUIRE(tracking_at);
+  const double tracking_ms = static_cast<double>(*tracking_at - raised) * 1e-6;
+  WARN("tracking alarm published " << tracking_ms << " ms after the status that raised it");
+  CHECK(tracking_ms <= 20.0 + 100.0);  // one drain period plus a loaded VM's scheduling, not 10 s
+  cs.eta_err.setZero();
+  control_step(step++);
   // Then silence, as a kill -9 or a hung loop: the lease runs out lease_s after the last write.
-  const std::optional<std::int64_t> lost_at = wait_health(ws, health, false, std::chrono::seconds(5));
+  const std::optional<std::int64_t> lost_at = wait_health(ws, health, controller_alive(false), std::chrono::seconds(5));
   node::request_stop();
   monitor.join();
   std::filesystem::remove_all(dir);
