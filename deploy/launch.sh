@@ -173,6 +173,10 @@ if [ -f "$out/stack.pids" ]; then
     ours "$p" "${st:-}" && die "a stack is already running in $out ($name, pid $p)"
   done < "$out/stack.pids"
 fi
+# A run folder is never recorded over: an earlier run's files stay as they are.
+for f in topics metrics.json timeseries.csv; do
+  [ -e "$out/$f" ] && die "$out already holds a run ($f): give another --out or remove it; no process was started" 2
+done
 
 # One configuration for every process: validated and resolved before anything starts.
 config="$out/stack-config.yaml"
@@ -353,8 +357,9 @@ done
 # A restarted monitor writes its figures into its own segment folder: the last one has the latest.
 metrics="$out/metrics.json"
 if [ -n "${restarts[monitor]:-}" ]; then
-  last_segment=$(ls -d "$out"/segment-* 2>/dev/null | sort -V | tail -n 1)
-  [ -n "$last_segment" ] && metrics="$last_segment/metrics.json"
+  for d in $(ls -d "$out" "$out"/segment-* 2>/dev/null | sort -V); do
+    [ -s "$d/metrics.json" ] && metrics="$d/metrics.json"
+  done
 fi
 if [ ! -s "$metrics" ]; then
   printf '[launch] no %s was written\n' "${metrics#"$out/"}" >&2

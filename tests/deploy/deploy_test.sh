@@ -30,6 +30,7 @@ wait_for_state() {  # bounded wait until the stack on $domain publishes its stat
 case "$case_name" in
   usage)
     # Each usage error: exit 2, one line, no stray " 2" at its end, no process started.
+    mkdir -p "$work/held/topics"   # a folder that holds an earlier run is never recorded over
     n=0
     while IFS= read -r args; do
       n=$((n + 1))
@@ -49,6 +50,10 @@ case "$case_name" in
 --duration nan --out $work/a
 --progress 0 --out $work/a
 --scenario no-such-scenario --out $work/a
+--respawn pilot --out $work/a
+--respawn controller --respawn-delay 0 --out $work/a
+--respawn controller --respawn-max x --out $work/a
+--out $work/held
 status --mode lockstep
 stop --bogus
 

@@ -74,7 +74,7 @@ TEST_CASE("tap shows raw wire values and marks what the stack would refuse", "[m
   auto m = dds::to_msg(c);
   CHECK(tap::format_sample(m) ==
         "ThrusterCommand vid=1 seq=12 state_seq=11 u=[150,150,150,150,150,150,150,150] sat=[10000000] mode=apism "
-        "status=ok");
+        "status=ok age=n/a");
   const std::int32_t bad_mode = 9;
   std::memcpy(&m.mode, &bad_mode, sizeof bad_mode);  // as it could arrive off the wire
   const std::string line = tap::format_sample(m);

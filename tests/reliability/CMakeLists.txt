@@ -5,7 +5,8 @@ set(_bin ${CMAKE_BINARY_DIR}/bin)
 set(_process_cases
   "kill_controller 227 240"
   "stop_controller 228 240"
-  "kill_plant 229 240")
+  "kill_plant 229 240"
+  "kill_faults_monitor 230 240")
 foreach(_case IN LISTS _process_cases)
   separate_arguments(_parts UNIX_COMMAND "${_case}")
   list(GET _parts 0 _name)

@@ -112,5 +112,28 @@ case "$case_name" in
     show "$work/figures.txt"
     check "the monitor raised plant-lost" grep -q 'plant-lost' "$run/logs/monitor.log"
     ;;
+  kill_faults_monitor)
+    # kill -9 of the fault service, then of the monitor, during realtime fault1: the controller and
+    # the plant keep flying (no failsafe, no restart), both are respawned, and the new monitor learns
+    # the faults already injected from the transient-local topic and records a second segment.
+    start_stack fault1 45 --respawn faults,monitor
+    wait_sim_time 22
+    victim=$(pid_of faults); kill -KILL "$victim"
+    check "the launcher respawns the fault service" wait_new_pid faults "$victim"
+    victim=$(pid_of monitor); kill -KILL "$victim"
+    check "the launcher respawns the monitor" wait_new_pid monitor "$victim"
+    check "the run ends well (exit 0)" end_stack
+    check "the launcher restarted the fault service once" grep -qE 'restarts:.* faults 1' "$work/launch.out"
+    check "the launcher restarted the monitor once" grep -qE 'restarts:.* monitor 1' "$work/launch.out"
+    check "the controller and the plant ran through (never restarted)" \
+      bash -c "! grep -qE 'restarts:.* (controller|plant) ' '$work/launch.out'"
+    check "the plant never zeroed the thrusters after the start" grep -q ' 0 failsafe trips' "$run/logs/plant.log"
+    check "fault1 still meets the paper's figure (segment 2's metrics: recovered within 15 s)" \
+      python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['recovery_time_s']; print('  recovery_time_s', r); sys.exit(0 if r is not None and r <= 15 else 1)" "$run/segment-2/metrics.json"
+    check "the killed monitor's recording survived (streamed topics)" test -s "$run/topics/vehicle_state.csv"
+    check "the new monitor wrote a second segment" test -s "$run/segment-2/metrics.json"
+    check "the new monitor learned both fault1 events from the transient-local topic" \
+      awk -F, 'NR > 1 { n++ } END { print "  fault events in segment 2:", n; exit !(n == 2) }' "$run/segment-2/topics/fault_command.csv"
+    ;;
   *) echo "unknown case $case_name"; exit 2 ;;
 esac
