@@ -373,3 +373,19 @@ TEST_CASE("text that is not UTF-8 is refused, since config.yaml could not carry 
   CHECK(rc.scenario.name == "é \t ∑ \U0001F30A");
   CHECK(io::load_run_config_from_string(io::to_yaml(rc), "again.yaml").scenario.name == rc.scenario.name);
 }
+
+TEST_CASE("stack.control_qos: sensor_data by default, reliable on request, other names refused (issue 13)", "[config]") {
+  CHECK(io::StackParams{}.control_qos == io::ControlQos::kSensorData);
+  CHECK(io::load_run_config("fault1").stack.control_qos == io::ControlQos::kSensorData);
+  const io::RunConfig rel = io::load_run_config_from_string("stack:\n  control_qos: reliable\n", "q.yaml");
+  CHECK(rel.stack.control_qos == io::ControlQos::kReliable);
+  // The resolved config.yaml carries it, so a run folder re-runs with the same QoS.
+  CHECK(io::to_yaml(rel).find("\n  control_qos: reliable\n") != std::string::npos);
+  CHECK(io::to_yaml(io::load_run_config("fault1")).find("\n  control_qos: sensor_data\n") != std::string::npos);
+  CHECK_FALSE(io::equal(rel, io::load_run_config_from_string("stack:\n  control_qos: sensor_data\n", "q.yaml")));
+  const ConfigError e = expect_error("stack:\n  control_qos: best_effort\n", "stack.control_qos");
+  CHECK(e.reason().find("best_effort") != std::string::npos);
+  CHECK(e.reason().find("sensor_data or reliable") != std::string::npos);
+  expect_error("stack:\n  control_qos: 1\n", "stack.control_qos");
+  expect_error("stack:\n  control_qos:\n", "stack.control_qos");
+}

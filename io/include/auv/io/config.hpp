@@ -1,6 +1,7 @@
 #pragma once
 /// Loading, validating and writing run configurations (YAML). Errors name the file, the key and
 /// the reason; nothing is simulated or published from a configuration that did not validate.
+#include <array>
 #include <stdexcept>
 #include <string>
 
@@ -26,6 +27,17 @@ class ConfigError : public std::runtime_error {
   std::string file_, key_, reason_;
 };
 
+/// How VehicleState and ThrusterCommand are delivered in a realtime stack (lockstep is always reliable).
+enum class ControlQos {
+  kSensorData,  ///< ROS 2 sensor-data style: best-effort, keep-last 1, volatile; a lost sample is simply skipped
+  kReliable,    ///< reliable keep-last 1: a lost sample holds the next ones back until it is repaired
+};
+/// Control QoS names as written in configs.
+inline constexpr std::array<EnumName<ControlQos>, 2> kControlQosNames{
+    {{ControlQos::kSensorData, "sensor_data"}, {ControlQos::kReliable, "reliable"}}};
+/// The name table of ControlQos (enum_names overload, found by argument-dependent lookup).
+constexpr const auto& enum_names(ControlQos) { return kControlQosNames; }
+
 /// Settings of the multi-process stack (the `stack:` section); unused offline.
 struct StackParams {
   int vehicle_id = 1;                  ///< key of every topic instance this vehicle publishes
@@ -39,6 +51,7 @@ struct StackParams {
   double alarm_position_error_m = 0.1;     ///< monitor: tracking alarm when ‖η̃₁..₃‖ exceeds this (m)
   double alarm_saturation_fraction = 0.5;  ///< monitor: alarm when this share of a 1 s window saturates
   double health_rate_hz = 10.0;        ///< HealthStatus publication rate (Hz)
+  ControlQos control_qos = ControlQos::kSensorData;  ///< realtime VehicleState/ThrusterCommand delivery
 };
 
 /// A complete run configuration: the scenario and the stack settings.

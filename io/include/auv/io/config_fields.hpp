@@ -139,6 +139,10 @@ void visit_fields(V& v, StackParams& k) {
   v.field({"alarm_saturation_fraction", "", positive(1.0), "monitor: alarm when this share of a 1 s window saturates"},
           k.alarm_saturation_fraction);
   v.field({"health_rate_hz", "Hz", positive(1000), "HealthStatus publication rate"}, k.health_rate_hz);
+  v.field({"control_qos", "", any_number(),
+           "realtime VehicleState/ThrusterCommand delivery; sensor_data: best-effort, a lost sample is skipped and the "
+           "failsafes judge freshness; lockstep is always reliable"},
+          k.control_qos);
 }
 
 template <class V>
