@@ -31,7 +31,7 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
     : config_(config),
       mode_(mode),
       participant_(participant),
-      qos_(config.scenario.controller_rate_hz, config.stack.deadline_periods, config.stack.liveliness_lease_s),
+      qos_(config, mode == TimingMode::kLockstep),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       status_topic_(participant, dds::kControllerStatusTopic),

@@ -13,13 +13,17 @@ int main(int argc, char** argv) {
   auv::node::add_common_options(app, common);
   std::string out_dir;
   app.add_option("--out", out_dir, "run folder to write (timeseries.csv, metrics.json, config.yaml, topics/)")->required();
+  std::string mode = "lockstep";
+  app.add_option("--mode", mode, "the stack's timing mode, which sets the state/command readers' QoS (stack.control_qos)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}))
+      ->capture_default_str();
   if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   const int domain = auv::node::setup_process("monitor", common);
   auv::node::install_signal_handlers();
   return auv::io::run_checked([&] {
     const auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     auv::dds::DomainParticipant participant(domain);
-    auv::monitor::MonitorNode node(rc, participant, out_dir);
+    auv::monitor::MonitorNode node(rc, participant, out_dir, mode == "lockstep");
     return node.run();
   });
 }

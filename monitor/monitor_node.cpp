@@ -20,10 +20,11 @@ constexpr std::int64_t kDrainPeriodNs = 20'000'000;  // 50 Hz batches
 
 }  // namespace
 
-MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir)
+MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir,
+                         bool lockstep)
     : config_(config),
       out_dir_(std::move(out_dir)),
-      qos_(config.scenario.controller_rate_hz, config.stack.deadline_periods, config.stack.liveliness_lease_s),
+      qos_(config, lockstep),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       thruster_topic_(participant, dds::kThrusterStatusTopic),

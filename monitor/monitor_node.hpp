@@ -14,8 +14,9 @@ namespace auv::monitor {
 /// The monitor process's node.
 class MonitorNode {
  public:
-  /// Creates the readers and the health writer; throws std::runtime_error on DDS setup failure.
-  MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir);
+  /// Creates the readers (their QoS matching the writers of a lockstep or realtime stack) and the health writer;
+  /// throws std::runtime_error on DDS setup failure.
+  MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir, bool lockstep);
   /// Runs until a stop signal, then writes the run folder; returns the exit status.
   int run();
 

@@ -44,7 +44,7 @@ PlantNode::PlantNode(const io::RunConfig& config, dds::DomainParticipant& partic
     : config_(config),
       options_(options),
       participant_(participant),
-      qos_(config.scenario.controller_rate_hz, config.stack.deadline_periods, config.stack.liveliness_lease_s),
+      qos_(config, options.mode == TimingMode::kLockstep),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       status_topic_(participant, dds::kThrusterStatusTopic),

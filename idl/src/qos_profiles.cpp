@@ -19,20 +19,26 @@ std::chrono::nanoseconds deadline_for(std::chrono::nanoseconds period, int perio
   return period * periods;
 }
 
-Qos periodic_qos() {
+Qos periodic_qos(bool best_effort) {
   Qos q;
-  q.reliable().durability_volatile().keep_last(1);
+  if (best_effort) q.best_effort();
+  else q.reliable();
+  q.durability_volatile().keep_last(1);
   return q;
 }
 
-Qos vehicle_state_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease) {
-  Qos q = periodic_qos();
+bool control_best_effort(io::ControlQos control_qos, bool lockstep) {
+  return !lockstep && control_qos == io::ControlQos::kSensorData;
+}
+
+Qos vehicle_state_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease, bool best_effort) {
+  Qos q = periodic_qos(best_effort);
   q.deadline(deadline).liveliness(DDS_LIVELINESS_AUTOMATIC, lease);
   return q;
 }
 
-Qos thruster_command_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease) {
-  Qos q = periodic_qos();
+Qos thruster_command_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease, bool best_effort) {
+  Qos q = periodic_qos(best_effort);
   q.deadline(deadline).liveliness(DDS_LIVELINESS_MANUAL_BY_PARTICIPANT, lease);
   return q;
 }
@@ -49,11 +55,15 @@ Qos controller_status_qos(std::chrono::nanoseconds deadline, std::chrono::nanose
   return q;
 }
 
-StackProfiles::StackProfiles(double rate_hz, double deadline_periods, double lease_s)
-    : state(vehicle_state_qos(periodic_deadline(rate_hz, deadline_periods))),
-      command(thruster_command_qos(periodic_deadline(rate_hz, deadline_periods), from_seconds(lease_s))),
+StackProfiles::StackProfiles(double rate_hz, double deadline_periods, double lease_s, bool best_effort)
+    : state(vehicle_state_qos(periodic_deadline(rate_hz, deadline_periods), kPlantLease, best_effort)),
+      command(thruster_command_qos(periodic_deadline(rate_hz, deadline_periods), from_seconds(lease_s), best_effort)),
       thruster_status(thruster_status_qos(periodic_deadline(rate_hz, deadline_periods))),
       controller_status(controller_status_qos(periodic_deadline(rate_hz, deadline_periods), from_seconds(lease_s))) {}
+
+StackProfiles::StackProfiles(const io::RunConfig& config, bool lockstep)
+    : StackProfiles(config.scenario.controller_rate_hz, config.stack.deadline_periods, config.stack.liveliness_lease_s,
+                    control_best_effort(config.stack.control_qos, lockstep)) {}
 
 Qos recorded_writer_qos(Qos profile) {
   profile.keep_last(kRecorderDepth);

@@ -49,8 +49,9 @@ std::string topic_names() {
 
 dds::Qos writer_profile(TopicId id) {
   switch (id) {
+    // Best-effort in a realtime stack with stack.control_qos sensor_data; a best-effort reader matches both kinds.
     case TopicId::kVehicleState:
-    case TopicId::kThrusterCommand:
+    case TopicId::kThrusterCommand: return dds::periodic_qos(true);
     case TopicId::kThrusterStatus:
     case TopicId::kControllerStatus: return dds::periodic_qos();
     case TopicId::kFaultCommand: return dds::fault_command_qos();

@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "auv/dds/qos.hpp"
+#include "auv/io/config.hpp"
 
 namespace auv::dds {
 
@@ -31,18 +32,28 @@ std::chrono::nanoseconds periodic_deadline(double rate_hz, double periods);
 /// periods × period, the deadline the periodic topics use.
 std::chrono::nanoseconds deadline_for(std::chrono::nanoseconds period, int periods);
 
-/// What the four periodic topics share: RELIABLE, VOLATILE, KEEP_LAST 1 (the profiles below add deadline and lease).
-Qos periodic_qos();
+/// What the four periodic topics share: VOLATILE, KEEP_LAST 1, and RELIABLE — or BEST_EFFORT when best_effort
+/// (ROS 2's sensor-data profile) — (the profiles below add deadline and lease).
+Qos periodic_qos(bool best_effort = false);
 
-/// VehicleState: RELIABLE + KEEP_LAST 1 — lockstep needs every state answered, and keep-last 1 means a writer
-/// never blocks and a repair only ever resends the newest state (no stale backlog); VOLATILE, deadline, AUTOMATIC lease.
-Qos vehicle_state_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease = kPlantLease);
+/// Whether VehicleState and ThrusterCommand are best-effort: stack.control_qos sensor_data, in a realtime run only.
+/// Lockstep is always reliable: the plant waits for the answer to every state, so a lost best-effort sample would
+/// stall it until stack.lockstep_timeout_s. Realtime best-effort: a lost sample is skipped, never repaired late —
+/// the next period's sample is fresher than any repair, and the watchdogs judge freshness.
+bool control_best_effort(io::ControlQos control_qos, bool lockstep);
 
-/// ThrusterCommand: as the state (reliable keep-last 1, deadline) plus MANUAL_BY_PARTICIPANT liveliness so a
-/// controller whose loop hangs (process alive, Cyclone threads still running) is seen lost after `lease`.
-Qos thruster_command_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease = kControllerLease);
+/// VehicleState: KEEP_LAST 1 — a writer never blocks and a reliable repair only ever resends the newest state (no
+/// stale backlog); RELIABLE (lockstep needs every state answered) or best_effort; VOLATILE, deadline, AUTOMATIC lease.
+Qos vehicle_state_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease = kPlantLease,
+                      bool best_effort = false);
 
-/// ThrusterStatus: plant telemetry for the monitor; reliable keep-last 1 with a deadline, like the state.
+/// ThrusterCommand: as the state (keep-last 1, deadline, reliable or best_effort) plus MANUAL_BY_PARTICIPANT liveliness
+/// so a controller whose loop hangs (process alive, Cyclone threads still running) is seen lost after `lease`.
+Qos thruster_command_qos(std::chrono::nanoseconds deadline, std::chrono::nanoseconds lease = kControllerLease,
+                         bool best_effort = false);
+
+/// ThrusterStatus: plant telemetry for the monitor (and the active controller); reliable keep-last 1 with a deadline
+/// in both modes: the recorder keeps every sample, and a repair only delays telemetry, never a command.
 Qos thruster_status_qos(std::chrono::nanoseconds deadline);
 
 /// ControllerStatus: controller telemetry; keep-last 1 and MANUAL_BY_PARTICIPANT like the command, so the monitor
@@ -52,8 +63,12 @@ Qos controller_status_qos(std::chrono::nanoseconds deadline, std::chrono::nanose
 /// The periodic topics' profiles of one stack, built from the three numbers every process reads
 /// from the same configuration — so every reader and writer of a topic agree on deadline and lease.
 struct StackProfiles {
-  /// control_rate_hz and deadline_periods set the deadline; controller_lease_s the controller's lease.
-  StackProfiles(double control_rate_hz, double deadline_periods, double controller_lease_s);
+  /// control_rate_hz and deadline_periods set the deadline; controller_lease_s the controller's lease;
+  /// control_best_effort makes state and command best-effort (see control_best_effort()).
+  StackProfiles(double control_rate_hz, double deadline_periods, double controller_lease_s,
+                bool control_best_effort = false);
+  /// A run's profiles: its configuration's rate, deadline, lease and control QoS, in lockstep or realtime.
+  StackProfiles(const io::RunConfig& config, bool lockstep);
   Qos state;              ///< vehicle_state_qos
   Qos command;            ///< thruster_command_qos
   Qos thruster_status;    ///< thruster_status_qos
