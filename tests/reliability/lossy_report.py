@@ -68,8 +68,13 @@ def main():
     print(line)
     cs = rows(run / "topics/controller_status.csv") if (run / "topics/controller_status.csv").exists() else []
     stale = max((int(r["stale_rejected"]) for r in cs), default=0)
-    failsafe_rows = sum(1 for r in cs if r["zero_thrust_failsafe"] not in ("0", ""))
-    print(f"  controller status: {stale} stale states refused, {failsafe_rows} of {len(cs)} rows in zero-thrust failsafe")
+    # The rows after the plant's last state are the controller outliving the run (failsafe by design): not counted.
+    states = rows(run / "topics/vehicle_state.csv") if (run / "topics/vehicle_state.csv").exists() else []
+    end = max((float(r["t"]) for r in states), default=float("inf"))
+    during = [r for r in cs if float(r["t"]) < end]
+    failsafe_rows = sum(1 for r in during if r["zero_thrust_failsafe"] not in ("0", ""))
+    print(f"  controller status: {stale} stale states refused, {failsafe_rows} of {len(during)} rows before the end "
+          f"in zero-thrust failsafe")
     ts = run / "timeseries.csv"
     print(f"  timeseries rows: {sum(1 for _ in open(ts)) - 1 if ts.exists() else 0}")
     if not check_finite:
