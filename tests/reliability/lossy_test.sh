@@ -3,7 +3,8 @@
 # whose nftables rule drops a share of every UDP packet, including Cyclone's loopback traffic.
 #   lossy_test.sh BIN_DIR REPO DOMAIN WORK_DIR     (uses DOMAIN, DOMAIN+1, DOMAIN+2)
 # Asserted: with the default stack.control_qos (sensor_data) and 10 % loss, fault1 recovers within
-# 15 s and holds both bands to the end (the paper's figure). Printed, not asserted: the same with
+# 15 s and holds both bands to the end (the paper's figure); a run whose controller loop stalled over
+# 100 ms (the VM, not the link) is repeated once. Printed, not asserted: the same with
 # reliable control topics, and 30 % loss with the default, of which only "no non-finite thrust
 # reached a thruster and the run folder is valid" is asserted. Each run prints what was lost.
 # Exit 77 (SKIP_RETURN_CODE) when network namespaces or nftables are refused: never a pass.
@@ -70,10 +71,22 @@ default_qos=$("$bin/auv-sim" check --scenario fault1 --write "$work/default.yaml
               sed -n -E 's/^  control_qos: *//p' "$work/default.yaml")
 echo "default stack.control_qos: ${default_qos:-?}"
 
+loop_stall_ms() {  # run_dir: the controller's longest loop period (ms, whole), from its final log line
+  sed -n -E 's/.*controller stopped after .* max ([0-9]+)\.[0-9]+ ms.*/\1/p' "$1/logs/controller.log" | tail -n 1
+}
+main=loss10_default
 check "realtime fault1 runs 60 s under 10 % UDP loss with control_qos $default_qos" \
-  run_case loss10_default 10 "$default_qos" "$domain"
+  run_case "$main" 10 "$default_qos" "$domain"
+# This shared VM stalls whole processes now and then; one stall longer than the state's age limit
+# (100 ms) zeroes the thrust, whatever the link. Such a run is repeated once, as any realtime test.
+stall=$(loop_stall_ms "$work/$main")
+if ! metric_at_most "$work/$main" recovery_time_s 15 && [ "${stall:-0}" -gt 100 ]; then
+  echo "  the controller's loop stalled ${stall} ms (> 100 ms, the VM's, not the link's): once more"
+  main=loss10_default_again
+  run_case "$main" 10 "$default_qos" "$domain"
+fi
 check "... and recovers within 15 s, both bands held to the end (the paper's figure)" \
-  metric_at_most "$work/loss10_default" recovery_time_s 15
+  metric_at_most "$work/$main" recovery_time_s 15
 
 other=reliable; [ "$default_qos" = reliable ] && other=sensor_data
 run_case loss10_$other 10 "$other" $((domain + 1)) || echo "  (the $other run is measured, not asserted)"
