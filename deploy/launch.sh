@@ -212,7 +212,7 @@ write_pids() {  # stack.pids: the launcher, then each process's current pid and 
 }
 
 common=(--scenario "$config" --domain "$domain")
-monitor_cmd=("$bin/auv-monitor" "${common[@]}" --out "$out")
+monitor_cmd=("$bin/auv-monitor" "${common[@]}" --mode "$mode" --out "$out")
 faults_cmd=("$bin/auv-faults" "${common[@]}")
 controller_cmd=("$bin/auv-controller" "${common[@]}" --mode "$mode")
 plant_cmd=("$bin/auv-plant" "${common[@]}" --mode "$mode" --expect-readers 2)

@@ -22,10 +22,11 @@ constexpr std::int64_t kDrainPeriodNs = 20'000'000;  // 50 Hz batches
 
 }  // namespace
 
-MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir)
+MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir,
+                         bool lockstep)
     : config_(config),
       out_dir_(std::move(out_dir)),
-      qos_(config.scenario.controller_rate_hz, config.stack.deadline_periods, config.stack.liveliness_lease_s),
+      qos_(config, lockstep),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       thruster_topic_(participant, dds::kThrusterStatusTopic),
@@ -54,7 +55,19 @@ void MonitorNode::take_mine(dds::DataReader<Msg>& reader, F&& on_sample) {
       dds::RejectCounter{rejected_, reject_log_, dds::MsgDesc<Msg>::kName});
 }
 
+void MonitorNode::report_qos_mismatch() {
+  if (qos_mismatch_reported_) return;
+  const auto refused = [](const auto& reader) { return reader.requested_incompatible_qos_status().total_count > 0; };
+  if (!refused(state_reader_) && !refused(command_reader_)) return;
+  // Without this a monitor started with the wrong --mode records nothing and says nothing.
+  spdlog::error("a VehicleState or ThrusterCommand writer offers a QoS this monitor cannot read: nothing of it is "
+                "recorded. A realtime stack (stack.control_qos {}) needs auv-monitor --mode realtime, a lockstep one "
+                "--mode lockstep", enum_name(config_.stack.control_qos));
+  qos_mismatch_reported_ = true;
+}
+
 void MonitorNode::drain() {
+  report_qos_mismatch();
   take_mine(state_reader_, [&](const dds::StateSample& s) { recorder_.add(s); });
   take_mine(command_reader_, [&](const dds::CommandSample& s) { recorder_.add(s); });
   take_mine(thruster_reader_, [&](const dds::ThrusterStatusSample& s) {

@@ -17,8 +17,9 @@ namespace auv::monitor {
 /// The monitor process's node.
 class MonitorNode {
  public:
-  /// Creates the readers and the health writer; throws std::runtime_error on DDS setup failure.
-  MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir);
+  /// Creates the readers (their QoS matching the writers of a lockstep or realtime stack) and the health writer;
+  /// throws std::runtime_error on DDS setup failure.
+  MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir, bool lockstep);
   /// Claims its segment of the run folder, streams every topic into it until a stop signal, then
   /// writes the rest of the folder; returns the exit status.
   int run();
@@ -64,6 +65,9 @@ class MonitorNode {
   node::RateLimiter write_error_log_;
   bool stream_failed_ = false;  // some append failed: the topics are rewritten whole at the end
   bool seen_controller_ = false, seen_plant_ = false;
+  bool qos_mismatch_reported_ = false;  // a writer this monitor cannot read was reported (once)
+  /// Logs, once, a state or command writer whose QoS this monitor's readers refuse (the wrong --mode).
+  void report_qos_mismatch();
 };
 
 }  // namespace auv::monitor

@@ -57,7 +57,7 @@ TEST_CASE("Health is published at once when a liveliness flag or an alarm bit ch
   std::filesystem::remove_all(dir);
 
   dds::DomainParticipant monitor_participant(kDomain);
-  monitor::MonitorNode node(config, monitor_participant, dir.string());
+  monitor::MonitorNode node(config, monitor_participant, dir.string(), /*lockstep=*/true);
   std::thread monitor([&] { node.run(); });
 
   // A stand-in controller: commands with the stack's QoS (MANUAL_BY_PARTICIPANT liveliness, writes assert it).

@@ -30,7 +30,8 @@ int main(int argc, char** argv) {
     // The plant's states pace the attack: a bad state written right after a good one is what the
     // controller's keep-last-1 reader holds at its next take (written at a random phase instead, the
     // next good state would overwrite most of them before the controller ever saw them).
-    dds::DataReader<auv_msgs_VehicleState> plant_states(participant, state_topic, qos.state);
+    // Best-effort: matches the plant's state writer whichever stack.control_qos (a realtime stack's default is best-effort).
+    dds::DataReader<auv_msgs_VehicleState> plant_states(participant, state_topic, dds::Qos(qos.state).best_effort());
     // Bounded wait for the plant, controller and monitor to match: without them there is no test.
     if (!commands.wait_for_readers(2, std::chrono::seconds(10)) || !states.wait_for_readers(2, std::chrono::seconds(10))) {
       std::fprintf(stderr, "rogue_publisher: the stack's readers did not appear\n");
