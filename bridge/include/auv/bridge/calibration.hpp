@@ -1,0 +1,98 @@
+#pragma once
+/// Thruster calibration: newtons ↔ PWM pulse width (µs) through a measured thrust curve, with the
+/// ESC's dead band around neutral, mounting direction, output limits and a slew limit. The
+/// conversions are pure functions (no allocation, no exceptions); the YAML loader validates in the
+/// project's style (file, key, reason). bridge/config/t200.yaml is a T200 at 16 V.
+#include <array>
+#include <cstddef>
+#include <string>
+
+#include "auv/core/types.hpp"
+#include "auv/io/config_fields.hpp"
+
+namespace auv::bridge {
+
+inline constexpr std::size_t kMaxCurvePoints = 32;  ///< points per direction (fixed, no allocation)
+
+/// One measured point of a thrust curve.
+struct CurvePoint {
+  double thrust_n = 0.0;  ///< thrust along the thruster's axis (N; negative in reverse)
+  double pwm_us = 0.0;    ///< pulse width giving it (µs)
+};
+
+/// The measured points of one direction, from neutral outwards.
+struct Curve {
+  std::array<CurvePoint, kMaxCurvePoints> points{};  ///< first `size` valid
+  std::size_t size = 0;                              ///< points given
+};
+
+/// One thruster's calibration. The curve is implicitly anchored at (0 N, neutral ± dead band):
+/// any non-zero thrust starts at the dead band's edge, zero thrust is neutral exactly.
+struct ThrusterCalibration {
+  double neutral_us = 1500.0;     ///< pulse width of zero thrust (µs)
+  double dead_band_us = 25.0;     ///< half-width of the band around neutral giving no thrust (µs)
+  double min_us = 1100.0;         ///< lowest pulse width ever sent (µs)
+  double max_us = 1900.0;         ///< highest pulse width ever sent (µs)
+  double slew_us_per_s = 4000.0;  ///< fastest change of the pulse width (µs/s)
+  bool reversed = false;          ///< mounted or wired backwards: +N of the vehicle is the curve's reverse
+  Curve forward;                  ///< thrust > 0 rising with pulse width > neutral + dead band
+  Curve reverse;                  ///< thrust < 0 falling with pulse width < neutral − dead band
+};
+
+/// The calibration of every thruster of the vehicle (index i is thruster i + 1).
+struct Calibration {
+  std::array<ThrusterCalibration, kThrusters> thrusters{};  ///< per thruster
+  std::string source;                                       ///< where it was loaded from
+};
+
+/// Pulse width (µs) for a thrust (N, the vehicle's sign convention): dead band skipped, curve
+/// interpolated linearly, clamped to the curve's end and to [min_us, max_us]. Zero and non-finite
+/// thrust give neutral.
+double thrust_to_pwm(const ThrusterCalibration& c, double thrust_n) noexcept;
+
+/// Thrust (N, the vehicle's sign convention) a pulse width gives: the inverse of thrust_to_pwm
+/// (0 inside the dead band, clamped to the curve's ends; NaN for a non-finite width). Exact
+/// (to rounding) on thrust_to_pwm's results that the limits did not clamp.
+double pwm_to_thrust(const ThrusterCalibration& c, double pwm_us) noexcept;
+
+/// The pulse width after dt_s of moving from prev_us towards target_us at most slew_us_per_s;
+/// prev_us when dt_s is not a finite positive number or target_us is not finite.
+double slew_step(const ThrusterCalibration& c, double prev_us, double target_us, double dt_s) noexcept;
+
+/// Greatest forward and reverse thrust (N, the curve's own sign) within [min_us, max_us].
+struct ThrustLimits {
+  double forward_n;  ///< > 0
+  double reverse_n;  ///< < 0
+};
+/// The thrust a calibration can deliver at its pulse-width limits (in the thruster's own direction).
+ThrustLimits thrust_limits(const ThrusterCalibration& c) noexcept;
+
+/// The field list of one thruster's calibration: its YAML keys, units and ranges (the loader walks it).
+template <class V>
+void visit_fields(V& v, ThrusterCalibration& c) {
+  using io::Field;
+  v.field(Field{"neutral_us", "µs", io::within(500, 2500), "pulse width of zero thrust"}, c.neutral_us);
+  v.field(Field{"dead_band_us", "µs", io::within(0, 400), "half-width of the no-thrust band around neutral"},
+          c.dead_band_us);
+  v.field(Field{"min_us", "µs", io::within(500, 2500), "lowest pulse width sent"}, c.min_us);
+  v.field(Field{"max_us", "µs", io::within(500, 2500), "highest pulse width sent"}, c.max_us);
+  v.field(Field{"slew_us_per_s", "µs/s", io::positive(1e6), "fastest change of the pulse width"}, c.slew_us_per_s);
+  v.field(Field{"reversed", "", io::any_number(), "mounted backwards: vehicle +N uses the reverse curve"},
+          c.reversed);
+  v.field(Field{"forward", "[N, µs]", io::any_number(), "forward points, thrust and width rising"}, c.forward);
+  v.field(Field{"reverse", "[N, µs]", io::any_number(), "reverse points, thrust falling below 0, width falling"},
+          c.reverse);
+}
+
+/// Loads a calibration file: `thruster:` (every thruster) and optional `thrusters:` entries
+/// (`id: 1..8` plus any key of `thruster:`) for the ones that differ. Throws io::ConfigError.
+Calibration load_calibration(const std::string& path);
+
+/// The same from YAML text; `file` names it in errors.
+Calibration load_calibration_from_string(const std::string& yaml, const std::string& file);
+
+/// Rules between fields of one thruster (key is its YAML path, e.g. "thrusters[2]"); throws
+/// io::ConfigError.
+void validate(const ThrusterCalibration& c, const std::string& file, const std::string& key);
+
+}  // namespace auv::bridge

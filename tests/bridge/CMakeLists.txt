@@ -1,0 +1,13 @@
+# Tests of auv_bridge_core (label: bridge): the MAVLink 2 codec and the thruster calibration, and
+# the codec against an independent implementation (node-mavlink, tests/bridge/peer/).
+add_executable(bridge_tests test_main.cpp test_mavlink.cpp test_calibration.cpp)
+target_link_libraries(bridge_tests PRIVATE auv_bridge_core auv_warnings Catch2::Catch2)
+target_compile_definitions(bridge_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
+catch_discover_tests(bridge_tests PROPERTIES LABELS bridge)
+
+add_executable(mavlink_vectors mavlink_vectors.cpp)
+target_link_libraries(mavlink_vectors PRIVATE auv_bridge_core auv_warnings)
+add_test(NAME bridge_mavlink_peer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peer/run_peer.sh $<TARGET_FILE:mavlink_vectors>
+                 ${PROJECT_SOURCE_DIR}/bridge/config/t200.yaml ${CMAKE_CURRENT_BINARY_DIR}/peer_work)
+set_tests_properties(bridge_mavlink_peer PROPERTIES LABELS bridge TIMEOUT 400 SKIP_RETURN_CODE 77)
