@@ -34,6 +34,10 @@ function checkFrame(p, v, i) {
   const clazz = REGISTRY[h.msgid];
   if (!clazz) return expect(false, `${at}: node-mavlink does not know msgid ${h.msgid}`);
   const data = p.protocol.data(p.payload, clazz);
+  // node-mavlink's own encoding of what it decoded must be our frame, byte for byte (truncation).
+  const again = new MavLinkProtocolV2(h.sysid, h.compid).serialize(data, h.seq);
+  expect(Buffer.compare(again, p.buffer) === 0,
+    `${at}: node-mavlink encodes it as ${again.toString('hex')}, we sent ${p.buffer.toString('hex')}`);
   for (const [name, want] of Object.entries(v.fields)) {
     const got = data[camel(name)];
     if (Array.isArray(want)) {
