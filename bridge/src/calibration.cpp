@@ -22,28 +22,18 @@ struct Side {
   double y(std::size_t i, const ThrusterCalibration& c) const { return sign * (curve.points[i].pwm_us - c.neutral_us); }
 };
 
-/// Linear interpolation of y at x on the chain (0, edge), points…, clamped to the last point.
-double offset_at(const Side& s, const ThrusterCalibration& c, double x) {
+/// The piecewise-linear chain (0, edge), points… mapped from x to y, or from y to x when
+/// `inverse`; clamped to the last point. One walk serves both directions exactly.
+double along_chain(const Side& s, const ThrusterCalibration& c, double in, bool inverse) {
   double x0 = 0.0, y0 = c.dead_band_us;
   for (std::size_t i = 0; i < s.curve.size; ++i) {
     const double x1 = s.x(i), y1 = s.y(i, c);
-    if (x <= x1) return y0 + (y1 - y0) * (x - x0) / (x1 - x0);
+    const double from0 = inverse ? y0 : x0, from1 = inverse ? y1 : x1, to0 = inverse ? x0 : y0, to1 = inverse ? x1 : y1;
+    if (in <= from1) return to0 + (to1 - to0) * (in - from0) / (from1 - from0);
     x0 = x1;
     y0 = y1;
   }
-  return y0;
-}
-
-/// The inverse: x at offset y (≥ the edge), clamped to the last point.
-double magnitude_at(const Side& s, const ThrusterCalibration& c, double y) {
-  double x0 = 0.0, y0 = c.dead_band_us;
-  for (std::size_t i = 0; i < s.curve.size; ++i) {
-    const double x1 = s.x(i), y1 = s.y(i, c);
-    if (y <= y1) return x0 + (x1 - x0) * (y - y0) / (y1 - y0);
-    x0 = x1;
-    y0 = y1;
-  }
-  return x0;
+  return inverse ? x0 : y0;
 }
 
 }  // namespace
@@ -52,7 +42,7 @@ double thrust_to_pwm(const ThrusterCalibration& c, double thrust_n) noexcept {
   if (!std::isfinite(thrust_n) || thrust_n == 0.0) return c.neutral_us;
   const double along = c.reversed ? -thrust_n : thrust_n;  // in the thruster's own direction
   const Side s = along > 0.0 ? Side{c.forward, 1.0} : Side{c.reverse, -1.0};
-  const double pwm = c.neutral_us + s.sign * offset_at(s, c, s.sign * along);
+  const double pwm = c.neutral_us + s.sign * along_chain(s, c, s.sign * along, false);
   return std::clamp(pwm, c.min_us, c.max_us);
 }
 
@@ -61,7 +51,7 @@ double pwm_to_thrust(const ThrusterCalibration& c, double pwm_us) noexcept {
   const double offset = pwm_us - c.neutral_us;
   if (std::abs(offset) <= c.dead_band_us) return 0.0;
   const Side s = offset > 0.0 ? Side{c.forward, 1.0} : Side{c.reverse, -1.0};
-  const double along = s.sign * magnitude_at(s, c, std::abs(offset));
+  const double along = s.sign * along_chain(s, c, std::abs(offset), true);
   return c.reversed ? -along : along;
 }
 
