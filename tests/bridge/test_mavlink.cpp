@@ -375,6 +375,15 @@ TEST_CASE("Sequence numbers: gaps, repeats, replays, restarts, per sender", "[br
           V::kInOrder);
     CHECK(t.stats().restarts == 1);
   }
+  SECTION("the window's edges: 128 ahead is a gap, 129 ahead (= 127 behind) is old") {
+    mav::SequenceTracker w;
+    w.observe(5, 5, 0);
+    const mav::SeqResult edge = w.observe(5, 5, 128);
+    CHECK(edge.verdict == V::kGap);
+    CHECK(edge.lost == 127);
+    CHECK(w.observe(5, 5, 1).verdict == V::kOld);  // 129 ahead of 128
+    CHECK(w.observe(5, 5, 129).verdict == V::kInOrder);
+  }
   SECTION("senders beyond the table are accepted unchecked and counted") {
     mav::SequenceTracker full;
     for (std::size_t i = 0; i < mav::SequenceTracker::kMaxPeers; ++i)
