@@ -61,6 +61,13 @@ double slew_step(const ThrusterCalibration& c, double prev_us, double target_us,
   return prev_us + std::clamp(target_us - prev_us, -max_change, max_change);
 }
 
+double pwm_to_normalised(const ThrusterCalibration& c, double pwm_us) noexcept {
+  if (!std::isfinite(pwm_us)) return 0.0;
+  const double offset = pwm_us - c.neutral_us;
+  const double side = offset > 0.0 ? c.max_us - c.neutral_us : c.neutral_us - c.min_us;
+  return std::clamp(offset / side, -1.0, 1.0);
+}
+
 ThrustLimits thrust_limits(const ThrusterCalibration& c) noexcept {
   // In the thruster's own direction: undo the mounting flip pwm_to_thrust applies.
   const double flip = c.reversed ? -1.0 : 1.0;

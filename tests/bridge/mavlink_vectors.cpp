@@ -56,7 +56,7 @@ std::vector<Vector> ours(const auv::bridge::Calibration& cal) {
   for (std::size_t i = 0; i < 8; ++i) {
     const auto& c = cal.thrusters[i];
     const double us = auv::bridge::thrust_to_pwm(c, thrust[i]);
-    act.controls[i] = static_cast<float>((us - c.neutral_us) / (c.max_us - c.neutral_us));  // −1..1 about neutral
+    act.controls[i] = static_cast<float>(auv::bridge::pwm_to_normalised(c, us));
   }
   mav::ServoOutputRaw servo;  // ports and extensions zero: 20 bytes on the wire
   servo.time_usec = 4000000000u;

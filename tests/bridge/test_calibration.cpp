@@ -93,6 +93,19 @@ TEST_CASE("Microseconds to newtons inverts it exactly where it is invertible", "
   CHECK(std::isnan(br::pwm_to_thrust(c, std::nan(""))));
 }
 
+TEST_CASE("Normalised controls: −1 at min_us, 0 at neutral, +1 at max_us, each side on its own", "[bridge][calibration]") {
+  br::ThrusterCalibration c = t200();
+  c.min_us = 1300;  // a shorter reverse side
+  CHECK(br::pwm_to_normalised(c, 1500) == 0.0);
+  CHECK(br::pwm_to_normalised(c, 1900) == 1.0);
+  CHECK(br::pwm_to_normalised(c, 1700) == Approx(0.5));
+  CHECK(br::pwm_to_normalised(c, 1300) == -1.0);
+  CHECK(br::pwm_to_normalised(c, 1400) == Approx(-0.5));
+  CHECK(br::pwm_to_normalised(c, 1000) == -1.0);
+  CHECK(br::pwm_to_normalised(c, 2500) == 1.0);
+  CHECK(br::pwm_to_normalised(c, std::nan("")) == 0.0);
+}
+
 TEST_CASE("A reversed thruster uses the other side of its curve", "[bridge][calibration]") {
   const br::ThrusterCalibration c = t200();
   br::ThrusterCalibration r = c;

@@ -59,6 +59,10 @@ double pwm_to_thrust(const ThrusterCalibration& c, double pwm_us) noexcept;
 /// prev_us when dt_s is not a finite positive number or target_us is not finite.
 double slew_step(const ThrusterCalibration& c, double prev_us, double target_us, double dt_s) noexcept;
 
+/// A pulse width as a normalised actuator control (SET_ACTUATOR_CONTROL_TARGET): −1 at min_us,
+/// 0 at neutral, +1 at max_us, linear on each side (the sides may differ in length); clamped.
+double pwm_to_normalised(const ThrusterCalibration& c, double pwm_us) noexcept;
+
 /// Greatest forward and reverse thrust (N, the curve's own sign) within [min_us, max_us].
 struct ThrustLimits {
   double forward_n;  ///< > 0
