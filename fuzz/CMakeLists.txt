@@ -9,3 +9,7 @@ if(TARGET auv_dds)
   target_link_libraries(fuzz_messages PRIVATE auv_dds auv_warnings)
   target_link_options(fuzz_messages PRIVATE -fsanitize=fuzzer)
 endif()
+# The harness's own test (a planted bug): tests/fuzz runs it and expects a failure.
+add_executable(fuzz_canary fuzz_canary.cpp)
+target_link_libraries(fuzz_canary PRIVATE auv_warnings)
+target_link_options(fuzz_canary PRIVATE -fsanitize=fuzzer)

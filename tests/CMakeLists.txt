@@ -4,6 +4,7 @@
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(report)
+add_subdirectory(fuzz)
 if(TARGET auv_dds)
   add_subdirectory(dds)
   add_subdirectory(faults)
