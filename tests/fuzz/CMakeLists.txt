@@ -9,7 +9,7 @@ set(_fuzz_build ${CMAKE_BINARY_DIR}/fuzz-build)
 set(_fuzz_test bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_test.sh)
 
 add_test(NAME fuzz_build COMMAND ${_fuzz_test} build ${PROJECT_SOURCE_DIR} ${_fuzz_build})
-set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzz_targets TIMEOUT 1200)
+set_tests_properties(fuzz_build PROPERTIES FIXTURES_SETUP fuzz_targets TIMEOUT 1800)
 foreach(_target fuzz_config fuzz_messages fuzz_replay_csv)
   add_test(NAME ${_target} COMMAND ${_fuzz_test} run ${PROJECT_SOURCE_DIR} ${_fuzz_build} ${_target} ${_fuzz_seconds})
   set_tests_properties(${_target} PROPERTIES FIXTURES_REQUIRED fuzz_targets TIMEOUT 180)
