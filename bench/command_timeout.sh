@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Chooses stack.command_timeout_s from data: runs the healthy stack in realtime (default 600 s, the
 # issue's 10 minutes) and reads the plant's measured age of the newest command at each of its
-# steps. The shortest timeout with zero false trips is the first candidate above the largest age
-# seen; the figures go to stdout and, as JSON, to OUT/command_timeout.json.
+# steps. A timeout just above the largest age seen is the shortest with zero false trips in that
+# run; the recommended one is the first candidate at or above twice that age (a run is a sample,
+# not a bound). The figures go to stdout and, as JSON, to OUT/command_timeout.json.
 #   bench/command_timeout.sh [--duration S] [--out DIR] [--domain N]
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -33,6 +34,7 @@ fig = {"duration_s": duration, "command_age_p50_s": num("p50"), "command_age_p99
        "failsafe_trips_at_current_timeout": int(re.search(r"; ([0-9]+) failsafe trips", line).group(1))}
 candidates = [0.05, 0.075, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.75, 1.0]
 fig["shortest_timeout_without_false_trips_s"] = next((c for c in candidates if c > fig["command_age_max_s"]), None)
+fig["recommended_timeout_s"] = next((c for c in candidates if c >= 2 * fig["command_age_max_s"]), None)
 json.dump(fig, open(path, "w"), indent=2)
 for k, v in fig.items():
     print(k, v)

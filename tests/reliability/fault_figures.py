@@ -20,18 +20,15 @@ def rows(run, topic):
         return list(csv.DictReader(f))
 
 
-def config_value(config, section_name, key, default):
-    """A scalar key of a section of the resolved stack-config.yaml, else the default."""
-    try:
-        section = None
-        for line in open(config):
-            if not line.startswith(" ") and line.rstrip().endswith(":"):
-                section = line.strip()[:-1]
-            elif section == section_name and line.strip().startswith(key + ":"):
-                return float(line.split(":", 1)[1].split("#")[0])
-    except OSError:
-        pass
-    return default
+def config_value(config, section_name, key):
+    """A scalar key of a section of the run's resolved stack-config.yaml (which holds every key)."""
+    section = None
+    for line in open(config):
+        if not line.startswith(" ") and line.rstrip().endswith(":"):
+            section = line.strip()[:-1]
+        elif section == section_name and line.strip().startswith(key + ":"):
+            return float(line.split(":", 1)[1].split("#")[0])
+    sys.exit("%s: no %s.%s" % (config, section_name, key))
 
 
 def first(items, pred):
@@ -67,9 +64,9 @@ def main():
     args = ap.parse_args()
     k = args.fault_ns
     config = os.path.join(args.run, "stack-config.yaml")
-    timeout_s = config_value(config, "stack", "command_timeout_s", 0.25)
-    max_age_s = config_value(config, "stack", "state_max_age_s", 0.1)
-    plant_hz = config_value(config, "rates", "plant_hz", 1000.0)
+    timeout_s = config_value(config, "stack", "command_timeout_s")
+    max_age_s = config_value(config, "stack", "state_max_age_s")
+    plant_hz = config_value(config, "rates", "plant_hz")
     fig = {}
 
     states = rows(args.run, "vehicle_state")

@@ -42,7 +42,9 @@ constexpr const auto& enum_names(ControlQos) { return kControlQosNames; }
 struct StackParams {
   int vehicle_id = 1;                  ///< key of every topic instance this vehicle publishes
   double state_rate_hz = 100.0;        ///< VehicleState publication rate (Hz)
-  double command_timeout_s = 0.25;     ///< plant failsafe: zero thrust when commands are older (s)
+  /// Plant failsafe: zero thrust when commands are older (s). From data (bench/command_timeout.sh, docs/reliability.md):
+  /// twice the largest command age a quiet 10-minute realtime run showed (49 ms).
+  double command_timeout_s = 0.1;
   double state_max_age_s = 0.1;        ///< controller rejects state older than this (wall s, realtime)
   int missing_state_periods = 10;      ///< controller commands zero thrust after this many periods without state
   double liveliness_lease_s = 0.2;     ///< controller's manual liveliness lease (s)
