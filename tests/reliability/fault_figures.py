@@ -113,8 +113,12 @@ def main():
             fig["controller_zero_max_n"] = max(abs(float(zero["u%d" % i])) for i in range(1, 9))
         lost = first(health, lambda r: int(r["stamp_ns"]) > k and r["plant_alive"] == "0")
         fig["plant_lost_latency_s"] = (int(lost["stamp_ns"]) - k) * 1e-9 if lost else None
-        # The new plant is a new writer: its sequence starts at 1 again.
-        restart = first([r for r in states if int(r["stamp_ns"]) > k], lambda r: r["seq"] == "1")
+        # The new plant is a new writer whose sequence starts at 1 again: its first recorded state is
+        # the first one after the kill numbered below the old plant's last. Not "seq 1" itself: the
+        # state topic is best-effort in realtime, and a sample written before the monitor's reader
+        # has matched the new writer is not recorded.
+        old_last = int(before[-1]["seq"]) if before else 0
+        restart = first([r for r in states if int(r["stamp_ns"]) > k], lambda r: int(r["seq"]) < old_last)
         fig["new_plant_first_state_after_s"] = (int(restart["stamp_ns"]) - k) * 1e-9 if restart else None
         if restart:
             new_seqs = {r["seq"] for r in states if int(r["stamp_ns"]) >= int(restart["stamp_ns"])}
