@@ -10,31 +10,7 @@
 
 #include "auv/bridge/mavlink.hpp"
 
-// Counts heap allocations of this binary, for "no allocation in encode/decode/parse". Under
-// AddressSanitizer (its own operator new) the hook stays out and the count is not checked.
-#if defined(__SANITIZE_ADDRESS__)
-#define AUV_BRIDGE_COUNT_NEW 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define AUV_BRIDGE_COUNT_NEW 0
-#endif
-#endif
-#ifndef AUV_BRIDGE_COUNT_NEW
-#define AUV_BRIDGE_COUNT_NEW 1
-#endif
-namespace {
-std::atomic<std::size_t> g_news{0};
-}
-#if AUV_BRIDGE_COUNT_NEW
-void* operator new(std::size_t n) {
-  g_news.fetch_add(1);
-  void* p = std::malloc(n ? n : 1);
-  if (!p) throw std::bad_alloc();
-  return p;
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#endif
+#include "../support/allocation_counter.hpp"
 
 namespace mav = auv::bridge::mavlink;
 using Bytes = std::vector<std::uint8_t>;
@@ -331,21 +307,21 @@ TEST_CASE("Signed, flagged, unknown and cut-short frames are refused and counted
 }
 
 TEST_CASE("Encoding, decoding and parsing allocate nothing", "[bridge][mavlink]") {
-  const std::size_t probe = g_news.load();
+  const std::size_t probe = g_allocations.load();
   void* volatile p = ::operator new(8);  // a call, not a new-expression: it cannot be elided
   ::operator delete(p);
-  if (AUV_BRIDGE_COUNT_NEW) REQUIRE(g_news.load() == probe + 1);  // the hook sees allocations
+  if (AUV_COUNT_ALLOCATIONS) REQUIRE(g_allocations.load() == probe + 1);  // the hook sees allocations
   const Bytes in = cat({frame(sample_servo(), 1), {0x00, 0xFD, 0x01}, frame(mav::Heartbeat{}, 2)});
   mav::Parser parser;
   std::size_t seen = 0;
-  const std::size_t before = g_news.load();
+  const std::size_t before = g_allocations.load();
   parser.feed(in.data(), in.size(), [&](const mav::Frame& f) {
     if (const auto m = mav::decode(f)) seen += m->index() + 1;
     const mav::EncodedFrame e = mav::encode(mav::RcChannelsOverride{}, 1, 1, f.header.seq);
     seen += e.size > 0 ? 0 : 100;
   });
   parser.end_of_input([&](const mav::Frame&) { ++seen; });
-  if (AUV_BRIDGE_COUNT_NEW) CHECK(g_news.load() == before);
+  if (AUV_COUNT_ALLOCATIONS) CHECK(g_allocations.load() == before);
   CHECK(seen == 2 + 1);  // ServoOutputRaw (index 1) and Heartbeat (index 0)
 }
 

@@ -12,30 +12,7 @@
 #include "control_loop.hpp"
 #include "loop_timing.hpp"
 
-// Counts every heap allocation of this test binary (for "no allocation in a step"). AddressSanitizer
-// brings its own operator new and delete: there the hook stays out and the count is not checked.
-#if defined(__SANITIZE_ADDRESS__)
-#define AUV_COUNT_ALLOCATIONS 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define AUV_COUNT_ALLOCATIONS 0
-#endif
-#endif
-#ifndef AUV_COUNT_ALLOCATIONS
-#define AUV_COUNT_ALLOCATIONS 1
-#endif
-namespace {
-std::atomic<std::size_t> g_allocations{0};
-}
-#if AUV_COUNT_ALLOCATIONS
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#endif
+#include "../support/allocation_counter.hpp"
 
 namespace auv::controller {
 namespace {
