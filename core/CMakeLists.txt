@@ -15,6 +15,7 @@ add_library(auv_core STATIC
   src/rigid_body.cpp
   src/scenario.cpp
   src/simulation.cpp
+  src/thruster_curve.cpp
   src/thrusters.cpp
 )
 add_library(auv::core ALIAS auv_core)

@@ -13,7 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "auv/bridge/calibration.hpp"
+#include "auv/core/thruster_curve.hpp"
+#include "auv/io/calibration.hpp"
 #include "auv/bridge/mavlink.hpp"
 
 namespace mav = auv::bridge::mavlink;
@@ -33,7 +34,7 @@ mav::EncodedFrame encode(const Vector& v) {
 
 /// What the bridge will send: the companion computer's HEARTBEAT, thrusts through the T200
 /// calibration as RC_CHANNELS_OVERRIDE (truncated and with extensions), actuator controls.
-std::vector<Vector> ours(const auv::bridge::Calibration& cal) {
+std::vector<Vector> ours(const auv::Calibration& cal) {
   const std::uint8_t sys = 1, comp = 191;  // MAV_COMP_ID_ONBOARD_COMPUTER
   mav::Heartbeat hb;
   hb.type = 18;       // MAV_TYPE_ONBOARD_CONTROLLER
@@ -45,7 +46,7 @@ std::vector<Vector> ours(const auv::bridge::Calibration& cal) {
   rc.target_system = 1;
   rc.target_component = 1;
   for (std::size_t i = 0; i < 8; ++i)
-    rc.chan_raw[i] = static_cast<std::uint16_t>(std::lround(auv::bridge::thrust_to_pwm(cal.thrusters[i], thrust[i])));
+    rc.chan_raw[i] = static_cast<std::uint16_t>(std::lround(auv::thrust_to_pwm(cal.thrusters[i], thrust[i])));
   mav::RcChannelsOverride rc_ext = rc;
   for (std::size_t i = 8; i < 18; ++i) rc_ext.chan_raw[i] = static_cast<std::uint16_t>(1100 + 37 * i);
   rc_ext.chan_raw[17] = mav::RcChannelsOverride::kRelease9to18;
@@ -55,8 +56,8 @@ std::vector<Vector> ours(const auv::bridge::Calibration& cal) {
   act.target_component = 1;
   for (std::size_t i = 0; i < 8; ++i) {
     const auto& c = cal.thrusters[i];
-    const double us = auv::bridge::thrust_to_pwm(c, thrust[i]);
-    act.controls[i] = static_cast<float>(auv::bridge::pwm_to_normalised(c, us));
+    const double us = auv::thrust_to_pwm(c, thrust[i]);
+    act.controls[i] = static_cast<float>(auv::pwm_to_normalised(c, us));
   }
   mav::ServoOutputRaw servo;  // ports and extensions zero: 20 bytes on the wire
   servo.time_usec = 4000000000u;
@@ -142,7 +143,7 @@ void write_json(std::ostream& out, const char* key, const std::vector<Vector>& v
   out << "  ]";
 }
 
-int write(const std::string& bin, const std::string& json, const auv::bridge::Calibration& cal) {
+int write(const std::string& bin, const std::string& json, const auv::Calibration& cal) {
   const std::vector<Vector> vs = ours(cal);
   std::ofstream b(bin, std::ios::binary);
   for (const Vector& v : vs) {
@@ -220,7 +221,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   try {
-    if (a.size() == 4 && a[0] == "write") return write(a[1], a[2], auv::bridge::load_calibration(a[3]));
+    if (a.size() == 4 && a[0] == "write") return write(a[1], a[2], auv::io::load_calibration(a[3]));
     if (a.size() == 2 && a[0] == "check") return check(a[1]);
   } catch (const std::exception& e) {
     std::cerr << "mavlink_vectors: " << e.what() << "\n";

@@ -5,17 +5,17 @@
 
 #include <catch2/catch.hpp>
 
-#include "auv/bridge/calibration.hpp"
+#include "auv/core/thruster_curve.hpp"
+#include "auv/io/calibration.hpp"
 #include "auv/io/config.hpp"
 
-namespace br = auv::bridge;
 using Catch::Matchers::Contains;
 
 namespace {
 
 const std::string kT200 = std::string(AUV_TEST_BRIDGE_CONFIG_DIR) + "/t200.yaml";
 
-br::ThrusterCalibration t200() { return br::load_calibration(kT200).thrusters[0]; }
+auv::ThrusterCalibration t200() { return auv::io::load_calibration(kT200).thrusters[0]; }
 
 /// A small valid file; `extra` is appended inside `thruster:`, `tail` after it.
 std::string doc(const std::string& extra = "", const std::string& tail = "") {
@@ -28,7 +28,7 @@ std::string doc(const std::string& extra = "", const std::string& tail = "") {
 /// The ConfigError a document raises (its file is "cal.yaml").
 auv::io::ConfigError error_of(const std::string& yaml) {
   try {
-    br::load_calibration_from_string(yaml, "cal.yaml");
+    auv::io::load_calibration_from_string(yaml, "cal.yaml");
   } catch (const auv::io::ConfigError& e) {
     return e;
   }
@@ -39,103 +39,103 @@ auv::io::ConfigError error_of(const std::string& yaml) {
 }  // namespace
 
 TEST_CASE("The shipped T200 table loads for every thruster", "[bridge][calibration]") {
-  const br::Calibration cal = br::load_calibration(kT200);
+  const auv::Calibration cal = auv::io::load_calibration(kT200);
   CHECK(cal.source == kT200);
-  for (const br::ThrusterCalibration& c : cal.thrusters) {
+  for (const auv::ThrusterCalibration& c : cal.thrusters) {
     CHECK(c.neutral_us == 1500);
     CHECK(c.dead_band_us == 25);
     CHECK(c.forward.size == 9);
     CHECK(c.reverse.size == 9);
     CHECK_FALSE(c.reversed);
   }
-  const br::ThrustLimits lim = br::thrust_limits(cal.thrusters[0]);
+  const auv::ThrustLimits lim = auv::thrust_limits(cal.thrusters[0]);
   CHECK(lim.forward_n == Approx(51.48));  // ≈ 5.25 kgf
   CHECK(lim.reverse_n == Approx(-40.21)); // ≈ 4.1 kgf
 }
 
 TEST_CASE("Newtons to microseconds: neutral, dead band, interpolation, clamps", "[bridge][calibration]") {
-  const br::ThrusterCalibration c = t200();
-  CHECK(br::thrust_to_pwm(c, 0.0) == 1500.0);
-  CHECK(br::thrust_to_pwm(c, std::nan("")) == 1500.0);
-  CHECK(br::thrust_to_pwm(c, INFINITY) == 1500.0);
+  const auv::ThrusterCalibration c = t200();
+  CHECK(auv::thrust_to_pwm(c, 0.0) == 1500.0);
+  CHECK(auv::thrust_to_pwm(c, std::nan("")) == 1500.0);
+  CHECK(auv::thrust_to_pwm(c, INFINITY) == 1500.0);
   // Any thrust skips the ESC's dead band: it starts at its edge.
-  CHECK(br::thrust_to_pwm(c, 1e-9) == Approx(1525.0));
-  CHECK(br::thrust_to_pwm(c, -1e-9) == Approx(1475.0));
-  CHECK(br::thrust_to_pwm(c, 0.59) == Approx(1540.0));           // a table point
-  CHECK(br::thrust_to_pwm(c, (11.47 + 18.63) / 2) == Approx(1675.0));  // half way between two
-  CHECK(br::thrust_to_pwm(c, -15.0) == Approx(1300.0));
-  CHECK(br::thrust_to_pwm(c, 1000.0) == 1900.0);   // beyond the curve: its end
-  CHECK(br::thrust_to_pwm(c, -1000.0) == 1100.0);
-  br::ThrusterCalibration limited = c;
+  CHECK(auv::thrust_to_pwm(c, 1e-9) == Approx(1525.0));
+  CHECK(auv::thrust_to_pwm(c, -1e-9) == Approx(1475.0));
+  CHECK(auv::thrust_to_pwm(c, 0.59) == Approx(1540.0));           // a table point
+  CHECK(auv::thrust_to_pwm(c, (11.47 + 18.63) / 2) == Approx(1675.0));  // half way between two
+  CHECK(auv::thrust_to_pwm(c, -15.0) == Approx(1300.0));
+  CHECK(auv::thrust_to_pwm(c, 1000.0) == 1900.0);   // beyond the curve: its end
+  CHECK(auv::thrust_to_pwm(c, -1000.0) == 1100.0);
+  auv::ThrusterCalibration limited = c;
   limited.max_us = 1700;
   limited.min_us = 1350;
-  CHECK(br::thrust_to_pwm(limited, 40.0) == 1700.0);  // the limits cut the curve
-  CHECK(br::thrust_to_pwm(limited, -30.0) == 1350.0);
-  CHECK(br::thrust_limits(limited).forward_n == Approx(18.63));
-  CHECK(br::thrust_limits(limited).reverse_n == Approx(-9.22));
+  CHECK(auv::thrust_to_pwm(limited, 40.0) == 1700.0);  // the limits cut the curve
+  CHECK(auv::thrust_to_pwm(limited, -30.0) == 1350.0);
+  CHECK(auv::thrust_limits(limited).forward_n == Approx(18.63));
+  CHECK(auv::thrust_limits(limited).reverse_n == Approx(-9.22));
 }
 
 TEST_CASE("Microseconds to newtons inverts it exactly where it is invertible", "[bridge][calibration]") {
-  const br::ThrusterCalibration c = t200();
+  const auv::ThrusterCalibration c = t200();
   for (double f = -40.21; f <= 51.48; f += 0.0731) {
     if (f == 0.0) continue;
     INFO("thrust " << f);
-    CHECK(std::abs(br::pwm_to_thrust(c, br::thrust_to_pwm(c, f)) - f) <= 1e-6);
+    CHECK(std::abs(auv::pwm_to_thrust(c, auv::thrust_to_pwm(c, f)) - f) <= 1e-6);
   }
   for (double us = 1100; us <= 1900; us += 0.37) {
     if (std::abs(us - 1500) <= 25) continue;
     INFO("width " << us);
-    CHECK(std::abs(br::thrust_to_pwm(c, br::pwm_to_thrust(c, us)) - us) <= 1e-6);
+    CHECK(std::abs(auv::thrust_to_pwm(c, auv::pwm_to_thrust(c, us)) - us) <= 1e-6);
   }
-  for (double us = 1475; us <= 1525; us += 0.5) CHECK(br::pwm_to_thrust(c, us) == 0.0);  // the dead band
-  CHECK(br::pwm_to_thrust(c, 2100) == Approx(51.48));  // past the curve: its end
-  CHECK(br::pwm_to_thrust(c, 900) == Approx(-40.21));
-  CHECK(std::isnan(br::pwm_to_thrust(c, std::nan(""))));
+  for (double us = 1475; us <= 1525; us += 0.5) CHECK(auv::pwm_to_thrust(c, us) == 0.0);  // the dead band
+  CHECK(auv::pwm_to_thrust(c, 2100) == Approx(51.48));  // past the curve: its end
+  CHECK(auv::pwm_to_thrust(c, 900) == Approx(-40.21));
+  CHECK(std::isnan(auv::pwm_to_thrust(c, std::nan(""))));
 }
 
 TEST_CASE("Normalised controls: −1 at min_us, 0 at neutral, +1 at max_us, each side on its own", "[bridge][calibration]") {
-  br::ThrusterCalibration c = t200();
+  auv::ThrusterCalibration c = t200();
   c.min_us = 1300;  // a shorter reverse side
-  CHECK(br::pwm_to_normalised(c, 1500) == 0.0);
-  CHECK(br::pwm_to_normalised(c, 1900) == 1.0);
-  CHECK(br::pwm_to_normalised(c, 1700) == Approx(0.5));
-  CHECK(br::pwm_to_normalised(c, 1300) == -1.0);
-  CHECK(br::pwm_to_normalised(c, 1400) == Approx(-0.5));
-  CHECK(br::pwm_to_normalised(c, 1000) == -1.0);
-  CHECK(br::pwm_to_normalised(c, 2500) == 1.0);
-  CHECK(br::pwm_to_normalised(c, std::nan("")) == 0.0);
+  CHECK(auv::pwm_to_normalised(c, 1500) == 0.0);
+  CHECK(auv::pwm_to_normalised(c, 1900) == 1.0);
+  CHECK(auv::pwm_to_normalised(c, 1700) == Approx(0.5));
+  CHECK(auv::pwm_to_normalised(c, 1300) == -1.0);
+  CHECK(auv::pwm_to_normalised(c, 1400) == Approx(-0.5));
+  CHECK(auv::pwm_to_normalised(c, 1000) == -1.0);
+  CHECK(auv::pwm_to_normalised(c, 2500) == 1.0);
+  CHECK(auv::pwm_to_normalised(c, std::nan("")) == 0.0);
 }
 
 TEST_CASE("A reversed thruster uses the other side of its curve", "[bridge][calibration]") {
-  const br::ThrusterCalibration c = t200();
-  br::ThrusterCalibration r = c;
+  const auv::ThrusterCalibration c = t200();
+  auv::ThrusterCalibration r = c;
   r.reversed = true;
   for (double f : {-30.0, -2.0, 0.4, 5.0, 20.0}) {
-    CHECK(br::thrust_to_pwm(r, f) == br::thrust_to_pwm(c, -f));
-    CHECK(br::pwm_to_thrust(r, br::thrust_to_pwm(r, f)) == Approx(f).margin(1e-9));
+    CHECK(auv::thrust_to_pwm(r, f) == auv::thrust_to_pwm(c, -f));
+    CHECK(auv::pwm_to_thrust(r, auv::thrust_to_pwm(r, f)) == Approx(f).margin(1e-9));
   }
-  CHECK(br::thrust_to_pwm(r, 45.0) == 1100.0);  // +45 N asked: the reverse side tops out at 40.21 N
-  CHECK(br::thrust_limits(r).forward_n == br::thrust_limits(c).forward_n);  // in its own direction
+  CHECK(auv::thrust_to_pwm(r, 45.0) == 1100.0);  // +45 N asked: the reverse side tops out at 40.21 N
+  CHECK(auv::thrust_limits(r).forward_n == auv::thrust_limits(c).forward_n);  // in its own direction
 }
 
 TEST_CASE("Slew limiting moves at most slew_us_per_s towards the target", "[bridge][calibration]") {
-  const br::ThrusterCalibration c = t200();  // 4000 µs/s
-  CHECK(br::slew_step(c, 1500, 1900, 0.01) == Approx(1540));
-  CHECK(br::slew_step(c, 1500, 1100, 0.01) == Approx(1460));
-  CHECK(br::slew_step(c, 1500, 1520, 0.01) == 1520);  // within reach: exactly there
-  CHECK(br::slew_step(c, 1500, 1900, 1.0) == 1900);
-  CHECK(br::slew_step(c, 1600, 1900, 0.0) == 1600);
-  CHECK(br::slew_step(c, 1600, 1900, -0.1) == 1600);
-  CHECK(br::slew_step(c, 1600, std::nan(""), 0.01) == 1600);
-  CHECK(br::slew_step(c, 1600, 1900, std::nan("")) == 1600);
+  const auv::ThrusterCalibration c = t200();  // 4000 µs/s
+  CHECK(auv::slew_step(c, 1500, 1900, 0.01) == Approx(1540));
+  CHECK(auv::slew_step(c, 1500, 1100, 0.01) == Approx(1460));
+  CHECK(auv::slew_step(c, 1500, 1520, 0.01) == 1520);  // within reach: exactly there
+  CHECK(auv::slew_step(c, 1500, 1900, 1.0) == 1900);
+  CHECK(auv::slew_step(c, 1600, 1900, 0.0) == 1600);
+  CHECK(auv::slew_step(c, 1600, 1900, -0.1) == 1600);
+  CHECK(auv::slew_step(c, 1600, std::nan(""), 0.01) == 1600);
+  CHECK(auv::slew_step(c, 1600, 1900, std::nan("")) == 1600);
   double us = 1100;
   int steps = 0;
-  while (us < 1900 && steps < 1000) us = br::slew_step(c, us, 1900, 0.001), ++steps;
+  while (us < 1900 && steps < 1000) us = auv::slew_step(c, us, 1900, 0.001), ++steps;
   CHECK(steps == 200);  // 800 µs at 4000 µs/s: 0.2 s
 }
 
 TEST_CASE("Per-thruster entries override the common calibration", "[bridge][calibration]") {
-  const br::Calibration cal = br::load_calibration_from_string(
+  const auv::Calibration cal = auv::io::load_calibration_from_string(
       doc("", "thrusters:\n  - {id: 3, reversed: true}\n  - id: 8\n    max_us: 1800\n"), "cal.yaml");
   CHECK(cal.thrusters[2].reversed);
   CHECK_FALSE(cal.thrusters[1].reversed);
@@ -196,5 +196,5 @@ TEST_CASE("A calibration that does not validate names the file, the key and the 
   many += "]\n  reverse: [[-1, 1450]]\n";
   CHECK_THAT(error_of(many).reason(), Contains("at most 32"));
   CHECK_THAT(error_of("thruster:\n  neutral_us: 1500\n  neutral_us: 1400\n").reason(), Contains("duplicate key"));
-  CHECK_THROWS_AS(br::load_calibration("/nonexistent/cal.yaml"), auv::io::ConfigError);
+  CHECK_THROWS_AS(auv::io::load_calibration("/nonexistent/cal.yaml"), auv::io::ConfigError);
 }

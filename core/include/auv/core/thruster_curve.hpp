@@ -1,16 +1,16 @@
 #pragma once
 /// Thruster calibration: newtons ↔ PWM pulse width (µs) through a measured thrust curve, with the
 /// ESC's dead band around neutral, mounting direction, output limits and a slew limit. The
-/// conversions are pure functions (no allocation, no exceptions); the YAML loader validates in the
-/// project's style (file, key, reason). bridge/config/t200.yaml is a T200 at 16 V.
+/// conversions are pure functions (no allocation, no exceptions); the YAML loader (auv/io/calibration.hpp)
+/// validates in the project's style (file, key, reason). bridge/config/t200.yaml is a T200 at 16 V.
+/// In core because the bridge and the plant emulator share it: the same curve drives both.
 #include <array>
 #include <cstddef>
 #include <string>
 
 #include "auv/core/types.hpp"
-#include "auv/io/config_fields.hpp"
 
-namespace auv::bridge {
+namespace auv {
 
 inline constexpr std::size_t kMaxCurvePoints = 32;  ///< points per direction (fixed, no allocation)
 
@@ -71,32 +71,4 @@ struct ThrustLimits {
 /// The thrust a calibration can deliver at its pulse-width limits (in the thruster's own direction).
 ThrustLimits thrust_limits(const ThrusterCalibration& c) noexcept;
 
-/// The field list of one thruster's calibration: its YAML keys, units and ranges (the loader walks it).
-template <class V>
-void visit_fields(V& v, ThrusterCalibration& c) {
-  using io::Field;
-  v.field(Field{"neutral_us", "µs", io::within(500, 2500), "pulse width of zero thrust"}, c.neutral_us);
-  v.field(Field{"dead_band_us", "µs", io::within(0, 400), "half-width of the no-thrust band around neutral"},
-          c.dead_band_us);
-  v.field(Field{"min_us", "µs", io::within(500, 2500), "lowest pulse width sent"}, c.min_us);
-  v.field(Field{"max_us", "µs", io::within(500, 2500), "highest pulse width sent"}, c.max_us);
-  v.field(Field{"slew_us_per_s", "µs/s", io::positive(1e6), "fastest change of the pulse width"}, c.slew_us_per_s);
-  v.field(Field{"reversed", "", io::any_number(), "mounted backwards: vehicle +N uses the reverse curve"},
-          c.reversed);
-  v.field(Field{"forward", "[N, µs]", io::any_number(), "forward points, thrust and width rising"}, c.forward);
-  v.field(Field{"reverse", "[N, µs]", io::any_number(), "reverse points, thrust falling below 0, width falling"},
-          c.reverse);
-}
-
-/// Loads a calibration file: `thruster:` (every thruster) and optional `thrusters:` entries
-/// (`id: 1..8` plus any key of `thruster:`) for the ones that differ. Throws io::ConfigError.
-Calibration load_calibration(const std::string& path);
-
-/// The same from YAML text; `file` names it in errors.
-Calibration load_calibration_from_string(const std::string& yaml, const std::string& file);
-
-/// Rules between fields of one thruster (key is its YAML path, e.g. "thrusters[2]"); throws
-/// io::ConfigError.
-void validate(const ThrusterCalibration& c, const std::string& file, const std::string& key);
-
-}  // namespace auv::bridge
+}  // namespace auv

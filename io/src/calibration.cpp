@@ -1,4 +1,4 @@
-#include "auv/bridge/calibration.hpp"
+#include "auv/io/calibration.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,69 +10,7 @@
 
 #include "auv/io/config.hpp"
 
-namespace auv::bridge {
-namespace {
-
-/// One direction of a curve in magnitudes: x = |thrust| rising from 0, y = |width − neutral|
-/// rising from the dead band's edge. Both directions interpolate through this one view.
-struct Side {
-  const Curve& curve;
-  double sign;  ///< +1 forward, −1 reverse
-  double x(std::size_t i) const { return sign * curve.points[i].thrust_n; }
-  double y(std::size_t i, const ThrusterCalibration& c) const { return sign * (curve.points[i].pwm_us - c.neutral_us); }
-};
-
-/// The piecewise-linear chain (0, edge), points… mapped from x to y, or from y to x when
-/// `inverse`; clamped to the last point. One walk serves both directions exactly.
-double along_chain(const Side& s, const ThrusterCalibration& c, double in, bool inverse) {
-  double x0 = 0.0, y0 = c.dead_band_us;
-  for (std::size_t i = 0; i < s.curve.size; ++i) {
-    const double x1 = s.x(i), y1 = s.y(i, c);
-    const double from0 = inverse ? y0 : x0, from1 = inverse ? y1 : x1, to0 = inverse ? x0 : y0, to1 = inverse ? x1 : y1;
-    if (in <= from1) return to0 + (to1 - to0) * (in - from0) / (from1 - from0);
-    x0 = x1;
-    y0 = y1;
-  }
-  return inverse ? x0 : y0;
-}
-
-}  // namespace
-
-double thrust_to_pwm(const ThrusterCalibration& c, double thrust_n) noexcept {
-  if (!std::isfinite(thrust_n) || thrust_n == 0.0) return c.neutral_us;
-  const double along = c.reversed ? -thrust_n : thrust_n;  // in the thruster's own direction
-  const Side s = along > 0.0 ? Side{c.forward, 1.0} : Side{c.reverse, -1.0};
-  const double pwm = c.neutral_us + s.sign * along_chain(s, c, s.sign * along, false);
-  return std::clamp(pwm, c.min_us, c.max_us);
-}
-
-double pwm_to_thrust(const ThrusterCalibration& c, double pwm_us) noexcept {
-  if (!std::isfinite(pwm_us)) return std::nan("");
-  const double offset = pwm_us - c.neutral_us;
-  if (std::abs(offset) <= c.dead_band_us) return 0.0;
-  const Side s = offset > 0.0 ? Side{c.forward, 1.0} : Side{c.reverse, -1.0};
-  const double along = s.sign * along_chain(s, c, std::abs(offset), true);
-  return c.reversed ? -along : along;
-}
-
-double slew_step(const ThrusterCalibration& c, double prev_us, double target_us, double dt_s) noexcept {
-  if (!(dt_s > 0.0) || !std::isfinite(dt_s) || !std::isfinite(target_us)) return prev_us;
-  const double max_change = c.slew_us_per_s * dt_s;
-  return prev_us + std::clamp(target_us - prev_us, -max_change, max_change);
-}
-
-double pwm_to_normalised(const ThrusterCalibration& c, double pwm_us) noexcept {
-  if (!std::isfinite(pwm_us)) return 0.0;
-  const double offset = pwm_us - c.neutral_us;
-  const double side = offset > 0.0 ? c.max_us - c.neutral_us : c.neutral_us - c.min_us;
-  return std::clamp(offset / side, -1.0, 1.0);
-}
-
-ThrustLimits thrust_limits(const ThrusterCalibration& c) noexcept {
-  // In the thruster's own direction: undo the mounting flip pwm_to_thrust applies.
-  const double flip = c.reversed ? -1.0 : 1.0;
-  return {flip * pwm_to_thrust(c, c.max_us), flip * pwm_to_thrust(c, c.min_us)};
-}
+namespace auv::io {
 
 // ------------------------------------------------------------------------------------- loading
 
@@ -261,4 +199,4 @@ Calibration load_calibration_from_string(const std::string& yaml, const std::str
 
 Calibration load_calibration(const std::string& path) { return load_document(io::load_yaml_file(path), path); }
 
-}  // namespace auv::bridge
+}  // namespace auv::io
