@@ -15,6 +15,7 @@ ControlLoop::ControlLoop(const io::RunConfig& config, TimingMode mode)
       period_ns_(static_cast<std::int64_t>(std::llround(1e9 / config.scenario.controller_rate_hz))),
       state_max_age_s_(config.stack.state_max_age_s),
       missing_state_periods_(config.stack.missing_state_periods),
+      source_id_(static_cast<std::uint32_t>(config.stack.state_source_id)),
       law_(nominal_model(config.scenario), thruster_matrix(config.scenario), controller_params(config.scenario)) {
   law_.allocator().set_strategy(config.scenario.allocation);
 }
@@ -55,7 +56,19 @@ LoopResult ControlLoop::step(const Instant& now, const std::optional<StateInput>
     WriterSeq& slot = writer_slot(state->writer);
     r.writer_last_seq = slot.last_seq;
     r.state_age_s = static_cast<double>(now.wall_ns - state->stamp_ns) * 1e-9;
-    if (slot.last_seq != 0 && state->seq <= slot.last_seq) {
+    const bool other_writer_alive =
+        active_writer_ && *active_writer_ != state->writer &&
+        now.monotonic_ns - active_last_ns_ < static_cast<std::int64_t>(missing_state_periods_) * period_ns_;
+    if (state->source_id != source_id_) {
+      // A second navigation source (a replay left running, a misconfigured DVL/INS) never steers.
+      r.verdict = StateVerdict::kWrongSource;
+      ++counters_.source_rejected;
+    } else if (other_writer_alive) {
+      // Two writers of the same source at once (two plants, a plant and a bridge's navigation):
+      // the one in use keeps control; a restarted writer takes over once the old one is silent.
+      r.verdict = StateVerdict::kSecondWriter;
+      ++counters_.source_rejected;
+    } else if (slot.last_seq != 0 && state->seq <= slot.last_seq) {
       r.verdict = StateVerdict::kOutOfOrder;
       ++counters_.stale_rejected;
     } else if (mode_ == TimingMode::kRealtime && r.state_age_s > state_max_age_s_) {
@@ -100,6 +113,8 @@ void ControlLoop::run_law(const Instant& now, const StateInput& s, WriterSeq& sl
   slot.last_seq = s.seq;
   slot.last_use = counters_.steps;
   last_used_seq_ = s.seq;
+  active_writer_ = s.writer;
+  active_last_ns_ = now.monotonic_ns;
   periods_without_state_ = 0;
   r.failsafe_cleared = counters_.failsafe;
   counters_.failsafe = false;

@@ -29,6 +29,7 @@ struct Instant {
 struct StateInput {
   std::uint64_t writer = 0;    ///< the writer that sent it (DDS publication handle); seqs are per writer
   std::uint64_t seq = 0;       ///< the writer's sample counter (starts at 1 when the writer starts)
+  std::uint32_t source_id = 0; ///< the navigation source it names (VehicleState.source_id)
   std::int64_t stamp_ns = 0;   ///< wall clock at publication (ns)
   VehicleState state;          ///< η, ν, t (simulated s)
 };
@@ -39,6 +40,8 @@ enum class StateVerdict {
   kNone,        ///< nothing was offered
   kStale,       ///< older than stack.state_max_age_s (realtime only)
   kOutOfOrder,  ///< not newer than the last one used from the same writer
+  kWrongSource, ///< from a navigation source other than stack.state_source_id
+  kSecondWriter,///< from another writer while the one in use is alive (two plants, a plant and a bridge)
 };
 
 /// What a step asks the node to publish.
@@ -65,6 +68,7 @@ struct LoopResult {
 struct LoopCounters {
   std::uint64_t steps = 0;                ///< law steps run
   std::uint64_t stale_rejected = 0;       ///< states refused as too old or out of order
+  std::uint64_t source_rejected = 0;      ///< states refused as another source's or a second live writer's
   std::uint64_t invalid_rejected = 0;     ///< samples the node's validation refused (count_invalid)
   std::uint64_t overruns = 0;             ///< realtime periods whose work ran past the next deadline
   std::uint64_t dds_deadline_misses = 0;  ///< the state reader's requested-deadline-missed total (DDS)
@@ -125,6 +129,11 @@ class ControlLoop {
   std::int64_t period_ns_;     // the same, rounded (ns)
   double state_max_age_s_;
   int missing_state_periods_;
+  std::uint32_t source_id_;     // the one navigation source accepted
+  // The writer in use and when (monotonic) it last gave a fresh state: another writer is refused
+  // while this one is alive, and takes over once it has been silent for missing_state_periods.
+  std::optional<std::uint64_t> active_writer_;
+  std::int64_t active_last_ns_ = 0;
   ApismController law_;
   std::array<WriterSeq, kMaxWriters> writers_{};
   std::optional<double> last_state_t_;

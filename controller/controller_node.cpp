@@ -82,7 +82,7 @@ std::optional<StateInput> ControllerNode::take_state() {
       [&](const dds::StateSample& s, const auv_msgs_VehicleState&, const dds_sample_info_t& info) {
         if (s.vehicle_id != config_.stack.vehicle_id) return;
         // Sequences are per writer: a restarted plant or bridge is a new writer whose seq starts at 1.
-        newest = StateInput{info.publication_handle, s.seq, s.stamp_ns, s.state};
+        newest = StateInput{info.publication_handle, s.seq, s.source_id, s.stamp_ns, s.state};
       },
       dds::RejectCounter{loop_.invalid_counter(), invalid_log_, "state sample"});
   return newest;
@@ -104,6 +104,14 @@ void ControllerNode::handle(const LoopResult& r, const std::optional<StateInput>
     spdlog::warn("refused a {} state sample (seq {}, last used from its writer {}, age {:.1f} ms) ({} more held back)",
                  r.verdict == StateVerdict::kStale ? "stale" : "out-of-order", s->seq, r.writer_last_seq,
                  r.state_age_s * 1e3, stale_log_.suppressed());
+  if (r.verdict == StateVerdict::kWrongSource && s && source_log_.allow())
+    spdlog::error("refused a state of navigation source {}: this controller follows source {} "
+                  "(stack.state_source_id) ({} more held back)",
+                  s->source_id, config_.stack.state_source_id, source_log_.suppressed());
+  if (r.verdict == StateVerdict::kSecondWriter && s && source_log_.allow())
+    spdlog::error("refused a state from a second writer of navigation source {} while the one in use is alive: "
+                  "two plants, or a plant and a navigation source, publish VehicleState ({} more held back)",
+                  s->source_id, source_log_.suppressed());
   switch (r.action) {
     case LoopAction::kCommand:
       compute_time_ns_ = node::monotonic_ns() - start;
@@ -128,8 +136,10 @@ void ControllerNode::update_effectiveness(std::optional<double> until_t) {
     dds::take_valid(
         *telemetry_reader_,
         [&](const dds::ThrusterStatusSample& s) {
-          if (s.vehicle_id != config_.stack.vehicle_id || s.sim_time <= last_telemetry_t_) return;
-          estimator_.update(s.commanded, s.applied, loop_.period_s());
+          // Only what the device reports it delivered (an emulator's model, a bridge's estimate from
+          // RPM): never ground truth, which a real device cannot give.
+          if (s.vehicle_id != config_.stack.vehicle_id || s.sim_time <= last_telemetry_t_ || !s.thrust) return;
+          estimator_.update(s.commanded, *s.thrust, loop_.period_s());
           last_telemetry_t_ = s.sim_time;
         },
         dds::RejectCounter{loop_.invalid_counter(), telemetry_log_, "thruster telemetry sample"});

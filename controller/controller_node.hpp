@@ -58,7 +58,7 @@ class ControllerNode {
   std::uint64_t command_seq_ = 0;
   std::uint64_t status_seq_ = 0;
   std::int64_t compute_time_ns_ = 0;  // the last law step's, from its start to its output
-  node::RateLimiter stale_log_, invalid_log_, telemetry_log_;
+  node::RateLimiter stale_log_, invalid_log_, telemetry_log_, source_log_;
 };
 
 }  // namespace auv::controller

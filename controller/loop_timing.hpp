@@ -19,6 +19,7 @@ inline dds::ControllerTiming controller_timing(const ControlLoop& loop, std::int
   t.deadline_misses = c.dds_deadline_misses;  // DDS's requested-deadline-missed total
   t.loop_overruns = c.overruns;               // periods the loop itself overran: never mixed in
   t.stale_rejected = c.stale_rejected;
+  t.source_rejected = c.source_rejected;
   t.nonfinite_rejected = c.invalid_rejected;
   t.zero_thrust_failsafe = c.failsafe;
   return t;

@@ -28,8 +28,10 @@ void HealthEvaluator::observe(const dds::ThrusterStatusSample& s) {
     window_.pop_front();
   }
   plant_failsafe_ = s.failsafe;
-  if (s.sim_time > last_telemetry_t_) {
-    estimator_.update(s.commanded, s.applied, period_s_);
+  // Ê from what the device reports it delivered (an emulator's model, a bridge's RPM estimate);
+  // telemetry without a thrust figure cannot move it.
+  if (s.thrust && s.sim_time > last_telemetry_t_) {
+    estimator_.update(s.commanded, *s.thrust, period_s_);
     last_telemetry_t_ = s.sim_time;
   }
 }

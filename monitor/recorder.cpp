@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -120,8 +121,12 @@ std::vector<io::TimeseriesRow> Recorder::rows(const ReferenceParams& reference, 
     r.nu = st->second->state.nu;
     r.nu_err = cs->nu_err;
     r.cmd = th->second->commanded;
-    r.applied = th->second->applied;
-    r.effectiveness = th->second->effectiveness;
+    // Ground truth comes only from an emulator; from a bridge the row says what is known: the
+    // device's thrust estimate, and no effectiveness (NaN, never a made-up 1).
+    const dds::ThrusterStatusSample& ts = *th->second;
+    const Vec8 unknown = Vec8::Constant(std::numeric_limits<double>::quiet_NaN());
+    r.applied = ts.applied ? *ts.applied : ts.thrust ? *ts.thrust : unknown;
+    r.effectiveness = ts.effectiveness ? *ts.effectiveness : unknown;
     r.beta_hat = cs->beta_hat;
     out.push_back(r);
   }

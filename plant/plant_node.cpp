@@ -132,7 +132,8 @@ void PlantNode::take_commands(F&& on_command) {
 }
 
 void PlantNode::publish_state() {
-  const auto msg = dds::to_msg(plant_.state(), config_.stack.vehicle_id, ++state_seq_, node::wall_ns());
+  const auto msg = dds::to_msg(plant_.state(), config_.stack.vehicle_id, ++state_seq_, node::wall_ns(),
+                               static_cast<std::uint32_t>(config_.stack.state_source_id));
   if (const dds_return_t rc = state_writer_.write(msg); rc != DDS_RETCODE_OK)
     spdlog::error("VehicleState write failed: {}", dds_strretcode(rc));
   ++report_.states_published;
@@ -144,8 +145,12 @@ void PlantNode::publish_thruster_status(double sim_time, const Vec8& commanded, 
   s.seq = ++status_seq_;
   s.sim_time = sim_time;
   s.commanded = commanded;
+  // The emulator knows its delivered thrust exactly (its model's), and is the only one that knows
+  // the ground truth; thruster-level measurements (RPM, current) it does not emulate.
+  s.thrust = plant_.applied();
   s.applied = plant_.applied();
   s.effectiveness = plant_.fault_state().effectiveness;
+  s.device_state = failsafe ? DeviceState::kFailsafe : DeviceState::kRunning;
   s.failsafe = failsafe;
   s.commands_rejected = report_.commands_rejected;
   s.stamp_ns = node::wall_ns();

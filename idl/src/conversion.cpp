@@ -33,12 +33,16 @@ std::optional<ControllerStatusSample> from_msg(const auv_msgs_ControllerStatus& 
   return decode(m, reason);
 }
 std::optional<HealthSample> from_msg(const auv_msgs_HealthStatus& m, std::string* reason) { return decode(m, reason); }
+std::optional<BridgeRequestSample> from_msg(const auv_msgs_BridgeRequest& m, std::string* reason) {
+  return decode(m, reason);
+}
 
 auv_msgs_VehicleState to_msg(const StateSample& s) { return encode<auv_msgs_VehicleState>(s); }
 auv_msgs_ThrusterCommand to_msg(const CommandSample& s) { return encode<auv_msgs_ThrusterCommand>(s); }
 auv_msgs_ThrusterStatus to_msg(const ThrusterStatusSample& s) { return encode<auv_msgs_ThrusterStatus>(s); }
 auv_msgs_ControllerStatus to_msg(const ControllerStatusSample& s) { return encode<auv_msgs_ControllerStatus>(s); }
 auv_msgs_HealthStatus to_msg(const HealthSample& s) { return encode<auv_msgs_HealthStatus>(s); }
+auv_msgs_BridgeRequest to_msg(const BridgeRequestSample& s) { return encode<auv_msgs_BridgeRequest>(s); }
 
 // ---- FaultCommand: the fields, then the event as a whole ------------------------------------------
 
@@ -75,9 +79,10 @@ S with_header(std::int32_t vehicle_id, std::uint64_t seq) {
 }  // namespace
 
 auv_msgs_VehicleState to_msg(const VehicleState& state, std::int32_t vehicle_id, std::uint64_t seq,
-                             std::int64_t stamp_ns) {
+                             std::int64_t stamp_ns, std::uint32_t source_id) {
   auto s = with_header<StateSample>(vehicle_id, seq);
   s.stamp_ns = stamp_ns;
+  s.source_id = source_id;
   s.state = state;
   return to_msg(s);
 }

@@ -88,4 +88,10 @@ Qos health_status_qos() {
   return q;
 }
 
+Qos bridge_request_qos() {
+  Qos q;
+  q.reliable().durability_volatile().keep_last(8);
+  return q;
+}
+
 }  // namespace auv::dds

@@ -34,6 +34,7 @@ StateInput state(const FakeClock& clock, std::uint64_t writer, std::uint64_t seq
   StateInput s;
   s.writer = writer;
   s.seq = seq;
+  s.source_id = 1;  // stack.state_source_id's default
   s.stamp_ns = clock.now.wall_ns - age_ns;
   s.state.t = t;
   s.state.eta << 0.1, -0.9, 1.1, 0.0, -0.2, 0.05;  // near the helix's start, not on it
@@ -217,8 +218,8 @@ TEST_CASE("a restarted plant (a new writer whose seq starts at 1 again) is comma
     }
     CHECK_FALSE(loop.counters().failsafe);
     CHECK(loop.counters().stale_rejected == 0);
-    // A late sample of the old writer is still judged against the old writer's sequence.
-    CHECK(loop.step(clock.now, state(clock, old_plant, 499, 4.98)).verdict == StateVerdict::kOutOfOrder);
+    // A late sample of the old writer is refused: the new one is in use and alive.
+    CHECK(loop.step(clock.now, state(clock, old_plant, 499, 4.98)).verdict == StateVerdict::kSecondWriter);
     CHECK(loop.step(clock.now, state(clock, new_plant, 4, 0.03)).verdict == StateVerdict::kFresh);
   }
 }
@@ -227,14 +228,66 @@ TEST_CASE("more writers than slots: the least recently used one is forgotten, th
   ControlLoop loop(config(), TimingMode::kLockstep);
   FakeClock clock;
   double t = 0.0;
-  for (std::uint64_t w = 1; w <= ControlLoop::kMaxWriters; ++w)
-    REQUIRE(loop.step(clock.now, state(clock, w, 10, t += 0.01)).verdict == StateVerdict::kFresh);
-  REQUIRE(loop.step(clock.now, state(clock, 1, 11, t += 0.01)).verdict == StateVerdict::kFresh);  // 1 is recent now
-  REQUIRE(loop.step(clock.now, state(clock, 100, 1, t += 0.01)).verdict == StateVerdict::kFresh);  // evicts 2
-  CHECK(loop.step(clock.now, state(clock, 1, 11, t)).verdict == StateVerdict::kOutOfOrder);
-  CHECK(loop.step(clock.now, state(clock, 3, 10, t)).verdict == StateVerdict::kOutOfOrder);
-  CHECK(loop.step(clock.now, state(clock, 100, 1, t)).verdict == StateVerdict::kOutOfOrder);
-  CHECK(loop.step(clock.now, state(clock, 2, 10, t += 0.01)).verdict == StateVerdict::kFresh);  // forgotten
+  // Each writer takes over after the one before fell silent (a live one would keep control).
+  auto at = [&](std::uint64_t w, std::uint64_t seq, double st) {
+    clock.advance(20 * kPeriodNs);
+    return loop.step(clock.now, state(clock, w, seq, st)).verdict;
+  };
+  for (std::uint64_t w = 1; w <= ControlLoop::kMaxWriters; ++w) REQUIRE(at(w, 10, t += 0.01) == StateVerdict::kFresh);
+  REQUIRE(at(1, 11, t += 0.01) == StateVerdict::kFresh);   // 1 is recent now
+  REQUIRE(at(100, 1, t += 0.01) == StateVerdict::kFresh);  // evicts 2
+  CHECK(at(1, 11, t) == StateVerdict::kOutOfOrder);
+  CHECK(at(3, 10, t) == StateVerdict::kOutOfOrder);
+  CHECK(at(100, 1, t) == StateVerdict::kOutOfOrder);
+  CHECK(at(2, 10, t += 0.01) == StateVerdict::kFresh);  // forgotten
+}
+
+TEST_CASE("a state of another navigation source is refused, counted and published", "[control_loop]") {
+  for (const TimingMode mode : {TimingMode::kRealtime, TimingMode::kLockstep}) {
+    ControlLoop loop(config(), mode);
+    FakeClock clock;
+    loop.start(clock.now.monotonic_ns);
+    StateInput other = state(clock, 7, 1, 0.0);
+    other.source_id = 2;
+    const LoopResult r = loop.step(clock.now, other);
+    CHECK(r.verdict == StateVerdict::kWrongSource);
+    CHECK(r.action == LoopAction::kNone);
+    CHECK(loop.counters().source_rejected == 1);
+    CHECK(loop.counters().steps == 0);
+    CHECK(controller_timing(loop, 0).source_rejected == 1);  // reaches ControllerStatus
+    // The configured source is followed.
+    CHECK(loop.step(clock.now, state(clock, 8, 1, 0.0)).verdict == StateVerdict::kFresh);
+    // A configuration naming source 2 follows it instead.
+    io::RunConfig c2 = config();
+    c2.stack.state_source_id = 2;
+    ControlLoop loop2(c2, mode);
+    CHECK(loop2.step(clock.now, other).verdict == StateVerdict::kFresh);
+  }
+}
+
+TEST_CASE("a second live writer of the same source is refused until the first falls silent", "[control_loop]") {
+  for (const TimingMode mode : {TimingMode::kRealtime, TimingMode::kLockstep}) {
+    ControlLoop loop(config(), mode);
+    FakeClock clock;
+    loop.start(clock.now.monotonic_ns);
+    const std::uint64_t first = 0xA, second = 0xB;
+    double t = 0.0;
+    for (std::uint64_t seq = 1; seq <= 50; ++seq) {
+      REQUIRE(loop.step(clock.now, state(clock, first, seq, t += 0.01)).verdict == StateVerdict::kFresh);
+      // The intruder publishes between them, with plausible, newer states: never used.
+      const LoopResult r = loop.step(clock.now, state(clock, second, seq, t + 0.005));
+      CHECK(r.verdict == StateVerdict::kSecondWriter);
+      CHECK(r.action == LoopAction::kNone);
+      clock.advance(kPeriodNs);
+    }
+    CHECK(loop.counters().source_rejected == 50);
+    CHECK(loop.counters().steps == 50);
+    // The first falls silent for stack.missing_state_periods periods: the second may take over
+    // (a restarted plant), and from then on the first is the intruder.
+    clock.advance(10 * kPeriodNs);
+    CHECK(loop.step(clock.now, state(clock, second, 51, t += 0.01)).verdict == StateVerdict::kFresh);
+    CHECK(loop.step(clock.now, state(clock, first, 51, t + 0.005)).verdict == StateVerdict::kSecondWriter);
+  }
 }
 
 TEST_CASE("an overrun is counted and the schedule re-anchors on the period grid (no burst)", "[control_loop]") {

@@ -86,7 +86,7 @@ int run_state(dds_domainid_t domain, long count, double hz, long deadline_ms, lo
       s.eta[j] = static_cast<double>(k) + 0.1 * j;
       s.nu[j] = -0.5 * j;
     }
-    (void)writer.write(to_msg(s, 7, static_cast<std::uint64_t>(k), 0));
+    (void)writer.write(to_msg(s, 7, static_cast<std::uint64_t>(k), 0, 1));
     next += period;
     std::this_thread::sleep_until(next);
   }

@@ -41,7 +41,8 @@ TEST_CASE("VehicleState round-trips and rejects NaN and Inf", "[dds][conversion]
     s.eta[i] = 0.1 * i;
     s.nu[i] = -0.2 * i;
   }
-  auto m = to_msg(s, 4, 42, 123456789);
+  auto m = to_msg(s, 4, 42, 123456789, 7);
+  CHECK(m.source_id == 7);
   CHECK(m.vehicle_id == 4);
   CHECK(m.seq == 42);
   CHECK(m.stamp_ns == 123456789);
@@ -172,13 +173,25 @@ TEST_CASE("ThrusterStatus rejects effectiveness outside [0,1] and non-finite val
   ThrusterStatusSample s;
   s.vehicle_id = 3;
   s.sim_time = 2.0;
-  s.effectiveness[2] = 0.25;
-  s.applied[1] = 12.0;
+  s.effectiveness = auv::Vec8::Ones();
+  (*s.effectiveness)[2] = 0.25;
+  s.applied = auv::Vec8::Zero();
+  (*s.applied)[1] = 12.0;
+  s.thrust = s.applied;
+  s.device_state = auv::DeviceState::kFailsafe;
   s.failsafe = true;
   auto m = to_msg(s);
+  CHECK(m.applied_valid);
+  CHECK(m.effectiveness_valid);
+  CHECK(m.thrust_valid);
+  CHECK_FALSE(m.rpm_valid);
+  CHECK(m.device_state == auv_msgs_DEVICE_FAILSAFE);
   auto back = from_msg(m);
   REQUIRE(back);
   CHECK(back->effectiveness == s.effectiveness);
+  CHECK(back->thrust == s.thrust);
+  CHECK_FALSE(back->rpm);
+  CHECK(back->device_state == auv::DeviceState::kFailsafe);
   CHECK(back->failsafe);
 
   std::string why;
@@ -192,6 +205,61 @@ TEST_CASE("ThrusterStatus rejects effectiveness outside [0,1] and non-finite val
   bad = m;
   bad.applied[4] = kInf;
   CHECK_FALSE(from_msg(bad));
+  bad = m;
+  bad.thrust[4] = kNan;
+  CHECK_FALSE(from_msg(bad));
+  bad = m;
+  reinterpret_cast<std::int32_t&>(bad.device_state) = 9;
+  CHECK_FALSE(from_msg(bad, &why));
+  CHECK(why.find("device_state") != std::string::npos);
+}
+
+TEST_CASE("ThrusterStatus from a bridge carries measurements and no ground truth", "[dds][conversion]") {
+  ThrusterStatusSample s;  // what a hardware bridge fills: no applied, no effectiveness
+  s.vehicle_id = 1;
+  s.commanded = auv::Vec8::Constant(20.0);
+  s.thrust = auv::Vec8::Constant(19.5);
+  s.rpm = auv::Vec8::Constant(1800.0);
+  s.current = auv::Vec8::Constant(3.25);
+  s.thruster_alive = std::array<bool, auv::kThrusters>{true, true, true, false, true, true, true, true};
+  s.fault_code[3] = 17;
+  s.device_state = auv::DeviceState::kRunning;
+  auto m = to_msg(s);
+  CHECK_FALSE(m.applied_valid);
+  CHECK_FALSE(m.effectiveness_valid);
+  CHECK(m.rpm_valid);
+  CHECK(m.fault_code[3] == 17u);
+  // Invalid ground truth is not read: garbage there is neither refused nor converted.
+  m.effectiveness[0] = kNan;
+  m.applied[0] = kInf;
+  auto back = from_msg(m);
+  REQUIRE(back);
+  CHECK_FALSE(back->applied);
+  CHECK_FALSE(back->effectiveness);
+  CHECK(back->rpm == s.rpm);
+  CHECK(back->current == s.current);
+  CHECK(back->thruster_alive == s.thruster_alive);
+  CHECK(back->fault_code == s.fault_code);
+  m.rpm[2] = kNan;  // a valid measurement must be finite
+  CHECK_FALSE(from_msg(m));
+}
+
+TEST_CASE("BridgeRequest round trip; an unknown request kind is refused", "[dds][conversion]") {
+  BridgeRequestSample r;
+  r.vehicle_id = 2;
+  r.seq = 5;
+  r.request = auv::BridgeRequestKind::kDisarm;
+  r.stamp_ns = 99;
+  r.requester = "launch.sh";
+  auto m = to_msg(r);
+  auto back = from_msg(m);
+  REQUIRE(back);
+  CHECK(back->request == auv::BridgeRequestKind::kDisarm);
+  CHECK(back->requester == "launch.sh");
+  std::string why;
+  reinterpret_cast<std::int32_t&>(m.request) = 2;
+  CHECK_FALSE(from_msg(m, &why));
+  CHECK(why.find("request") != std::string::npos);
 }
 
 TEST_CASE("ControllerStatus from ControlOutput and timing, NaN rejected", "[dds][conversion]") {

@@ -59,7 +59,7 @@ TEST_CASE("VehicleState and ThrusterCommand cross between two processes, content
       s.eta[j] = static_cast<double>(k) + 0.1 * j;
       s.nu[j] = 0.5 * j;
     }
-    const auto msg = to_msg(s, 7, k, 0);
+    const auto msg = to_msg(s, 7, k, 0, 1);
     std::optional<CommandSample> answer;
     const auto until = Clock::now() + 10s;
     while (!answer && Clock::now() < until) {

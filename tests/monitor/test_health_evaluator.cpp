@@ -139,12 +139,26 @@ TEST_CASE("Ê comes with the first telemetry: a dead thruster is seen below 1, a
     dds::ThrusterStatusSample s;
     s.sim_time = k * 0.01;
     s.commanded.setConstant(50.0);
-    s.applied = s.commanded;
-    s.applied(5) = 0.0;  // T6 delivers nothing
+    s.thrust = s.commanded;
+    (*s.thrust)(5) = 0.0;  // T6 delivers nothing, as the device reports it
     e.observe(s);
   }
   const auto h = e.evaluate(all_alive());
   REQUIRE(h.effectiveness_estimate);
   CHECK((*h.effectiveness_estimate)(5) < 0.2);
   CHECK((*h.effectiveness_estimate)(0) > 0.9);
+}
+
+TEST_CASE("Ê is estimated from the device's reported thrust, never from emulator ground truth", "[monitor][health]") {
+  Fixture f;
+  auto e = f.make();
+  for (int k = 0; k < 300; ++k) {
+    dds::ThrusterStatusSample s;
+    s.sim_time = k * 0.01;
+    s.commanded.setConstant(50.0);
+    s.applied = Vec8::Zero();  // ground truth says dead; the device reports nothing it delivered
+    s.effectiveness = Vec8::Zero();
+    e.observe(s);
+  }
+  CHECK_FALSE(e.evaluate(all_alive()).effectiveness_estimate);
 }

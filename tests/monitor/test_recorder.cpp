@@ -67,8 +67,9 @@ dds::ControllerStatusSample controller(double t) {
 dds::ThrusterStatusSample thrusters(double t) {
   auto s = stamped<dds::ThrusterStatusSample>(5, t);
   s.commanded.setConstant(10.0);
-  s.applied.setConstant(8.3);
-  s.effectiveness.setConstant(0.83);
+  s.thrust = Vec8::Constant(8.3);
+  s.applied = Vec8::Constant(8.3);
+  s.effectiveness = Vec8::Constant(0.83);
   return s;
 }
 

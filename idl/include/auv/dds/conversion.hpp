@@ -44,11 +44,14 @@ std::optional<ControllerStatusSample> from_msg(const auv_msgs_ControllerStatus& 
 /// HealthStatus → core; rejects an unterminated message and a valid Ê that is non-finite or outside [0, 1].
 std::optional<HealthSample> from_msg(const auv_msgs_HealthStatus& msg, std::string* reason = nullptr);
 
+/// BridgeRequest → core; rejects an unknown request kind and an unterminated requester.
+std::optional<BridgeRequestSample> from_msg(const auv_msgs_BridgeRequest& msg, std::string* reason = nullptr);
+
 /// core → VehicleState.
 auv_msgs_VehicleState to_msg(const StateSample& sample);
-/// core state plus header → VehicleState.
+/// core state plus header and the navigation source's id → VehicleState.
 auv_msgs_VehicleState to_msg(const VehicleState& state, std::int32_t vehicle_id, std::uint64_t seq,
-                             std::int64_t stamp_ns);
+                             std::int64_t stamp_ns, std::uint32_t source_id);
 /// core → ThrusterCommand.
 auv_msgs_ThrusterCommand to_msg(const CommandSample& sample);
 /// A control step's output → ThrusterCommand answering state_seq (u, clipped flags, status).
@@ -56,6 +59,8 @@ auv_msgs_ThrusterCommand to_command_msg(const ControlOutput& out, ControllerMode
                                         std::uint64_t seq, std::uint64_t state_seq, std::int64_t stamp_ns);
 /// core → ThrusterStatus.
 auv_msgs_ThrusterStatus to_msg(const ThrusterStatusSample& sample);
+/// core → BridgeRequest.
+auv_msgs_BridgeRequest to_msg(const BridgeRequestSample& sample);
 /// core → FaultCommand; nullopt (and *reason) when fault_event_is_valid refuses the event.
 std::optional<auv_msgs_FaultCommand> to_msg(const FaultSample& sample, std::string* reason = nullptr);
 /// core → ControllerStatus.

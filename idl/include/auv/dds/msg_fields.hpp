@@ -16,6 +16,7 @@
 #include <utility>
 
 #include "auv/core/controller.hpp"
+#include "auv/core/device_state.hpp"
 #include "auv/core/faults.hpp"
 #include "auv/core/scenario.hpp"
 #include "auv/core/types.hpp"
@@ -31,6 +32,7 @@ struct StateSample {
   std::uint64_t seq = 0;        ///< sample counter
   std::int64_t stamp_ns = 0;    ///< wall clock at publication
   VehicleState state;           ///< η, ν, t
+  std::uint32_t source_id = 0;  ///< the navigation source that measured it (stack.state_source_id)
 };
 
 /// A ThrusterCommand sample.
@@ -45,15 +47,21 @@ struct CommandSample {
   std::int64_t stamp_ns = 0;                   ///< wall clock at publication
 };
 
-/// A ThrusterStatus sample.
+/// A ThrusterStatus sample: measured telemetry, and the emulator's ground truth apart (empty from a bridge).
 struct ThrusterStatusSample {
   std::int32_t vehicle_id = 0;               ///< key
   std::uint64_t seq = 0;                     ///< sample counter
-  double sim_time = 0.0;                     ///< simulated time (s)
-  Vec8 commanded = Vec8::Zero();             ///< N
-  Vec8 applied = Vec8::Zero();               ///< N
-  Vec8 effectiveness = Vec8::Ones();         ///< true e_i in [0, 1]
-  bool failsafe = false;                     ///< plant applied zero thrust
+  double sim_time = 0.0;                     ///< simulated time (s); a bridge: s since it started
+  Vec8 commanded = Vec8::Zero();             ///< N, what the thrusters were told
+  std::optional<Vec8> thrust;                ///< N, delivered thrust as the device knows it
+  std::optional<Vec8> rpm;                   ///< rev/min, measured
+  std::optional<Vec8> current;               ///< A, measured
+  std::optional<std::array<bool, kThrusters>> thruster_alive;  ///< the device says each answers
+  std::array<std::uint32_t, kThrusters> fault_code{};          ///< device fault codes, 0 = none
+  std::optional<Vec8> applied;               ///< N, ground truth after the fault model (emulator only)
+  std::optional<Vec8> effectiveness;         ///< true e_i in [0, 1] (emulator only)
+  DeviceState device_state = DeviceState::kRunning;  ///< lifecycle of what drives the thrusters
+  bool failsafe = false;                     ///< zero thrust / neutral: commands missing or stale
   std::uint64_t commands_rejected = 0;       ///< commands refused so far (never applied)
   std::int64_t stamp_ns = 0;                 ///< wall clock at publication
 };
@@ -76,6 +84,7 @@ struct ControllerTiming {
   std::uint64_t stale_rejected = 0;     ///< states rejected as stale/out of order
   std::uint64_t nonfinite_rejected = 0; ///< samples rejected by from_msg
   std::uint64_t loop_overruns = 0;      ///< loop periods the controller overran (not DDS deadline misses)
+  std::uint64_t source_rejected = 0;    ///< states refused: another navigation source or a second live writer
   bool zero_thrust_failsafe = false;    ///< controller is commanding zero thrust
 };
 
@@ -108,6 +117,15 @@ struct HealthSample {
   std::uint32_t alarms = 0;            ///< HealthAlarm bits
   std::string message;                 ///< human-readable, truncated to 128 chars on the wire
   std::optional<Vec8> effectiveness_estimate;  ///< Ê when the monitor has one
+};
+
+/// A BridgeRequest sample: arm or disarm a hardware bridge.
+struct BridgeRequestSample {
+  std::int32_t vehicle_id = 0;                          ///< key
+  std::uint64_t seq = 0;                                ///< sample counter
+  BridgeRequestKind request = BridgeRequestKind::kArm;  ///< what is asked
+  std::int64_t stamp_ns = 0;                            ///< wall clock when sent
+  std::string requester;                                ///< who asked, truncated to 64 chars on the wire
 };
 
 /// Most characters HealthStatus.message carries.
@@ -145,6 +163,22 @@ struct EnumNames<FaultKind> {
   /// The name of k.
   static const char* name(FaultKind k) { return to_string(k); }
 };
+/// DeviceState: the lifecycle's names.
+template <>
+struct EnumNames<DeviceState> {
+  static constexpr int kCount = kDeviceStateCount;  ///< enumerators
+  /// The name of d.
+  static const char* name(DeviceState d) { return to_string(d); }
+};
+/// BridgeRequestKind: arm, disarm.
+template <>
+struct EnumNames<BridgeRequestKind> {
+  static constexpr int kCount = kBridgeRequestKindCount;  ///< enumerators
+  /// The name of k.
+  static const char* name(BridgeRequestKind k) { return to_string(k); }
+};
+static_assert(auv_msgs_DEVICE_FAILSAFE + 1 == EnumNames<DeviceState>::kCount, "IDL DeviceState and core differ");
+static_assert(auv_msgs_REQUEST_DISARM + 1 == EnumNames<BridgeRequestKind>::kCount, "IDL BridgeRequestKind and core differ");
 static_assert(auv_msgs_APISM + 1 == EnumNames<ControllerMode>::kCount, "IDL ControllerMode and core differ");
 static_assert(auv_msgs_STATUS_NO_FRESH_STATE + 1 == EnumNames<ControlStatus>::kCount, "IDL ControlStatus and core differ");
 static_assert(auv_msgs_INTERMITTENT + 1 == EnumNames<FaultKind>::kCount, "IDL FaultKind and core differ");
@@ -288,7 +322,8 @@ AUV_DESCRIBE(VehicleState, StateSample, "vehicle_state.csv") {
         field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge),
         field("sim_time", &Msg::sim_time, AUV_CORE(s.state.t)).u("s").finite().col("t").label("t"),
         field("eta", &Msg::eta, AUV_CORE(s.state.eta)).u("m, rad").finite().col("eta", kPoseNames),
-        field("nu", &Msg::nu, AUV_CORE(s.state.nu)).u("m/s, rad/s").finite().col("nu", kTwistNames));
+        field("nu", &Msg::nu, AUV_CORE(s.state.nu)).u("m/s, rad/s").finite().col("nu", kTwistNames),
+        field("source_id", &Msg::source_id, AUV_CORE(s.source_id)).label("src"));
   }
 };
 
@@ -313,8 +348,18 @@ AUV_DESCRIBE(ThrusterStatus, ThrusterStatusSample, "thruster_status.csv") {
         seq_field<Msg>(),
         field("sim_time", &Msg::sim_time, AUV_CORE(s.sim_time)).u("s").finite().col("t").label("t"),
         field("commanded", &Msg::commanded, AUV_CORE(s.commanded)).u("N").finite().label("cmd"),
-        field("applied", &Msg::applied, AUV_CORE(s.applied)).u("N").finite(),
-        field("effectiveness", &Msg::effectiveness, AUV_CORE(s.effectiveness)).unit_interval().col("e").label("e"),
+        field("thrust", &Msg::thrust, AUV_CORE(s.thrust)).u("N").finite().when(&Msg::thrust_valid),
+        field("rpm", &Msg::rpm, AUV_CORE(s.rpm)).u("rev/min").finite().when(&Msg::rpm_valid),
+        field("current", &Msg::current, AUV_CORE(s.current)).u("A").finite().when(&Msg::current_valid),
+        field("thruster_alive", &Msg::thruster_alive, AUV_CORE(s.thruster_alive)).when(&Msg::alive_valid).label("alive"),
+        field("fault_code", &Msg::fault_code, AUV_CORE(s.fault_code)).label("code"),
+        field("applied", &Msg::applied, AUV_CORE(s.applied)).u("N").finite().when(&Msg::applied_valid),
+        field("effectiveness", &Msg::effectiveness, AUV_CORE(s.effectiveness))
+            .unit_interval()
+            .when(&Msg::effectiveness_valid)
+            .col("e")
+            .label("e"),
+        field("device_state", &Msg::device_state, AUV_CORE(s.device_state)).label("state"),
         field("failsafe", &Msg::failsafe, AUV_CORE(s.failsafe)),
         field("commands_rejected", &Msg::commands_rejected, AUV_CORE(s.commands_rejected)),
         field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge));
@@ -363,7 +408,8 @@ AUV_DESCRIBE(ControllerStatus, ControllerStatusSample, "controller_status.csv") 
         field("stale_rejected", &Msg::stale_rejected, AUV_CORE(s.timing.stale_rejected)),
         field("nonfinite_rejected", &Msg::nonfinite_rejected, AUV_CORE(s.timing.nonfinite_rejected)),
         field("zero_thrust_failsafe", &Msg::zero_thrust_failsafe, AUV_CORE(s.timing.zero_thrust_failsafe)),
-        field("loop_overruns", &Msg::loop_overruns, AUV_CORE(s.timing.loop_overruns)));
+        field("loop_overruns", &Msg::loop_overruns, AUV_CORE(s.timing.loop_overruns)),
+        field("source_rejected", &Msg::source_rejected, AUV_CORE(s.timing.source_rejected)));
   }
 };
 
@@ -387,6 +433,17 @@ AUV_DESCRIBE(HealthStatus, HealthSample, "health_status.csv") {
   }
 };
 
+/// Operator or launcher → hardware bridge.
+AUV_DESCRIBE(BridgeRequest, BridgeRequestSample, "bridge_request.csv") {
+    return std::make_tuple(
+        vehicle_id_field<Msg>(),
+        seq_field<Msg>(),
+        field("request", &Msg::request, AUV_CORE(s.request)),
+        field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge),
+        field("requester", &Msg::requester, AUV_CORE(s.requester)).label("by"));
+  }
+};
+
 #undef AUV_DESCRIBE
 #undef AUV_CORE
 
@@ -404,6 +461,10 @@ template <class T>
 struct IsOptional : std::false_type {};
 template <class T>
 struct IsOptional<std::optional<T>> : std::true_type {};
+template <class T>
+struct IsStdArray : std::false_type {};
+template <class T, std::size_t N>
+struct IsStdArray<std::array<T, N>> : std::true_type {};
 
 template <class W>
 bool numbers_pass(const W& w, Check c, double lo, double hi) {
@@ -441,6 +502,9 @@ void from_wire(const W& w, C& c) {
   } else if constexpr (std::is_array_v<W> && std::is_same_v<std::remove_all_extents_t<W>, bool>) {
     static_assert(std::tuple_size_v<C> == std::extent_v<W>, "IDL array and core array differ in size");
     for (std::size_t i = 0; i < std::extent_v<W>; ++i) c[i] = w[i];
+  } else if constexpr (std::is_array_v<W> && IsStdArray<C>::value) {
+    static_assert(std::tuple_size_v<C> == std::extent_v<W>, "IDL array and core array differ in size");
+    for (std::size_t i = 0; i < std::extent_v<W>; ++i) c[i] = static_cast<typename C::value_type>(w[i]);
   } else if constexpr (std::is_array_v<W>) {
     static_assert(static_cast<std::size_t>(C::RowsAtCompileTime) == std::extent_v<W>, "IDL array and core vector differ");
     for (std::size_t i = 0; i < std::extent_v<W>; ++i) c[static_cast<Eigen::Index>(i)] = w[i];
@@ -460,6 +524,8 @@ void to_wire(const C& c, W& w) {
     w[n] = '\0';
   } else if constexpr (std::is_array_v<W> && std::is_same_v<std::remove_all_extents_t<W>, bool>) {
     for (std::size_t i = 0; i < std::extent_v<W>; ++i) w[i] = c[i];
+  } else if constexpr (std::is_array_v<W> && IsStdArray<C>::value) {
+    for (std::size_t i = 0; i < std::extent_v<W>; ++i) w[i] = static_cast<std::remove_all_extents_t<W>>(c[i]);
   } else if constexpr (std::is_array_v<W>) {
     for (std::size_t i = 0; i < std::extent_v<W>; ++i) w[i] = c[static_cast<Eigen::Index>(i)];
   } else if constexpr (std::is_enum_v<W>) {

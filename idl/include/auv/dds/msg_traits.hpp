@@ -18,6 +18,7 @@ AUV_DDS_TOPIC_TRAITS(auv_msgs_ThrusterStatus)
 AUV_DDS_TOPIC_TRAITS(auv_msgs_FaultCommand)
 AUV_DDS_TOPIC_TRAITS(auv_msgs_ControllerStatus)
 AUV_DDS_TOPIC_TRAITS(auv_msgs_HealthStatus)
+AUV_DDS_TOPIC_TRAITS(auv_msgs_BridgeRequest)
 
 #undef AUV_DDS_TOPIC_TRAITS
 

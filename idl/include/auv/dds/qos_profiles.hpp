@@ -15,6 +15,7 @@ inline constexpr const char* kThrusterStatusTopic = "auv_ThrusterStatus";
 inline constexpr const char* kFaultCommandTopic = "auv_FaultCommand";
 inline constexpr const char* kControllerStatusTopic = "auv_ControllerStatus";
 inline constexpr const char* kHealthStatusTopic = "auv_HealthStatus";
+inline constexpr const char* kBridgeRequestTopic = "auv_BridgeRequest";
 
 // No deadline default here: the deadline is stack.deadline_periods control periods of the configuration
 // (io::StackParams), built once per process by StackProfiles.
@@ -92,5 +93,9 @@ Qos fault_command_qos();
 
 /// HealthStatus: RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1 so a (re)started controller gets the latest verdict at once.
 Qos health_status_qos();
+
+/// BridgeRequest: RELIABLE + VOLATILE + KEEP_LAST 8: an arm request reaches a running bridge, and a
+/// bridge that starts later never sees (and never arms from) an old one.
+Qos bridge_request_qos();
 
 }  // namespace auv::dds

@@ -41,6 +41,7 @@ constexpr const auto& enum_names(ControlQos) { return kControlQosNames; }
 /// Settings of the multi-process stack (the `stack:` section); unused offline.
 struct StackParams {
   int vehicle_id = 1;                  ///< key of every topic instance this vehicle publishes
+  int state_source_id = 1;             ///< id of the one navigation source whose VehicleState the controller uses
   double state_rate_hz = 100.0;        ///< VehicleState publication rate (Hz)
   /// Plant failsafe: zero thrust when commands are older (s). From data (bench/command_timeout.sh, docs/reliability.md):
   /// twice the largest command age a quiet 10-minute realtime run showed (49 ms).

@@ -120,6 +120,10 @@ void visit_fields(V& v, StackParams& k) {
   v.field({"vehicle_id", "", within(0, std::numeric_limits<int>::max()),
            "key of every topic instance this vehicle publishes"},
           k.vehicle_id);
+  v.field({"state_source_id", "", within(1, std::numeric_limits<int>::max()),
+           "the navigation source (plant emulator, replay, DVL/INS) whose VehicleState the controller uses; it refuses "
+           "any other"},
+          k.state_source_id);
   v.field({"state_rate_hz", "Hz", positive(1e5), "VehicleState publication rate (at most rates.plant_hz)"},
           k.state_rate_hz);
   v.field({"command_timeout_s", "s", positive(kMaxTimeoutS), "plant failsafe: zero thrust when commands are older"},
