@@ -113,8 +113,8 @@ TEST_CASE("Recorder writes every topic with the described columns and values", "
 
   const auto st = lines(dir / "vehicle_state.csv");
   REQUIRE(st.size() == 3);  // header + 2 samples
-  CHECK(st[0] == "vehicle_id,seq,stamp_ns,t,x,y,z,phi,theta,psi,u,v,w,p,q,r");
-  CHECK(st[1] == "1,1,1001,0.01,1,2,3,0.1,0.2,0.3,0.5,0,0,0,0,-0.25");
+  CHECK(st[0] == "vehicle_id,seq,stamp_ns,t,x,y,z,phi,theta,psi,u,v,w,p,q,r,source_id");
+  CHECK(st[1] == "1,1,1001,0.01,1,2,3,0.1,0.2,0.3,0.5,0,0,0,0,-0.25,0");
 
   const auto cmd = lines(dir / "thruster_command.csv");
   REQUIRE(cmd.size() == 2);
@@ -129,16 +129,20 @@ TEST_CASE("Recorder writes every topic with the described columns and values", "
   CHECK(ts[0].find(",e1,e2,") != std::string::npos);
   CHECK(ts[1].rfind("1,5,0.01,10,", 0) == 0);
   CHECK(ts[1].find(",8.3,") != std::string::npos);
+  // Measurements the emulator does not make are empty cells, never zeros.
+  CHECK(ts[0].find(",rpm1,") != std::string::npos);
+  CHECK(ts[0].find(",device_state,") != std::string::npos);
+  CHECK(ts[1].find(",running,") != std::string::npos);
 
   // The new loop_overruns column comes from the description, beside the other timing columns.
   const auto cs = lines(dir / "controller_status.csv");
   REQUIRE(cs.size() == 2);
   CHECK(cs[0].rfind("vehicle_id,seq,t,eta_err1,", 0) == 0);
   const std::string tail = ",compute_time_ns,period_mean_ns,period_max_ns,period_jitter_ns,deadline_misses,"
-                           "stale_rejected,nonfinite_rejected,zero_thrust_failsafe,loop_overruns";
+                           "stale_rejected,nonfinite_rejected,zero_thrust_failsafe,loop_overruns,source_rejected";
   CHECK(cs[0].substr(cs[0].size() - tail.size()) == tail);
-  REQUIRE(cs[1].size() > 20);
-  CHECK(cs[1].substr(cs[1].size() - 20) == ",700,0,0,0,2,0,0,0,7");
+  REQUIRE(cs[1].size() > 22);
+  CHECK(cs[1].substr(cs[1].size() - 22) == ",700,0,0,0,2,0,0,0,7,0");
 
   const auto fc = lines(dir / "fault_command.csv");
   REQUIRE(fc.size() == 2);
@@ -216,7 +220,7 @@ TEST_CASE("Recorder streams each flush to disk, before any stop", "[monitor][rec
   r.flush();
   auto st = lines(dir / "vehicle_state.csv");
   REQUIRE(st.size() == 4);
-  CHECK(st[3] == "1,3,1003,0.03,1,2,3,0.1,0.2,0.3,0.5,0,0,0,0,-0.25");
+  CHECK(st[3] == "1,3,1003,0.03,1,2,3,0.1,0.2,0.3,0.5,0,0,0,0,-0.25,0");
   CHECK(lines(dir / "controller_status.csv").size() == 2);
   r.flush();  // nothing new: nothing appended
   CHECK(lines(dir / "vehicle_state.csv").size() == 4);
