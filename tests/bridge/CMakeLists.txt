@@ -11,3 +11,10 @@ add_test(NAME bridge_mavlink_peer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peer/run_peer.sh $<TARGET_FILE:mavlink_vectors>
                  ${PROJECT_SOURCE_DIR}/bridge/config/t200.yaml ${CMAKE_CURRENT_BINARY_DIR}/peer_work)
 set_tests_properties(bridge_mavlink_peer PROPERTIES LABELS bridge TIMEOUT 400 SKIP_RETURN_CODE 77)
+
+# The UDP link and the MAVLink device (label bridge): their own binary, because it replaces
+# operator new to count allocations (tests/support/allocation_counter.hpp, one file per binary).
+add_executable(bridge_device_tests test_main.cpp test_udp_link.cpp test_mavlink_device.cpp)
+target_link_libraries(bridge_device_tests PRIVATE auv_bridge_core auv_warnings Catch2::Catch2)
+target_compile_definitions(bridge_device_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
+catch_discover_tests(bridge_device_tests PROPERTIES LABELS bridge)
