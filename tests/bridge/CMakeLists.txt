@@ -18,3 +18,13 @@ add_executable(bridge_device_tests test_main.cpp test_udp_link.cpp test_mavlink_
 target_link_libraries(bridge_device_tests PRIVATE auv_bridge_core auv_warnings Catch2::Catch2)
 target_compile_definitions(bridge_device_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
 catch_discover_tests(bridge_device_tests PROPERTIES LABELS bridge)
+
+# The MAVLink device against node-mavlink playing the autopilot over UDP (tests/bridge/peer/).
+add_executable(mavlink_autopilot_driver mavlink_autopilot_driver.cpp)
+target_link_libraries(mavlink_autopilot_driver PRIVATE auv_bridge_core auv_warnings CLI11::CLI11)
+# GCC 12 takes the counting operator new (malloc) for the builtin one once CLI11 is inlined: a false alarm.
+target_compile_options(mavlink_autopilot_driver PRIVATE -Wno-mismatched-new-delete)
+add_test(NAME bridge_mavlink_autopilot
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peer/run_autopilot.sh $<TARGET_FILE:mavlink_autopilot_driver>
+                 ${PROJECT_SOURCE_DIR}/bridge/config/t200.yaml ${CMAKE_CURRENT_BINARY_DIR}/autopilot_work)
+set_tests_properties(bridge_mavlink_autopilot PROPERTIES LABELS bridge TIMEOUT 400 SKIP_RETURN_CODE 77)
