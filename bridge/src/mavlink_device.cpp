@@ -86,7 +86,6 @@ class MavlinkDevice final : public ThrusterDevice {
         timeout_ns_(static_cast<std::int64_t>(std::llround(config.timeout_s * 1e9))) {}
 
   bool send(const std::array<double, kThrusters>& pwm_us, std::int64_t now_ns) noexcept override {
-    (void)now_ns;
     std::array<double, kThrusters> width{};
     for (std::size_t i = 0; i < width.size(); ++i) {
       const ThrusterCalibration& c = calibration_.thrusters[i];

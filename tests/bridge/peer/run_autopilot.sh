@@ -11,9 +11,9 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 [ $# -eq 3 ] || { echo "usage: run_autopilot.sh DRIVER_EXE CALIBRATION.yaml WORK_DIR" >&2; exit 2; }
 driver=$1 calibration=$2 work=$3
+status=0  # 1 once either side of either run failed
 . "$here/install.sh"
 install_peer "$work"
-status=0
 for message in rc_override actuator_target; do
   steps="$work/steps-$message.json"
   rm -f "$steps"
