@@ -13,6 +13,7 @@
 //   4. the peer is silent from then on: checks the device reports not alive within timeout_s.
 // send() and poll() must not allocate. No fixed sleeps: every wait is a poll() with a timeout.
 // Exit status: 0 passed, 1 a check failed (each printed), 2 usage.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -198,8 +199,11 @@ int run(const std::string& message, const std::string& remote, const std::string
     return 1;
   }
   // 2. Every step, and its SERVO_OUTPUT_RAW.
+  std::vector<double> round_trip_ms;  // send() to the report that shows it (figures only)
+  round_trip_ms.reserve(steps.size());
   for (std::size_t k = 0; k < steps.size(); ++k) {
     const Step& s = steps[k];
+    const std::int64_t sent_at = now_ns();
     d.expect(d.send(s.width), "step " + std::to_string(k) + ": send() failed");
     const bool seen = s.misreport ? d.until(2.0, [&](std::int64_t) {
       return d.outputs_are(s.width, double{kMisreportUs}) && c.output_mismatches == 1;
@@ -209,7 +213,11 @@ int run(const std::string& message, const std::string& remote, const std::string
       d.expect(false, "step " + std::to_string(k) + ": SERVO_OUTPUT_RAW never showed its widths (" + counters_text(c) + ")");
       return 1;
     }
+    round_trip_ms.push_back(static_cast<double>(now_ns() - sent_at) * 1e-6);
   }
+  std::sort(round_trip_ms.begin(), round_trip_ms.end());
+  std::printf("driver: set-point to SERVO_OUTPUT_RAW round trip: median %.3f ms, max %.3f ms\n",
+              round_trip_ms[round_trip_ms.size() / 2], round_trip_ms.back());
   d.expect(c.output_mismatches == 1, "output_mismatches " + std::to_string(c.output_mismatches) +
                                          ", expected 1 (the step reported wrong twice)");
   // 3. The peer's three bad frames: each counted, none used.
