@@ -1,6 +1,6 @@
-# auv_bridge_core: what the hardware bridge speaks and how it scales thrust, without DDS or I/O:
+# auv_bridge_core: what the hardware bridge speaks and how it scales thrust, without DDS (I/O only in the links):
 # the MAVLink 2 codec (frames, CRC_EXTRA, streaming parser, sequence tracking) and the
-# thruster-level pieces built on the calibration (core thruster_curve, io calibration loader).
+# devices and links behind the one ThrusterDevice interface (bridge/include/auv/bridge/device.hpp).
 add_library(auv_bridge_core STATIC src/mavlink.cpp src/udp_link.cpp src/mavlink_device.cpp)
 add_library(auv::bridge_core ALIAS auv_bridge_core)
 target_include_directories(auv_bridge_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
