@@ -7,18 +7,23 @@ namespace auv {
 namespace {
 
 /// One direction of a curve in magnitudes: x = |thrust| rising from 0, y = |width − neutral|
-/// rising from the dead band's edge. Both directions interpolate through this one view.
+/// rising from the dead band's edge (or, for the rpm column, y = |rpm| rising from 0). Both
+/// directions and both columns interpolate through this one view.
 struct Side {
   const Curve& curve;
-  double sign;  ///< +1 forward, −1 reverse
+  double sign;         ///< +1 forward, −1 reverse
+  bool rpm = false;    ///< y is the rpm column instead of the pulse width
   double x(std::size_t i) const { return sign * curve.points[i].thrust_n; }
-  double y(std::size_t i, const ThrusterCalibration& c) const { return sign * (curve.points[i].pwm_us - c.neutral_us); }
+  double y(std::size_t i, const ThrusterCalibration& c) const {
+    return rpm ? sign * curve.points[i].rpm : sign * (curve.points[i].pwm_us - c.neutral_us);
+  }
+  double y_anchor(const ThrusterCalibration& c) const { return rpm ? 0.0 : c.dead_band_us; }
 };
 
-/// The piecewise-linear chain (0, edge), points… mapped from x to y, or from y to x when
+/// The piecewise-linear chain (0, anchor), points… mapped from x to y, or from y to x when
 /// `inverse`; clamped to the last point. One walk serves both directions exactly.
 double along_chain(const Side& s, const ThrusterCalibration& c, double in, bool inverse) {
-  double x0 = 0.0, y0 = c.dead_band_us;
+  double x0 = 0.0, y0 = s.y_anchor(c);
   for (std::size_t i = 0; i < s.curve.size; ++i) {
     const double x1 = s.x(i), y1 = s.y(i, c);
     const double from0 = inverse ? y0 : x0, from1 = inverse ? y1 : x1, to0 = inverse ? x0 : y0, to1 = inverse ? x1 : y1;
@@ -45,6 +50,24 @@ double pwm_to_thrust(const ThrusterCalibration& c, double pwm_us) noexcept {
   if (std::abs(offset) <= c.dead_band_us) return 0.0;
   const Side s = offset > 0.0 ? Side{c.forward, 1.0} : Side{c.reverse, -1.0};
   const double along = s.sign * along_chain(s, c, std::abs(offset), true);
+  return c.reversed ? -along : along;
+}
+
+std::optional<double> pwm_to_rpm(const ThrusterCalibration& c, double pwm_us) noexcept {
+  if (!c.forward.has_rpm || !c.reverse.has_rpm || !std::isfinite(pwm_us)) return std::nullopt;
+  const double offset = pwm_us - c.neutral_us;
+  if (std::abs(offset) <= c.dead_band_us) return 0.0;
+  const Curve& curve = offset > 0.0 ? c.forward : c.reverse;
+  const double sign = offset > 0.0 ? 1.0 : -1.0;
+  const double thrust = along_chain(Side{curve, sign}, c, std::abs(offset), true);  // |N|, own direction
+  return sign * along_chain(Side{curve, sign, true}, c, thrust, false);
+}
+
+std::optional<double> rpm_to_thrust(const ThrusterCalibration& c, double rpm) noexcept {
+  if (!c.forward.has_rpm || !c.reverse.has_rpm || !std::isfinite(rpm)) return std::nullopt;
+  if (rpm == 0.0) return 0.0;
+  const Side s = rpm > 0.0 ? Side{c.forward, 1.0, true} : Side{c.reverse, -1.0, true};
+  const double along = s.sign * along_chain(s, c, std::abs(rpm), true);
   return c.reversed ? -along : along;
 }
 

@@ -9,6 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "auv/io/config.hpp"
+#include "auv/io/read_number.hpp"
 
 namespace auv::io {
 
@@ -65,17 +66,7 @@ class FieldReader {
     throw io::ConfigError(file_, key, reason);
   }
 
-  double number(const YAML::Node& n, const std::string& k) const {
-    if (!n.IsScalar()) fail(k, "expected a number");
-    double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(k, "expected a number, got '" + n.Scalar() + "'");
-    }
-    if (!std::isfinite(v)) fail(k, "must be a finite number, got '" + n.Scalar() + "'");
-    return v;
-  }
+  double number(const YAML::Node& n, const std::string& k) const { return io::read_number(n, file_, k); }
   void read(const YAML::Node& n, const std::string& k, const io::Field& f, double& out) const {
     const double v = number(n, k);
     if (!f.range.contains(v)) fail(k, "must be " + allowed(f) + ", got " + number_text(v));
@@ -88,14 +79,21 @@ class FieldReader {
       fail(k, "expected true or false");
     }
   }
+  /// A list of [thrust N, pulse width µs] points, each with an optional third value, the rpm:
+  /// every point of the list has one or none has.
   void read(const YAML::Node& n, const std::string& k, const io::Field&, Curve& out) const {
     if (!n.IsSequence()) fail(k, "expected a list of [thrust N, pulse width µs] points");
     if (n.size() > kMaxCurvePoints) fail(k, "too many points (at most " + std::to_string(kMaxCurvePoints) + ")");
     Curve c;
+    c.has_rpm = n.size() > 0 && n[0].IsSequence() && n[0].size() == 3;
     for (std::size_t i = 0; i < n.size(); ++i) {
       const std::string ki = k + "[" + std::to_string(i) + "]";
-      if (!n[i].IsSequence() || n[i].size() != 2) fail(ki, "expected [thrust N, pulse width µs]");
-      c.points[i] = {number(n[i][0], ki), number(n[i][1], ki)};
+      if (!n[i].IsSequence() || (n[i].size() != 2 && n[i].size() != 3))
+        fail(ki, "expected [thrust N, pulse width µs] or [thrust N, pulse width µs, rpm]");
+      if (n[i].size() != (c.has_rpm ? 3u : 2u))
+        fail(ki, c.has_rpm ? "expected [thrust N, pulse width µs, rpm] like " + k + "[0] (rpm: every point or none)"
+                           : "expected [thrust N, pulse width µs] like " + k + "[0] (rpm: every point or none)");
+      c.points[i] = {number(n[i][0], ki), number(n[i][1], ki), c.has_rpm ? number(n[i][2], ki) : 0.0};
     }
     c.size = n.size();
     out = c;
@@ -129,6 +127,16 @@ void check_side(const Curve& curve, double sign, const ThrusterCalibration& c, c
     if (!(sign * (p.pwm_us - q.pwm_us) > 0.0))
       throw io::ConfigError(file, ki, std::string("pulse width must ") + way + " from point to point (got " +
                                           number_text(p.pwm_us) + " µs after " + number_text(q.pwm_us) + ")");
+  }
+  if (!curve.has_rpm) return;
+  double prev = 0.0;  // the rpm column starts at (0 N, 0 rpm) and moves away from 0 with the thrust
+  for (std::size_t i = 0; i < curve.size; ++i) {
+    const double rpm = curve.points[i].rpm;
+    if (!(sign * (rpm - prev) > 0.0))
+      throw io::ConfigError(file, key + "[" + std::to_string(i) + "]",
+                            std::string("rpm must ") + way + " from 0 and from point to point (got " + number_text(rpm) +
+                                " after " + number_text(prev) + ")");
+    prev = rpm;
   }
 }
 
@@ -191,6 +199,14 @@ void validate(const ThrusterCalibration& c, const std::string& file, const std::
                                                      " µs, got " + number_text(c.max_us));
   check_side(c.forward, 1.0, c, file, key + ".forward");
   check_side(c.reverse, -1.0, c, file, key + ".reverse");
+  // The rpm column is all points or none: the curve that has one, alone, is the odd one out.
+  if (c.forward.has_rpm != c.reverse.has_rpm) {
+    const bool fwd = c.forward.has_rpm;
+    throw io::ConfigError(file, key + (fwd ? ".forward[0]" : ".reverse[0]"),
+                          std::string("expected [thrust N, pulse width µs] as in ") + key +
+                              (fwd ? ".reverse" : ".forward") +
+                              ", or an rpm on every point of both curves (rpm: every point or none)");
+  }
 }
 
 Calibration load_calibration_from_string(const std::string& yaml, const std::string& file) {

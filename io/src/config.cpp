@@ -19,6 +19,7 @@
 
 #include "auv/core/rigid_body.hpp"
 #include "auv/io/config_fields.hpp"
+#include "auv/io/read_number.hpp"
 
 #ifndef AUV_SCENARIO_DIR
 #define AUV_SCENARIO_DIR "deploy/scenarios"
@@ -252,16 +253,8 @@ class Loader {
   }
 
   double number(const YAML::Node& n, const std::string& k, const Field& f) const {
-    if (!n.IsScalar()) fail(k, "expected a number");
-    if (f.word && n.Scalar() == f.word) return f.word_value;
-    double v = 0.0;
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(k, "expected a number, got '" + n.Scalar() + "'");
-    }
-    if (!std::isfinite(v)) fail(k, "must be a finite number, got '" + n.Scalar() + "'");
-    return v;
+    if (f.word && n.IsScalar() && n.Scalar() == f.word) return f.word_value;
+    return read_number(n, file_, k);
   }
   void read(const YAML::Node& n, const std::string& k, const Field& f, double& out) const { out = number(n, k, f); }
   void read(const YAML::Node& n, const std::string& k, const Field& f, int& out) const {

@@ -1,6 +1,6 @@
 # Tests of auv_bridge_core (label: bridge): the MAVLink 2 codec and the thruster calibration, and
 # the codec against an independent implementation (node-mavlink, tests/bridge/peer/).
-add_executable(bridge_tests test_main.cpp test_mavlink.cpp test_calibration.cpp)
+add_executable(bridge_tests test_main.cpp test_mavlink.cpp test_calibration.cpp test_rpm.cpp)
 target_link_libraries(bridge_tests PRIVATE auv_bridge_core auv_warnings Catch2::Catch2)
 target_compile_definitions(bridge_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
 catch_discover_tests(bridge_tests PROPERTIES LABELS bridge)

@@ -6,6 +6,7 @@
 /// In core because the bridge and the plant emulator share it: the same curve drives both.
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <string>
 
 #include "auv/core/types.hpp"
@@ -18,12 +19,14 @@ inline constexpr std::size_t kMaxCurvePoints = 32;  ///< points per direction (f
 struct CurvePoint {
   double thrust_n = 0.0;  ///< thrust along the thruster's axis (N; negative in reverse)
   double pwm_us = 0.0;    ///< pulse width giving it (µs)
+  double rpm = 0.0;       ///< shaft speed there (rev/min, the curve's own sign); meaningful when Curve::has_rpm
 };
 
 /// The measured points of one direction, from neutral outwards.
 struct Curve {
   std::array<CurvePoint, kMaxCurvePoints> points{};  ///< first `size` valid
   std::size_t size = 0;                              ///< points given
+  bool has_rpm = false;                              ///< every point carries its rpm (the optional third value)
 };
 
 /// One thruster's calibration. The curve is implicitly anchored at (0 N, neutral ± dead band):
@@ -58,6 +61,16 @@ double pwm_to_thrust(const ThrusterCalibration& c, double pwm_us) noexcept;
 /// The pulse width after dt_s of moving from prev_us towards target_us at most slew_us_per_s;
 /// prev_us when dt_s is not a finite positive number or target_us is not finite.
 double slew_step(const ThrusterCalibration& c, double prev_us, double target_us, double dt_s) noexcept;
+
+/// Shaft speed (rev/min, the curve's own sign: > 0 on the forward curve) a pulse width gives, through
+/// the curve's rpm column: 0 inside the dead band, linear from (0 N, 0 rpm) through the points,
+/// clamped to the curve's end. Empty when the calibration has no rpm column or the width is not finite.
+std::optional<double> pwm_to_rpm(const ThrusterCalibration& c, double pwm_us) noexcept;
+
+/// Thrust (N, the vehicle's sign convention) a measured shaft speed (rev/min, the curve's own sign)
+/// gives, through the curve's rpm column: linear from (0 rpm, 0 N) through the points, clamped to
+/// the curve's end. The inverse of pwm_to_rpm. Empty without an rpm column or for a non-finite rpm.
+std::optional<double> rpm_to_thrust(const ThrusterCalibration& c, double rpm) noexcept;
 
 /// A pulse width as a normalised actuator control (SET_ACTUATOR_CONTROL_TARGET): −1 at min_us,
 /// 0 at neutral, +1 at max_us, linear on each side (the sides may differ in length); clamped.

@@ -19,8 +19,11 @@ void visit_fields(V& v, ThrusterCalibration& c) {
   v.field(Field{"slew_us_per_s", "µs/s", positive(1e6), "fastest change of the pulse width"}, c.slew_us_per_s);
   v.field(Field{"reversed", "", any_number(), "mounted backwards: vehicle +N uses the reverse curve"},
           c.reversed);
-  v.field(Field{"forward", "[N, µs]", any_number(), "forward points, thrust and width rising"}, c.forward);
-  v.field(Field{"reverse", "[N, µs]", any_number(), "reverse points, thrust falling below 0, width falling"},
+  v.field(Field{"forward", "[N, µs] or [N, µs, rpm]", any_number(),
+                "forward points, thrust, width (and rpm, optional: every point or none) rising"},
+          c.forward);
+  v.field(Field{"reverse", "[N, µs] or [N, µs, rpm]", any_number(),
+                "reverse points, thrust (and rpm) falling below 0, width falling"},
           c.reverse);
 }
 
