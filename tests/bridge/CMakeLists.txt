@@ -1,6 +1,6 @@
 # Tests of auv_bridge_core (label: bridge): the MAVLink 2 codec and the thruster calibration, and
 # the codec against an independent implementation (node-mavlink, tests/bridge/peer/).
-add_executable(bridge_tests test_main.cpp test_mavlink.cpp test_calibration.cpp test_rpm.cpp)
+add_executable(bridge_tests test_main.cpp test_mavlink.cpp test_calibration.cpp test_rpm.cpp test_board_protocol.cpp)
 target_link_libraries(bridge_tests PRIVATE auv_bridge_core auv_warnings Catch2::Catch2)
 target_compile_definitions(bridge_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
 catch_discover_tests(bridge_tests PROPERTIES LABELS bridge)
@@ -11,3 +11,8 @@ add_test(NAME bridge_mavlink_peer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peer/run_peer.sh $<TARGET_FILE:mavlink_vectors>
                  ${PROJECT_SOURCE_DIR}/bridge/config/t200.yaml ${CMAKE_CURRENT_BINARY_DIR}/peer_work)
 set_tests_properties(bridge_mavlink_peer PROPERTIES LABELS bridge TIMEOUT 400 SKIP_RETURN_CODE 77)
+
+# The thruster board (label bridge): a fake board on a pseudo-terminal (fake_thruster_board, also for
+# the stack test) and the board's codec, serial link and device against it.
+add_executable(fake_thruster_board fake_board.cpp)
+target_link_libraries(fake_thruster_board PRIVATE auv_bridge_core auv_io util auv_warnings)
