@@ -1,8 +1,10 @@
 # Tests of auv_bridge_core (label: bridge): the MAVLink 2 codec and the thruster calibration, and
 # the codec against an independent implementation (node-mavlink, tests/bridge/peer/).
-add_executable(bridge_tests test_main.cpp test_mavlink.cpp test_calibration.cpp test_rpm.cpp test_board_protocol.cpp)
+add_executable(bridge_tests test_main.cpp test_mavlink.cpp test_calibration.cpp test_rpm.cpp test_board_protocol.cpp
+                            test_board_serial.cpp)
 target_link_libraries(bridge_tests PRIVATE auv_bridge_core auv_warnings Catch2::Catch2)
-target_compile_definitions(bridge_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
+target_compile_definitions(bridge_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config"
+                                               AUV_TEST_FAKE_BOARD="$<TARGET_FILE:fake_thruster_board>")
 catch_discover_tests(bridge_tests PROPERTIES LABELS bridge)
 
 add_executable(mavlink_vectors mavlink_vectors.cpp)
@@ -16,3 +18,7 @@ set_tests_properties(bridge_mavlink_peer PROPERTIES LABELS bridge TIMEOUT 400 SK
 # the stack test) and the board's codec, serial link and device against it.
 add_executable(fake_thruster_board fake_board.cpp)
 target_link_libraries(fake_thruster_board PRIVATE auv_bridge_core auv_io util auv_warnings)
+add_dependencies(bridge_tests fake_thruster_board)
+add_executable(bridge_board_alloc_tests test_main.cpp test_board_alloc.cpp)
+target_link_libraries(bridge_board_alloc_tests PRIVATE auv_bridge_core auv_warnings Catch2::Catch2)
+catch_discover_tests(bridge_board_alloc_tests PROPERTIES LABELS bridge)

@@ -358,6 +358,11 @@ int main(int argc, char** argv) {
     const ssize_t n = ::read(pty.master(), buf.data(), buf.size());
     if (n > 0) b.bytes(buf.data(), static_cast<std::size_t>(n), pty.master(), now_s());
   }
+  // Every frame the host wrote before the stop is checked too (read what is still queued).
+  for (ssize_t n = 1; !unplugged && n > 0;) {
+    n = ::read(pty.master(), buf.data(), buf.size());
+    if (n > 0) b.bytes(buf.data(), static_cast<std::size_t>(n), pty.master(), now_s());
+  }
   pty.close();
   const Summary& s = b.summary();
   write_summary(o.summary, s);
