@@ -1,4 +1,4 @@
-# auv_bridge_core: what the hardware bridge speaks and how it scales thrust, without DDS or I/O:
+# auv_bridge_core: what the hardware bridge speaks and how it scales thrust, without DDS (its one I/O is the serial link):
 # the MAVLink 2 codec (frames, CRC_EXTRA, streaming parser, sequence tracking) and the
 # thruster-level pieces built on the calibration (core thruster_curve, io calibration loader).
 # The thruster board: its framed protocol (board_protocol, no I/O), the device speaking it over

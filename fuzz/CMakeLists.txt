@@ -9,10 +9,12 @@ if(TARGET auv_dds)
   target_link_libraries(fuzz_messages PRIVATE auv_dds auv_warnings)
   target_link_options(fuzz_messages PRIVATE -fsanitize=fuzzer)
 endif()
-# Every frame decoder of the hardware bridge: the MAVLink 2 streaming parser.
-add_executable(fuzz_mavlink fuzz_mavlink.cpp)
-target_link_libraries(fuzz_mavlink PRIVATE auv_bridge_core auv_warnings)
-target_link_options(fuzz_mavlink PRIVATE -fsanitize=fuzzer)
+# Every frame decoder of the hardware bridge: the MAVLink 2 and the thruster board streaming parsers.
+foreach(t mavlink board)
+  add_executable(fuzz_${t} fuzz_${t}.cpp)
+  target_link_libraries(fuzz_${t} PRIVATE auv_bridge_core auv_warnings)
+  target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+endforeach()
 # The harness's own test (a planted bug): tests/fuzz runs it and expects a failure.
 add_executable(fuzz_canary fuzz_canary.cpp)
 target_link_libraries(fuzz_canary PRIVATE auv_warnings)
