@@ -68,21 +68,13 @@ void repair_checksums(std::vector<std::uint8_t>& b) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  const std::size_t chunk = std::size_t{data[0] & 0x7Fu} + 1;
-  std::vector<std::uint8_t> input(data + 1, data + size);
-  if (data[0] & 0x80u) repair_checksums(input);
-  data = input.data();
-  size = input.size();
-  const Run whole = parse(data, size, size ? size : 1);
-  const Run chunked = parse(data, size, chunk);
-  if (!same(whole.stats, chunked.stats)) auv::fuzz::fail("chunking changed the parser's counters");
-  if (whole.frames.size() != chunked.frames.size()) auv::fuzz::fail("chunking changed the frames delivered");
-  if (whole.stats.frames != whole.frames.size()) auv::fuzz::fail("frame counter differs from frames delivered");
+  const Run whole = auv::fuzz::parse_whole_and_chunked(
+      data, size, parse, repair_checksums, [](const auto& a, const auto& b) { return same(a, b); },
+      [](const board::Frame& a, const board::Frame& b) { return same(a, b); });
   board::SequenceCheck seq;
   std::optional<std::uint8_t> last;
   for (std::size_t i = 0; i < whole.frames.size(); ++i) {
     const board::Frame& f = whole.frames[i];
-    if (!same(f, chunked.frames[i])) auv::fuzz::fail("chunking changed a frame");
     const std::optional<std::size_t> len = board::type_length(f.type);
     if (!len || *len != f.len) auv::fuzz::fail("a frame of an unknown type or the wrong length was delivered");
     if (std::any_of(f.payload.begin() + f.len, f.payload.end(), [](std::uint8_t b) { return b != 0; }))

@@ -1,10 +1,13 @@
 #pragma once
 /// What every fuzz target shares: how a broken property is reported (a crash libFuzzer records).
+#include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <string>
 #include <typeinfo>
+#include <vector>
 
 namespace auv::fuzz {
 
@@ -26,6 +29,27 @@ void only_throws(Body&& body) {
   } catch (...) {
     fail("unexpected exception of a type not derived from std::exception");
   }
+}
+
+/// What the frame-parser targets share (fuzz_mavlink, fuzz_board). Input byte 0 picks a chunk size
+/// (low 7 bits, + 1) and whether repair(bytes) writes the right checksums into the rest first (high
+/// bit), so mutated payloads get past the CRC. The rest (size >= 1) is parsed at once and in chunks
+/// by parse(data, size, chunk) -> Run {frames, stats}; the two must agree (same_stats, same_frame on
+/// each frame) and stats.frames must count the frames. Returns the run at once.
+template <class Parse, class Repair, class SameStats, class SameFrame>
+auto parse_whole_and_chunked(const std::uint8_t* data, std::size_t size, Parse&& parse, Repair&& repair,
+                             SameStats&& same_stats, SameFrame&& same_frame) {
+  const std::size_t chunk = std::size_t{data[0] & 0x7Fu} + 1;
+  std::vector<std::uint8_t> input(data + 1, data + size);
+  if (data[0] & 0x80u) repair(input);
+  const auto whole = parse(input.data(), input.size(), input.empty() ? 1 : input.size());
+  const auto chunked = parse(input.data(), input.size(), chunk);
+  if (!same_stats(whole.stats, chunked.stats)) fail("chunking changed the parser's counters");
+  if (whole.frames.size() != chunked.frames.size()) fail("chunking changed the frames delivered");
+  if (whole.stats.frames != whole.frames.size()) fail("frame counter differs from frames delivered");
+  for (std::size_t i = 0; i < whole.frames.size(); ++i)
+    if (!same_frame(whole.frames[i], chunked.frames[i])) fail("chunking changed a frame");
+  return whole;
 }
 
 }  // namespace auv::fuzz

@@ -4,54 +4,39 @@
 
 namespace auv::bridge::board {
 
-std::size_t Parser::absorb(const std::uint8_t* data, std::size_t n) noexcept {
-  const std::size_t took = std::min(n, buf_.size() - fill_);
-  std::copy(data, data + took, buf_.data() + fill_);
-  fill_ += took;
-  return took;
-}
-
-void Parser::drop(std::size_t n) noexcept {
-  std::copy(buf_.data() + n, buf_.data() + fill_, buf_.data());
-  fill_ -= n;
-}
-
 bool Parser::next() noexcept {
   for (;;) {
-    if (fill_ == 0) return false;
+    if (buf_.size() == 0) return false;
     if (buf_[0] != kStart) {  // skip to the next possible start
-      std::uint8_t* end = buf_.data() + fill_;
-      const std::size_t skip = static_cast<std::size_t>(std::find(buf_.data(), end, kStart) - buf_.data());
-      stats_.garbage_bytes += skip;
-      drop(skip);
+      stats_.garbage_bytes += buf_.skip_to(kStart);
       continue;
     }
-    if (fill_ < 2) return false;
+    if (buf_.size() < 2) return false;
     const std::size_t len = buf_[1];
     if (len > kMaxPayload) {  // no message is this long: not a frame start
       ++stats_.bad_length;
-      drop(1);
+      buf_.drop(1);
       continue;
     }
     const std::size_t total = kHeaderBytes + len + kCrcBytes;
-    if (fill_ < total) return false;
+    if (buf_.size() < total) return false;
     const std::uint16_t crc = crc16(buf_.data() + 1, kHeaderBytes - 1 + len);
     const auto sent = static_cast<std::uint16_t>(buf_[kHeaderBytes + len] | buf_[kHeaderBytes + len + 1] << 8);
     if (crc != sent) {
       ++stats_.bad_crc;
-      drop(1);
+      buf_.drop(1);
       continue;
     }
     // A checked frame: one that does not fit the protocol is skipped whole, not searched again.
     const std::optional<std::size_t> expected = type_length(buf_[3]);
     if (!expected) {
       ++stats_.unknown_type;
-      drop(total);
+      buf_.drop(total);
       continue;
     }
     if (*expected != len) {
       ++stats_.bad_length;
-      drop(total);
+      buf_.drop(total);
       continue;
     }
     frame_.seq = buf_[2];
@@ -61,7 +46,7 @@ bool Parser::next() noexcept {
     std::copy(buf_.data() + kHeaderBytes, buf_.data() + kHeaderBytes + len, frame_.payload.data());
     std::fill(frame_.payload.begin() + static_cast<std::ptrdiff_t>(len), frame_.payload.end(), std::uint8_t{0});
     ++stats_.frames;
-    drop(total);
+    buf_.drop(total);
     return true;
   }
 }

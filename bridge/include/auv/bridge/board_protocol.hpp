@@ -16,6 +16,8 @@
 #include <optional>
 #include <type_traits>
 
+#include "auv/bridge/stream_buffer.hpp"
+
 namespace auv::bridge::board {
 
 inline constexpr std::uint8_t kStart = 0xA5;        ///< start-of-frame marker
@@ -237,28 +239,19 @@ class Parser {
   /// Feeds bytes; calls on_frame(const Frame&) for each valid frame, in order.
   template <class OnFrame>
   void feed(const std::uint8_t* data, std::size_t n, OnFrame&& on_frame) {
-    for (;;) {
-      while (next()) on_frame(frame_);
-      if (n == 0) return;
-      const std::size_t took = absorb(data, n);
-      data += took;
-      n -= took;
-    }
+    feed_frames(buf_, data, n, [this] { return next(); }, [&] { on_frame(frame_); });
   }
   /// Forgets a partial frame (the link went down: what follows is another stream); counters stay.
-  void reset() noexcept { fill_ = 0; }
+  void reset() noexcept { buf_.clear(); }
   /// Bytes held of a frame not yet complete.
-  std::size_t pending() const noexcept { return fill_; }
+  std::size_t pending() const noexcept { return buf_.size(); }
   /// Counters since construction.
   const ParserStats& stats() const noexcept { return stats_; }
 
  private:
-  std::size_t absorb(const std::uint8_t* data, std::size_t n) noexcept;
   bool next() noexcept;  ///< extracts one frame into frame_; false when more bytes are needed
-  void drop(std::size_t n) noexcept;
 
-  std::array<std::uint8_t, kMaxFrame> buf_{};
-  std::size_t fill_ = 0;
+  StreamBuffer<kMaxFrame> buf_;
   Frame frame_;
   ParserStats stats_;
 };
