@@ -59,8 +59,7 @@ void repair_checksums(std::vector<std::uint8_t>& b) {
     const std::size_t end = i + board::kHeaderBytes + b[i + 1];
     if (end + board::kCrcBytes > b.size()) continue;
     const std::uint16_t crc = board::crc16(b.data() + i + 1, end - i - 1);
-    b[end] = static_cast<std::uint8_t>(crc & 0xFF);
-    b[end + 1] = static_cast<std::uint8_t>(crc >> 8);
+    auv::fuzz::store_le16(b, end, crc);
   }
 }
 
@@ -69,8 +68,7 @@ void repair_checksums(std::vector<std::uint8_t>& b) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const Run whole = auv::fuzz::parse_whole_and_chunked(
-      data, size, parse, repair_checksums, [](const auto& a, const auto& b) { return same(a, b); },
-      [](const board::Frame& a, const board::Frame& b) { return same(a, b); });
+      data, size, parse, repair_checksums, [](const auto& a, const auto& b) { return same(a, b); });
   board::SequenceCheck seq;
   std::optional<std::uint8_t> last;
   for (std::size_t i = 0; i < whole.frames.size(); ++i) {

@@ -67,8 +67,7 @@ void repair_checksums(std::vector<std::uint8_t>& b) {
     const std::optional<mav::MessageInfo> info = mav::message_info(id);
     if (!info || end + mav::kChecksumBytes > b.size()) continue;
     const std::uint16_t crc = mav::crc_accumulate(info->crc_extra, mav::crc16(b.data() + i + 1, end - i - 1));
-    b[end] = static_cast<std::uint8_t>(crc & 0xFF);
-    b[end + 1] = static_cast<std::uint8_t>(crc >> 8);
+    auv::fuzz::store_le16(b, end, crc);
   }
 }
 
@@ -77,8 +76,7 @@ void repair_checksums(std::vector<std::uint8_t>& b) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const Run whole = auv::fuzz::parse_whole_and_chunked(
-      data, size, parse, repair_checksums, [](const auto& a, const auto& b) { return same(a, b); },
-      [](const mav::Frame& a, const mav::Frame& b) { return same(a, b); });
+      data, size, parse, repair_checksums, [](const auto& a, const auto& b) { return same(a, b); });
   mav::SequenceTracker seq;
   for (std::size_t i = 0; i < whole.frames.size(); ++i) {
     const mav::Frame& f = whole.frames[i];

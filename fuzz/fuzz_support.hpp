@@ -31,24 +31,29 @@ void only_throws(Body&& body) {
   }
 }
 
+/// Writes a 16-bit checksum little-endian at b[at], b[at + 1] (both frame formats send it so).
+inline void store_le16(std::vector<std::uint8_t>& b, std::size_t at, std::uint16_t v) {
+  b[at] = static_cast<std::uint8_t>(v & 0xFF);
+  b[at + 1] = static_cast<std::uint8_t>(v >> 8);
+}
+
 /// What the frame-parser targets share (fuzz_mavlink, fuzz_board). Input byte 0 picks a chunk size
 /// (low 7 bits, + 1) and whether repair(bytes) writes the right checksums into the rest first (high
 /// bit), so mutated payloads get past the CRC. The rest (size >= 1) is parsed at once and in chunks
-/// by parse(data, size, chunk) -> Run {frames, stats}; the two must agree (same_stats, same_frame on
-/// each frame) and stats.frames must count the frames. Returns the run at once.
-template <class Parse, class Repair, class SameStats, class SameFrame>
-auto parse_whole_and_chunked(const std::uint8_t* data, std::size_t size, Parse&& parse, Repair&& repair,
-                             SameStats&& same_stats, SameFrame&& same_frame) {
+/// by parse(data, size, chunk) -> Run {frames, stats}; the two must agree (same(a, b) on the stats
+/// and on each frame) and stats.frames must count the frames. Returns the run at once.
+template <class Parse, class Repair, class Same>
+auto parse_whole_and_chunked(const std::uint8_t* data, std::size_t size, Parse&& parse, Repair&& repair, Same&& same) {
   const std::size_t chunk = std::size_t{data[0] & 0x7Fu} + 1;
   std::vector<std::uint8_t> input(data + 1, data + size);
   if (data[0] & 0x80u) repair(input);
   const auto whole = parse(input.data(), input.size(), input.empty() ? 1 : input.size());
   const auto chunked = parse(input.data(), input.size(), chunk);
-  if (!same_stats(whole.stats, chunked.stats)) fail("chunking changed the parser's counters");
+  if (!same(whole.stats, chunked.stats)) fail("chunking changed the parser's counters");
   if (whole.frames.size() != chunked.frames.size()) fail("chunking changed the frames delivered");
   if (whole.stats.frames != whole.frames.size()) fail("frame counter differs from frames delivered");
   for (std::size_t i = 0; i < whole.frames.size(); ++i)
-    if (!same_frame(whole.frames[i], chunked.frames[i])) fail("chunking changed a frame");
+    if (!same(whole.frames[i], chunked.frames[i])) fail("chunking changed a frame");
   return whole;
 }
 

@@ -14,8 +14,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
-#include <type_traits>
 
+#include "auv/bridge/mavlink.hpp"
 #include "auv/bridge/stream_buffer.hpp"
 
 namespace auv::bridge::board {
@@ -97,59 +97,20 @@ struct Telemetry {
 
 namespace detail {
 
-template <class T>
-struct Element { using Type = T; static constexpr std::size_t kCount = 1; };
-template <class T, std::size_t N>
-struct Element<std::array<T, N>> { using Type = T; static constexpr std::size_t kCount = N; };
-
 /// Walks a field list adding up the payload bytes.
 struct Length {
   std::size_t bytes = 0;
   template <class T>
   constexpr void field(const char*, const T&) {
-    bytes += sizeof(typename Element<T>::Type) * Element<T>::kCount;
+    using E = mavlink::detail::Element<T>;
+    bytes += sizeof(typename E::Type) * (E::kCount ? E::kCount : 1);
   }
 };
 
-/// Writes fields little-endian.
-struct Writer {
-  std::uint8_t* out;
-  std::size_t at = 0;
-  template <class T>
-  void put(T v) noexcept {
-    const auto u = static_cast<std::make_unsigned_t<T>>(v);
-    for (std::size_t i = 0; i < sizeof(T); ++i) out[at++] = static_cast<std::uint8_t>(u >> (8 * i));
-  }
-  template <class T>
-  void field(const char*, const T& v) noexcept {
-    if constexpr (Element<T>::kCount > 1 || !std::is_arithmetic_v<T>) {
-      for (const auto& e : v) put(e);
-    } else {
-      put(v);
-    }
-  }
-};
-
-/// Reads fields little-endian.
-struct Reader {
-  const std::uint8_t* in;
-  std::size_t at = 0;
-  template <class T>
-  void get(T& v) noexcept {
-    std::make_unsigned_t<T> u = 0;
-    for (std::size_t i = 0; i < sizeof(T); ++i)
-      u = static_cast<std::make_unsigned_t<T>>(u | static_cast<std::make_unsigned_t<T>>(in[at++]) << (8 * i));
-    v = static_cast<T>(u);
-  }
-  template <class T>
-  void field(const char*, T& v) noexcept {
-    if constexpr (Element<T>::kCount > 1 || !std::is_arithmetic_v<T>) {
-      for (auto& e : v) get(e);
-    } else {
-      get(v);
-    }
-  }
-};
+/// Fields are written and read little-endian by the same visitors as MAVLink's payloads (numbers
+/// and arrays of numbers, element by element).
+using Writer = mavlink::detail::Writer;
+using Reader = mavlink::detail::Reader;
 
 }  // namespace detail
 
