@@ -19,18 +19,11 @@ namespace board = auv::bridge::board;
 
 namespace {
 
-struct Run {
-  std::vector<board::Frame> frames;
-  board::ParserStats stats;
-};
+using Run = auv::fuzz::ParseRun<board::Frame, board::ParserStats>;
 
 Run parse(const std::uint8_t* data, std::size_t size, std::size_t chunk) {
-  Run r;
-  board::Parser p;
-  for (std::size_t i = 0; i < size; i += chunk)
-    p.feed(data + i, std::min(chunk, size - i), [&](const board::Frame& f) { r.frames.push_back(f); });
-  r.stats = p.stats();
-  return r;
+  return auv::fuzz::parse_in_chunks<board::Parser, board::Frame, board::ParserStats>(
+      data, size, chunk, [](board::Parser&, auto&) {});  // a stream: a partial frame just waits
 }
 
 bool same(const board::ParserStats& a, const board::ParserStats& b) {

@@ -18,19 +18,11 @@ namespace mav = auv::bridge::mavlink;
 
 namespace {
 
-struct Run {
-  std::vector<mav::Frame> frames;
-  mav::ParserStats stats;
-};
+using Run = auv::fuzz::ParseRun<mav::Frame, mav::ParserStats>;
 
 Run parse(const std::uint8_t* data, std::size_t size, std::size_t chunk) {
-  Run r;
-  mav::Parser p;
-  auto keep = [&](const mav::Frame& f) { r.frames.push_back(f); };
-  for (std::size_t i = 0; i < size; i += chunk) p.feed(data + i, std::min(chunk, size - i), keep);
-  p.end_of_input(keep);
-  r.stats = p.stats();
-  return r;
+  return auv::fuzz::parse_in_chunks<mav::Parser, mav::Frame, mav::ParserStats>(
+      data, size, chunk, [](mav::Parser& p, auto& keep) { p.end_of_input(keep); });
 }
 
 bool same(const mav::ParserStats& a, const mav::ParserStats& b) {

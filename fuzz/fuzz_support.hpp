@@ -1,5 +1,6 @@
 #pragma once
 /// What every fuzz target shares: how a broken property is reported (a crash libFuzzer records).
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -29,6 +30,26 @@ void only_throws(Body&& body) {
   } catch (...) {
     fail("unexpected exception of a type not derived from std::exception");
   }
+}
+
+/// A frame parser's output over one input: the frames it delivered, in order, and its counters.
+template <class Frame, class Stats>
+struct ParseRun {
+  std::vector<Frame> frames;  ///< delivered frames
+  Stats stats;                ///< the parser's counters at the end
+};
+
+/// Runs a fresh P over size bytes fed in chunks of `chunk`, then finish(parser, keep) (e.g. its
+/// end_of_input(keep)); keep(frame) collects each frame.
+template <class P, class Frame, class Stats, class Finish>
+ParseRun<Frame, Stats> parse_in_chunks(const std::uint8_t* data, std::size_t size, std::size_t chunk, Finish&& finish) {
+  ParseRun<Frame, Stats> r;
+  P p;
+  auto keep = [&](const Frame& f) { r.frames.push_back(f); };
+  for (std::size_t i = 0; i < size; i += chunk) p.feed(data + i, std::min(chunk, size - i), keep);
+  finish(p, keep);
+  r.stats = p.stats();
+  return r;
 }
 
 /// Writes a 16-bit checksum little-endian at b[at], b[at + 1] (both frame formats send it so).

@@ -219,27 +219,12 @@ class Parser {
 
 // ------------------------------------------------------------------------------ sequence check
 
-/// How a frame's sequence number relates to the last accepted one.
-enum class SeqVerdict {
-  kFirst,    ///< nothing accepted yet: accepted
-  kInOrder,  ///< last + 1: accepted
-  kGap,      ///< last + 2..128: accepted, `lost` frames missing
-  kOld,      ///< a repeat, up to 127 behind (a replay), or beyond what may be answered: refused
-};
-
-/// The verdict on one frame.
-struct SeqResult {
-  SeqVerdict verdict;     ///< see SeqVerdict
-  std::uint8_t lost = 0;  ///< frames missing before this one (kGap)
-  /// True when the frame is to be used.
-  bool accepted() const noexcept { return verdict != SeqVerdict::kOld; }
-};
-
-/// Totals since construction.
-struct SeqStats {
-  std::uint64_t lost = 0;  ///< frames missing in gaps
-  std::uint64_t old = 0;   ///< frames refused (repeated, replayed, from the future)
-};
+/// The verdicts and totals are MAVLink's (auv/bridge/mavlink.hpp), one vocabulary for both
+/// protocols; this check gives kFirst, kInOrder, kGap (with `lost`) or kOld (a repeat, up to 127
+/// behind, or beyond what may be answered), never kRestart or kUntracked.
+using SeqVerdict = mavlink::SeqVerdict;
+using SeqResult = mavlink::SeqResult;
+using SeqStats = mavlink::SeqStats;  ///< lost and old counted; restarts and untracked stay 0
 
 /// Checks one direction's sequence numbers (modulo 256). A reply echoes the set-point it answers,
 /// so the host also gives the newest seq it has sent: a reply ahead of that answers nothing sent
