@@ -296,3 +296,52 @@ TEST_CASE("Board device and serial link field lists name their keys", "[bridge][
   CHECK_THROWS_AS(bridge::make_board_device(b, bridge::make_serial_link({"/nonexistent/tty", 9600})),
                   std::invalid_argument);
 }
+
+TEST_CASE("Board over a pty: the fake board's own checks catch a bad host", "[bridge][board][serial]") {
+  // Written through the bare serial link, so the frames can be wrong on purpose.
+  FakeBoard fb({});
+  const std::unique_ptr<bridge::ByteLink> link = bridge::make_serial_link({fb.link(), 921600});
+  REQUIRE(link->up());
+  namespace board = bridge::board;
+  board::Setpoint sp;
+  sp.pulse_us.fill(1500);
+  sp.flags = board::kFlagArmed;
+  board::Setpoint wide = sp;
+  wide.pulse_us[4] = 2000;  // beyond max_us 1900
+  std::vector<board::EncodedFrame> frames = {board::encode(sp, 1, 0), board::encode(sp, 1, 1),
+                                             board::encode(sp, 1, 5),        // a gap: seq 2 expected
+                                             board::encode(sp, 2, 6),        // another board's id
+                                             board::encode(wide, 1, 7)};     // a width out of range
+  board::EncodedFrame corrupt = board::encode(sp, 1, 8);
+  corrupt.bytes[7] ^= 0x01;
+  frames.push_back(corrupt);
+  frames.push_back(board::encode(sp, 1, 9));
+  for (const board::EncodedFrame& f : frames) REQUIRE(link->write(f.data(), f.size));
+  // The replies: one per valid SETPOINT (the corrupted one is not answered), read back raw.
+  board::Parser parser;
+  std::vector<board::Frame> replies;
+  std::uint8_t buf[256];
+  const std::int64_t deadline = now_ns() + 10'000'000'000;
+  while (replies.size() < 6 && now_ns() < deadline) {
+    const long n = link->read(buf, sizeof buf, 10'000'000);
+    REQUIRE(n >= 0);
+    parser.feed(buf, static_cast<std::size_t>(n), [&](const board::Frame& f) { replies.push_back(f); });
+  }
+  REQUIRE(replies.size() == 6);
+  CHECK(replies[2].seq == 5);
+  const std::optional<board::Telemetry> t = board::decode<board::Telemetry>(replies[4]);
+  REQUIRE(t);
+  CHECK(t->fault[4] == board::kFaultWidthRefused);
+  CHECK(t->rpm[4] == 0);  // held at neutral
+  CHECK(link->counters().bytes_out == 7 * 24);
+  CHECK(link->counters().bytes_in == 6 * 49);
+  int status = -1;
+  const std::string json = fb.stop(status);
+  INFO(json);
+  CHECK(status == 1);
+  CHECK(json_number(json, "errors") >= 4);
+  CHECK(json_number(json, "seq") == 2);  // 5 after 1, and 9 after 7 (8 never arrived whole)
+  CHECK(json_number(json, "wrong_board_id") == 1);
+  CHECK(json_number(json, "width_range") == 1);
+  CHECK(json_number(json, "bad_crc") >= 1);
+}
