@@ -128,11 +128,14 @@ bool run_until(bridge::ThrusterDevice& d, const std::function<bool()>& done, dou
 
 struct Host {
   std::unique_ptr<bridge::ThrusterDevice> device;
+  const bridge::ByteLink* link = nullptr;  ///< the device's link (owned by it), for its counters
   explicit Host(const std::string& port, double timeout_s = 0.1) {
     bridge::BoardDeviceConfig c;
     c.board_id = 1;
     c.timeout_s = timeout_s;
-    device = bridge::make_board_device(c, bridge::make_serial_link({port, 115200}));
+    std::unique_ptr<bridge::ByteLink> l = bridge::make_serial_link({port, 115200});
+    link = l.get();
+    device = bridge::make_board_device(c, std::move(l));
   }
   bridge::ThrusterDevice& operator*() { return *device; }
   bridge::ThrusterDevice* operator->() { return device.get(); }
@@ -253,6 +256,8 @@ TEST_CASE("Board over a pty: an unplugged pty is survived and reported", "[bridg
   const std::uint64_t before = h->counters().frames_received;
   REQUIRE(run_until(*h, [&] { return h->alive(now_ns()) && h->counters().frames_received >= before + 20; }, 10.0));
   CHECK(h->counters().link_down == 1);
+  CHECK(h.link->counters().reopens == 1);  // tried every 0.2 s while the link was gone, opened once
+  CHECK(h.link->counters().write_errors >= 1);  // set-points while it was down: refused, counted
   int status = -1;
   const std::string json = fb.stop(status);
   INFO(json);
