@@ -18,19 +18,11 @@ namespace mav = auv::bridge::mavlink;
 
 namespace {
 
-struct Run {
-  std::vector<mav::Frame> frames;
-  mav::ParserStats stats;
-};
+using Run = auv::fuzz::ParseRun<mav::Frame, mav::ParserStats>;
 
 Run parse(const std::uint8_t* data, std::size_t size, std::size_t chunk) {
-  Run r;
-  mav::Parser p;
-  auto keep = [&](const mav::Frame& f) { r.frames.push_back(f); };
-  for (std::size_t i = 0; i < size; i += chunk) p.feed(data + i, std::min(chunk, size - i), keep);
-  p.end_of_input(keep);
-  r.stats = p.stats();
-  return r;
+  return auv::fuzz::parse_in_chunks<mav::Parser, mav::Frame, mav::ParserStats>(
+      data, size, chunk, [](mav::Parser& p, auto& keep) { p.end_of_input(keep); });
 }
 
 bool same(const mav::ParserStats& a, const mav::ParserStats& b) {
@@ -67,8 +59,7 @@ void repair_checksums(std::vector<std::uint8_t>& b) {
     const std::optional<mav::MessageInfo> info = mav::message_info(id);
     if (!info || end + mav::kChecksumBytes > b.size()) continue;
     const std::uint16_t crc = mav::crc_accumulate(info->crc_extra, mav::crc16(b.data() + i + 1, end - i - 1));
-    b[end] = static_cast<std::uint8_t>(crc & 0xFF);
-    b[end + 1] = static_cast<std::uint8_t>(crc >> 8);
+    auv::fuzz::store_le16(b, end, crc);
   }
 }
 
@@ -76,20 +67,11 @@ void repair_checksums(std::vector<std::uint8_t>& b) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  const std::size_t chunk = std::size_t{data[0] & 0x7Fu} + 1;
-  std::vector<std::uint8_t> input(data + 1, data + size);
-  if (data[0] & 0x80u) repair_checksums(input);
-  data = input.data();
-  size = input.size();
-  const Run whole = parse(data, size, size ? size : 1);
-  const Run chunked = parse(data, size, chunk);
-  if (!same(whole.stats, chunked.stats)) auv::fuzz::fail("chunking changed the parser's counters");
-  if (whole.frames.size() != chunked.frames.size()) auv::fuzz::fail("chunking changed the frames delivered");
-  if (whole.stats.frames != whole.frames.size()) auv::fuzz::fail("frame counter differs from frames delivered");
+  const Run whole = auv::fuzz::parse_whole_and_chunked(
+      data, size, parse, repair_checksums, [](const auto& a, const auto& b) { return same(a, b); });
   mav::SequenceTracker seq;
   for (std::size_t i = 0; i < whole.frames.size(); ++i) {
     const mav::Frame& f = whole.frames[i];
-    if (!same(f, chunked.frames[i])) auv::fuzz::fail("chunking changed a frame");
     if (!mav::message_info(f.header.msgid)) auv::fuzz::fail("a frame of an unknown id was delivered");
     if (f.header.incompat != 0) auv::fuzz::fail("a signed or flagged frame was delivered");
     if (std::any_of(f.payload.begin() + f.len, f.payload.end(), [](std::uint8_t b) { return b != 0; }))
