@@ -163,8 +163,13 @@ TEST_CASE("A calibration that does not validate names the file, the key and the 
       {"thruster:\n  forward: [[1, 1550]]\n  reverse: [[1, 1450]]\n", "thruster.reverse[0]", "thrust must be < 0"},
       {"thruster:\n  forward: []\n  reverse: [[-1, 1450]]\n", "thruster.forward", "at least one point"},
       {"thruster:\n  reverse: [[-1, 1450]]\n", "thruster.forward", "at least one point"},
+      // rpm on every point of both curves or on none: forward has it, reverse does not.
       {"thruster:\n  forward: [[1, 1550, 3]]\n  reverse: [[-1, 1450]]\n", "thruster.forward[0]",
        "expected [thrust N, pulse width µs]"},
+      {"thruster:\n  forward: [[1, 1550, 3, 4]]\n  reverse: [[-1, 1450]]\n", "thruster.forward[0]",
+       "or [thrust N, pulse width µs, rpm]"},
+      {"thruster:\n  forward: [[1, 1550, 300], [2, 1600]]\n  reverse: [[-1, 1450, -300]]\n", "thruster.forward[1]",
+       "rpm: every point or none"},
       {"thruster:\n  forward: 5\n  reverse: [[-1, 1450]]\n", "thruster.forward", "expected a list"},
       {"thruster:\n  forward: [[.nan, 1550]]\n  reverse: [[-1, 1450]]\n", "thruster.forward[0]", "finite"},
       {doc("  min_us: 1480\n"), "thruster.min_us", "below neutral_us − dead_band_us = 1475"},
