@@ -16,6 +16,7 @@ add_library(auv_core STATIC
   src/scenario.cpp
   src/simulation.cpp
   src/thruster_curve.cpp
+  src/thruster_response.cpp
   src/thrusters.cpp
 )
 add_library(auv::core ALIAS auv_core)

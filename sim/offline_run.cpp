@@ -31,7 +31,7 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw std::runtime_error(out_dir + ": cannot create the run folder: " + ec.message());
-  io::write_text_file((fs::path(out_dir) / "config.yaml").string(), io::to_yaml(rc));
+  io::write_run_config(out_dir, rc);
 
   const ScenarioConfig& c = rc.scenario;
   io::TimeseriesWriter csv((fs::path(out_dir) / "timeseries.csv").string());

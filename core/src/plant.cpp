@@ -43,7 +43,7 @@ Vec12 rk4_step(const PlantModel& m, const Vec12& x, const Vec6& tau_u, const Vec
 }
 
 PlantSimulator::PlantSimulator(PlantModel model, const VehicleState& initial, FaultSchedule faults)
-    : model_(std::move(model)), faults_(faults), t0_(initial.t), t_(initial.t) {
+    : model_(std::move(model)), faults_(faults), t0_(initial.t), t_(initial.t), response_(model_.thruster_response) {
   x_.head<6>() = initial.eta;
   x_.tail<6>() = initial.nu;
   fault_state_ = faults_.evaluate(t_);
@@ -58,7 +58,11 @@ void PlantSimulator::step(double h) {
     h_ = h;
   }
   fault_state_ = faults_.evaluate(t_);
-  applied_ = applied_thrust(fault_state_, command_, model_.umax_n);
+  // Order: command → thruster response (dead band, curve, slews, lag) → fault model → applied.
+  if (response_.enabled())
+    applied_ = applied_thrust(fault_state_, response_.step(command_, h), model_.umax_n);
+  else
+    applied_ = applied_thrust(fault_state_, command_, model_.umax_n);
   const Vec6 tau_u = model_.b * applied_;
   const double t_end = t0_ + static_cast<double>(steps_ + 1) * h;
   const Disturbance::Span d = model_.disturbance.advance(phase_, t_, h);

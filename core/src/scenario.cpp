@@ -25,9 +25,11 @@ Mat68 thruster_matrix(const ScenarioConfig& c) {
 }
 
 PlantModel true_plant_model(const ScenarioConfig& c) {
-  return make_plant_model(scaled_params(nominal_model(c), c.plant.scaling),
-                          odin_geometry(c.thrusters.vertical_radius_m, c.thrusters.horizontal_radius_m),
-                          c.thrusters.umax_n, c.plant.disturbance);
+  PlantModel m = make_plant_model(scaled_params(nominal_model(c), c.plant.scaling),
+                                  odin_geometry(c.thrusters.vertical_radius_m, c.thrusters.horizontal_radius_m),
+                                  c.thrusters.umax_n, c.plant.disturbance);
+  m.thruster_response = c.plant.thruster_response;
+  return m;
 }
 
 const char* to_string(ControllerMode m) { return enum_name(m); }

@@ -18,7 +18,9 @@
 #include <yaml-cpp/eventhandler.h>
 
 #include "auv/core/rigid_body.hpp"
+#include "auv/io/calibration.hpp"
 #include "auv/io/config_fields.hpp"
+#include "auv/io/run_folder.hpp"
 
 #ifndef AUV_SCENARIO_DIR
 #define AUV_SCENARIO_DIR "deploy/scenarios"
@@ -29,6 +31,28 @@ namespace {
 
 std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 std::string index_key(const std::string& key, std::size_t i) { return key + "[" + std::to_string(i) + "]"; }
+
+/// The word a calibration key takes for "no file" (an ideal thrust curve).
+constexpr const char* kNoCalibration = "none";
+
+/// What a calibration key says: its file's path, or kNoCalibration.
+std::string calibration_text(const std::optional<Calibration>& c) { return c ? c->source : kNoCalibration; }
+
+/// Loads the calibration file a configuration names (relative to the configuration's folder) as an
+/// absolute path, so a written configuration finds it from anywhere. Its errors name both files.
+Calibration load_named_calibration(const std::string& name, const std::string& file, const std::string& key) {
+  namespace fs = std::filesystem;
+  fs::path p(name);
+  if (p.is_relative()) p = fs::path(file).parent_path() / p;
+  std::error_code ec;
+  const fs::path full = fs::absolute(p, ec).lexically_normal();
+  const std::string path = ec ? p.string() : full.string();
+  try {
+    return load_calibration(path);
+  } catch (const ConfigError& e) {
+    throw ConfigError(file, key, std::string("calibration ") + e.what());
+  }
+}
 
 std::string fmt_double(double v) {
   std::ostringstream o;
@@ -291,6 +315,12 @@ class Loader {
     if (!n.IsScalar()) fail(k, "expected a string");
     out = n.Scalar();
   }
+  void read(const YAML::Node& n, const std::string& k, const Field&, std::optional<Calibration>& out) const {
+    if (!n.IsScalar() || n.Scalar().empty())
+      fail(k, std::string("expected a calibration file's path or ") + kNoCalibration);
+    if (n.Scalar() == kNoCalibration) out.reset();
+    else out = load_named_calibration(n.Scalar(), file_, k);
+  }
   template <class E, std::enable_if_t<std::is_enum_v<E>, int> = 0>
   void read(const YAML::Node& n, const std::string& k, const Field& f, E& out) const {
     if (!n.IsScalar()) fail(k, "expected one of " + name_list<E>(" or "));
@@ -330,6 +360,15 @@ class Checker {
         throw ConfigError(file_, k, "must be UTF-8 text (byte " + std::to_string(bad + 1) + " is not)");
     } else if constexpr (NumberList<T>::value) {
       for (std::size_t i = 0; i < NumberList<T>::kSize; ++i) number(f, element(x, i), index_key(k, i));
+    } else if constexpr (std::is_same_v<T, std::optional<Calibration>>) {
+      if (x)  // also a table set after loading: the loader's own rules, each thruster
+        for (std::size_t i = 0; i < x->thrusters.size(); ++i) {
+          try {
+            validate(x->thrusters[i], x->source, index_key("thrusters", i));
+          } catch (const ConfigError& e) {
+            throw ConfigError(file_, k, std::string("calibration ") + e.what());
+          }
+        }
     }  // bool, seed and enums: every value their type holds is allowed
   }
 
@@ -386,6 +425,8 @@ class Emitter {
     } else if constexpr (std::is_same_v<T, int>) {
       if (f.word && x == f.word_value) e_ << f.word;
       else e_ << x;
+    } else if constexpr (std::is_same_v<T, std::optional<Calibration>>) {
+      e_ << calibration_text(x);
     } else {
       e_ << x;
     }
@@ -431,6 +472,8 @@ class Collector {
       out.emplace_back(k, static_cast<long long>(x));
     } else if constexpr (std::is_same_v<T, std::uint64_t>) {
       out.emplace_back(k, static_cast<unsigned long long>(x));
+    } else if constexpr (std::is_same_v<T, std::optional<Calibration>>) {
+      out.emplace_back(k, calibration_text(x));  // a table is known by its file
     } else {
       out.emplace_back(k, x);
     }
@@ -482,6 +525,8 @@ std::string value_text(const Field& f, const T& x) {
     return x;
   } else if constexpr (std::is_same_v<T, std::uint64_t>) {
     return std::to_string(x);
+  } else if constexpr (std::is_same_v<T, std::optional<Calibration>>) {
+    return calibration_text(x);
   } else {
     return short_number(x);
   }
@@ -502,6 +547,8 @@ std::string allowed_text(const Field& f) {
     return "text, not empty";
   } else if constexpr (std::is_same_v<T, std::uint64_t>) {
     return "whole number >= 0";
+  } else if constexpr (std::is_same_v<T, std::optional<Calibration>>) {
+    return std::string("a calibration file or ") + kNoCalibration;
   } else {
     return range_text(f.range);
   }
@@ -643,6 +690,9 @@ void validate(const RunConfig& rc, const std::string& f) {
   require(std::abs(std::cos(c.reference.helix.pitch_rad)) >= 1e-3, f, "reference.helix.pitch_rad",
           "pitch at ±π/2 makes the kinematics singular");
   require(rc.stack.state_rate_hz <= c.plant_rate_hz, f, "stack.state_rate_hz", "must be <= rates.plant_hz");
+  require(c.plant.thruster_response.dead_band_n < c.thrusters.umax_n, f, "plant.thruster_response.dead_band_n",
+          "must be below thrusters.umax_n = " + fmt_double(c.thrusters.umax_n) + " N (got " +
+              fmt_double(c.plant.thruster_response.dead_band_n) + "): no command would deliver thrust");
 }
 
 namespace {
@@ -772,6 +822,20 @@ std::string first_difference(const RunConfig& a, const RunConfig& b) {
 }
 
 bool equal(const RunConfig& a, const RunConfig& b) { return first_difference(a, b).empty(); }
+
+void write_run_config(const std::string& dir, const RunConfig& rc) {
+  namespace fs = std::filesystem;
+  RunConfig written = rc;
+  if (std::optional<Calibration>& cal = written.scenario.plant.thruster_response.calibration) {
+    const fs::path copy = fs::path(dir) / kRunCalibrationFile;
+    std::error_code ec;
+    if (fs::absolute(cal->source, ec) != fs::absolute(copy, ec))
+      fs::copy_file(cal->source, copy, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw std::runtime_error(copy.string() + ": cannot copy the calibration " + cal->source + ": " + ec.message());
+    cal->source = kRunCalibrationFile;  // relative to config.yaml: the folder stays whole when moved
+  }
+  write_text_file((fs::path(dir) / "config.yaml").string(), to_yaml(written));
+}
 
 std::string configuration_reference_markdown() {
   RunConfig defaults;

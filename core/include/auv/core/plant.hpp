@@ -3,6 +3,7 @@
 #include "auv/core/disturbance.hpp"
 #include "auv/core/faults.hpp"
 #include "auv/core/rigid_body.hpp"
+#include "auv/core/thruster_response.hpp"
 #include "auv/core/thrusters.hpp"
 
 namespace auv {
@@ -14,6 +15,7 @@ struct PlantModel {
   Mat68 b;                        ///< thrust configuration matrix
   double umax_n = kDefaultUmaxN;          ///< thruster saturation (N)
   Disturbance disturbance;        ///< τd(t)
+  ThrusterResponseParams thruster_response{};  ///< [project] real-thruster effects before the fault model (off: ideal)
 };
 
 /// Builds a plant model (computes M⁻¹ and B).
@@ -45,7 +47,8 @@ class PlantSimulator {
   void step(double h);
   /// Current state.
   VehicleState state() const;
-  /// Thrust each thruster delivered over the last step (N).
+  /// Thrust each thruster delivered over the last step (N): the command through the thruster
+  /// response (when enabled), then the fault model and saturation.
   const Vec8& applied() const { return applied_; }
   /// Thruster condition over the last step.
   const ThrusterFaultState& fault_state() const { return fault_state_; }
@@ -67,6 +70,7 @@ class PlantSimulator {
   Vec8 command_ = Vec8::Zero();
   Vec8 applied_ = Vec8::Zero();
   ThrusterFaultState fault_state_{};
+  ThrusterResponse response_;  // the emulated thrusters' state (identity when not enabled)
 };
 
 }  // namespace auv

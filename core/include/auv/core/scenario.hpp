@@ -31,6 +31,7 @@ struct PlantParams {
   PlantScaling scaling{};                            ///< true vs nominal parameters
   DisturbanceParams disturbance = default_disturbance();  ///< τd(t)
   VehicleState initial{0.0, (Vec6() << 0.5, -1.0, 0.5, 0.1, 0.2, 0.2).finished(), Vec6::Zero()};  ///< spec §4
+  ThrusterResponseParams thruster_response{};  ///< [project] real-thruster effects (off: the paper's ideal thrusters)
 };
 
 /// One complete run configuration.

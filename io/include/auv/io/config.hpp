@@ -89,6 +89,14 @@ void validate(const RunConfig& config, const std::string& file);
 /// The complete resolved configuration as YAML (loadable again with load_run_config).
 std::string to_yaml(const RunConfig& config);
 
+/// The copy of the thruster calibration a run folder holds beside config.yaml.
+inline constexpr const char* kRunCalibrationFile = "calibration.yaml";
+
+/// Writes DIR/config.yaml (to_yaml) and, when plant.thruster_response names a calibration, copies
+/// that file to DIR/calibration.yaml, which config.yaml then names: the run folder re-runs on its
+/// own, wherever it is moved. Throws std::runtime_error when a file cannot be written.
+void write_run_config(const std::string& dir, const RunConfig& config);
+
 /// True when every key of the field lists has the same value in a and b (`source` is not a key).
 bool equal(const RunConfig& a, const RunConfig& b);
 

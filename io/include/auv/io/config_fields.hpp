@@ -51,6 +51,8 @@ struct Field {
 inline constexpr double kMaxDurationS = 86400.0;
 /// Bound of every time-out, lease and time constant (s).
 inline constexpr double kMaxTimeoutS = 3600.0;
+/// Longest emulated thrust lag (s): far beyond any thruster's, and beyond where fault1 is lost.
+inline constexpr double kMaxLagS = 10.0;
 
 template <class V>
 void visit_fields(V& v, OdinHull& h) {
@@ -163,6 +165,19 @@ void visit_fields(V& v, ScenarioConfig& c) {
     v.section("initial", "initial state", [&] {
       v.field({"eta", "m, rad", any_number(), "initial pose η (NED); pitch not ±π/2"}, c.plant.initial.eta);
       v.field({"nu", "m/s, rad/s", any_number(), "initial body velocity ν"}, c.plant.initial.nu);
+    });
+    v.section("thruster_response", "[project] real-thruster effects, off by default (docs/hardware-emulation.md)", [&] {
+      ThrusterResponseParams& r = c.plant.thruster_response;
+      v.field({"enabled", "", any_number(), "emulate the effects below; false: the command is delivered as it is"},
+              r.enabled);
+      v.field({"calibration", "", any_number(),
+               "thrust curve N ↔ µs in the bridge's format (path relative to this file), or none: an ideal curve"},
+              r.calibration);
+      v.field({"lag_s", "s", non_negative(kMaxLagS), "τ, first-order thrust lag time constant; 0: none"}, r.lag_s);
+      v.field({"dead_band_n", "N", non_negative(), "commands with |u| ≤ this deliver nothing (< thrusters.umax_n); 0: none"},
+              r.dead_band_n);
+      v.field({"slew_n_per_s", "N/s", non_negative(), "fastest change of the delivered thrust; 0: no limit"},
+              r.slew_n_per_s);
     });
   });
   v.section("controller", "gains and switches (the paper's Table 1)", [&] {
