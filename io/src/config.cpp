@@ -829,8 +829,10 @@ void write_run_config(const std::string& dir, const RunConfig& rc) {
   if (std::optional<Calibration>& cal = written.scenario.plant.thruster_response.calibration) {
     const fs::path copy = fs::path(dir) / kRunCalibrationFile;
     std::error_code ec;
-    if (fs::absolute(cal->source, ec) != fs::absolute(copy, ec))
+    if (!fs::equivalent(cal->source, copy, ec))  // not when re-written in place (false, or an error: absent)
       fs::copy_file(cal->source, copy, fs::copy_options::overwrite_existing, ec);
+    else
+      ec.clear();
     if (ec) throw std::runtime_error(copy.string() + ": cannot copy the calibration " + cal->source + ": " + ec.message());
     cal->source = kRunCalibrationFile;  // relative to config.yaml: the folder stays whole when moved
   }

@@ -12,6 +12,7 @@ add_executable(core_tests
   test_metrics.cpp
   test_limits.cpp
   test_effectiveness_estimator.cpp
+  test_thruster_response.cpp
 )
 target_link_libraries(core_tests PRIVATE auv_core Catch2::Catch2)
 catch_discover_tests(core_tests PROPERTIES LABELS core)

@@ -1,5 +1,6 @@
 # Tests of auv_io and auv-sim (label: io).
-add_executable(io_tests test_main.cpp test_config.cpp test_config_fields.cpp test_run_folder.cpp)
+add_executable(io_tests test_main.cpp test_config.cpp test_config_fields.cpp test_run_folder.cpp
+                        test_thruster_response_config.cpp)
 target_link_libraries(io_tests PRIVATE auv_io auv_sim_lib Catch2::Catch2)
 target_compile_definitions(io_tests PRIVATE
   AUV_TEST_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"

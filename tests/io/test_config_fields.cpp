@@ -1,6 +1,7 @@
 // The field lists (auv/io/config_fields.hpp): every field round-trips through to_yaml by
 // construction, equal() sees every field, enum names parse back, and docs/configuration.md is
 // what the lists generate.
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <set>
@@ -11,6 +12,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "auv/io/calibration.hpp"
 #include "auv/io/config.hpp"
 #include "auv/io/config_fields.hpp"
 
@@ -92,6 +94,12 @@ class Perturb {
       if (attempt_ == 0) return !x;
     } else if constexpr (std::is_same_v<T, std::string>) {
       if (attempt_ == 0) return x + "_changed";
+    } else if constexpr (std::is_same_v<T, std::optional<Calibration>>) {
+      // The other of "none" and a file (the shipped ODIN calibration).
+      if (attempt_ == 0)
+        return x ? std::optional<Calibration>()
+                 : io::load_calibration((std::filesystem::absolute(AUV_TEST_SCENARIO_DIR "/../../bridge/config") /
+                                         "odin-thruster.yaml").lexically_normal().string());  // as a config names it
     } else if constexpr (std::is_enum_v<T>) {
       const auto& names = enum_names(x);
       std::size_t at = 0;

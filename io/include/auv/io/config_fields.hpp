@@ -174,7 +174,7 @@ void visit_fields(V& v, ScenarioConfig& c) {
                "thrust curve N ↔ µs in the bridge's format (path relative to this file), or none: an ideal curve"},
               r.calibration);
       v.field({"lag_s", "s", non_negative(kMaxLagS), "τ, first-order thrust lag time constant; 0: none"}, r.lag_s);
-      v.field({"dead_band_n", "N", non_negative(), "commands with |u| ≤ this deliver nothing (< thrusters.umax_n); 0: none"},
+      v.field({"dead_band_n", "N", non_negative(), "commands of magnitude up to this deliver nothing (below thrusters.umax_n); 0: none"},
               r.dead_band_n);
       v.field({"slew_n_per_s", "N/s", non_negative(), "fastest change of the delivered thrust; 0: no limit"},
               r.slew_n_per_s);
