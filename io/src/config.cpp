@@ -47,6 +47,9 @@ Calibration load_named_calibration(const std::string& name, const std::string& f
   std::error_code ec;
   const fs::path full = fs::absolute(p, ec).lexically_normal();
   const std::string path = ec ? p.string() : full.string();
+  // A device or a pipe (/dev/zero, /dev/stdin) would be read without end.
+  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec) && !fs::is_directory(path, ec))
+    throw ConfigError(file, key, "calibration " + path + ": not a regular file");
   try {
     return load_calibration(path);
   } catch (const ConfigError& e) {

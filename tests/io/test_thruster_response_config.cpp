@@ -134,6 +134,8 @@ TEST_CASE("thruster response: bad values and files are refused with file, key an
   write(d / "broken.yaml", "thruster:\n  min_us: 1600\n  forward: [[1, 1600]]\n  reverse: [[-1, 1400]]\n");
   expect_error(response("    calibration: broken.yaml\n"), k + "calibration",
                (d / "broken.yaml").string() + ": thruster.min_us: must be below neutral_us", cfg);
+  expect_error(response("    calibration: /dev/zero\n"), k + "calibration", "/dev/zero: not a regular file", cfg);
+  expect_error(response("    calibration: .\n"), k + "calibration", "is a directory", cfg);
   write(d / "typo.yaml", "thruster:\n  forwards: [[1, 1600]]\n");
   expect_error(response("    calibration: typo.yaml\n"), k + "calibration", "thruster.forwards: unknown key", cfg);
 }
