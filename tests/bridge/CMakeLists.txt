@@ -11,3 +11,9 @@ add_test(NAME bridge_mavlink_peer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peer/run_peer.sh $<TARGET_FILE:mavlink_vectors>
                  ${PROJECT_SOURCE_DIR}/bridge/config/t200.yaml ${CMAKE_CURRENT_BINARY_DIR}/peer_work)
 set_tests_properties(bridge_mavlink_peer PROPERTIES LABELS bridge TIMEOUT 400 SKIP_RETURN_CODE 77)
+
+# The auv-bridge process's DDS-free parts: its lifecycle, its configuration and the mock device.
+add_executable(bridge_node_tests test_main.cpp test_lifecycle.cpp test_bridge_config.cpp)
+target_link_libraries(bridge_node_tests PRIVATE auv_bridge_config auv_warnings Catch2::Catch2)
+target_compile_definitions(bridge_node_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
+catch_discover_tests(bridge_node_tests PROPERTIES LABELS bridge)
