@@ -17,3 +17,8 @@ add_executable(bridge_node_tests test_main.cpp test_lifecycle.cpp test_bridge_co
 target_link_libraries(bridge_node_tests PRIVATE auv_bridge_config auv_warnings Catch2::Catch2)
 target_compile_definitions(bridge_node_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
 catch_discover_tests(bridge_node_tests PROPERTIES LABELS bridge)
+if(TARGET auv_nav_replay)
+  add_executable(nav_track_tests test_main.cpp test_nav_track.cpp)
+  target_link_libraries(nav_track_tests PRIVATE auv_nav_replay auv_warnings Catch2::Catch2)
+  catch_discover_tests(nav_track_tests PROPERTIES LABELS bridge)
+endif()
