@@ -6,6 +6,7 @@
 #   deploy/launch.sh [run] --scenario NAME|FILE --mode lockstep|realtime --out DIR [--duration S] [--domain N]
 #                    [--controller apism|apism-paper] [--allocation pseudo_inverse|minmax] [--active] [--bin DIR]
 #                    [--progress S] [--quiet] [--respawn NAMES] [--respawn-delay S] [--respawn-max N]
+#                    [--plant emulator|bridge] [--bridge-config F] [--nav-replay FILE] [--arm]
 #   deploy/launch.sh status [--out DIR]     which processes of a stack are running (exit 0: some are)
 #   deploy/launch.sh stop   [--out DIR]     stop a running stack
 #
@@ -22,6 +23,15 @@
 # restart that follows a run shorter than 10 s, at most 8 s; after --respawn-max N restarts of
 # one process (default 10) the stack stops. Without it, any process that exits early stops the
 # stack. A restarted monitor records into a new segment (segment-2/, … of the run folder).
+#
+# --plant bridge (realtime only) puts the hardware bridge in the plant emulator's place: auv-bridge
+# with the bridge configuration --bridge-config F (validated before any process starts, exit 2), and,
+# with --nav-replay FILE (a run's timeseries.csv or topics/vehicle_state.csv), auv-nav replaying that
+# track as the navigation source; the same controller and monitor, the fault service only when the
+# scenario has faults. The replay's end ends the run (without it, the bridge runs for --duration, or
+# until stopped). --arm asks the bridge to arm once everything is up (auv-bridge arm) and fails the
+# run if it does not confirm; without it the bridge stays disarmed, outputs neutral. Every run writes
+# binaries.txt into the run folder: each process's executable, its sha256 and its size.
 #
 # Exit status: 0 when every process ended well, 2 for a usage error or a configuration that did not
 # validate (no process is started then), 1 when any process failed, 130 when stopped early.
@@ -48,6 +58,7 @@ case "${1:-}" in
 esac
 
 scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation="" active=0
+plant=emulator bridge_config="" nav_replay="" arm=0
 progress_s=5
 respawn="" respawn_delay=0.5 respawn_max=10
 bin="${AUV_BIN:-$repo/build/bin}"
@@ -57,13 +68,14 @@ while [ $# -gt 0 ]; do
     -h|--help) usage; exit 0 ;;
     --out) ;;
     --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--quiet|\
-    --respawn|--respawn-delay|--respawn-max)
+    --respawn|--respawn-delay|--respawn-max|--plant|--bridge-config|--nav-replay|--arm)
       [ "$cmd" = run ] || usage_error "$cmd takes only --out, not '$opt'" ;;
     *) usage_error "unknown argument '$opt'" ;;
   esac
   case "$opt" in
     --active) active=1; shift; continue ;;
     --quiet) quiet=1; shift; continue ;;
+    --arm) arm=1; shift; continue ;;
   esac
   [ $# -ge 2 ] && [ -n "$2" ] || usage_error "$opt needs a value"
   case "$opt" in
@@ -79,6 +91,9 @@ while [ $# -gt 0 ]; do
     --respawn) respawn=$2 ;;
     --respawn-delay) respawn_delay=$2 ;;
     --respawn-max) respawn_max=$2 ;;
+    --plant) plant=$2 ;;
+    --bridge-config) bridge_config=$2 ;;
+    --nav-replay) nav_replay=$2 ;;
   esac
   shift 2
 done
@@ -153,6 +168,20 @@ case "$domain" in *[!0-9]*) usage_error "--domain must be a number in 0..232, no
 [ "$domain" -le 232 ] || usage_error "--domain must be a number in 0..232, not '$domain'"
 [[ "$progress_s" =~ ^[0-9]*\.?[0-9]+$ ]] && awk "BEGIN { exit !($progress_s > 0) }" ||
   usage_error "--progress must be a number of seconds > 0, not '$progress_s'"
+case "$plant" in
+  emulator)
+    [ -z "$bridge_config$nav_replay" ] && [ "$arm" -eq 0 ] ||
+      usage_error "--bridge-config, --nav-replay and --arm go with --plant bridge" ;;
+  bridge)
+    [ "$mode" = realtime ] || usage_error "--plant bridge runs in real time: give --mode realtime"
+    [ -n "$bridge_config" ] || usage_error "--plant bridge needs --bridge-config FILE"
+    [ -z "$nav_replay" ] || [ -f "$nav_replay" ] || usage_error "--nav-replay: no such file '$nav_replay'"
+    [ -z "$nav_replay" ] || nav_replay=$(cd "$(dirname "$nav_replay")" && pwd)/$(basename "$nav_replay")
+    # The processes in the plant's place: the bridge, and the navigation source when there is one.
+    procs=(monitor faults controller bridge)
+    [ -n "$nav_replay" ] && procs+=(nav) ;;
+  *) usage_error "--plant must be emulator or bridge, not '$plant'" ;;
+esac
 declare -A respawns=()
 IFS=, read -ra _names <<< "$respawn"
 for n in "${_names[@]}"; do
@@ -162,9 +191,21 @@ done
   usage_error "--respawn-delay must be a number of seconds in (0, 60], not '$respawn_delay'"
 [[ "$respawn_max" =~ ^[0-9]+$ ]] && [ "$respawn_max" -ge 1 ] ||
   usage_error "--respawn-max must be a whole number >= 1, not '$respawn_max'"
-for b in auv-sim auv-monitor auv-faults auv-controller auv-plant auv-tap; do
+needed=(auv-sim auv-monitor auv-faults auv-controller auv-tap)
+if [ "$plant" = bridge ]; then needed+=(auv-bridge auv-nav); else needed+=(auv-plant); fi
+for b in "${needed[@]}"; do
   [ -x "$bin/$b" ] || die "$bin/$b not found: build first (cmake --build build) or pass --bin DIR" 1
 done
+if [ "$plant" = bridge ]; then
+  # The bridge's configuration (and its calibration) validates before anything starts.
+  why=$("$bin/auv-bridge" check --bridge-config "$bridge_config" 2>&1 >/dev/null); r=$?
+  if [ "$r" -ne 0 ]; then
+    why=$(tail -n 1 <<< "$why" | sed -E 's/^(\[[^]]*\] ){3}//')
+    [ "$r" -eq 2 ] || r=1
+    die "${why:-auv-bridge check failed (status $r)}; no process was started" "$r"
+  fi
+  bridge_config=$(cd "$(dirname "$bridge_config")" && pwd)/$(basename "$bridge_config")
+fi
 
 mkdir -p "$out/logs" || die "cannot create $out/logs"
 out=$(cd "$out" && pwd)
@@ -194,8 +235,16 @@ if [ "$r" -ne 0 ]; then
   die "${why:-auv-sim check failed (status $r)}; no process was started" "$r"
 fi
 nfaults=$(sed -n 's/.* faults=\([0-9]*\).*/\1/p' <<< "$summary")
+# Faults are the emulator's: in front of a bridge the fault service runs only when the scenario has some.
+if [ "$plant" = bridge ] && [ "${nfaults:-0}" -eq 0 ]; then
+  kept=(); for n in "${procs[@]}"; do [ "$n" = faults ] || kept+=("$n"); done; procs=("${kept[@]}")
+fi
+# The process whose clean end ends the run: it owns the run's time.
+time_owner=plant
+[ "$plant" = bridge ] && { if [ -n "$nav_replay" ]; then time_owner=nav; else time_owner=bridge; fi; }
 sim_duration=$(sed -n 's/.* duration_s=\([^ ]*\).*/\1/p' <<< "$summary")
 log "$summary; mode $mode, domain $domain, run folder $out"
+[ "$plant" = bridge ] && log "bridge in the plant's place: $bridge_config${nav_replay:+, navigation replayed from $nav_replay}"
 log "watch it: $bin/auv-tap echo health --domain $domain   (stop it: deploy/launch.sh stop --out $out)"
 
 declare -A pid rc started restarts delay timer
@@ -217,6 +266,18 @@ faults_cmd=("$bin/auv-faults" "${common[@]}")
 controller_cmd=("$bin/auv-controller" "${common[@]}" --mode "$mode")
 plant_cmd=("$bin/auv-plant" "${common[@]}" --mode "$mode" --expect-readers 2)
 [ "${nfaults:-0}" -gt 0 ] && plant_cmd+=(--expect-faults)
+# The bridge waits for the recorder so its first transitions are recorded; it runs until stopped
+# unless it owns the run's time.
+bridge_cmd=("$bin/auv-bridge" "${common[@]}" run --bridge-config "$bridge_config" --expect-readers 1)
+[ "$time_owner" = bridge ] && [ -n "$duration" ] && bridge_cmd+=(--duration "$duration")
+nav_cmd=("$bin/auv-nav" "${common[@]}" replay "$nav_replay" --expect-readers 2)
+
+# Which executables ran: the same file (path and hash) is what "the very same controller" means.
+for n in "${procs[@]}"; do
+  declare -n _argv="${n}_cmd"
+  printf '%s %s %s %s\n' "$n" "${_argv[0]}" "$(sha256sum < "${_argv[0]}" | cut -d' ' -f1)" "$(stat -c %s "${_argv[0]}")"
+  unset -n _argv
+done > "$out/binaries.txt"
 
 start() {  # name: starts its command (a restart appends to its log, under a marked line)
   local name=$1
@@ -292,8 +353,20 @@ progress_pid=""
 interrupted=0
 on_signal() { interrupted=1; log "interrupted: stopping the stack"; }
 trap on_signal INT TERM
+if [ "$arm" -eq 1 ]; then
+  # Armed only on this explicit request, once the bridge listens (never by a command).
+  vehicle=$(sed -n 's/^ *vehicle_id: *\([0-9]*\).*/\1/p' "$config" | head -n 1)
+  if "$bin/auv-bridge" arm --vehicle "${vehicle:-1}" --scenario "$config" --domain "$domain" --requester launch.sh \
+       --timeout 30 >> "$out/logs/arm.log" 2>&1; then
+    log "bridge armed (vehicle ${vehicle:-1})"
+  else
+    printf '[launch] error: the bridge did not arm: see %s\n' "$out/logs/arm.log" >&2
+    arm_failed=1
+    interrupted=1
+  fi
+fi
 
-# The plant owns simulated time: the run ends when it ends well (or on Ctrl-C, or when a process
+# The plant (or the navigation replay, or the bridge: $time_owner) owns the run's time: the run ends when it ends well (or on Ctrl-C, or when a process
 # ends and is not to be restarted). A process to restart waits out its back-off on a timer (a
 # sleep process), so the launcher still answers signals and other exits meanwhile.
 name_of() { local n; for n in "${procs[@]}"; do [ "${pid[$n]:-}" = "$1" ] && echo "$n"; done; }
@@ -329,7 +402,7 @@ while [ $interrupted -eq 0 ]; do
     continue
   fi
   rc[$name]=$r
-  [ "$name" = plant ] && [ "$r" -eq 0 ] && break
+  [ "$name" = "$time_owner" ] && [ "$r" -eq 0 ] && break
   if [ -n "${respawns[$name]:-}" ] && [ "$r" -ne 0 ]; then
     log "$name ended (status $r) after $respawn_max restarts: stopping the stack"
   else
@@ -340,13 +413,15 @@ done
 for n in "${!timer[@]}"; do kill "${timer[$n]}" 2>/dev/null; done
 if [ -n "$progress_pid" ]; then kill "$progress_pid" 2>/dev/null; wait "$progress_pid" 2>/dev/null; fi
 
-stop_one plant
+stop_one "$time_owner"
+for n in plant nav bridge; do [ -n "${pid[$n]:-}" ] && stop_one "$n"; done
 stop_one monitor       # writes timeseries.csv and metrics.json from what it recorded
 stop_one controller
 stop_one faults
 trap - INT TERM
 
 status=0
+[ "${arm_failed:-0}" -eq 1 ] && status=1
 for name in "${procs[@]}"; do
   r=${rc[$name]:-0}
   if [ "$r" -ne 0 ]; then
