@@ -10,3 +10,12 @@ target_link_libraries(auv_bridge_core PUBLIC auv_core auv_io PRIVATE auv_warning
 # knows every protocol). Reads files, so not in the I/O-free core.
 add_library(auv_bridge_config STATIC src/bridge_config.cpp src/device_factory.cpp)
 target_link_libraries(auv_bridge_config PUBLIC auv_bridge_core auv_io PRIVATE auv_warnings)
+
+# auv-bridge: the process in the plant's place (DDS), and its arm/disarm tool.
+if(AUV_BUILD_DDS)
+  add_executable(auv-bridge main.cpp bridge_node.cpp)
+  target_link_libraries(auv-bridge PRIVATE auv_bridge_config auv_dds auv_io auv_node CLI11::CLI11 spdlog::spdlog
+                                           auv_warnings)
+  set_target_properties(auv-bridge PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  install(TARGETS auv-bridge RUNTIME DESTINATION bin)
+endif()

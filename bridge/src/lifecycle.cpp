@@ -14,15 +14,18 @@ std::string seconds_text(std::int64_t ns) {
 
 }  // namespace
 
-const char* to_string(LifecycleState s) noexcept {
-  switch (s) {
-    case LifecycleState::kUnconfigured: return "unconfigured";
-    case LifecycleState::kDisarmed: return "disarmed";
-    case LifecycleState::kArmed: return "armed";
-    case LifecycleState::kRunning: return "running";
-    case LifecycleState::kFailsafe: return "failsafe";
+std::optional<std::string> request_refusal(int request_vehicle, std::int64_t stamp_ns, int our_vehicle,
+                                           std::int64_t wall_now_ns) {
+  if (request_vehicle != our_vehicle)
+    return "for vehicle " + std::to_string(request_vehicle) + ", not " + std::to_string(our_vehicle);
+  const double age_s = static_cast<double>(wall_now_ns - stamp_ns) * 1e-9;
+  if (!(std::abs(age_s) <= kRequestMaxAgeS)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%s by %.3f s (at most %.0f s)", age_s > 0 ? "too old" : "stamped ahead",
+                  std::abs(age_s), kRequestMaxAgeS);
+    return std::string(buf);
   }
-  return "?";
+  return std::nullopt;
 }
 
 Lifecycle::Lifecycle(const Calibration& calibration, double command_timeout_s)

@@ -22,3 +22,13 @@ if(TARGET auv_nav_replay)
   target_link_libraries(nav_track_tests PRIVATE auv_nav_replay auv_warnings Catch2::Catch2)
   catch_discover_tests(nav_track_tests PROPERTIES LABELS bridge)
 endif()
+
+# The same controller binary in front of the bridge: an emulator stack run, then launch.sh --plant
+# bridge with a mock device and that run's navigation replayed (its own DDS id, 233).
+if(TARGET auv-bridge AND TARGET auv-nav)
+  add_test(NAME bridge_same_controller
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bridge_same_controller.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+                   233 ${CMAKE_CURRENT_BINARY_DIR}/work_same_controller)
+  # Two realtime stacks measure against the wall clock: give them the machine.
+  set_tests_properties(bridge_same_controller PROPERTIES LABELS "bridge;stack" TIMEOUT 300 RUN_SERIAL TRUE)
+endif()

@@ -239,3 +239,21 @@ TEST_CASE("lifecycle: state names") {
   CHECK(std::string(to_string(LifecycleState::kUnconfigured)) == "unconfigured");
   CHECK(std::string(to_string(LifecycleState::kFailsafe)) == "failsafe");
 }
+
+TEST_CASE("lifecycle: requests for another vehicle, too old or stamped ahead are refused before the lifecycle") {
+  using auv::bridge::request_refusal;
+  constexpr std::int64_t kNow = 1'700'000'000'000'000'000;
+  constexpr std::int64_t kS = 1'000'000'000;
+  CHECK_FALSE(request_refusal(1, kNow, 1, kNow));
+  CHECK_FALSE(request_refusal(1, kNow - kS, 1, kNow));  // exactly 1 s old: still taken
+  CHECK_FALSE(request_refusal(1, kNow + kS / 2, 1, kNow));
+  const auto other = request_refusal(2, kNow, 1, kNow);
+  REQUIRE(other);
+  CHECK_THAT(*other, Contains("for vehicle 2, not 1"));
+  const auto old = request_refusal(1, kNow - kS - 1'000'000, 1, kNow);
+  REQUIRE(old);
+  CHECK_THAT(*old, Contains("too old by 1.001 s"));
+  const auto ahead = request_refusal(1, kNow + 3 * kS, 1, kNow);
+  REQUIRE(ahead);
+  CHECK_THAT(*ahead, Contains("stamped ahead by 3.000 s"));
+}

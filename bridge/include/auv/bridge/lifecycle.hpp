@@ -19,16 +19,14 @@
 #include <optional>
 #include <string>
 
+#include "auv/core/device_state.hpp"
 #include "auv/core/thruster_curve.hpp"
 #include "auv/core/types.hpp"
 
 namespace auv::bridge {
 
-/// The lifecycle's states (the order of the IDL's DeviceState).
-enum class LifecycleState { kUnconfigured, kDisarmed, kArmed, kRunning, kFailsafe };
-
-/// "unconfigured", "disarmed", "armed", "running", "failsafe".
-const char* to_string(LifecycleState s) noexcept;
+/// The lifecycle's states are core's DeviceState (the IDL's, ThrusterStatus.device_state).
+using LifecycleState = DeviceState;
 
 /// One change of state, for the log and the status topic.
 struct Transition {
@@ -53,6 +51,15 @@ struct LifecycleOutput {
   Vec8 commanded = Vec8::Zero();            ///< thrust the thrusters were told (N): zero unless running
   bool failsafe = false;                    ///< true in failsafe (neutral because of a loss)
 };
+
+/// Age beyond which an arm/disarm request is refused (s): a request is an operator's act, now.
+inline constexpr double kRequestMaxAgeS = 1.0;
+
+/// Why an arm/disarm request must be refused before the lifecycle sees it, or empty: it is for
+/// another vehicle, or its stamp (CLOCK_REALTIME ns) is more than kRequestMaxAgeS from now
+/// (old, or from a clock that is ahead).
+std::optional<std::string> request_refusal(int request_vehicle, std::int64_t stamp_ns, int our_vehicle,
+                                           std::int64_t wall_now_ns);
 
 /// The lifecycle of one bridge.
 class Lifecycle {

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The same controller binary in front of the bridge (issue 11): an emulator stack run in real time,
+# then launch.sh --plant bridge with a mock device replaying that run's navigation, with the very
+# same controller executable. Waits on the processes (the replay's end ends the run), never on sleeps.
+#   bridge_same_controller.sh BIN_DIR REPO DOMAIN WORK_DIR
+set -uo pipefail
+bin=$1 repo=$2 domain=$3 work=$4
+launch="$repo/deploy/launch.sh"
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+rm -rf "$work"; mkdir -p "$work"
+export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
+if [ "$domain" -gt 232 ]; then
+  # DDS maps domain d to UDP ports 7400 + 250·d (+ small offsets): no domain above 232 fits in 16
+  # bits, and every tool refuses one. Test id 233 runs as domain 33 on ports shifted by 125
+  # (Discovery/Ports/Base 7525), which no process on the standard mapping ever uses.
+  sed 's|<Discovery>|<Discovery>\n      <Ports><Base>7525</Base></Ports>|' "$repo/deploy/cyclonedds-loopback.xml" \
+    > "$work/cyclonedds.xml"
+  export CYCLONEDDS_URI="file://$work/cyclonedds.xml"
+  domain=$((domain - 200))
+fi
+passed=0 failed=0
+check() {  # description, command...
+  local what=$1; shift
+  if "$@"; then passed=$((passed + 1)); echo "PASS $what"; else failed=$((failed + 1)); echo "FAIL $what"; fi
+}
+duration=12
+check "the emulator stack runs healthy in real time" \
+  "$launch" --scenario healthy --mode realtime --duration "$duration" --out "$work/emu" --domain "$domain" --bin "$bin" --quiet
+check "the emulator run has its track" test -s "$work/emu/timeseries.csv"
+check "a bridge config that does not validate stops everything (exit 2, nothing started)" \
+  bash -c '"$1" --scenario healthy --mode realtime --out "$2" --domain "$3" --bin "$4" --quiet --plant bridge \
+             --bridge-config "$5" --nav-replay "$6" 2> "$2.err"; r=$?; cat "$2.err"; [ "$r" -eq 2 ] &&
+           grep -q "device.silent: unknown key" "$2.err" && [ ! -e "$2/logs/controller.log" ]' _ \
+  "$launch" "$work/bad" "$domain" "$bin" "$here/bad_bridge.yaml" "$work/emu/timeseries.csv"
+wait_for_line() {  # file pattern timeout_s: true once the file holds the pattern (an event, polled)
+  local i
+  for ((i = 0; i < $3 * 20; i++)); do grep -q -- "$2" "$1" 2>/dev/null && return 0; sleep 0.05; done
+  echo "  no '$2' in $1 within $3 s"; return 1
+}
+"$launch" --scenario healthy --mode realtime --duration "$duration" --out "$work/bridge" --domain "$domain" \
+  --bin "$bin" --quiet --plant bridge --bridge-config "$here/mock_silent.yaml" \
+  --nav-replay "$work/emu/timeseries.csv" --arm &
+launch_pid=$!
+# While it runs: a disarm request for another vehicle is refused (the sender gets no confirmation).
+check "the bridge runs" wait_for_line "$work/bridge/logs/bridge.log" "armed → running" 60
+check "a disarm request for vehicle 2 gets no confirmation (exit 1)" \
+  bash -c '! "$1" disarm --vehicle 2 --timeout 1 --domain "$2" --scenario healthy --requester wrong-vehicle' _ \
+  "$bin/auv-bridge" "$domain"
+check "the bridge refused it and said why" wait_for_line "$work/bridge/logs/bridge.log" \
+  "refused disarm request 1 from 'wrong-vehicle': for vehicle 2, not 1" 5
+wait "$launch_pid"; r=$?
+check "the bridge stack ran, armed by request, on the replayed navigation (launch.sh exit 0)" test "$r" -eq 0
+for f in binaries.txt logs/bridge.log logs/nav.log logs/controller.log topics/thruster_status.csv \
+         topics/thruster_command.csv topics/vehicle_state.csv; do
+  check "the bridge run has $f" test -s "$work/bridge/$f"
+done
+check "no plant ran in the bridge run" test ! -e "$work/bridge/logs/plant.log"
+check "the bridge run's checks" /usr/bin/python3 "$here/check_bridge_run.py" "$work/emu" "$work/bridge"
+
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
