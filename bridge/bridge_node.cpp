@@ -14,6 +14,8 @@
 namespace auv::bridge {
 namespace {
 
+constexpr std::int64_t kProgressNs = 10'000'000'000;  // a progress line every 10 s
+
 /// Every thruster's value of one measurement, or empty when any thruster lacks it.
 template <class Get>
 auto all_of(const DeviceFeedback& f, Get&& get) -> std::optional<std::array<std::decay_t<decltype(*get(f.thrusters[0]))>, kThrusters>> {
@@ -175,6 +177,7 @@ int BridgeNode::run() {
                                  ? t_start + static_cast<std::int64_t>(*options_.duration_s * 1e9)
                                  : std::numeric_limits<std::int64_t>::max();
   const std::int64_t t0 = node::monotonic_ns();
+  std::int64_t next_progress = t0 + kProgressNs;
   for (std::int64_t n = 1; !node::stop_requested(); ++n) {
     const std::int64_t deadline = t0 + n * period_ns;
     if (deadline > end_ns) break;
@@ -190,6 +193,14 @@ int BridgeNode::run() {
     device_->poll(now, 0);
     ++report_.periods;
     publish_status();
+    if (now >= next_progress) {
+      const LifecycleCounters& lc = lifecycle_.counters();
+      spdlog::info("{:.0f} s: {}, {} commands taken, {} failsafe trips, {:.1f} s running, device {}",
+                   static_cast<double>(now - t_start) * 1e-9, to_string(lifecycle_.state()), lc.commands_accepted,
+                   lc.failsafe_trips, static_cast<double>(lc.running_ns) * 1e-9,
+                   device_->alive(now) ? "alive" : "silent");
+      next_progress += kProgressNs;
+    }
   }
   // Leaving: the thrusters are told neutral, and the status says so.
   const std::int64_t now = node::monotonic_ns();

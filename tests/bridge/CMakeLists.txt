@@ -26,6 +26,11 @@ endif()
 # The same controller binary in front of the bridge: an emulator stack run, then launch.sh --plant
 # bridge with a mock device and that run's navigation replayed (its own DDS id, 233).
 if(TARGET auv-bridge AND TARGET auv-nav)
+  # Usage and input errors (exit 2, nothing started): no DDS traffic.
+  add_test(NAME bridge_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bridge_cli.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/work_cli)
+  set_tests_properties(bridge_cli PROPERTIES LABELS bridge TIMEOUT 60)
   add_test(NAME bridge_same_controller
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bridge_same_controller.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
                    233 ${CMAKE_CURRENT_BINARY_DIR}/work_same_controller)
