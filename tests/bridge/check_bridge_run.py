@@ -142,6 +142,22 @@ def main():
     secs = (float(dead[-1]["t"]) - float(dead[0]["t"])) if dead else 0.0
     check("the silence lasted the scripted 2 s", 1.8 <= secs <= 2.3, f"{secs:.3f} s of navigation time")
 
+    # 6. The navigation source: the emulator run's states, at their recorded times, with its id and its own seq.
+    emu_rows = {r["t"]: r for r in csv.DictReader(open(f"{emu}/timeseries.csv"))}
+    nav = list(csv.DictReader(open(f"{br}/topics/vehicle_state.csv")))
+    cols = ["x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"]
+    check("the replayed states are the emulator run's, value for value",
+          len(nav) > 500 and all(r["t"] in emu_rows and all(r[c] == emu_rows[r["t"]][c] for c in cols) for r in nav),
+          f"{len(nav)} states")
+    check("they carry the navigation source's id (stack.state_source_id = 1)", all(r["source_id"] == "1" for r in nav))
+    seqs = [int(r["seq"]) for r in nav]
+    check("their seq counts from 1 (the recorder may miss the first) by one", seqs[0] <= 2 and
+          all(b == a + 1 for a, b in zip(seqs, seqs[1:])))
+    span_t = float(nav[-1]["t"]) - float(nav[0]["t"])
+    span_wall = (int(nav[-1]["stamp_ns"]) - int(nav[0]["stamp_ns"])) * 1e-9
+    check("they were published in real time", abs(span_wall - span_t) <= 0.05 * span_t,
+          f"{span_t:.2f} s of track in {span_wall:.2f} s")
+
     print(f"{failures} failure(s)")
     return 1 if failures else 0
 
