@@ -28,8 +28,10 @@
 # with the bridge configuration --bridge-config F (validated before any process starts, exit 2), and,
 # with --nav-replay FILE (a run's timeseries.csv or topics/vehicle_state.csv), auv-nav replaying that
 # track as the navigation source; the same controller and monitor, the fault service only when the
-# scenario has faults. The replay's end ends the run (without it, the bridge runs for --duration, or
-# until stopped). --arm asks the bridge to arm once everything is up (auv-bridge arm) and fails the
+# scenario has faults. The replay's end ends the run. Without --nav-replay, the bridge runs for
+# --duration (or until stopped) and a navigation source of your own (a DVL/INS process, see
+# bridge/README.md) must publish VehicleState on the domain: with none, nothing is recorded and the
+# run fails. --arm asks the bridge to arm once everything is up (auv-bridge arm) and fails the
 # run if it does not confirm; without it the bridge stays disarmed, outputs neutral. Every run writes
 # binaries.txt into the run folder: each process's executable, its sha256 and its size.
 #
