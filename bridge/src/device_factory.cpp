@@ -40,11 +40,13 @@ std::unique_ptr<ThrusterDevice> build_mock(const YAML::Node& section, const Cali
 //   if (kind == "udp") {
 //     UdpLinkConfig c;
 //     read_fields(link["udp"], file, "device.link.udp", c);
+//     validate(c, file, "device.link.udp");
 //     return open ? make_udp_link(c) : nullptr;
 //   }
 //   if (kind == "serial") {
 //     SerialLinkConfig c;
 //     read_fields(link["serial"], file, "device.link.serial", c);
+//     validate(c, file, "device.link.serial");
 //     return open ? make_serial_link(c) : nullptr;
 //   }
 //   throw io::ConfigError(file, "device.link." + kind, "unknown link (udp or serial)");
@@ -54,6 +56,7 @@ std::unique_ptr<ThrusterDevice> build_mock(const YAML::Node& section, const Cali
 //                                               const std::string& file, bool open) {
 //   MavlinkDeviceConfig c;
 //   read_fields(section, file, "device", c, {"protocol", "link"});
+//   validate(c, file, "device");
 //   auto link = build_link(section, file, open);
 //   return open ? make_mavlink_device(c, cal, std::move(link)) : nullptr;
 // }

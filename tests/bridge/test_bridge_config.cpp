@@ -6,6 +6,7 @@
 
 #include "auv/bridge/bridge_config.hpp"
 #include "auv/bridge/mock_device.hpp"
+#include "auv/bridge/yaml_fields.hpp"
 
 using auv::bridge::load_bridge_config_from_string;
 using Catch::Matchers::Contains;
@@ -119,4 +120,52 @@ TEST_CASE("mock device: reports what it was sent, alive; silent when told, and a
   CHECK_FALSE(s.alive(2'499'000'000));
   CHECK(s.alive(2'500'000'000));
   CHECK_THAT(s.describe(), Contains("silent 1 s") && Contains("for 0.5 s"));
+}
+
+namespace {
+enum class Colour { kRed, kBlue };
+constexpr std::array<auv::EnumName<Colour>, 2> kColourNames{{{Colour::kRed, "red"}, {Colour::kBlue, "blue"}}};
+constexpr const auto& enum_names(Colour) { return kColourNames; }
+
+/// A protocol section of the kinds the devices define: whole numbers, per-thruster lists, enums, strings.
+struct ProtocolKeys {
+  int id = 1;
+  std::array<int, 3> channel{1, 2, 3};
+  Colour colour = Colour::kRed;
+  std::string port = "/dev/null";
+};
+template <class V>
+void visit_fields(V& v, ProtocolKeys& c) {
+  v.field(auv::io::Field{"id", "", auv::io::within(1, 255), "an id"}, c.id);
+  v.field(auv::io::Field{"channel", "", auv::io::within(1, 18), "per output"}, c.channel);
+  v.field(auv::io::Field{"colour", "", auv::io::any_number(), "a choice"}, c.colour);
+  v.field(auv::io::Field{"port", "", auv::io::any_number(), "a path"}, c.port);
+}
+
+std::string read_error(const std::string& yaml) {
+  ProtocolKeys k;
+  try {
+    auv::bridge::read_fields(YAML::Load(yaml), "p.yaml", "device", k, {"protocol"});
+  } catch (const auv::io::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("bridge config: the field reader takes what protocol sections hold, and refuses the rest by key") {
+  ProtocolKeys k;
+  auv::bridge::read_fields(YAML::Load("{protocol: x, id: 7, channel: [4, 5, 18], colour: blue, port: /dev/ttyS1}"),
+                           "p.yaml", "device", k, {"protocol"});
+  CHECK(k.id == 7);
+  CHECK(k.channel == std::array<int, 3>{4, 5, 18});
+  CHECK(k.colour == Colour::kBlue);
+  CHECK(k.port == "/dev/ttyS1");
+  CHECK_THAT(read_error("{id: 2.5}"), Contains("device.id: expected a whole number"));
+  CHECK_THAT(read_error("{id: 256}"), Contains("device.id: must be within [1, 255]"));
+  CHECK_THAT(read_error("{channel: [1, 2]}"), Contains("device.channel: expected a list of 3 values"));
+  CHECK_THAT(read_error("{channel: [1, 19, 2]}"), Contains("device.channel[1]: must be within [1, 18]"));
+  CHECK_THAT(read_error("{colour: green}"), Contains("device.colour: expected one of red, blue, got 'green'"));
+  CHECK_THAT(read_error("{port: [a]}"), Contains("device.port: expected a string"));
+  CHECK_THAT(read_error("{baud: 9600}"), Contains("device.baud: unknown key"));
 }

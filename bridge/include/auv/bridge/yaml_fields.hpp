@@ -2,6 +2,7 @@
 /// Reads any struct with a visit_fields list (io::Field) from a YAML mapping: the bridge's own
 /// config, the mock's, and the protocol and link sections the devices define. Errors name the
 /// file, the dotted key and the reason (io::ConfigError); keys the list does not have are refused.
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -138,6 +139,14 @@ class YamlFieldReader {
       names += (names.empty() ? "" : ", ") + std::string(e.name);
     }
     fail(k, "expected one of " + names + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : ""));
+  }
+  /// A fixed-length list (e.g. one value per thruster): exactly N elements, each checked like a leaf.
+  template <class T, std::size_t N>
+  void read(const YAML::Node& n, const std::string& k, const io::Field& f, std::array<T, N>& out) const {
+    if (!n.IsSequence() || n.size() != N) fail(k, "expected a list of " + std::to_string(N) + " values");
+    std::array<T, N> v{};
+    for (std::size_t i = 0; i < N; ++i) read(n[i], k + "[" + std::to_string(i) + "]", f, v[i]);
+    out = v;
   }
   template <class T>
   void read(const YAML::Node& n, const std::string& k, const io::Field& f, std::optional<T>& out) const {
