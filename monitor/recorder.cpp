@@ -47,7 +47,7 @@ void put_value(std::string& b, const C& c) {
   } else if constexpr (IsBoolArray<C>::value) {
     for (bool f : c) b += f ? ",1" : ",0";
   } else {
-    for (Eigen::Index i = 0; i < c.size(); ++i) io::append_csv_number(b, c[i]);
+    for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(c.size()); ++i) io::append_csv_number(b, c[i]);
   }
 }
 

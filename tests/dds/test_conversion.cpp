@@ -209,7 +209,7 @@ TEST_CASE("ThrusterStatus rejects effectiveness outside [0,1] and non-finite val
   bad.thrust[4] = kNan;
   CHECK_FALSE(from_msg(bad));
   bad = m;
-  reinterpret_cast<std::int32_t&>(bad.device_state) = 9;
+  set_raw(bad.device_state, 9);
   CHECK_FALSE(from_msg(bad, &why));
   CHECK(why.find("device_state") != std::string::npos);
 }
@@ -257,7 +257,7 @@ TEST_CASE("BridgeRequest round trip; an unknown request kind is refused", "[dds]
   CHECK(back->request == auv::BridgeRequestKind::kDisarm);
   CHECK(back->requester == "launch.sh");
   std::string why;
-  reinterpret_cast<std::int32_t&>(m.request) = 2;
+  set_raw(m.request, 2);
   CHECK_FALSE(from_msg(m, &why));
   CHECK(why.find("request") != std::string::npos);
 }
