@@ -138,15 +138,26 @@ void BridgeNode::publish_status() {
   s.commanded = out.commanded;
   // Measurements of a device that no longer answers are old: only alive is known then (false).
   if (alive) {
-    // Delivered thrust as the device knows it: the width its outputs really carry, through the
-    // calibration (pwm_to_thrust). Never an "applied" or an effectiveness: those stay invalid.
-    if (const auto w = all_of(f, [](const ThrusterMeasurement& m) { return m.output_us; })) {
-      Vec8 thrust;
+    // Delivered thrust as the device knows it, through the calibration: from the measured RPM when
+    // the device and the calibration have it (a stalled or slowed motor shows there), else from the
+    // width its outputs really carry (pwm_to_thrust). Never an "applied" or an effectiveness: those
+    // stay invalid.
+    const auto rpm = all_of(f, [](const ThrusterMeasurement& m) { return m.rpm; });
+    if (rpm) s.rpm = to_vec(*rpm);
+    Vec8 thrust;
+    bool from_rpm = rpm.has_value();
+    for (std::size_t i = 0; from_rpm && i < kThrusters; ++i) {
+      const std::optional<double> t = rpm_to_thrust(bridge_.calibration.thrusters[i], (*rpm)[i]);
+      if (t) thrust[static_cast<Eigen::Index>(i)] = *t;
+      from_rpm = t.has_value();
+    }
+    if (from_rpm) {
+      s.thrust = thrust;
+    } else if (const auto w = all_of(f, [](const ThrusterMeasurement& m) { return m.output_us; })) {
       for (std::size_t i = 0; i < kThrusters; ++i)
         thrust[static_cast<Eigen::Index>(i)] = pwm_to_thrust(bridge_.calibration.thrusters[i], (*w)[i]);
       s.thrust = thrust;
     }
-    if (const auto rpm = all_of(f, [](const ThrusterMeasurement& m) { return m.rpm; })) s.rpm = to_vec(*rpm);
     if (const auto a = all_of(f, [](const ThrusterMeasurement& m) { return m.current_a; })) s.current = to_vec(*a);
     if (const auto al = all_of(f, [](const ThrusterMeasurement& m) { return m.alive; })) s.thruster_alive = *al;
   } else {

@@ -52,16 +52,22 @@ if(TARGET auv_nav_replay)
 endif()
 
 # The same controller binary in front of the bridge: an emulator stack run, then launch.sh --plant
-# bridge with a mock device and that run's navigation replayed (its own DDS id, 233).
+# bridge with a mock device and that run's navigation replayed (its own DDS domain, 191: ids above
+# 232 do not exist, 7400 + 250·d must fit in a port; 191-200 are below the dds tests' pid-derived 1-190).
 if(TARGET auv-bridge AND TARGET auv-nav)
   # Usage and input errors (exit 2, nothing started): no DDS traffic.
   add_test(NAME bridge_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bridge_cli.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
                    ${CMAKE_CURRENT_BINARY_DIR}/work_cli)
   set_tests_properties(bridge_cli PROPERTIES LABELS bridge TIMEOUT 60)
+  # Every bridge configuration shipped in bridge/config validates (a calibration file is not one).
+  add_test(NAME bridge_shipped_configs
+           COMMAND bash -c "for f in mock board ardusub-udp; do \"$1\" check --bridge-config \"$2/$f.yaml\" || exit 1; done"
+                   _ $<TARGET_FILE:auv-bridge> ${PROJECT_SOURCE_DIR}/bridge/config)
+  set_tests_properties(bridge_shipped_configs PROPERTIES LABELS bridge TIMEOUT 60)
   add_test(NAME bridge_same_controller
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bridge_same_controller.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
-                   233 ${CMAKE_CURRENT_BINARY_DIR}/work_same_controller)
+                   191 ${CMAKE_CURRENT_BINARY_DIR}/work_same_controller $<TARGET_FILE:fake_thruster_board>)
   # Two realtime stacks measure against the wall clock: give them the machine.
   set_tests_properties(bridge_same_controller PROPERTIES LABELS "bridge;stack" TIMEOUT 300 RUN_SERIAL TRUE)
 endif()

@@ -2,22 +2,13 @@
 # The same controller binary in front of the bridge (issue 11): an emulator stack run in real time,
 # then launch.sh --plant bridge with a mock device replaying that run's navigation, with the very
 # same controller executable. Waits on the processes (the replay's end ends the run), never on sleeps.
-#   bridge_same_controller.sh BIN_DIR REPO DOMAIN WORK_DIR
+#   bridge_same_controller.sh BIN_DIR REPO DOMAIN WORK_DIR FAKE_BOARD
 set -uo pipefail
-bin=$1 repo=$2 domain=$3 work=$4
+bin=$1 repo=$2 domain=$3 work=$4 fake_board=$5
 launch="$repo/deploy/launch.sh"
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 rm -rf "$work"; mkdir -p "$work"
 export CYCLONEDDS_URI="file://$repo/deploy/cyclonedds-loopback.xml"
-if [ "$domain" -gt 232 ]; then
-  # DDS maps domain d to UDP ports 7400 + 250·d (+ small offsets): no domain above 232 fits in 16
-  # bits, and every tool refuses one. Test id 233 runs as domain 33 on ports shifted by 125
-  # (Discovery/Ports/Base 7525), which no process on the standard mapping ever uses.
-  sed 's|<Discovery>|<Discovery>\n      <Ports><Base>7525</Base></Ports>|' "$repo/deploy/cyclonedds-loopback.xml" \
-    > "$work/cyclonedds.xml"
-  export CYCLONEDDS_URI="file://$work/cyclonedds.xml"
-  domain=$((domain - 200))
-fi
 passed=0 failed=0
 check() {  # description, command...
   local what=$1; shift
@@ -56,6 +47,24 @@ for f in binaries.txt logs/bridge.log logs/nav.log logs/controller.log topics/th
 done
 check "no plant ran in the bridge run" test ! -e "$work/bridge/logs/plant.log"
 check "the bridge run's checks" /usr/bin/python3 "$here/check_bridge_run.py" "$work/emu" "$work/bridge"
+
+# The same controller again, now with a real protocol behind the bridge: the thruster board over a
+# pseudo-terminal (tests/bridge/fake_board.cpp checks every frame and answers with RPM, current,
+# alive flags; thruster 3 reports fault code 7), unplugged for 1 s mid-run.
+board_link="$work/board-tty"
+sed "s|@CALIBRATION@|$repo/bridge/config/t200.yaml|; s|@PORT@|$board_link|" "$here/board_pty.yaml.in" > "$work/board.yaml"
+"$fake_board" --link "$board_link" --calibration "$repo/bridge/config/t200.yaml" \
+  --summary "$work/board-summary.json" --fault-thruster 3 --fault-code 7 --unplug-at 5 --unplug-for 1 \
+  > "$work/fake_board.log" 2>&1 &
+board_pid=$!
+check "the fake board is plugged in" wait_for_line "$work/fake_board.log" "board 1 on" 10
+check "the bridge stack runs the board, armed by request, on the replayed navigation (launch.sh exit 0)" \
+  "$launch" --scenario healthy --mode realtime --duration "$duration" --out "$work/board" --domain "$domain" \
+  --bin "$bin" --quiet --plant bridge --bridge-config "$work/board.yaml" --nav-replay "$work/emu/timeseries.csv" --arm
+kill -TERM "$board_pid" 2>/dev/null; wait "$board_pid"; board_rc=$?
+check "the fake board found every frame it checked well formed (exit 0)" test "$board_rc" -eq 0
+check "the board run's checks" /usr/bin/python3 "$here/check_board_run.py" "$work/emu" "$work/board" \
+  "$work/board-summary.json" "$repo/bridge/config/t200.yaml"
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]

@@ -151,8 +151,10 @@ def main():
           f"{len(nav)} states")
     check("they carry the navigation source's id (stack.state_source_id = 1)", all(r["source_id"] == "1" for r in nav))
     seqs = [int(r["seq"]) for r in nav]
-    check("their seq counts from 1 (the recorder may miss the first) by one", seqs[0] <= 2 and
-          all(b == a + 1 for a, b in zip(seqs, seqs[1:])))
+    # Best-effort in realtime: the writer sees the recorder matched before the recorder's side has
+    # matched the writer, so the first tens of ms of samples may never reach it (seen: seq 17 first).
+    check("their seq counts by one from the start (the recorder may join up to 0.5 s late)", seqs[0] <= 50 and
+          all(b == a + 1 for a, b in zip(seqs, seqs[1:])), f"first {seqs[0]}")
     span_t = float(nav[-1]["t"]) - float(nav[0]["t"])
     span_wall = (int(nav[-1]["stamp_ns"]) - int(nav[0]["stamp_ns"])) * 1e-9
     check("they were published in real time", abs(span_wall - span_t) <= 0.05 * span_t,

@@ -51,7 +51,7 @@ struct CommandSample {
 struct ThrusterStatusSample {
   std::int32_t vehicle_id = 0;               ///< key
   std::uint64_t seq = 0;                     ///< sample counter
-  double sim_time = 0.0;                     ///< simulated time (s); a bridge: s since it started
+  double sim_time = 0.0;                     ///< simulated time (s); a bridge: the newest VehicleState's
   Vec8 commanded = Vec8::Zero();             ///< N, what the thrusters were told
   std::optional<Vec8> thrust;                ///< N, delivered thrust as the device knows it
   std::optional<Vec8> rpm;                   ///< rev/min, measured
