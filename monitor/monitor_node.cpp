@@ -203,7 +203,7 @@ int MonitorNode::write_run_folder() {
       return 1;
     }
     recorded.scenario.duration_s = rows.back().t;
-    io::write_text_file((fs::path(segment_.dir) / "config.yaml").string(), io::to_yaml(recorded));
+    io::write_run_config(segment_.dir, recorded);  // config.yaml, and calibration.yaml when the plant emulates thrusters
     {
       io::TimeseriesWriter csv((fs::path(segment_.dir) / "timeseries.csv").string());
       for (const auto& r : rows) csv.write(r);

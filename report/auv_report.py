@@ -436,7 +436,8 @@ def paper_rows(run):
     rows = []
     sc = run.scenario
     dur = float(run.get("duration_s") or run.t[-1])
-    if sc == "fault1":
+    # fault1's variants (fault1-lag: emulated thruster lag and dead band) are judged by fault1's figure.
+    if sc == "fault1" or sc.startswith("fault1-"):
         rec = run.get("recovery_time_s")
         onset = run.get("fault_onset_s")
         # A run that ends less than 15 s after the fault cannot fail "recovered within 15 s".

@@ -15,6 +15,7 @@ set(_stack_cases
   "lockstep_after_adhoc 226 300"
   "lockstep_fault2 212 300"
   "lockstep_active_dead 216 300"
+  "lockstep_fault1_lag 192 300"
   "realtime_healthy 213 180"
   "bad_config 214 60"
   "stop 215 120"

@@ -76,6 +76,14 @@ case "$case_name" in
         cmp "$work/stack/$f" "$work/offline/$f"
     done
     ;;
+  lockstep_fault1_lag)
+    # The emulator with real thrusters' lag, dead band and curve (plant.thruster_response): the stack
+    # still equals offline byte for byte, and its run folder carries the calibration it used.
+    lockstep_vs_offline fault1-lag 60 2
+    check "the run folder has the calibration the plant emulated" cmp "$work/stack/calibration.yaml" \
+      "$work/offline/calibration.yaml"
+    check "its config.yaml names that copy" grep -q "calibration: calibration.yaml" "$work/stack/config.yaml"
+    ;;
   lockstep_fault1)
     lockstep_vs_offline fault1 150 2
     check "fault1 recovered within 15 s" /usr/bin/python3 -c \
