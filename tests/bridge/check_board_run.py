@@ -12,21 +12,11 @@ import json
 import statistics
 import sys
 
-K = 8
+from check_bridge_run import K, binaries, check  # one check() and one binaries.txt reader for both phases
+import check_bridge_run
+
 FAULTED = 3          # --fault-thruster of the fake board
 FAULT_CODE = 7       # --fault-code
-failures = 0
-
-
-def check(what, ok, detail=""):
-    global failures
-    print(("PASS " if ok else "FAIL ") + what + (f" ({detail})" if detail else ""))
-    if not ok:
-        failures += 1
-
-
-def binaries(run):
-    return {l.split()[0]: l.split()[1:3] for l in open(f"{run}/binaries.txt") if l.strip()}
 
 
 def cells(row, prefix):
@@ -89,7 +79,7 @@ def main():
         t0, t1 = float(rows[lost[0]]["t"]), float(rows[lost[-1]]["t"])
         check("the loss lasts about the unplug's 1 s", 0.6 <= t1 - t0 <= 2.5, f"{t1 - t0:.2f} s")
         check("control resumed after the replug", "running" in states[lost[-1]:])
-    sys.exit(1 if failures else 0)
+    sys.exit(1 if check_bridge_run.failures else 0)
 
 
 if __name__ == "__main__":

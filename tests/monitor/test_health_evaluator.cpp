@@ -132,17 +132,27 @@ TEST_CASE("Failsafe alarm from the controller's or the plant's flag", "[monitor]
   }
 }
 
-TEST_CASE("Ê comes with the first telemetry: a dead thruster is seen below 1, a healthy one at 1", "[monitor][health]") {
-  Fixture f;
-  auto e = f.make();
+namespace {
+/// 3 s of telemetry at 100 Hz, every thruster commanded 50 N; fill sets what the sample reports.
+template <class Fill>
+void feed_telemetry(HealthEvaluator& e, Fill&& fill) {
   for (int k = 0; k < 300; ++k) {
     dds::ThrusterStatusSample s;
     s.sim_time = k * 0.01;
     s.commanded.setConstant(50.0);
-    s.thrust = s.commanded;
-    (*s.thrust)(5) = 0.0;  // T6 delivers nothing, as the device reports it
+    fill(s);
     e.observe(s);
   }
+}
+}  // namespace
+
+TEST_CASE("Ê comes with the first telemetry: a dead thruster is seen below 1, a healthy one at 1", "[monitor][health]") {
+  Fixture f;
+  auto e = f.make();
+  feed_telemetry(e, [](dds::ThrusterStatusSample& s) {
+    s.thrust = s.commanded;
+    (*s.thrust)(5) = 0.0;  // T6 delivers nothing, as the device reports it
+  });
   const auto h = e.evaluate(all_alive());
   REQUIRE(h.effectiveness_estimate);
   CHECK((*h.effectiveness_estimate)(5) < 0.2);
@@ -152,13 +162,9 @@ TEST_CASE("Ê comes with the first telemetry: a dead thruster is seen below 1, a
 TEST_CASE("Ê is estimated from the device's reported thrust, never from emulator ground truth", "[monitor][health]") {
   Fixture f;
   auto e = f.make();
-  for (int k = 0; k < 300; ++k) {
-    dds::ThrusterStatusSample s;
-    s.sim_time = k * 0.01;
-    s.commanded.setConstant(50.0);
+  feed_telemetry(e, [](dds::ThrusterStatusSample& s) {
     s.applied = Vec8::Zero();  // ground truth says dead; the device reports nothing it delivered
     s.effectiveness = Vec8::Zero();
-    e.observe(s);
-  }
+  });
   CHECK_FALSE(e.evaluate(all_alive()).effectiveness_estimate);
 }
