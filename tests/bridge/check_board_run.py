@@ -2,7 +2,7 @@
 """Checks of bridge_same_controller's board phase: the controller executable is the emulator run's,
 every frame reached the (fake) thruster board well formed, the bridge published what the board
 measured (RPM, current, alive flags, the fault code of thruster 3) and a thrust estimated from the
-RPM through the calibration, never ground truth; unplugging the board was reported (failsafe,
+RPM through the calibration, never ground truth, and Ê estimated from it; unplugging the board was reported (failsafe,
 neutral, no thruster alive) and control resumed after the replug.
 
     check_board_run.py EMULATOR_RUN BOARD_RUN BOARD_SUMMARY_JSON CALIBRATION
@@ -67,6 +67,16 @@ def main():
     med = statistics.median(errs) if errs else float("inf")
     check("the thrust estimated from RPM follows the commanded thrust (median |error| < 0.5 N)", med < 0.5,
           f"median {med:.3f} N over {len(errs)} values")
+
+    # Ê, the active allocation's telemetry estimator (the monitor runs the same one), works from what
+    # the bridge publishes: the faulted thruster, whose board reports it not spinning, is seen lost.
+    health = [r for r in csv.DictReader(open(f"{run}/topics/health_status.csv")) if r["e_hat1"] not in ("", "nan")]
+    check("the monitor estimated Ê from the bridge's telemetry", len(health) > 10, f"{len(health)} samples")
+    if health:
+        e = [float(health[-1][f"e_hat{i}"]) for i in range(1, K + 1)]
+        others = statistics.median(e[i] for i in range(K) if i != FAULTED - 1)
+        check("Ê sees thruster 3 lost (< 0.1) and the others working (median > 0.9)",
+              e[FAULTED - 1] < 0.1 and others > 0.9, " ".join(f"{x:.2f}" for x in e))
 
     # The unplug: failsafe (device lost), neutral (nothing commanded), no thruster alive; then running again.
     states = [r["device_state"] for r in rows]
