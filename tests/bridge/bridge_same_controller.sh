@@ -58,9 +58,28 @@ sed "s|@CALIBRATION@|$repo/bridge/config/t200.yaml|; s|@PORT@|$board_link|" "$he
   > "$work/fake_board.log" 2>&1 &
 board_pid=$!
 check "the fake board is plugged in" wait_for_line "$work/fake_board.log" "board 1 on" 10
-check "the bridge stack runs the board, armed by request, on the replayed navigation (launch.sh exit 0)" \
-  "$launch" --scenario healthy --mode realtime --duration "$duration" --out "$work/board" --domain "$domain" \
-  --bin "$bin" --quiet --plant bridge --bridge-config "$work/board.yaml" --nav-replay "$work/emu/timeseries.csv" --arm
+"$launch" --scenario healthy --mode realtime --duration "$duration" --out "$work/board" --domain "$domain" \
+  --bin "$bin" --quiet --plant bridge --bridge-config "$work/board.yaml" --nav-replay "$work/emu/timeseries.csv" --arm &
+launch_pid=$!
+check "the bridge runs the board" wait_for_line "$work/board/logs/bridge.log" "armed → running" 60
+# Two conflicting navigation sources join the running stack, one after the other: another source id
+# (stack.state_source_id 2), then a second writer of source 1. The controller refuses both, says so
+# and keeps following the first; each intruder is stopped once the controller has said it.
+printf 'stack:\n  state_source_id: 2\n' > "$work/other-source.yaml"
+intrude() {  # scenario, the controller's log line that refuses it
+  "$bin/auv-nav" replay --scenario "$1" --domain "$domain" --expect-readers 0 "$work/emu/timeseries.csv" \
+    > "$work/intruder.log" 2>&1 &
+  local ip=$!
+  wait_for_line "$work/board/logs/controller.log" "$2" 10; local r=$?
+  kill -TERM "$ip" 2>/dev/null; wait "$ip"
+  return $r
+}
+check "a state of another navigation source is refused by the controller" \
+  intrude "$work/other-source.yaml" "refused a state of navigation source 2"
+check "a second writer of the navigation source is refused while the first is alive" \
+  intrude healthy "refused a state from a second writer of navigation source 1"
+wait "$launch_pid"; r=$?
+check "the bridge stack ran the board, armed by request, on the replayed navigation (launch.sh exit 0)" test "$r" -eq 0
 kill -TERM "$board_pid" 2>/dev/null; wait "$board_pid"; board_rc=$?
 check "the fake board found every frame it checked well formed (exit 0)" test "$board_rc" -eq 0
 check "the board run's checks" /usr/bin/python3 "$here/check_board_run.py" "$work/emu" "$work/board" \

@@ -78,6 +78,11 @@ def main():
         check("Ê sees thruster 3 lost (< 0.1) and the others working (median > 0.9)",
               e[FAULTED - 1] < 0.1 and others > 0.9, " ".join(f"{x:.2f}" for x in e))
 
+    # The intruding navigation sources were refused and counted (ControllerStatus.source_rejected).
+    cs = list(csv.DictReader(open(f"{run}/topics/controller_status.csv")))
+    rejected = int(cs[-1]["source_rejected"]) if cs else 0
+    check("the controller counted the refused states of the intruding sources", rejected > 0, f"{rejected} refused")
+
     # The unplug: failsafe (device lost), neutral (nothing commanded), no thruster alive; then running again.
     states = [r["device_state"] for r in rows]
     lost = [i for i, r in enumerate(rows) if r["device_state"] == "failsafe" and r["failsafe"] == "1" and
