@@ -67,57 +67,42 @@ EncodedFrame finish_frame(const Header& header, std::uint8_t extra, const std::u
 
 }  // namespace detail
 
-std::size_t Parser::absorb(const std::uint8_t* data, std::size_t n) noexcept {
-  const std::size_t took = std::min(n, buf_.size() - fill_);
-  std::copy(data, data + took, buf_.data() + fill_);
-  fill_ += took;
-  return took;
-}
-
-void Parser::drop(std::size_t n) noexcept {
-  std::copy(buf_.data() + n, buf_.data() + fill_, buf_.data());
-  fill_ -= n;
-}
-
 bool Parser::next() noexcept {
   for (;;) {
-    if (fill_ == 0) return false;
+    if (buf_.size() == 0) return false;
     if (buf_[0] != kStx) {  // skip to the next possible start
-      std::uint8_t* end = buf_.data() + fill_;
-      const std::size_t skip = static_cast<std::size_t>(std::find(buf_.data(), end, kStx) - buf_.data());
-      stats_.garbage_bytes += skip;
-      drop(skip);
+      stats_.garbage_bytes += buf_.skip_to(kStx);
       continue;
     }
-    if (fill_ < kHeaderBytes) return false;
+    if (buf_.size() < kHeaderBytes) return false;
     const std::uint8_t len = buf_[1];
     const std::uint8_t incompat = buf_[2];
     if ((incompat & ~kIncompatSigned) != 0) {  // no MAVLink 2 frame has these: a false start
       ++stats_.bad_flags;
-      drop(1);
+      buf_.drop(1);
       continue;
     }
     const bool is_signed = (incompat & kIncompatSigned) != 0;
     const std::size_t total = kHeaderBytes + len + kChecksumBytes + (is_signed ? kSignatureBytes : 0);
-    if (fill_ < total) return false;
+    if (buf_.size() < total) return false;
     const std::uint32_t msgid = static_cast<std::uint32_t>(buf_[7]) | static_cast<std::uint32_t>(buf_[8]) << 8 |
                                 static_cast<std::uint32_t>(buf_[9]) << 16;
     const std::optional<MessageInfo> info = message_info(msgid);
     if (!info) {
       ++stats_.unknown_id;
-      drop(total);
+      buf_.drop(total);
       continue;
     }
     const std::uint16_t crc = crc_accumulate(info->crc_extra, crc16(buf_.data() + 1, kHeaderBytes - 1 + len));
     const std::uint16_t sent = static_cast<std::uint16_t>(buf_[kHeaderBytes + len] | buf_[kHeaderBytes + len + 1] << 8);
     if (crc != sent) {
       ++stats_.bad_crc;
-      drop(1);
+      buf_.drop(1);
       continue;
     }
     if (is_signed) {  // a whole, valid frame whose signature this codec cannot check
       ++stats_.signed_refused;
-      drop(total);
+      buf_.drop(total);
       continue;
     }
     frame_.header = Header{buf_[4], buf_[5], buf_[6], incompat, buf_[3], msgid};
@@ -125,7 +110,7 @@ bool Parser::next() noexcept {
     std::copy(buf_.data() + kHeaderBytes, buf_.data() + kHeaderBytes + len, frame_.payload.data());
     std::fill(frame_.payload.begin() + len, frame_.payload.end(), std::uint8_t{0});
     ++stats_.frames;
-    drop(total);
+    buf_.drop(total);
     return true;
   }
 }

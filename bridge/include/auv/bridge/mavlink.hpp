@@ -17,6 +17,8 @@
 #include <type_traits>
 #include <variant>
 
+#include "auv/bridge/stream_buffer.hpp"
+
 namespace auv::bridge::mavlink {
 
 inline constexpr std::uint8_t kStx = 0xFD;               ///< MAVLink 2 start-of-frame marker
@@ -351,13 +353,7 @@ class Parser {
   /// Feeds bytes; calls on_frame(const Frame&) for each valid frame, in order.
   template <class OnFrame>
   void feed(const std::uint8_t* data, std::size_t n, OnFrame&& on_frame) {
-    for (;;) {
-      while (next()) on_frame(frame_);
-      if (n == 0) return;
-      const std::size_t took = absorb(data, n);
-      data += took;
-      n -= took;
-    }
+    feed_frames(buf_, data, n, [this] { return next(); }, [&] { on_frame(frame_); });
   }
   /// The input ended (end of a datagram or file): a partial frame held is counted as truncated
   /// and the bytes after its start are searched again.
@@ -366,22 +362,19 @@ class Parser {
     bool counted = false;
     for (;;) {
       while (next()) on_frame(frame_);
-      if (fill_ == 0) return;
+      if (buf_.size() == 0) return;
       if (!counted) ++stats_.truncated;
       counted = true;
-      drop(1);
+      buf_.drop(1);
     }
   }
   /// Counters since construction.
   const ParserStats& stats() const noexcept { return stats_; }
 
  private:
-  std::size_t absorb(const std::uint8_t* data, std::size_t n) noexcept;
   bool next() noexcept;  ///< extracts one frame into frame_; false when more bytes are needed
-  void drop(std::size_t n) noexcept;
 
-  std::array<std::uint8_t, kMaxFrame> buf_{};
-  std::size_t fill_ = 0;
+  StreamBuffer<kMaxFrame> buf_;  // the same buffer the thruster board's parser stands on
   Frame frame_;
   ParserStats stats_;
 };

@@ -1,5 +1,5 @@
 #pragma once
-/// The byte buffer under a streaming frame parser (the thruster board's; MAVLink's can share it):
+/// The byte buffer under a streaming frame parser (the thruster board's and MAVLink's):
 /// bytes are absorbed up to a fixed capacity, frames (or false starts) dropped from the front, and
 /// bytes before the next start marker skipped. feed_frames() is the loop every such parser runs.
 /// No allocation, no exceptions.
