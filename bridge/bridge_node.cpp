@@ -128,8 +128,9 @@ void BridgeNode::take_states() {
 
 void BridgeNode::publish_status() {
   const DeviceFeedback& f = device_->feedback();
-  const std::int64_t now = node::monotonic_ns();
-  const bool alive = device_->alive(now);
+  // The verdict the lifecycle stepped on this period, not a fresh one: a device falling silent
+  // between the two must not give a "running" sample without its measurements.
+  const bool alive = device_alive_;
   const LifecycleOutput& out = lifecycle_.output();
   dds::ThrusterStatusSample s;
   s.vehicle_id = config_.stack.vehicle_id;
@@ -176,10 +177,12 @@ int BridgeNode::run() {
   device_ = make_device(bridge_);
   spdlog::info("device: {}", device_->describe());
   // Before anything: the device gets neutral, and the status says unconfigured until it is open.
+  device_alive_ = device_->alive(node::monotonic_ns());
   publish_status();
   if (!wait_for_readers()) return node::stop_requested() ? 0 : 1;
   const std::int64_t t_start = node::monotonic_ns();
   device_->send(lifecycle_.neutral(), t_start);
+  device_alive_ = device_->alive(t_start);
   log(lifecycle_.configure(t_start));
   request_reader_.emplace(participant_, request_topic_, dds::bridge_request_qos());
 
@@ -199,7 +202,8 @@ int BridgeNode::run() {
     take_commands(now);
     take_states();
     device_->poll(now, 0);
-    log(lifecycle_.step(now, device_->alive(now)));
+    device_alive_ = device_->alive(now);
+    log(lifecycle_.step(now, device_alive_));
     if (!device_->send(lifecycle_.output().pwm_us, now)) ++report_.sends_failed;
     device_->poll(now, 0);
     ++report_.periods;
@@ -215,6 +219,7 @@ int BridgeNode::run() {
   }
   // Leaving: the thrusters are told neutral, and the status says so.
   const std::int64_t now = node::monotonic_ns();
+  device_alive_ = device_->alive(now);
   log(lifecycle_.disarm(now, "shutdown"));
   device_->send(lifecycle_.neutral(), now);
   publish_status();

@@ -51,7 +51,7 @@ class BridgeNode {
   void take_commands(std::int64_t now_ns);
   void take_states();
   void log(const std::optional<Transition>& t);
-  void publish_status();
+  void publish_status();  ///< ThrusterStatus from the device's feedback and device_alive_
 
   io::RunConfig config_;
   BridgeConfig bridge_;
@@ -73,6 +73,7 @@ class BridgeNode {
   Lifecycle lifecycle_;
   double sim_time_ = 0.0;  ///< the newest VehicleState's time (s): 0 before any
   std::uint64_t status_seq_ = 0;
+  bool device_alive_ = false;  // the device's alive() verdict the lifecycle last stepped on
   BridgeReport report_;
   node::RateLimiter reject_log_;
   node::RateLimiter request_log_;
