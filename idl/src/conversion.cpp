@@ -3,6 +3,7 @@
 // rules that span fields (a fault event as a whole) and the conveniences the nodes call.
 #include "auv/dds/conversion.hpp"
 
+#include "auv/dds/core_samples.hpp"
 #include "auv/dds/msg_fields.hpp"
 
 namespace auv::dds {
@@ -67,53 +68,19 @@ std::optional<auv_msgs_FaultCommand> to_msg(const FaultSample& s, std::string* r
 
 // ---- the nodes' conveniences ------------------------------------------------------------------------
 
-namespace {
-// A sample of type S with its key and counter set.
-template <class S>
-S with_header(std::int32_t vehicle_id, std::uint64_t seq) {
-  S s;
-  s.vehicle_id = vehicle_id;
-  s.seq = seq;
-  return s;
-}
-}  // namespace
-
 auv_msgs_VehicleState to_msg(const VehicleState& state, std::int32_t vehicle_id, std::uint64_t seq,
                              std::int64_t stamp_ns, std::uint32_t source_id) {
-  auto s = with_header<StateSample>(vehicle_id, seq);
-  s.stamp_ns = stamp_ns;
-  s.source_id = source_id;
-  s.state = state;
-  return to_msg(s);
+  return to_msg(state_sample(state, vehicle_id, seq, stamp_ns, source_id));
 }
 
 auv_msgs_ThrusterCommand to_command_msg(const ControlOutput& out, ControllerMode mode, std::int32_t vehicle_id,
                                         std::uint64_t seq, std::uint64_t state_seq, std::int64_t stamp_ns) {
-  auto s = with_header<CommandSample>(vehicle_id, seq);
-  s.state_seq = state_seq;
-  s.stamp_ns = stamp_ns;
-  s.u = out.u;
-  s.saturated = out.clipped;
-  s.mode = mode;
-  s.status = out.status;
-  return to_msg(s);
+  return to_msg(command_sample(out, mode, vehicle_id, seq, state_seq, stamp_ns));
 }
 
 auv_msgs_ControllerStatus to_status_msg(const ControlOutput& out, const ControllerTiming& timing,
                                         std::int32_t vehicle_id, std::uint64_t seq, double sim_time) {
-  auto s = with_header<ControllerStatusSample>(vehicle_id, seq);
-  s.sim_time = sim_time;
-  s.eta_err = out.eta_err;
-  s.nu_err = out.nu_err;
-  s.s = out.s;
-  s.beta_hat = out.beta_hat;
-  s.tau_model = out.tau_model;
-  s.tau_pi = out.tau_pi;
-  s.tau_switch = out.tau_switch;
-  s.tau_nn = out.tau_nn;
-  s.tau_reach = out.tau_reach;
-  s.timing = timing;
-  return to_msg(s);
+  return to_msg(controller_status_sample(out, timing, vehicle_id, seq, sim_time));
 }
 
 }  // namespace auv::dds

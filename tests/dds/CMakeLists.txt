@@ -7,6 +7,7 @@ target_link_libraries(dds_test_peer PRIVATE auv_dds auv_warnings)
 add_executable(dds_tests
   test_main.cpp
   test_conversion.cpp
+  test_msg_json.cpp
   test_local.cpp
   test_cross_process.cpp
 )

@@ -304,14 +304,16 @@ constexpr auto seq_field() {
   return field("seq", &Msg::seq, AUV_CORE(s.seq));
 }
 
-/// Opens the description of auv_msgs_<T>: core sample S, recorder file F; the body that follows is fields().
-#define AUV_DESCRIBE(T, S, F)                  \
-  template <>                                  \
-  struct MsgDesc<auv_msgs_##T> {               \
-    using Msg = auv_msgs_##T;                  \
-    using Sample = S;                          \
-    static constexpr const char* kName = #T;   \
-    static constexpr const char* kCsvFile = F; \
+/// Opens the description of auv_msgs_<T>: core sample S, recorder file F, DDS topic auv_<T>; the
+/// body that follows is fields().
+#define AUV_DESCRIBE(T, S, F)                     \
+  template <>                                     \
+  struct MsgDesc<auv_msgs_##T> {                  \
+    using Msg = auv_msgs_##T;                     \
+    using Sample = S;                             \
+    static constexpr const char* kName = #T;      \
+    static constexpr const char* kTopic = "auv_" #T; \
+    static constexpr const char* kCsvFile = F;    \
     static constexpr auto fields()
 
 /// Plant → controller, monitor.

@@ -3,19 +3,20 @@
 /// topic use the same profile, which is always compatible with itself.
 #include <chrono>
 
+#include "auv/dds/msg_fields.hpp"
 #include "auv/dds/qos.hpp"
 #include "auv/io/config.hpp"
 
 namespace auv::dds {
 
-/// Topic names (one per IDL type).
-inline constexpr const char* kVehicleStateTopic = "auv_VehicleState";
-inline constexpr const char* kThrusterCommandTopic = "auv_ThrusterCommand";
-inline constexpr const char* kThrusterStatusTopic = "auv_ThrusterStatus";
-inline constexpr const char* kFaultCommandTopic = "auv_FaultCommand";
-inline constexpr const char* kControllerStatusTopic = "auv_ControllerStatus";
-inline constexpr const char* kHealthStatusTopic = "auv_HealthStatus";
-inline constexpr const char* kBridgeRequestTopic = "auv_BridgeRequest";
+/// Topic names (one per IDL type, from its description).
+inline constexpr const char* kVehicleStateTopic = MsgDesc<auv_msgs_VehicleState>::kTopic;
+inline constexpr const char* kThrusterCommandTopic = MsgDesc<auv_msgs_ThrusterCommand>::kTopic;
+inline constexpr const char* kThrusterStatusTopic = MsgDesc<auv_msgs_ThrusterStatus>::kTopic;
+inline constexpr const char* kFaultCommandTopic = MsgDesc<auv_msgs_FaultCommand>::kTopic;
+inline constexpr const char* kControllerStatusTopic = MsgDesc<auv_msgs_ControllerStatus>::kTopic;
+inline constexpr const char* kHealthStatusTopic = MsgDesc<auv_msgs_HealthStatus>::kTopic;
+inline constexpr const char* kBridgeRequestTopic = MsgDesc<auv_msgs_BridgeRequest>::kTopic;
 
 // No deadline default here: the deadline is stack.deadline_periods control periods of the configuration
 // (io::StackParams), built once per process by StackProfiles.
