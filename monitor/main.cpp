@@ -12,8 +12,11 @@ int main(int argc, char** argv) {
   auv::node::CommonOptions common;
   auv::node::add_common_options(app, common);
   std::string out_dir;
-  app.add_option("--out", out_dir, "run folder: topics/ streamed as samples come, timeseries.csv, metrics.json, config.yaml at the stop; "
-                 "one that already holds a recording (topics/) gets a new segment-N/ beside it (docs/run-folder.md)")->required();
+  app.add_option("--out", out_dir, "run folder: run.mcap recorded as samples come, timeseries.csv, metrics.json, config.yaml at the stop; "
+                 "one that already holds a recording (run.mcap) gets a new segment-N/ beside it (docs/run-folder.md)")->required();
+  bool csv_topics = false;
+  app.add_flag("--csv-topics", csv_topics, "also stream every topic to topics/*.csv as it comes (the same files as "
+               "`auv-tap export run.mcap --csv DIR` writes afterwards)");
   std::string mode = "lockstep";
   app.add_option("--mode", mode, "the stack's timing mode, which sets the state/command readers' QoS (stack.control_qos)")
       ->check(CLI::IsMember({"lockstep", "realtime"}))
@@ -24,7 +27,7 @@ int main(int argc, char** argv) {
   return auv::io::run_checked([&] {
     const auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     auv::dds::DomainParticipant participant(domain);
-    auv::monitor::MonitorNode node(rc, participant, out_dir, mode == "lockstep");
+    auv::monitor::MonitorNode node(rc, participant, out_dir, mode == "lockstep", csv_topics);
     return node.run();
   });
 }

@@ -12,6 +12,7 @@
 #include "auv/dds/msg_fields.hpp"
 #include "auv/dds/take_valid.hpp"
 #include "auv/node/runtime.hpp"
+#include "run_results.hpp"
 
 namespace auv::monitor {
 namespace {
@@ -23,9 +24,10 @@ constexpr std::int64_t kDrainPeriodNs = 20'000'000;  // 50 Hz batches
 }  // namespace
 
 MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir,
-                         bool lockstep)
+                         bool lockstep, bool csv_topics)
     : config_(config),
       out_dir_(std::move(out_dir)),
+      csv_topics_(csv_topics),
       qos_(config, lockstep),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
@@ -138,7 +140,9 @@ void MonitorNode::wait_until(std::int64_t deadline_ns) {
 
 void MonitorNode::stream() {
   try {
+    const std::int64_t start = node::monotonic_ns();
     recorder_.flush();
+    recording_ns_ += node::monotonic_ns() - start;
   } catch (const std::exception& e) {
     // The samples stay in memory for the end of the run; the monitor goes on judging health.
     if (write_error_log_.allow()) spdlog::error("streaming the topics failed: {}", e.what());
@@ -150,10 +154,13 @@ int MonitorNode::run() {
   namespace fs = std::filesystem;
   segment_ = choose_segment_dir(out_dir_);
   if (segment_.number > 1)
-    spdlog::warn("{} already holds an earlier monitor's recording ({}/ exists): recording segment {} into {}, "
+    spdlog::warn("{} already holds an earlier monitor's recording ({} exists): recording segment {} into {}, "
                  "leaving the earlier one untouched",
-                 out_dir_, (fs::path(out_dir_) / kTopicsDir).string(), segment_.number, segment_.dir);
-  recorder_.stream_topics((fs::path(segment_.dir) / kTopicsDir).string());
+                 out_dir_, (fs::path(out_dir_) / record::kRunMcapFile).string(), segment_.number, segment_.dir);
+  std::vector<record::RunAttachment> attachments;
+  for (const io::RunConfigFile& f : io::run_config_files(config_)) attachments.push_back({f.name, "application/yaml", f.text});
+  recorder_.record((fs::path(segment_.dir) / record::kRunMcapFile).string(), attachments);
+  if (csv_topics_) recorder_.stream_topics((fs::path(segment_.dir) / kTopicsDir).string());
   int token = 0;
   for (dds::Entity* r : std::initializer_list<dds::Entity*>{&command_reader_, &controller_reader_, &state_reader_, &fault_reader_})
     liveliness_waitset_.attach_status(*r, DDS_LIVELINESS_CHANGED_STATUS, token++);
@@ -178,48 +185,28 @@ int MonitorNode::run() {
   drain();  // whatever arrived before the stop
   publish_health(true);
   stream();
-  if (stream_failed_) {  // a write failed on the way: one more try at the whole of every topic
+  if (stream_failed_ && csv_topics_) {  // a write failed on the way: one more try at the whole of every topic
     try {
       recorder_.stream_topics((fs::path(segment_.dir) / kTopicsDir).string());
     } catch (const std::exception& e) {
       spdlog::error("rewriting the topics failed: {}", e.what());
     }
   }
+  try {
+    const std::int64_t start = node::monotonic_ns();
+    recorder_.finish();
+    recording_ns_ += node::monotonic_ns() - start;
+    spdlog::info("recording {}: {:.2f} MB, {:.3f} s spent writing it", (fs::path(segment_.dir) / record::kRunMcapFile).string(),
+                 static_cast<double>(recorder_.recording_bytes()) / 1e6, static_cast<double>(recording_ns_) * 1e-9);
+  } catch (const std::exception& e) {
+    spdlog::error("completing the recording failed: {}", e.what());
+  }
   return write_run_folder();
 }
 
 int MonitorNode::write_run_folder() {
-  namespace fs = std::filesystem;
-  try {
-    spdlog::info("recorded {}", recorder_.summary());
-    // Metrics come from what was recorded, faults included: the run as the vehicle lived it.
-    io::RunConfig recorded = config_;
-    recorded.scenario.faults = recorder_.fault_schedule();
-    std::size_t incomplete = 0;
-    const std::vector<io::TimeseriesRow> rows = recorder_.rows(recorded.scenario.reference, &incomplete);
-    if (incomplete > 0) spdlog::warn("{} control steps lacked their state or thruster status and were left out", incomplete);
-    if (rows.empty()) {
-      spdlog::error("nothing to write: no complete control step was recorded");
-      return 1;
-    }
-    recorded.scenario.duration_s = rows.back().t;
-    io::write_run_config(segment_.dir, recorded);  // config.yaml, and calibration.yaml when the plant emulates thrusters
-    {
-      io::TimeseriesWriter csv((fs::path(segment_.dir) / "timeseries.csv").string());
-      for (const auto& r : rows) csv.write(r);
-      csv.close();
-    }
-    const io::RunSummary summary = io::summarize_run(rows, recorded.scenario);
-    io::write_text_file((fs::path(segment_.dir) / "metrics.json").string(), io::to_json(summary));
-    const auto& m = summary.metrics;
-    auto opt = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("null"); };
-    spdlog::info("wrote {} rows; settle {} s, hold until {} s, recovery {} s, rms position {} m", rows.size(),
-                 opt(m.settle_time_s), opt(m.hold_until_s), opt(m.recovery_time_s), opt(m.rms_position_error_m));
-    return 0;
-  } catch (const std::exception& e) {
-    spdlog::error("writing the run folder failed: {}", e.what());
-    return 1;
-  }
+  spdlog::info("recorded {}", recorder_.summary());
+  return write_run_results(recorder_, config_, segment_.dir);
 }
 
 }  // namespace auv::monitor

@@ -1,7 +1,7 @@
 #pragma once
 /// The health monitor: listens to every topic, judges liveliness and alarms, publishes
-/// HealthStatus, streams the raw topics to the run folder as they come and at the end writes
-/// timeseries and metrics.
+/// HealthStatus, records every topic into the run folder (run.mcap, and topics/*.csv on request)
+/// as samples come, and at the end writes timeseries and metrics.
 #include <optional>
 #include <string>
 
@@ -19,7 +19,9 @@ class MonitorNode {
  public:
   /// Creates the readers (their QoS matching the writers of a lockstep or realtime stack) and the health writer;
   /// throws std::runtime_error on DDS setup failure.
-  MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir, bool lockstep);
+  /// csv_topics: also stream topics/*.csv (the recording's CSV export, as the run goes).
+  MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir, bool lockstep,
+              bool csv_topics = false);
   /// Claims its segment of the run folder, streams every topic into it until a stop signal, then
   /// writes the rest of the folder; returns the exit status.
   int run();
@@ -28,7 +30,7 @@ class MonitorNode {
   void drain();
   /// Sleeps until deadline_ns (monotonic), publishing health at once whenever a writer's liveliness changes.
   void wait_until(std::int64_t deadline_ns);
-  /// Appends the new samples to the segment's topics files; a failed write is logged, never fatal.
+  /// Appends the new samples to the recording (and topics files); a failed write is logged, never fatal.
   void stream();
   /// dds::take_valid over reader: valid samples of this vehicle go to on_sample, refused ones are counted.
   template <class Msg, class F>
@@ -40,6 +42,7 @@ class MonitorNode {
 
   io::RunConfig config_;
   std::string out_dir_;
+  bool csv_topics_ = false;
   dds::StackProfiles qos_;  // the periodic topics' QoS, from this configuration
   dds::Topic<auv_msgs_VehicleState> state_topic_;
   dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
@@ -64,6 +67,7 @@ class MonitorNode {
   std::optional<dds::HealthSample> last_health_;  // the last one published
   node::RateLimiter write_error_log_;
   bool stream_failed_ = false;  // some append failed: the topics are rewritten whole at the end
+  std::int64_t recording_ns_ = 0;  // wall time spent writing the recording (the log's cost figure)
   bool seen_controller_ = false, seen_plant_ = false;
   bool qos_mismatch_reported_ = false;  // a writer this monitor cannot read was reported (once)
   /// Logs, once, a state or command writer whose QoS this monitor's readers refuse (the wrong --mode).

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -81,12 +82,19 @@ void append_row(std::string& b, const typename dds::MsgDesc<Msg>::Sample& s) {
 
 std::int64_t time_key(double t) { return std::llround(t * 1e6); }
 
-void Recorder::add(const dds::StateSample& s) { states_.push_back(s); }
+void Recorder::add(const dds::StateSample& s) {
+  states_.push_back(s);
+  state_time_[s.seq] = s.state.t;
+  last_sim_time_ = s.state.t;
+}
 void Recorder::add(const dds::CommandSample& s) { commands_.push_back(s); }
 void Recorder::add(const dds::ThrusterStatusSample& s) { thruster_.push_back(s); }
 void Recorder::add(const dds::ControllerStatusSample& s) { controller_.push_back(s); }
 void Recorder::add(const dds::FaultSample& s) { faults_[s.event_id] = s; }
-void Recorder::add(const dds::HealthSample& s) { health_.push_back(s); }
+void Recorder::add(const dds::HealthSample& s) {
+  health_.push_back(s);
+  health_time_.push_back(last_sim_time_);
+}
 
 FaultSchedule Recorder::fault_schedule() const {
   FaultSchedule f;
@@ -183,7 +191,56 @@ void Recorder::stream_topics(const std::string& dir) {
   flush();
 }
 
+void Recorder::record(const std::string& path, const std::vector<record::RunAttachment>& attachments) {
+  mcap_.open(path, "auv-monitor", attachments);
+  recorded_ = {};
+  fault_json_recorded_.clear();
+  flush_recording();
+}
+
+void Recorder::flush_recording() {
+  if (!mcap_.is_open()) return;
+  // Simulated time is the log time; wall time the writer's stamp where the sample has one, else now.
+  const std::int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                               std::chrono::system_clock::now().time_since_epoch()).count();
+  for (; recorded_.states < states_.size(); ++recorded_.states) {
+    const auto& s = states_[recorded_.states];
+    mcap_.write<auv_msgs_VehicleState>(s, s.state.t, s.stamp_ns);
+  }
+  for (; recorded_.commands < commands_.size(); ++recorded_.commands) {
+    const auto& s = commands_[recorded_.commands];
+    const auto at = state_time_.find(s.state_seq);
+    mcap_.write<auv_msgs_ThrusterCommand>(s, at != state_time_.end() ? at->second : last_sim_time_, s.stamp_ns);
+  }
+  for (; recorded_.thruster < thruster_.size(); ++recorded_.thruster) {
+    const auto& s = thruster_[recorded_.thruster];
+    mcap_.write<auv_msgs_ThrusterStatus>(s, s.sim_time, s.stamp_ns);
+  }
+  for (; recorded_.controller < controller_.size(); ++recorded_.controller) {
+    const auto& s = controller_[recorded_.controller];
+    mcap_.write<auv_msgs_ControllerStatus>(s, s.sim_time, now);
+  }
+  for (const auto& [id, f] : faults_) {  // a new event, or one whose content changed
+    std::string json = dds::to_json<auv_msgs_FaultCommand>(f);
+    auto [it, added] = fault_json_recorded_.try_emplace(id, json);
+    if (!added && it->second == json) continue;
+    it->second = std::move(json);
+    mcap_.write<auv_msgs_FaultCommand>(f, last_sim_time_, now);
+  }
+  for (; recorded_.health < health_.size(); ++recorded_.health) {
+    const auto& s = health_[recorded_.health];
+    mcap_.write<auv_msgs_HealthStatus>(s, health_time_[recorded_.health], s.stamp_ns);
+  }
+  mcap_.flush();
+}
+
+void Recorder::finish() {
+  flush();
+  if (mcap_.is_open()) mcap_.close();
+}
+
 void Recorder::flush() {
+  flush_recording();
   if (!streaming_) return;
   flush_topic<auv_msgs_VehicleState>(state_file_, states_);
   flush_topic<auv_msgs_ThrusterCommand>(command_file_, commands_);

@@ -7,11 +7,13 @@
 
 #include "auv/dds/conversion.hpp"
 #include "auv/io/run_folder.hpp"
+#include "auv/record/run_recording.hpp"
 
 namespace auv::monitor {
 
 /// Everything the monitor received (and published), in arrival order per topic, kept in memory for
-/// the join at the end and, once stream_topics() was called, appended to topics/*.csv at each flush().
+/// the join at the end and, at each flush(), appended to the run's recording (run.mcap, once
+/// record() was called) and to topics/*.csv (once stream_topics() was called).
 class Recorder {
  public:
   Recorder() = default;
@@ -36,15 +38,25 @@ class Recorder {
   /// already there is replaced), and keeps the files open: from then on flush() appends.
   /// Throws std::runtime_error naming the file when one cannot be written.
   void stream_topics(const std::string& dir);
-  /// Appends the samples received since the last flush to their files in whole lines, one write()
-  /// per file, so a SIGKILL of this process leaves every file complete up to here. A fault event is
-  /// appended when first received and again when its content changes. Nothing before stream_topics().
-  /// Throws std::runtime_error naming the file on a write error.
+  /// Creates the recording at path (attachments: the run's config files) and writes every sample so
+  /// far; from then on flush() appends to it and finish() completes it. Throws std::runtime_error.
+  void record(const std::string& path, const std::vector<record::RunAttachment>& attachments);
+  /// Appends the samples received since the last flush to the recording (one MCAP chunk) and to
+  /// the topic files (whole lines, one write() per file), so a SIGKILL of this process leaves
+  /// everything up to here readable. A fault event is appended when first received and again when
+  /// its content changes. Throws std::runtime_error naming the file on a write error.
   void flush();
+  /// flush(), then completes the recording (its summary and footer). Throws std::runtime_error.
+  void finish();
+  /// Bytes in the recording so far (0 without one).
+  std::uint64_t recording_bytes() const { return mcap_.bytes_written(); }
   /// Samples received per topic, for the log.
   std::string summary() const;
 
  private:
+  /// Appends the samples since the last flush to the recording.
+  void flush_recording();
+
   std::vector<dds::StateSample> states_;
   std::vector<dds::CommandSample> commands_;
   std::vector<dds::ThrusterStatusSample> thruster_;
@@ -67,6 +79,15 @@ class Recorder {
   Stream state_file_, command_file_, thruster_file_, controller_file_, fault_file_, health_file_;
   std::map<int, std::string> fault_rows_written_;  // event_id -> the row last appended for it
   bool streaming_ = false;
+  // The recording: what it holds so far, and the simulated time of each message's moment.
+  record::RunRecording mcap_;
+  struct Recorded {
+    std::size_t states = 0, commands = 0, thruster = 0, controller = 0, health = 0;
+  } recorded_;
+  std::map<int, std::string> fault_json_recorded_;  // event_id -> the JSON last recorded for it
+  std::map<std::uint64_t, double> state_time_;      // state seq -> its simulated time (a command's moment)
+  std::vector<double> health_time_;                 // the newest simulated time when each health sample came
+  double last_sim_time_ = 0.0;                      // newest simulated time received
 };
 
 /// The join key of a simulated time: microseconds, exact for the plant's grid.

@@ -11,13 +11,13 @@ struct RunSegment {
   int number = 1;   ///< 1, 2, 3, …
 };
 
-/// The marker of a recording: its topics/ folder, created before the first row is streamed.
+/// The folder of the topics' CSV files (auv-monitor --csv-topics, auv-tap export --csv).
 inline constexpr const char* kTopicsDir = "topics";
 
-/// Picks and claims the first segment of out_dir without a recording: out_dir when out_dir/topics
-/// does not exist, else the first out_dir/segment-N (N = 2, 3, …) without topics/. Claiming is
-/// creating that topics/ folder (atomic), so two monitors started together never share a segment.
-/// Throws std::filesystem::filesystem_error when a folder cannot be created.
+/// Picks and claims the first segment of out_dir without a recording: out_dir when out_dir/run.mcap
+/// does not exist, else the first out_dir/segment-N (N = 2, 3, …) without one. Claiming is creating
+/// that run.mcap exclusively (atomic), so two monitors started together never share a segment.
+/// Throws std::filesystem::filesystem_error when a folder cannot be created, std::runtime_error for the file.
 RunSegment choose_segment_dir(const std::string& out_dir);
 
 }  // namespace auv::monitor
