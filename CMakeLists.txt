@@ -29,6 +29,7 @@ target_compile_options(auv_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow 
 
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(record)
 add_subdirectory(sim)
 add_subdirectory(report)
 add_subdirectory(bridge)

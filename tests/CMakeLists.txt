@@ -3,6 +3,7 @@
 # restarted plant), stack (the four processes), deploy (launcher, tools, README lines), report.
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(record)
 add_subdirectory(report)
 add_subdirectory(bridge)
 add_subdirectory(fuzz)

@@ -114,6 +114,7 @@ struct McapReadReport {
   std::uint64_t valid_bytes = 0;    ///< bytes from the start that parsed cleanly (recovered up to here)
   std::uint64_t chunks = 0;         ///< chunks read whole
   std::uint64_t bad_chunks = 0;     ///< chunks skipped: bad CRC, bad compression or bad content
+  std::uint64_t channels = 0;       ///< channels declared (data section, chunks or summary)
   std::vector<std::string> problems;  ///< each defect, human-readable, with its byte offset
   /// One line: "complete: N messages on K channels" or "damaged: recovered N messages from K chunks
   /// (bytes 0..V of S); <first problem>".

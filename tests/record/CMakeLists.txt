@@ -1,0 +1,13 @@
+# Tests of auv_record, the MCAP writer and reader (label: recording).
+add_executable(record_tests test_main.cpp test_mcap.cpp)
+target_link_libraries(record_tests PRIVATE auv_record auv_warnings Catch2::Catch2)
+target_compile_definitions(record_tests PRIVATE AUV_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+catch_discover_tests(record_tests PROPERTIES LABELS recording)
+
+# Our files read by an independent implementation: the @mcap TypeScript packages (tests/record/peer/).
+add_executable(write_sample_mcap write_sample_mcap.cpp)
+target_link_libraries(write_sample_mcap PRIVATE auv_record auv_warnings)
+add_test(NAME record_mcap_peer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peer/run_peer.sh $<TARGET_FILE:write_sample_mcap>
+                 ${CMAKE_CURRENT_BINARY_DIR}/peer_work)
+set_tests_properties(record_mcap_peer PROPERTIES LABELS recording TIMEOUT 400 SKIP_RETURN_CODE 77)
