@@ -20,3 +20,11 @@ target_include_directories(auv_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(auv_dds PUBLIC auv_msgs CycloneDDS::ddsc auv::core auv_node spdlog::spdlog PRIVATE auv_warnings)
 target_compile_features(auv_dds PUBLIC cxx_std_17)
 set_target_properties(auv_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# auv_msg_desc: the one description of every IDL type (msg_fields.hpp, msg_json.hpp) for code that
+# reads or writes samples without DDS (the recording, auv-sim): the generated struct layouts only.
+add_library(auv_msg_desc INTERFACE)
+add_dependencies(auv_msg_desc auv_msgs)
+target_include_directories(auv_msg_desc INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}
+                           $<TARGET_PROPERTY:CycloneDDS::ddsc,INTERFACE_INCLUDE_DIRECTORIES>)
+target_link_libraries(auv_msg_desc INTERFACE auv::core auv_io)

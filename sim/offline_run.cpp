@@ -2,6 +2,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <thread>
@@ -17,11 +18,71 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "auv/dds/core_samples.hpp"
+#include "auv/record/run_recording.hpp"
+
 namespace auv::sim {
 namespace {
 
-/// Rows in flight between the loop and the CSV writer thread (56 doubles each: about 1.8 MB).
+/// Rows in flight between the loop and the writer thread (a row and its step: about 5 MB).
 constexpr std::size_t kRingRows = 4096;
+/// Steps per recording flush (one MCAP chunk each, about 10 s of simulated time).
+constexpr std::size_t kStepsPerFlush = 1000;
+
+/// The wall clock (ns), the recording's publish time.
+std::int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+/// The run's recording: the samples each process of a stack would publish for one step, recorded
+/// as the monitor records them (same channels, same builders), so offline and stack runs open alike.
+class OfflineRecording {
+ public:
+  OfflineRecording(const io::RunConfig& rc, const std::string& path) : rc_(rc) {
+    std::vector<record::RunAttachment> attachments;
+    for (const io::RunConfigFile& f : io::run_config_files(rc)) attachments.push_back({f.name, "application/yaml", f.text});
+    mcap_.open(path, "auv-sim", attachments);
+    const FaultSchedule& faults = rc.scenario.faults;
+    for (int i = 0; i < faults.size(); ++i) {  // the fault service's timeline, event ids from 1
+      dds::FaultSample f;
+      f.vehicle_id = rc.stack.vehicle_id;
+      f.event_id = i + 1;
+      f.timeline_size = faults.size();
+      f.event = faults.event(i);
+      mcap_.write<auv_msgs_FaultCommand>(f, 0.0, wall_ns());
+    }
+  }
+  /// Records step k (0, 1, …).
+  void write(const StepRecord& rec, std::size_t k) {
+    const std::int32_t vid = rc_.stack.vehicle_id;
+    const std::uint64_t seq = k + 1;
+    const double t = rec.state.t;
+    const std::int64_t now = wall_ns();
+    mcap_.write<auv_msgs_VehicleState>(
+        dds::state_sample(rec.state, vid, seq, now, static_cast<std::uint32_t>(rc_.stack.state_source_id)), t, now);
+    mcap_.write<auv_msgs_ThrusterCommand>(
+        dds::command_sample(rec.control, rc_.scenario.controller.mode, vid, seq, seq, now), t, now);
+    dds::ThrusterStatusSample ts;  // what the plant emulator reports for the step (plant_node.cpp)
+    ts.vehicle_id = vid;
+    ts.seq = seq;
+    ts.sim_time = t;
+    ts.commanded = rec.control.u;
+    ts.thrust = rec.applied;
+    ts.applied = rec.applied;
+    ts.effectiveness = rec.effectiveness;
+    ts.stamp_ns = now;
+    mcap_.write<auv_msgs_ThrusterStatus>(ts, t, now);
+    mcap_.write<auv_msgs_ControllerStatus>(dds::controller_status_sample(rec.control, {}, vid, seq, t), t, now);
+    if (seq % kStepsPerFlush == 0) mcap_.flush();
+  }
+  /// Completes the file.
+  void close() { mcap_.close(); }
+
+ private:
+  const io::RunConfig& rc_;
+  record::RunRecording mcap_;
+};
 
 }  // namespace
 
@@ -35,12 +96,14 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
 
   const ScenarioConfig& c = rc.scenario;
   io::TimeseriesWriter csv((fs::path(out_dir) / "timeseries.csv").string());
+  OfflineRecording recording(rc, (fs::path(out_dir) / record::kRunMcapFile).string());
 
-  // The CSV is formatted on the second core while the loop runs. Rows pass through a ring of
+  // The CSV and the recording are written on the second core while the loop runs. Rows pass through a ring of
   // kRingRows (memory does not grow with the run): each is written once, in order, only after
   // `produced` says it is complete, and its slot is reused only after `consumed` has passed it
   // (release/acquire both ways). The metrics are accumulated on the loop's side.
   std::vector<io::TimeseriesRow> ring(kRingRows);
+  std::vector<StepRecord> steps(kRingRows);
   std::atomic<std::size_t> produced{0}, consumed{0};
   std::atomic<bool> finished{false}, writer_failed{false};
   std::exception_ptr writer_error;
@@ -54,10 +117,14 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
           std::this_thread::yield();
           continue;
         }
-        for (; done < ready; ++done) csv.write(ring[done % kRingRows]);
+        for (; done < ready; ++done) {
+          csv.write(ring[done % kRingRows]);
+          recording.write(steps[done % kRingRows], done);
+        }
         consumed.store(done, std::memory_order_release);
       }
       csv.close();
+      recording.close();
     } catch (...) {
       writer_error = std::current_exception();
       writer_failed.store(true, std::memory_order_release);
@@ -79,6 +146,7 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
         std::this_thread::yield();
       }
       ring[k % kRingRows] = row;
+      steps[k % kRingRows] = rec;
       produced.store(++k, std::memory_order_release);
       if (rec.control.status != ControlStatus::kOk) ++bad_steps;
       if (progress && rec.state.t >= next_report) {

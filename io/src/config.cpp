@@ -819,20 +819,32 @@ std::string first_difference(const RunConfig& a, const RunConfig& b) {
 
 bool equal(const RunConfig& a, const RunConfig& b) { return first_difference(a, b).empty(); }
 
-void write_run_config(const std::string& dir, const RunConfig& rc) {
-  namespace fs = std::filesystem;
+std::vector<RunConfigFile> run_config_files(const RunConfig& rc) {
+  std::vector<RunConfigFile> files;
   RunConfig written = rc;
   if (std::optional<Calibration>& cal = written.scenario.plant.thruster_response.calibration) {
-    const fs::path copy = fs::path(dir) / kRunCalibrationFile;
-    std::error_code ec;
-    if (!fs::equivalent(cal->source, copy, ec))  // not when re-written in place (false, or an error: absent)
-      fs::copy_file(cal->source, copy, fs::copy_options::overwrite_existing, ec);
-    else
-      ec.clear();
-    if (ec) throw std::runtime_error(copy.string() + ": cannot copy the calibration " + cal->source + ": " + ec.message());
+    std::ifstream in(cal->source, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    if (!in) throw std::runtime_error(cal->source + ": cannot read the calibration");
+    files.push_back({kRunCalibrationFile, text.str()});
     cal->source = kRunCalibrationFile;  // relative to config.yaml: the folder stays whole when moved
   }
-  write_text_file((fs::path(dir) / "config.yaml").string(), to_yaml(written));
+  files.insert(files.begin(), {"config.yaml", to_yaml(written)});
+  return files;
+}
+
+void write_run_config(const std::string& dir, const RunConfig& rc) {
+  namespace fs = std::filesystem;
+  for (const RunConfigFile& f : run_config_files(rc)) {
+    const fs::path path = fs::path(dir) / f.name;
+    // The calibration re-written in place (a run folder re-run) is its own source: leave it.
+    if (f.name != "config.yaml" && rc.scenario.plant.thruster_response.calibration) {
+      std::error_code ec;
+      if (fs::equivalent(rc.scenario.plant.thruster_response.calibration->source, path, ec)) continue;
+    }
+    write_text_file(path.string(), f.text);
+  }
 }
 
 std::string configuration_reference_markdown() {

@@ -1,7 +1,8 @@
-// auv-tap: look at the stack's topics from outside, like `ros2 topic` (list, echo, hz).
+// auv-tap: look at the stack's topics from outside, like `ros2 topic` (list, echo, hz), and at a
+// run's recording afterwards (info, export).
 // Thin main: parse, resolve the topic, run the Tap command. Exit 0 ok, 1 DDS failure, 2 bad input,
 // 3 (kExitTimedOut) when --count samples / --wait-for's writer did not arrive within --duration, or echo's
-// first sample not within --timeout.
+// first sample not within --timeout, 4 (kExitDamaged) for a damaged recording (what it held was used).
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -12,6 +13,7 @@
 
 #include "auv/io/cli.hpp"
 #include "auv/node/runtime.hpp"
+#include "export.hpp"
 #include "tap.hpp"
 #include "topics.hpp"
 
@@ -36,7 +38,8 @@ void add_process_options(CLI::App& cmd, auv::node::CommonOptions& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"auv-tap: inspect the AUV stack's DDS topics (list, echo, hz). Topics: " + auv::tap::topic_names()};
+  CLI::App app{"auv-tap: inspect the AUV stack's DDS topics (list, echo, hz) and a run's recording (info, export). "
+               "Topics: " + auv::tap::topic_names()};
   app.require_subcommand(1);
   auv::node::CommonOptions common;
   common.log_level = "warn";  // stderr stays quiet unless something is wrong; data goes to stdout
@@ -74,7 +77,27 @@ int main(int argc, char** argv) {
   hz->add_option("--duration", duration_s, "stop after S seconds (default: until Ctrl-C)")->check(auv::io::cli::positive());
   hz->add_flag("--source-time", source_time, "use the writers' source timestamps instead of reception time");
 
+  std::string recording;
+  auto* info = app.add_subcommand("info", "what a run's recording (run.mcap) holds: channels, counts, time span, damage");
+  info->add_option("file", recording, "a run's recording (DIR/run.mcap)")->required()->check(CLI::ExistingFile);
+  info->add_option("--log-level", common.log_level, "trace, debug, info, warn, error");
+  auv::tap::ExportOptions export_options;
+  auto* exp = app.add_subcommand("export", "a run's recording (run.mcap) as files, from the file alone");
+  exp->add_option("file", recording, "a run's recording (DIR/run.mcap)")->required()->check(CLI::ExistingFile);
+  exp->add_option("--csv", export_options.csv_dir, "write every topic to DIR/<topic>.csv (the files auv-monitor --csv-topics streams)");
+  exp->add_option("--run-folder", export_options.run_folder,
+                  "write DIR/config.yaml, timeseries.csv and metrics.json, computed from the recording");
+  exp->add_option("--log-level", common.log_level, "trace, debug, info, warn, error");
+
   if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
+  if (info->parsed() || exp->parsed()) {
+    if (exp->parsed() && export_options.csv_dir.empty() && export_options.run_folder.empty()) {
+      std::fprintf(stderr, "auv-tap export: usage error: give --csv DIR, --run-folder DIR or both (see --help)\n");
+      return kExitBadInput;
+    }
+    auv::node::setup_process("tap", common);  // logging only: no DDS entity is made
+    return info->parsed() ? auv::tap::info(recording, stdout) : auv::tap::export_recording(recording, export_options);
+  }
   const int domain = auv::node::setup_process("tap", common);
   auv::node::install_signal_handlers();
 

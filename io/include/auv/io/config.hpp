@@ -4,6 +4,7 @@
 #include <array>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
@@ -92,6 +93,15 @@ std::string to_yaml(const RunConfig& config);
 
 /// The copy of the thruster calibration a run folder holds beside config.yaml.
 inline constexpr const char* kRunCalibrationFile = "calibration.yaml";
+
+/// One file of a run folder's configuration.
+struct RunConfigFile {
+  std::string name;  ///< file name in the run folder (config.yaml, calibration.yaml)
+  std::string text;  ///< its content
+};
+/// The files write_run_config writes: config.yaml (to_yaml, naming calibration.yaml when the plant
+/// emulates thrusters) and that calibration's text. Throws std::runtime_error when it cannot be read.
+std::vector<RunConfigFile> run_config_files(const RunConfig& config);
 
 /// Writes DIR/config.yaml (to_yaml) and, when plant.thruster_response names a calibration, copies
 /// that file to DIR/calibration.yaml, which config.yaml then names: the run folder re-runs on its

@@ -97,6 +97,30 @@ class RunRecording {
   std::string buffer_;  // reused: no allocation per message once grown
 };
 
+/// A run's recording read back: every message decoded through its type's description.
+struct RunContents {
+  std::vector<dds::StateSample> states;                      ///< VehicleState, in file order
+  std::vector<dds::CommandSample> commands;                  ///< ThrusterCommand
+  std::vector<dds::ThrusterStatusSample> thruster;           ///< ThrusterStatus
+  std::vector<dds::ControllerStatusSample> controller;       ///< ControllerStatus
+  std::vector<dds::FaultSample> faults;                      ///< FaultCommand (each new or changed event)
+  std::vector<dds::HealthSample> health;                     ///< HealthStatus
+  /// The file order: (topic index, index in that topic's vector), one per decoded message.
+  std::vector<std::pair<std::uint8_t, std::uint32_t>> order;
+  std::vector<RunAttachment> attachments;                    ///< config.yaml, calibration.yaml
+  std::string source;                                        ///< who wrote it (metadata "run")
+  McapReadReport report;                                     ///< what the MCAP reader found
+  std::uint64_t messages = 0;                                ///< messages in the file
+  std::uint64_t refused = 0;                                 ///< messages that did not decode
+  std::vector<std::string> refusals;                         ///< why (the first few), with their topic and sequence
+  /// The attachment named name, or nullptr.
+  const RunAttachment* attachment(const std::string& name) const;
+};
+/// Reads a run's recording. Throws std::runtime_error when the file cannot be read, is not MCAP, or
+/// is not a run's recording (a channel of another topic or encoding); a damaged file gives what was
+/// recovered, with contents.report saying what and where.
+RunContents read_run_recording(const std::string& path);
+
 /// log_time of a simulated time: ns, clamped at 0 (MCAP times are unsigned).
 std::uint64_t sim_time_ns(double sim_time_s);
 
