@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Starts the whole stack — monitor, fault service, controller, plant — on one configuration and one
 # DDS domain, waits for the scenario's end (or Ctrl-C), stops every process cleanly and leaves the
-# run folder behind: config.yaml, timeseries.csv, metrics.json, topics/, logs/.
+# run folder behind: run.mcap (every topic), config.yaml, timeseries.csv, metrics.json, logs/.
 #
 #   deploy/launch.sh [run] --scenario NAME|FILE --mode lockstep|realtime --out DIR [--duration S] [--domain N]
 #                    [--controller apism|apism-paper] [--allocation pseudo_inverse|minmax] [--active] [--bin DIR]
 #                    [--progress S] [--quiet] [--respawn NAMES] [--respawn-delay S] [--respawn-max N]
-#                    [--plant emulator|bridge] [--bridge-config F] [--nav-replay FILE] [--arm]
+#                    [--plant emulator|bridge] [--bridge-config F] [--nav-replay FILE] [--arm] [--csv-topics]
 #   deploy/launch.sh status [--out DIR]     which processes of a stack are running (exit 0: some are)
 #   deploy/launch.sh stop   [--out DIR]     stop a running stack
 #
@@ -35,6 +35,9 @@
 # run if it does not confirm; without it the bridge stays disarmed, outputs neutral. Every run writes
 # binaries.txt into the run folder: each process's executable, its sha256 and its size.
 #
+# --csv-topics has the monitor also stream every topic to topics/*.csv as it comes (the files
+# `auv-tap export run.mcap --csv DIR` writes afterwards from the recording).
+#
 # Exit status: 0 when every process ended well, 2 for a usage error or a configuration that did not
 # validate (no process is started then), 1 when any process failed, 130 when stopped early.
 set -uo pipefail
@@ -60,7 +63,7 @@ case "${1:-}" in
 esac
 
 scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation="" active=0
-plant=emulator bridge_config="" nav_replay="" arm=0
+plant=emulator bridge_config="" nav_replay="" arm=0 csv_topics=0
 progress_s=5
 respawn="" respawn_delay=0.5 respawn_max=10
 bin="${AUV_BIN:-$repo/build/bin}"
@@ -70,7 +73,7 @@ while [ $# -gt 0 ]; do
     -h|--help) usage; exit 0 ;;
     --out) ;;
     --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--quiet|\
-    --respawn|--respawn-delay|--respawn-max|--plant|--bridge-config|--nav-replay|--arm)
+    --respawn|--respawn-delay|--respawn-max|--plant|--bridge-config|--nav-replay|--arm|--csv-topics)
       [ "$cmd" = run ] || usage_error "$cmd takes only --out, not '$opt'" ;;
     *) usage_error "unknown argument '$opt'" ;;
   esac
@@ -78,6 +81,7 @@ while [ $# -gt 0 ]; do
     --active) active=1; shift; continue ;;
     --quiet) quiet=1; shift; continue ;;
     --arm) arm=1; shift; continue ;;
+    --csv-topics) csv_topics=1; shift; continue ;;
   esac
   [ $# -ge 2 ] && [ -n "$2" ] || usage_error "$opt needs a value"
   case "$opt" in
@@ -217,7 +221,7 @@ if [ -f "$out/stack.pids" ]; then
   done < "$out/stack.pids"
 fi
 # A run folder is never recorded over: an earlier run's files stay as they are.
-for f in topics metrics.json timeseries.csv; do
+for f in run.mcap topics metrics.json timeseries.csv; do
   [ -e "$out/$f" ] && die "$out already holds a run ($f): give another --out or remove it; no process was started" 2
 done
 
@@ -264,6 +268,7 @@ write_pids() {  # stack.pids: the launcher, then each process's current pid and 
 
 common=(--scenario "$config" --domain "$domain")
 monitor_cmd=("$bin/auv-monitor" "${common[@]}" --mode "$mode" --out "$out")
+[ "$csv_topics" -eq 0 ] || monitor_cmd+=(--csv-topics)
 faults_cmd=("$bin/auv-faults" "${common[@]}")
 controller_cmd=("$bin/auv-controller" "${common[@]}" --mode "$mode")
 plant_cmd=("$bin/auv-plant" "${common[@]}" --mode "$mode" --expect-readers 2)

@@ -160,6 +160,6 @@ void FaultService::hold(std::optional<std::chrono::nanoseconds> exit_after) {
   if (node::stop_requested()) spdlog::info("stop requested");
 }
 
-std::uint32_t FaultService::matched_readers() const { return writer_.publication_matched_status().current_count; }
+std::uint32_t FaultService::matched_readers() const { return dds::matched_peers(writer_, true); }
 
 }  // namespace auv::faults

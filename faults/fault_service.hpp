@@ -40,7 +40,7 @@ class FaultService {
   /// logs readers as they match and unmatch.
   void hold(std::optional<std::chrono::nanoseconds> exit_after);
 
-  /// Readers matched now.
+  /// Readers matched now, observers (auv-live, auv-tap) not counted.
   std::uint32_t matched_readers() const;
 
  private:

@@ -173,13 +173,13 @@ bool PlantNode::wait_for_peers() {
                options_.expect_readers, status_readers, options_.startup_timeout_s);
   // Not the dds layer's wait_for_readers/wait_for_writers: those do not look at the stop flag, so a
   // SIGTERM during the startup wait was ignored for up to --startup-timeout.
-  const auto readers = [](const auto& writer) { return writer.publication_matched_status().current_count; };
+  // Peers only: an observer already up (auv-live, auv-tap) never stands in for the monitor or controller.
+  const auto readers = [](const auto& writer) { return dds::matched_peers(writer, true); };
   const bool matched =
       wait_unless_stopped([&] { return readers(state_writer_) >= static_cast<std::uint32_t>(options_.expect_readers); },
                           remaining()) &&
       wait_unless_stopped([&] { return readers(status_writer_) >= status_readers; }, remaining()) &&
-      wait_unless_stopped([&] { return command_reader_.subscription_matched_status().current_count >= 1; },
-                          remaining());
+      wait_unless_stopped([&] { return dds::matched_peers(command_reader_, false) >= 1; }, remaining());
   if (node::stop_requested()) {
     spdlog::info("stop requested while waiting for peers");
     return false;
@@ -192,8 +192,7 @@ bool PlantNode::wait_for_peers() {
   }
   if (options_.expect_faults) {
     spdlog::info("waiting for the fault timeline");
-    if (!wait_unless_stopped([&] { return fault_reader_.subscription_matched_status().current_count >= 1; },
-                             remaining())) {
+    if (!wait_unless_stopped([&] { return dds::matched_peers(fault_reader_, false) >= 1; }, remaining())) {
       if (node::stop_requested()) spdlog::info("stop requested while waiting for the fault service");
       else spdlog::error("no fault service appeared within {:.0f} s", options_.startup_timeout_s);
       return false;

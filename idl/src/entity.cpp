@@ -1,5 +1,9 @@
 #include "auv/dds/entity.hpp"
 
+#include <algorithm>
+#include <array>
+#include <cstring>
+
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -141,6 +145,35 @@ Qos& Qos::autodispose(bool dispose_on_delete) {
 Qos& Qos::resource_limits(std::int32_t max_samples, std::int32_t max_instances, std::int32_t max_samples_per_instance) {
   dds_qset_resource_limits(ensure(qos_), max_samples, max_instances, max_samples_per_instance);
   return *this;
+}
+
+Qos& Qos::observer() {
+  dds_qset_userdata(ensure(qos_), kObserverUserData, std::strlen(kObserverUserData));
+  return *this;
+}
+
+std::uint32_t matched_peers(const Entity& endpoint, bool endpoint_is_writer) {
+  constexpr std::size_t kMax = 256;
+  std::array<dds_instance_handle_t, kMax> handles{};
+  const dds_return_t n = endpoint_is_writer
+                             ? dds_get_matched_subscriptions(endpoint.handle(), handles.data(), handles.size())
+                             : dds_get_matched_publications(endpoint.handle(), handles.data(), handles.size());
+  check(n, endpoint_is_writer ? "dds_get_matched_subscriptions" : "dds_get_matched_publications");
+  std::uint32_t peers = 0;
+  for (std::size_t i = 0; i < std::min<std::size_t>(static_cast<std::size_t>(n), kMax); ++i) {
+    dds_builtintopic_endpoint_t* ep = endpoint_is_writer
+                                          ? dds_get_matched_subscription_data(endpoint.handle(), handles[i])
+                                          : dds_get_matched_publication_data(endpoint.handle(), handles[i]);
+    if (!ep) continue;  // unmatched meanwhile
+    void* data = nullptr;
+    size_t size = 0;
+    const bool observer = ep->qos && dds_qget_userdata(ep->qos, &data, &size) && data &&
+                          size == std::strlen(kObserverUserData) && std::memcmp(data, kObserverUserData, size) == 0;
+    dds_free(data);
+    dds_builtintopic_free_endpoint(ep);
+    if (!observer) ++peers;
+  }
+  return peers;
 }
 
 // ---- DomainParticipant ------------------------------------------------------------------------

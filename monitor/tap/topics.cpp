@@ -74,6 +74,7 @@ dds::Qos tap_reader_qos(const dds::Qos& profile) {
   if (durability == DDS_DURABILITY_VOLATILE) q.durability_volatile();
   else q.transient_local();
   q.keep_last(kTapDepth);
+  q.observer();  // never counted as a peer by a process waiting for its monitor or controller
   return q;
 }
 

@@ -16,7 +16,7 @@ check() {  # description, command...
 }
 duration=12
 check "the emulator stack runs healthy in real time" \
-  "$launch" --scenario healthy --mode realtime --duration "$duration" --out "$work/emu" --domain "$domain" --bin "$bin" --quiet
+  "$launch" --csv-topics --scenario healthy --mode realtime --duration "$duration" --out "$work/emu" --domain "$domain" --bin "$bin" --quiet
 check "the emulator run has its track" test -s "$work/emu/timeseries.csv"
 check "a bridge config that does not validate stops everything (exit 2, nothing started)" \
   bash -c '"$1" --scenario healthy --mode realtime --out "$2" --domain "$3" --bin "$4" --quiet --plant bridge \
@@ -28,7 +28,7 @@ wait_for_line() {  # file pattern timeout_s: true once the file holds the patter
   for ((i = 0; i < $3 * 20; i++)); do grep -q -- "$2" "$1" 2>/dev/null && return 0; sleep 0.05; done
   echo "  no '$2' in $1 within $3 s"; return 1
 }
-"$launch" --scenario healthy --mode realtime --duration "$duration" --out "$work/bridge" --domain "$domain" \
+"$launch" --csv-topics --scenario healthy --mode realtime --duration "$duration" --out "$work/bridge" --domain "$domain" \
   --bin "$bin" --quiet --plant bridge --bridge-config "$here/mock_silent.yaml" \
   --nav-replay "$work/emu/timeseries.csv" --arm &
 launch_pid=$!
@@ -58,7 +58,7 @@ sed "s|@CALIBRATION@|$repo/bridge/config/t200.yaml|; s|@PORT@|$board_link|" "$he
   > "$work/fake_board.log" 2>&1 &
 board_pid=$!
 check "the fake board is plugged in" wait_for_line "$work/fake_board.log" "board 1 on" 10
-"$launch" --scenario healthy --mode realtime --duration "$duration" --out "$work/board" --domain "$domain" \
+"$launch" --csv-topics --scenario healthy --mode realtime --duration "$duration" --out "$work/board" --domain "$domain" \
   --bin "$bin" --quiet --plant bridge --bridge-config "$work/board.yaml" --nav-replay "$work/emu/timeseries.csv" --arm &
 launch_pid=$!
 check "the bridge runs the board" wait_for_line "$work/board/logs/bridge.log" "armed → running" 60

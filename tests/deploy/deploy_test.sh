@@ -30,7 +30,7 @@ wait_for_state() {  # bounded wait until the stack on $domain publishes its stat
 case "$case_name" in
   usage)
     # Each usage error: exit 2, one line, no stray " 2" at its end, no process started.
-    mkdir -p "$work/held/topics"   # a folder that holds an earlier run is never recorded over
+    mkdir -p "$work/held" && : > "$work/held/run.mcap"   # a folder that holds an earlier run is never recorded over
     n=0
     while IFS= read -r args; do
       n=$((n + 1))
@@ -101,7 +101,7 @@ EOF
     ;;
   tools_find_stack)
     # A realtime stack started by launch.sh; the tools, with CYCLONEDDS_URI unset, must see it.
-    "$launch" --scenario healthy --mode realtime --duration 60 --out "$work/stack" --domain "$domain" --bin "$bin" \
+    "$launch" --csv-topics --scenario healthy --mode realtime --duration 60 --out "$work/stack" --domain "$domain" --bin "$bin" \
       --progress 2 > "$work/launch.out" 2> "$work/launch.err" &
     lp=$!
     check "auv-tap echo state --count 1 sees the stack (CYCLONEDDS_URI unset)" \
@@ -133,14 +133,14 @@ EOF
     ;;
   lockstep_progress)
     # A 600 s lockstep run takes several seconds: progress must show it, faster than real time.
-    check "launch.sh runs fault2 600 s in lockstep" "$launch" --scenario fault2 --mode lockstep --duration 600 \
+    check "launch.sh runs fault2 600 s in lockstep" "$launch" --csv-topics --scenario fault2 --mode lockstep --duration 600 \
       --out "$work/stack" --domain "$domain" --bin "$bin" --progress 1 > "$work/launch.out" 2> "$work/launch.err"
     cat "$work/launch.err"
     check "launch.sh printed progress reports" test "$(progress_lines "$work/launch.err" | wc -l)" -ge 1
     check "a lockstep report runs faster than real time (> 2x)" \
       awk -v f="$(rtfs "$work/launch.err" | sort -g | tail -n 1)" 'BEGIN { exit !(f > 2) }'
     check "it printed where the logs are" grep -qF "logs: $work/stack/logs/" "$work/launch.err"
-    check "launch.sh --quiet runs fault1 in lockstep" "$launch" --scenario fault1 --mode lockstep --duration 30 \
+    check "launch.sh --quiet runs fault1 in lockstep" "$launch" --csv-topics --scenario fault1 --mode lockstep --duration 30 \
       --out "$work/quiet" --domain "$domain" --bin "$bin" --quiet > "$work/quiet.out" 2> "$work/quiet.err"
     check "--quiet prints nothing on stderr" test ! -s "$work/quiet.err"
     check "--quiet still prints the run folder" grep -qx "run folder: $work/quiet" "$work/quiet.out"

@@ -58,7 +58,7 @@ EOF
 
 "$bin/auv-sim" check --scenario fault1 --duration 12 --write "$work/config.yaml" > /dev/null
 common=(--scenario "$work/config.yaml" --domain "$domain")
-"$bin/auv-monitor" "${common[@]}" --mode realtime --out "$run" > "$run/logs/monitor.log" 2>&1 & m1=$!
+"$bin/auv-monitor" "${common[@]}" --csv-topics --mode realtime --out "$run" > "$run/logs/monitor.log" 2>&1 & m1=$!
 "$bin/auv-faults" "${common[@]}" > "$run/logs/faults.log" 2>&1 & fp=$!
 "$bin/auv-controller" "${common[@]}" --mode realtime > "$run/logs/controller.log" 2>&1 & cp=$!
 "$bin/auv-plant" "${common[@]}" --mode realtime --expect-readers 2 --expect-faults > "$run/logs/plant.log" 2>&1 & pp=$!
@@ -72,7 +72,7 @@ check "a SIGKILLed monitor leaves every topics file complete" topics_complete "$
 cp -a "$run/topics" "$work/topics-at-kill"
 
 # 2. A second monitor on the same folder: segment 2, the first one left as it was.
-"$bin/auv-monitor" "${common[@]}" --mode realtime --out "$run" > "$run/logs/monitor-2.log" 2>&1 & m2=$!
+"$bin/auv-monitor" "${common[@]}" --csv-topics --mode realtime --out "$run" > "$run/logs/monitor-2.log" 2>&1 & m2=$!
 pids+=("$m2")
 check "the second monitor says it records segment 2, and why" \
   wait_log "$run/logs/monitor-2.log" "already holds an earlier monitor's recording.*segment 2 into $run/segment-2" "$m2"

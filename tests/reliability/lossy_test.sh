@@ -55,7 +55,7 @@ run_case() {  # label loss% qos domain: launch.sh in the namespace; prints what 
   runs+=("$dir")
   config_with_qos "$qos" "$work/$label.yaml" || { echo "cannot write the $qos configuration"; return 1; }
   loss "$pct" || { echo "cannot set the $pct % loss rule"; return 1; }
-  in_ns "$launch" --scenario "$work/$label.yaml" --mode realtime --duration "$kDuration" --out "$dir" \
+  in_ns "$launch" --csv-topics --scenario "$work/$label.yaml" --mode realtime --duration "$kDuration" --out "$dir" \
     --domain "$dom" --bin "$bin" --quiet
   local r=$?
   /usr/bin/python3 "$report" "$dir" "$pct % UDP loss, control_qos $qos (launch.sh exit $r)" || true

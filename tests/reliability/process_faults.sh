@@ -29,7 +29,7 @@ pid_of() { awk -v n="$1" '$1 == n { print $2 }' "$run/stack.pids" 2>/dev/null; }
 
 start_stack() {  # scenario duration launch-args...: starts the stack in the background
   local sc=$1 dur=$2
-  "$launch" --scenario "$sc" --mode realtime --duration "$dur" --out "$run" --domain "$domain" --bin "$bin" \
+  "$launch" --csv-topics --scenario "$sc" --mode realtime --duration "$dur" --out "$run" --domain "$domain" --bin "$bin" \
     --progress 10 "${@:3}" > "$work/launch.out" 2>&1 &
   launcher=$!
 }

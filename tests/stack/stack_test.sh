@@ -34,9 +34,9 @@ finish() {
 lockstep_vs_offline() {  # scenario duration events [--active]: events = the scenario's timeline size
   local sc=$1 dur=$2 events=$3 extra=("${@:4}")
   check "launch.sh runs $sc ${extra[*]} in lockstep and exits 0" \
-    "$launch" --scenario "$sc" --mode lockstep --duration "$dur" --out "$work/stack" --domain "$domain" --bin "$bin" "${extra[@]}"
+    "$launch" --csv-topics --scenario "$sc" --mode lockstep --duration "$dur" --out "$work/stack" --domain "$domain" --bin "$bin" "${extra[@]}"
   check "no process is left behind" no_process_left "$work/stack"
-  for f in metrics.json timeseries.csv config.yaml logs/controller.log logs/plant.log logs/faults.log logs/monitor.log \
+  for f in run.mcap metrics.json timeseries.csv config.yaml logs/controller.log logs/plant.log logs/faults.log logs/monitor.log \
            topics/vehicle_state.csv topics/fault_command.csv topics/thruster_status.csv; do
     check "run folder has $f" test -s "$work/stack/$f"
   done
@@ -53,6 +53,15 @@ lockstep_vs_offline() {  # scenario duration events [--active]: events = the sce
   done
   check "the recorder saw and the plant applied the whole $events-event timeline" \
     /usr/bin/python3 "$repo/tests/stack/check_timeline.py" "$work/stack" "$events"
+  # The recording holds the whole run: its CSV export is the streamed topics/ byte for byte, and
+  # the timeseries and metrics computed from it alone are the run's.
+  check "auv-tap info finds run.mcap complete" "$bin/auv-tap" info "$work/stack/run.mcap"
+  check "auv-tap export --csv of run.mcap" "$bin/auv-tap" export "$work/stack/run.mcap" --csv "$work/export"
+  check "the recording's CSV export equals the streamed topics/ byte for byte" diff -r "$work/export" "$work/stack/topics"
+  check "auv-tap export --run-folder of run.mcap" "$bin/auv-tap" export "$work/stack/run.mcap" --run-folder "$work/from_mcap"
+  for f in timeseries.csv metrics.json config.yaml; do
+    check "$f computed from run.mcap alone equals the run's byte for byte" cmp "$work/stack/$f" "$work/from_mcap/$f"
+  done
 }
 
 case "$case_name" in
@@ -67,7 +76,7 @@ case "$case_name" in
     ap=$!
     check "the ad hoc event is on the topic before the stack starts" wait "$tp"
     check "launch.sh runs fault1 in lockstep beside the ad hoc injector" \
-      "$launch" --scenario fault1 --mode lockstep --out "$work/stack" --domain "$domain" --bin "$bin"
+      "$launch" --csv-topics --scenario fault1 --mode lockstep --out "$work/stack" --domain "$domain" --bin "$bin"
     kill "$ap" 2>/dev/null; wait "$ap"
     check "offline auv-sim runs the stack's resolved config.yaml" \
       "$bin/auv-sim" run --scenario "$work/stack/config.yaml" --out "$work/offline" --quiet
@@ -110,7 +119,7 @@ case "$case_name" in
     # 30 s of wall-clock control at 100 Hz. This VM stalls up to ~65 ms now and then, so the test
     # asks for what the issue asks — the run settles into the band (10 s held) — with margin.
     check "launch.sh runs healthy in realtime for 30 s" \
-      "$launch" --scenario healthy --mode realtime --duration 30 --out "$work/stack" --domain "$domain" --bin "$bin"
+      "$launch" --csv-topics --scenario healthy --mode realtime --duration 30 --out "$work/stack" --domain "$domain" --bin "$bin"
     check "no process is left behind" no_process_left "$work/stack"
     settle=$(json "$work/stack/metrics.json" settle_time_s)
     hold=$(json "$work/stack/metrics.json" hold_until_s)
@@ -129,7 +138,7 @@ case "$case_name" in
     ;;
   bad_config)
     printf 'scenario: bad\nduration_s: 20\ncontroller:\n  k1: [1, 1, 1, 3, 3, 3]\n  k2: [0.01, 0.01, 0.01, 0.5, 0.5, 5.0]\n' > "$work/bad.yaml"
-    "$launch" --scenario "$work/bad.yaml" --mode lockstep --out "$work/stack" --domain "$domain" --bin "$bin" 2> "$work/err.txt"
+    "$launch" --csv-topics --scenario "$work/bad.yaml" --mode lockstep --out "$work/stack" --domain "$domain" --bin "$bin" 2> "$work/err.txt"
     r=$?
     cat "$work/err.txt"
     check "an invalid config exits with status 2" test "$r" -eq 2
@@ -138,13 +147,13 @@ case "$case_name" in
     check "the error gives the reason" grep -q "k1² − 4·k2 must be >= 0" "$work/err.txt"
     check "no process was started" test ! -e "$work/stack/stack.pids"
     check "no process log was written" test ! -e "$work/stack/logs/plant.log"
-    "$launch" --scenario no-such-scenario --mode lockstep --out "$work/stack2" --domain "$domain" --bin "$bin" 2> "$work/err2.txt"
+    "$launch" --csv-topics --scenario no-such-scenario --mode lockstep --out "$work/stack2" --domain "$domain" --bin "$bin" 2> "$work/err2.txt"
     check "an unknown scenario exits with status 2" test "$?" -eq 2
     check "the error names the scenario" grep -q "no such scenario 'no-such-scenario'" "$work/err2.txt"
     ;;
   stop)
     # A realtime stack started in the background, seen by `status`, stopped by `stop`.
-    "$launch" --scenario healthy --mode realtime --duration 600 --out "$work/stack" --domain "$domain" --bin "$bin" \
+    "$launch" --csv-topics --scenario healthy --mode realtime --duration 600 --out "$work/stack" --domain "$domain" --bin "$bin" \
       > "$work/launch.out" 2>&1 &
     lp=$!
     # Wait (bounded) until the controller's commands are on the topic: the loop runs.
@@ -160,7 +169,7 @@ case "$case_name" in
     ;;
   rejects_nonfinite)
     # A realtime stack under attack by a peer publishing NaN/Inf commands and states.
-    "$launch" --scenario healthy --mode realtime --duration 8 --out "$work/stack" --domain "$domain" --bin "$bin" \
+    "$launch" --csv-topics --scenario healthy --mode realtime --duration 8 --out "$work/stack" --domain "$domain" --bin "$bin" \
       > "$work/launch.out" 2>&1 &
     lp=$!
     # Wait (bounded) until the controller's commands are on the topic: the loop runs.
@@ -215,7 +224,7 @@ case "$case_name" in
     for i in 1 2 3 4; do
       run="$work/run$i"; mkdir -p "$run/logs"
       "$bin/stalled_reader" "$domain" > "$run/logs/stalled.log" 2>&1 & sp=$!
-      "$bin/auv-monitor" "${common[@]}" --out "$run" > "$run/logs/monitor.log" 2>&1 & mp=$!
+      "$bin/auv-monitor" "${common[@]}" --csv-topics --out "$run" > "$run/logs/monitor.log" 2>&1 & mp=$!
       "$bin/auv-faults" "${common[@]}" > "$run/logs/faults.log" 2>&1 & fp=$!
       "$bin/auv-controller" "${common[@]}" --mode lockstep > "$run/logs/controller.log" 2>&1 & cp=$!
       "$bin/auv-plant" "${common[@]}" --mode lockstep --expect-readers 2 --expect-faults > "$run/logs/plant.log" 2>&1 & pp=$!

@@ -51,4 +51,12 @@ class Entity {
   std::shared_ptr<const void> keepalive_;  // released after dds_delete: no callback can outlive it
 };
 
+/// The USER_DATA of an observer's readers and writers (Qos::observer()).
+inline constexpr const char* kObserverUserData = "auv:observer";
+
+/// The readers matched by writer (or writers matched by reader) that are not observers: a process
+/// waiting for its peers counts only these, so a viewer that is already up (auv-live, auv-tap) never
+/// stands in for a missing monitor, controller or fault service. Throws std::runtime_error.
+std::uint32_t matched_peers(const Entity& endpoint, bool endpoint_is_writer);
+
 }  // namespace auv::dds

@@ -45,6 +45,9 @@ class Qos {
   /// RESOURCE_LIMITS (DDS_LENGTH_UNLIMITED = -1 for no limit).
   Qos& resource_limits(std::int32_t max_samples, std::int32_t max_instances, std::int32_t max_samples_per_instance);
 
+  /// USER_DATA: marks the entity as an observer (auv-tap, auv-live): see matched_peers().
+  Qos& observer();
+
   /// The policy set for dds_create_* (nullptr after a move = defaults).
   const dds_qos_t* get() const noexcept { return qos_; }
 
