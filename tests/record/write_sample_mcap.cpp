@@ -1,1 +1,108 @@
-int main(){}
+// Writes the sample MCAP file of record_mcap_peer and, as JSON, what it wrote (the peer's
+// expectations): four channels (one without a schema) on three JSON schemas, JSON payloads,
+// several chunks, an attachment and a metadata record.
+//   write_sample_mcap OUT.mcap EXPECTED.json
+//   write_sample_mcap --bench N OUT.mcap    write N ~600-byte JSON messages, print size and speed
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "auv/record/mcap.hpp"
+
+namespace rec = auv::record;
+
+namespace {
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+struct Topic {
+  const char* name;
+  int schema;  ///< index into kSchemas + 1, 0: none
+};
+constexpr const char* kSchemas[] = {"auv_msgs::VehicleState", "auv_msgs::ThrusterCommand", "auv_msgs::HealthStatus"};
+constexpr Topic kTopics[] = {{"auv_VehicleState", 1}, {"auv_ThrusterCommand", 2}, {"auv_HealthStatus", 3}, {"auv_log", 0}};
+
+std::string payload(std::size_t channel, std::size_t i, std::size_t pad) {
+  std::string s = "{\"topic\":\"" + std::string(kTopics[channel].name) + "\",\"i\":" + std::to_string(i) +
+                  ",\"x\":" + std::to_string(0.001 * static_cast<double>(i)) + ",\"note\":\"";
+  for (std::size_t k = 0; k < pad; ++k) s += static_cast<char>('a' + (i * 7 + k * 13) % 26);
+  return s + "\"}";
+}
+
+int bench(std::size_t n, const std::string& path) {
+  rec::McapWriter w;
+  w.open(path, {});
+  const std::uint16_t s = w.add_schema("auv_msgs::VehicleState", "jsonschema", "{\"type\":\"object\"}");
+  const std::uint16_t ch = w.add_channel(s, "auv_VehicleState", "json");
+  std::vector<std::string> payloads;
+  for (std::size_t i = 0; i < 64; ++i) payloads.push_back(payload(0, i, 520));
+  const auto start = std::chrono::steady_clock::now();
+  std::uint64_t raw = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string& p = payloads[i % payloads.size()];
+    raw += p.size();
+    w.write(ch, static_cast<std::uint32_t>(i), 10'000'000ull * i, 10'000'000ull * i, p);
+  }
+  w.close();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("%zu messages, %.0f payload bytes each, %llu payload bytes, file %llu bytes (%.1f%%), %.3f s: "
+              "%.1f MB/s of payload, %.0f messages/s\n",
+              n, static_cast<double>(raw) / static_cast<double>(n), static_cast<unsigned long long>(raw),
+              static_cast<unsigned long long>(w.bytes_written()), 100.0 * static_cast<double>(w.bytes_written()) / static_cast<double>(raw),
+              seconds, static_cast<double>(raw) / seconds / 1e6, static_cast<double>(n) / seconds);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "--bench") return bench(std::strtoul(argv[2], nullptr, 10), argv[3]);
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: write_sample_mcap OUT.mcap EXPECTED.json | --bench N OUT.mcap\n");
+    return 2;
+  }
+  rec::McapWriterOptions options;
+  options.profile = "";
+  options.chunk_size = 32 * 1024;
+  rec::McapWriter w;
+  w.open(argv[1], options);
+  for (const char* name : kSchemas) w.add_schema(name, "jsonschema", "{\"type\":\"object\",\"title\":\"" + std::string(name) + "\"}");
+  for (const Topic& t : kTopics) w.add_channel(static_cast<std::uint16_t>(t.schema), t.name, "json");
+  w.add_metadata({"run", {{"scenario", "healthy"}, {"seed", "7"}}});
+  constexpr std::size_t kMessages = 2000;
+  std::map<std::size_t, std::size_t> counts;
+  std::map<std::size_t, std::string> first;
+  for (std::size_t i = 0; i < kMessages; ++i) {
+    const std::size_t ch = i % 7 < 3 ? 0 : i % 7 < 5 ? 1 : i % 7 < 6 ? 2 : 3;  // uneven rates
+    const std::string p = payload(ch, i, 100 + i % 50);
+    if (counts[ch]++ == 0) first[ch] = p;
+    w.write(static_cast<std::uint16_t>(ch), static_cast<std::uint32_t>(counts[ch]), 1'000'000ull * i, 1'700'000'000'000'000'000ull + i, p);
+    if (i == kMessages / 2) w.add_attachment({1'000'000ull * i, 0, "config.yaml", "application/yaml", "vehicle: auv\n"});
+  }
+  w.close();
+  std::ofstream out(argv[2]);
+  out << "{\"profile\":\"\",\"library\":\"auv-record\",\"messages\":" << kMessages << ",\"min_chunks\":3,\"schemas\":[";
+  for (std::size_t i = 0; i < 3; ++i) out << (i ? "," : "") << "{\"id\":" << i + 1 << ",\"name\":" << json_string(kSchemas[i]) << ",\"encoding\":\"jsonschema\"}";
+  out << "],\"channels\":[";
+  for (std::size_t i = 0; i < 4; ++i)
+    out << (i ? "," : "") << "{\"id\":" << i << ",\"topic\":" << json_string(kTopics[i].name) << ",\"schemaId\":" << kTopics[i].schema
+        << ",\"messageEncoding\":\"json\"}";
+  out << "],\"messageCounts\":{";
+  for (const auto& [ch, n] : counts) out << (ch ? "," : "") << "\"" << ch << "\":" << n;
+  out << "},\"firstPayloads\":{";
+  for (const auto& [ch, p] : first) out << (ch ? "," : "") << "\"" << ch << "\":" << json_string(p);
+  out << "},\"attachments\":[{\"name\":\"config.yaml\",\"mediaType\":\"application/yaml\",\"size\":13}],"
+      << "\"metadata\":[{\"name\":\"run\",\"values\":{\"scenario\":\"healthy\",\"seed\":\"7\"}}]}\n";
+  return out ? 0 : 1;
+}
