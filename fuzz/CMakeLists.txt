@@ -15,6 +15,10 @@ foreach(t mavlink board)
   target_link_libraries(fuzz_${t} PRIVATE auv_bridge_core auv_warnings)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
 endforeach()
+# The MCAP reader of the recordings (record/).
+add_executable(fuzz_mcap fuzz_mcap.cpp)
+target_link_libraries(fuzz_mcap PRIVATE auv_record auv_warnings)
+target_link_options(fuzz_mcap PRIVATE -fsanitize=fuzzer)
 # The harness's own test (a planted bug): tests/fuzz runs it and expects a failure.
 add_executable(fuzz_canary fuzz_canary.cpp)
 target_link_libraries(fuzz_canary PRIVATE auv_warnings)

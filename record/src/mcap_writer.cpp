@@ -175,11 +175,15 @@ struct McapWriter::Impl {
   void put_summary_and_footer() {
     out.clear();
     const std::uint64_t summary_start = offset;
-    std::vector<std::pair<std::uint8_t, std::pair<std::uint64_t, std::uint64_t>>> groups;  // opcode, start, length
+    struct Group {
+      std::uint8_t op;
+      std::uint64_t start, length;
+    };
+    std::vector<Group> groups;  // "Summary Offset": one per group of records of one opcode
     auto group = [&](std::uint8_t op, auto&& fill) {
       const std::size_t before = out.size();
       fill();
-      if (out.size() > before) groups.push_back({op, {summary_start + before, out.size() - before}});
+      if (out.size() > before) groups.push_back({op, summary_start + before, out.size() - before});
     };
     group(f::kSchema, [&] {
       for (const McapSchema& s : schemas) put_schema(out, s);
@@ -248,11 +252,11 @@ struct McapWriter::Impl {
       }
     });
     const std::uint64_t summary_offset_start = summary_start + out.size();
-    for (const auto& [op, where] : groups) {
+    for (const Group& g : groups) {
       f::put_record(out, f::kSummaryOffset, [&](std::string& o) {
-        f::put_u8(o, op);
-        f::put_u64(o, where.first);
-        f::put_u64(o, where.second);
+        f::put_u8(o, g.op);
+        f::put_u64(o, g.start);
+        f::put_u64(o, g.length);
       });
     }
     // "Footer": summary_crc covers the summary section, the summary offsets and the footer up to

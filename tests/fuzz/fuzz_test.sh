@@ -27,7 +27,7 @@ fi
 case "$mode" in
   build)
     start=$(date +%s)
-    FUZZ_TARGETS="fuzz_config fuzz_messages fuzz_replay_csv fuzz_mavlink fuzz_board fuzz_canary" "${run[@]}" --build
+    FUZZ_TARGETS="fuzz_config fuzz_messages fuzz_replay_csv fuzz_mavlink fuzz_board fuzz_mcap fuzz_canary" "${run[@]}" --build
     echo "fuzz build: $build in $(($(date +%s) - start)) s"
     ;;
   run)

@@ -3,10 +3,13 @@
 // several chunks, an attachment and a metadata record.
 //   write_sample_mcap OUT.mcap EXPECTED.json
 //   write_sample_mcap --bench N OUT.mcap    write N ~600-byte JSON messages, print size and speed
+//   write_sample_mcap --seeds DIR           write the fuzz seeds (fuzz/corpus/fuzz_mcap: a control
+//                                           byte, 0x80 = repair checksums, then a small file)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 #include <vector>
@@ -64,12 +67,68 @@ int bench(std::size_t n, const std::string& path) {
   return 0;
 }
 
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// A small file: two channels, six messages in chunks of about two, metadata and an attachment;
+/// flushed but left open when closed is false (what a killed writer leaves).
+std::string small_file(const std::string& path, bool compress, bool closed) {
+  rec::McapWriterOptions options;
+  options.compress = compress;
+  options.chunk_size = 150;
+  rec::McapWriter w;
+  w.open(path, options);
+  const std::uint16_t s = w.add_schema("S", "jsonschema", "{}");
+  w.add_channel(s, "a", "json", {{"k", "v"}});
+  w.add_channel(0, "b", "json");
+  w.add_metadata({"run", {{"seed", "7"}}});
+  for (std::uint16_t i = 0; i < 6; ++i) {
+    w.write(static_cast<std::uint16_t>(i % 2), i, 10u * i, 10u * i, "{\"i\":" + std::to_string(i) + ",\"pad\":\"xxxxxxxxxxxxxxxxxxxxxxxxxxxxxx\"}");
+    if (i == 3) w.add_attachment({30, 0, "c.yaml", "application/yaml", "a: 1\n"});
+  }
+  w.flush();
+  std::string bytes = file_bytes(path);
+  if (closed) {
+    w.close();
+    bytes = file_bytes(path);
+  }
+  return bytes;
+}
+
+int seeds(const std::string& dir) {
+  const std::string tmp = dir + "/.tmp.mcap";
+  const std::string plain = small_file(tmp, false, true);
+  const std::string zstd = small_file(tmp, true, true);
+  rec::McapWriter empty;
+  empty.open(tmp, {});
+  empty.close();
+  const std::map<std::string, std::string> files{
+      {"uncompressed", std::string(1, '\0') + plain},
+      {"uncompressed_repair", std::string(1, '\x80') + plain},
+      {"zstd", std::string(1, '\0') + zstd},
+      {"empty", std::string(1, '\0') + file_bytes(tmp)},
+      {"killed_writer", std::string(1, '\x80') + small_file(tmp, false, false)},
+      {"truncated", std::string(1, '\x80') + plain.substr(0, plain.size() / 2)},
+      {"not_mcap", std::string("\0not an mcap file", 17)},
+  };
+  std::remove(tmp.c_str());
+  for (const auto& [name, bytes] : files) {
+    std::ofstream out(dir + "/" + name, std::ios::binary | std::ios::trunc);
+    out << bytes;
+    if (!out) return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--seeds") return seeds(argv[2]);
   if (argc == 4 && std::string(argv[1]) == "--bench") return bench(std::strtoul(argv[2], nullptr, 10), argv[3]);
   if (argc != 3) {
-    std::fprintf(stderr, "usage: write_sample_mcap OUT.mcap EXPECTED.json | --bench N OUT.mcap\n");
+    std::fprintf(stderr, "usage: write_sample_mcap OUT.mcap EXPECTED.json | --bench N OUT.mcap | --seeds DIR\n");
     return 2;
   }
   rec::McapWriterOptions options;
