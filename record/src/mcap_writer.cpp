@@ -143,6 +143,7 @@ struct McapWriter::Impl {
     index.length = out.size();
     // "Message Index": one per channel of the chunk, right after it; offsets into the uncompressed records.
     std::sort(chunk_channels.begin(), chunk_channels.end());
+    index.message_index_offsets.reserve(chunk_channels.size());
     for (const std::uint16_t id : chunk_channels) {
       index.message_index_offsets.emplace_back(id, offset + out.size());
       f::put_record(out, f::kMessageIndex, [&](std::string& o) {

@@ -11,3 +11,9 @@ add_test(NAME record_mcap_peer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peer/run_peer.sh $<TARGET_FILE:write_sample_mcap>
                  ${CMAKE_CURRENT_BINARY_DIR}/peer_work)
 set_tests_properties(record_mcap_peer PROPERTIES LABELS recording TIMEOUT 400 SKIP_RETURN_CODE 77)
+
+# The writer's allocations, counted (tests/support/allocation_counter.hpp replaces operator new: its own binary).
+add_executable(record_alloc_tests test_main.cpp test_mcap_alloc.cpp)
+target_link_libraries(record_alloc_tests PRIVATE auv_record auv_warnings Catch2::Catch2)
+target_compile_definitions(record_alloc_tests PRIVATE AUV_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+catch_discover_tests(record_alloc_tests PROPERTIES LABELS recording)

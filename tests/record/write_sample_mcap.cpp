@@ -6,6 +6,7 @@
 //   write_sample_mcap --seeds DIR           write the fuzz seeds (fuzz/corpus/fuzz_mcap: a control
 //                                           byte, 0x80 = repair checksums, then a small file)
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -48,8 +49,18 @@ int bench(std::size_t n, const std::string& path) {
   w.open(path, {});
   const std::uint16_t s = w.add_schema("auv_msgs::VehicleState", "jsonschema", "{\"type\":\"object\"}");
   const std::uint16_t ch = w.add_channel(s, "auv_VehicleState", "json");
+  // Every payload different (a state vector of a moving vehicle), made before the clock starts.
   std::vector<std::string> payloads;
-  for (std::size_t i = 0; i < 64; ++i) payloads.push_back(payload(0, i, 520));
+  payloads.reserve(n);
+  char buf[64];
+  for (std::size_t i = 0; i < n; ++i) {
+    std::string p = "{\"t\":" + std::to_string(i) + ",\"state\":[";
+    for (int k = 0; k < 54; ++k) {
+      std::snprintf(buf, sizeof buf, "%s%.6f", k ? "," : "", std::sin(0.001 * static_cast<double>(i) * (k + 1)) * (k + 1));
+      p += buf;
+    }
+    payloads.push_back(p + "],\"mode\":\"auto\",\"health\":\"ok\"}");
+  }
   const auto start = std::chrono::steady_clock::now();
   std::uint64_t raw = 0;
   for (std::size_t i = 0; i < n; ++i) {
