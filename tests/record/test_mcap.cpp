@@ -1,6 +1,7 @@
 // The MCAP writer and reader (record/): round trips, the byte layout of the spec, damaged files.
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <sstream>
 #include <stdexcept>
 
 #include "auv/record/mcap.hpp"
@@ -369,4 +370,60 @@ TEST_CASE("mcap writer errors name the file", "[record]") {
   w.close();
   CHECK_FALSE(w.is_open());
   CHECK(rec::read_mcap(path).report.complete);
+}
+
+TEST_CASE("mcap uncompressed chunk with a flipped payload byte: CRC mismatch, its messages counted and skipped", "[record]") {
+  rec::McapWriterOptions options;
+  options.compress = false;
+  options.chunk_size = 1024;
+  const std::string path = tmp_path("crc.mcap");
+  const Written w = write_sample(path, 90, options);
+  std::string b = read_bytes(path);
+  std::vector<rec::test::RecordAt> chunks, indexes;
+  const auto all = records_of(b);
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (all[i].op == 0x06) chunks.push_back(all[i]);
+  REQUIRE(chunks.size() >= 3);
+  const rec::test::RecordAt bad = chunks[1];
+  // Its messages: what its message indexes (the records after it) list, 16 bytes an entry.
+  std::uint64_t in_chunk = 0;
+  for (std::size_t at = bad.at + 9 + bad.length; static_cast<unsigned char>(b[at]) == 0x07; at += 9 + le(b, at + 1, 8))
+    in_chunk += le(b, at + 11, 4) / 16;
+  REQUIRE(in_chunk > 0);
+  const std::size_t records_at = bad.at + 9 + 8 + 8 + 8 + 4 + 4 + 8;
+  b[records_at + 9 + 2 + 4 + 16] ^= 0x01;  // the first message's first data byte
+  const std::uint32_t stored = static_cast<std::uint32_t>(le(b, bad.at + 9 + 24, 4));
+  const std::uint32_t computed = rec::crc32(std::string_view(b).substr(records_at, le(b, bad.at + 9 + 16, 8)));
+  const rec::McapFile f = rec::read_mcap_bytes(b);
+  std::ostringstream expected;
+  expected << "byte " << bad.at << ": chunk CRC mismatch (stored 0x" << std::hex << stored << ", computed 0x" << computed
+           << "): " << std::dec << in_chunk << " messages skipped";
+  CHECK(any_problem_contains(f, expected.str()));
+  CHECK(f.messages.size() == w.messages.size() - in_chunk);
+  CHECK(f.report.bad_chunks == 1);
+  CHECK(f.report.describe(f.messages.size()).rfind("damaged: recovered " + std::to_string(f.messages.size()) + " messages from " +
+                                                       std::to_string(chunks.size() - 1) + " chunks",
+                                                   0) == 0);
+}
+
+TEST_CASE("mcap summary damaged: the footer's summary CRC catches it, the data is all read", "[record]") {
+  const std::string path = tmp_path("summary.mcap");
+  const Written w = write_sample(path, 50, {});
+  std::string b = read_bytes(path);
+  const std::size_t footer = b.size() - 8 - 29;
+  const std::uint64_t summary_start = le(b, footer + 9, 8);
+  b[summary_start + 9 + 2 + 4] ^= 0x01;  // the first summary Schema's name
+  const rec::McapFile f = rec::read_mcap_bytes(b);
+  CHECK(f.messages.size() == 50);
+  CHECK_FALSE(f.report.complete);
+  CHECK(any_problem_contains(f, "byte " + std::to_string(footer) + ": summary CRC mismatch"));
+  CHECK(any_problem_contains(f, "schema 1 redefined differently"));
+  // A damaged data section is caught by the Data End CRC even when every record still parses.
+  std::string d = read_bytes(path);
+  const std::size_t data_end = summary_start - 13;
+  REQUIRE(d[data_end] == 0x0F);
+  d[30] ^= 0x01;  // inside the header's library string
+  const rec::McapFile g = rec::read_mcap_bytes(d);
+  CHECK(g.report.problems.size() == 1);
+  CHECK(any_problem_contains(g, "byte " + std::to_string(data_end) + ": data section CRC mismatch"));
 }

@@ -2,7 +2,8 @@
 # Our MCAP files read by the @mcap packages' indexed reader (ctest: record_mcap_peer, label recording).
 #   run_peer.sh WRITE_SAMPLE_EXE WORK_DIR
 # write_sample_mcap writes a file and what it wrote (expected.json); read_mcap.mjs reads the file
-# indexed (peer.json); check_peer.py compares the two.
+# indexed (peer.json); check_peer.py compares the two. Then the peer must refuse, loudly, the same file
+# cut before its footer (what a killed writer leaves): it proves read_mcap.mjs reads through the index.
 # Exit 0: passed; 1: a check failed; 77: skipped (node or npm missing).
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -15,3 +16,9 @@ set -e
 "$writer" "$work/sample.mcap" "$work/expected.json"
 MCAP_PEER_DIR="$work" node "$here/read_mcap.mjs" "$work/sample.mcap" >"$work/peer.json"
 python3 "$here/check_peer.py" "$work/expected.json" "$work/peer.json"
+head -c "$(($(stat -c %s "$work/sample.mcap") - 200))" "$work/sample.mcap" >"$work/cut.mcap"
+if MCAP_PEER_DIR="$work" node "$here/read_mcap.mjs" "$work/cut.mcap" >"$work/cut.json" 2>"$work/cut.err"; then
+  echo "FAIL: the peer read a file without footer or summary as if it were indexed" >&2
+  exit 1
+fi
+echo "record_mcap_peer: a file cut before its footer is refused by the indexed reader: $(head -n 1 "$work/cut.err")"
