@@ -6,7 +6,7 @@ catch_discover_tests(record_tests PROPERTIES LABELS recording)
 
 # Our files read by an independent implementation: the @mcap TypeScript packages (tests/record/peer/).
 add_executable(write_sample_mcap write_sample_mcap.cpp)
-target_link_libraries(write_sample_mcap PRIVATE auv_record auv_warnings)
+target_link_libraries(write_sample_mcap PRIVATE auv_record auv_io auv_warnings)
 add_test(NAME record_mcap_peer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peer/run_peer.sh $<TARGET_FILE:write_sample_mcap>
                  ${CMAKE_CURRENT_BINARY_DIR}/peer_work)

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "auv/io/cli.hpp"
 #include "auv/record/mcap.hpp"
 
 namespace rec = auv::record;
@@ -136,17 +137,27 @@ int seeds(const std::string& dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 3 && std::string(argv[1]) == "--seeds") return seeds(argv[2]);
-  if (argc == 4 && std::string(argv[1]) == "--bench") return bench(std::strtoul(argv[2], nullptr, 10), argv[3]);
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: write_sample_mcap OUT.mcap EXPECTED.json | --bench N OUT.mcap | --seeds DIR\n");
-    return 2;
-  }
+  CLI::App app{"Writes the MCAP sample of record_mcap_peer and what it wrote (JSON), the fuzz seeds, or a benchmark file."};
+  std::string out_path, expected_path, seeds_dir;
+  std::size_t bench_messages = 0;
+  app.add_option("out", out_path, "the MCAP file to write");
+  app.add_option("expected", expected_path, "where to write, as JSON, what the sample holds");
+  app.add_option("--bench", bench_messages, "write N distinct ~600-byte JSON messages to OUT and print size and speed")
+      ->check(auv::io::cli::positive());
+  app.add_option("--seeds", seeds_dir, "write the fuzz_mcap seeds into DIR");
+  if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
+  const auto usage = [](const char* what) {
+    std::fprintf(stderr, "write_sample_mcap: usage error: %s (see --help)\n", what);
+    return auv::io::cli::kExitUsage;
+  };
+  if (!seeds_dir.empty()) return out_path.empty() && bench_messages == 0 ? seeds(seeds_dir) : usage("--seeds takes no other argument");
+  if (bench_messages > 0) return !out_path.empty() && expected_path.empty() ? bench(bench_messages, out_path) : usage("--bench N needs OUT only");
+  if (out_path.empty() || expected_path.empty()) return usage("OUT.mcap and EXPECTED.json are needed");
   rec::McapWriterOptions options;
   options.profile = "";
   options.chunk_size = 32 * 1024;
   rec::McapWriter w;
-  w.open(argv[1], options);
+  w.open(out_path, options);
   for (const char* name : kSchemas) w.add_schema(name, "jsonschema", "{\"type\":\"object\",\"title\":\"" + std::string(name) + "\"}");
   for (const Topic& t : kTopics) w.add_channel(static_cast<std::uint16_t>(t.schema), t.name, "json");
   w.add_metadata({"run", {{"scenario", "healthy"}, {"seed", "7"}}});
@@ -161,7 +172,7 @@ int main(int argc, char** argv) {
     if (i == kMessages / 2) w.add_attachment({1'000'000ull * i, 0, "config.yaml", "application/yaml", "vehicle: auv\n"});
   }
   w.close();
-  std::ofstream out(argv[2]);
+  std::ofstream out(expected_path);
   out << "{\"profile\":\"\",\"library\":\"auv-record\",\"messages\":" << kMessages << ",\"min_chunks\":3,\"schemas\":[";
   for (std::size_t i = 0; i < 3; ++i) out << (i ? "," : "") << "{\"id\":" << i + 1 << ",\"name\":" << json_string(kSchemas[i]) << ",\"encoding\":\"jsonschema\"}";
   out << "],\"channels\":[";
