@@ -220,8 +220,10 @@ class Reader {
     if (why.empty()) why = chunk_records(plain);
     if (!why.empty()) {
       ++r.bad_chunks;
-      problem(at, why + ": " + (plain.empty() && uncompressed_size > 0 ? std::string("its") : std::to_string(count_messages(plain))) +
-                      " messages skipped");
+      // How many were lost: the chunk's message indexes say; without them, its records as far as they walk.
+      std::uint64_t lost = indexed_messages(at + f::kRecordPrefix + content.size());
+      if (lost == 0) lost = count_messages(plain);
+      problem(at, why + ": " + std::to_string(lost) + " messages skipped");
       return;
     }
     ++r.chunks;
@@ -299,6 +301,21 @@ class Reader {
       c.bytes64();
       if (!c.ok) break;
       if (op == f::kMessage) ++n;
+    }
+    return n;
+  }
+
+  /// The messages the Message Index records from byte at on list ("Message Index": 16 bytes an entry).
+  std::uint64_t indexed_messages(std::uint64_t at) const {
+    std::uint64_t n = 0;
+    while (at + f::kRecordPrefix <= bytes_.size() && static_cast<std::uint8_t>(bytes_[at]) == f::kMessageIndex) {
+      f::Cursor c{bytes_.substr(at + 1)};
+      const std::uint64_t length = c.u64();
+      if (length > c.left()) break;
+      f::Cursor index{c.take(length)};
+      index.u16();  // channel_id
+      n += index.u32() / 16;
+      at += f::kRecordPrefix + length;
     }
     return n;
   }

@@ -287,6 +287,7 @@ TEST_CASE("mcap with a byte flipped inside a compressed chunk: that chunk is rep
   while (first_missing < f.messages.size() && same(f.messages[first_missing], w.messages[first_missing])) ++first_missing;
   const std::size_t missing = w.messages.size() - f.messages.size();
   CHECK(first_missing > 0);
+  CHECK(any_problem_contains(f, ": " + std::to_string(missing) + " messages skipped"));  // counted, however it failed
   CHECK(std::equal(f.messages.begin() + first_missing, f.messages.end(), w.messages.begin() + first_missing + missing,
                    same));
   CHECK(any_problem_contains(f, "summary statistics say 300 messages, " + std::to_string(f.messages.size())));
