@@ -4,6 +4,7 @@
 // goes on after it; a record cut short ends the pass. Each defect is reported with its byte offset.
 #include <zstd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <memory>
@@ -229,7 +230,9 @@ class Reader {
     ++r.chunks;
   }
 
-  /// zstd → buffer_ (exactly size bytes); "" on success, else why not.
+  /// zstd → buffer_ (exactly size bytes); "" on success, else why not. The buffer grows with what
+  /// actually comes out (doubling, never past size), so a small chunk declaring a huge size costs
+  /// nothing: memory follows the data, not a length field.
   std::string decompress(std::string_view in, std::uint64_t size) {
     buffer_.clear();
     const unsigned long long declared = ZSTD_getFrameContentSize(in.data(), in.size());
@@ -238,16 +241,26 @@ class Reader {
       return "zstd frame holds " + std::to_string(declared) + " bytes, the chunk declares " + std::to_string(size);
     if (!dctx_) dctx_.reset(ZSTD_createDCtx());
     if (!dctx_) return "cannot create a zstd context";
-    buffer_.resize(static_cast<std::size_t>(size));
-    const std::size_t n = ZSTD_decompressDCtx(dctx_.get(), buffer_.data(), buffer_.size(), in.data(), in.size());
-    if (ZSTD_isError(n)) {
-      buffer_.clear();
-      return std::string("zstd decompression failed (") + ZSTD_getErrorName(n) + ")";
+    ZSTD_DCtx_reset(dctx_.get(), ZSTD_reset_session_only);
+    ZSTD_inBuffer input{in.data(), in.size(), 0};
+    std::size_t produced = 0;
+    buffer_.resize(static_cast<std::size_t>(std::min<std::uint64_t>(size, std::max<std::uint64_t>(1u << 20, 16 * in.size()))));
+    for (;;) {
+      ZSTD_outBuffer output{buffer_.data(), buffer_.size(), produced};
+      const std::size_t r = ZSTD_decompressStream(dctx_.get(), &output, &input);
+      produced = output.pos;
+      if (ZSTD_isError(r)) return std::string("zstd decompression failed (") + ZSTD_getErrorName(r) + ")";
+      if (r == 0 && input.pos == input.size) break;  // every frame whole
+      if (output.pos < output.size) {
+        if (input.pos == input.size) return "zstd data cut short";
+        continue;
+      }
+      if (buffer_.size() == size) return "decompresses to more than the " + std::to_string(size) + " bytes the chunk declares";
+      buffer_.resize(static_cast<std::size_t>(std::min<std::uint64_t>(size, 2 * buffer_.size())));
     }
-    if (n != size) {
-      buffer_.clear();
-      return "decompressed to " + std::to_string(n) + " bytes, the chunk declares " + std::to_string(size);
-    }
+    buffer_.resize(produced);
+    if (produced != size)
+      return "decompressed to " + std::to_string(produced) + " bytes, the chunk declares " + std::to_string(size);
     return {};
   }
 

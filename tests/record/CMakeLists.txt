@@ -18,8 +18,9 @@ target_link_libraries(record_alloc_tests PRIVATE auv_record auv_warnings Catch2:
 target_compile_definitions(record_alloc_tests PRIVATE AUV_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 catch_discover_tests(record_alloc_tests PROPERTIES LABELS recording)
 
-# The committed fuzz seeds (fuzz/corpus/fuzz_mcap) are what write_sample_mcap --seeds writes today.
+# The committed fuzz seeds (fuzz/corpus/fuzz_mcap, besides the regress_* inputs the fuzzer found)
+# are what write_sample_mcap --seeds writes today.
 add_test(NAME record_fuzz_seeds
-         COMMAND sh -c "d=$(mktemp -d) && \"$1\" --seeds \"$d\" && diff -r \"$d\" \"$2\"; s=$?; rm -rf \"$d\"; exit $s"
+         COMMAND sh -c "d=$(mktemp -d) && \"$1\" --seeds \"$d\" && for f in \"$d\"/*; do cmp \"$f\" \"$2/\${f##*/}\" || s=1; done; rm -rf \"$d\"; exit \${s:-0}"
                  record_fuzz_seeds $<TARGET_FILE:write_sample_mcap> ${PROJECT_SOURCE_DIR}/fuzz/corpus/fuzz_mcap)
 set_tests_properties(record_fuzz_seeds PROPERTIES LABELS recording)

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <sstream>
+#include <sys/resource.h>
 #include <stdexcept>
 
 #include "auv/record/mcap.hpp"
@@ -427,4 +428,23 @@ TEST_CASE("mcap summary damaged: the footer's summary CRC catches it, the data i
   const rec::McapFile g = rec::read_mcap_bytes(d);
   CHECK(g.report.problems.size() == 1);
   CHECK(any_problem_contains(g, "byte " + std::to_string(data_end) + ": data section CRC mismatch"));
+}
+
+TEST_CASE("mcap zstd chunk declaring a huge size: memory follows the data, not the length field", "[record]") {
+  // A zstd frame of unknown content size (descriptor 0, window 1 KiB) holding one RLE block: 1000 × 'x'.
+  const std::string frame("\x28\xB5\x2F\xFD\x00\x00\x43\x1F\x00x", 10);
+  const std::uint64_t declared = 900ull << 20;  // under the 1 GiB limit
+  std::string chunk(16, '\0');
+  for (int i = 0; i < 8; ++i) chunk += static_cast<char>((declared >> (8 * i)) & 0xFF);
+  chunk += std::string(4, '\0') + std::string("\x04\0\0\0zstd", 8);
+  chunk += static_cast<char>(frame.size()) + std::string(7, '\0') + frame;
+  std::string b = std::string("\x89MCAP0\r\n", 8) + std::string("\x01\x08\0\0\0\0\0\0\0", 9) + std::string(8, '\0');
+  b += '\x06' + std::string(1, static_cast<char>(chunk.size())) + std::string(7, '\0') + chunk;
+  rusage before{};
+  getrusage(RUSAGE_SELF, &before);
+  const rec::McapFile f = rec::read_mcap_bytes(b);
+  rusage after{};
+  getrusage(RUSAGE_SELF, &after);
+  CHECK(any_problem_contains(f, "byte 25: decompressed to 1000 bytes, the chunk declares 943718400: 0 messages skipped"));
+  CHECK(after.ru_maxrss - before.ru_maxrss < 64 * 1024);  // KiB: far from the 900 MiB declared
 }
