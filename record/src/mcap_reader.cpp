@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -156,8 +157,12 @@ class Reader {
       }
       case f::kMessage: {
         McapMessage m;
-        if (parse_message(content, m)) file_.messages.push_back(std::move(m));
-        else malformed(at, op);
+        if (parse_message(content, m)) {
+          file_.messages.push_back(std::move(m));
+          check_channels(at, file_.messages.size() - 1);
+        } else {
+          malformed(at, op);
+        }
         break;
       }
       case f::kChunk: chunk(at, content); break;
@@ -218,7 +223,7 @@ class Reader {
       const std::uint32_t computed = crc32(plain);
       if (computed != stored_crc) why = "chunk CRC mismatch (stored " + hex32(stored_crc) + ", computed " + hex32(computed) + ")";
     }
-    if (why.empty()) why = chunk_records(plain);
+    if (why.empty()) why = chunk_records(at, plain);
     if (!why.empty()) {
       ++r.bad_chunks;
       // How many were lost: the chunk's message indexes say; without them, its records as far as they walk.
@@ -266,7 +271,7 @@ class Reader {
 
   /// The records of a chunk ("Chunk": Schema, Channel and Message records). All or nothing: they are
   /// committed only when every record is whole. "" on success, else why not.
-  std::string chunk_records(std::string_view plain) {
+  std::string chunk_records(std::uint64_t chunk_at, std::string_view plain) {
     std::vector<McapSchema> schemas;
     std::vector<McapChannel> channels;
     const std::size_t first_message = file_.messages.size();
@@ -300,9 +305,19 @@ class Reader {
       file_.messages.resize(first_message);
       return why;
     }
-    for (const McapSchema& s : schemas) file_.schemas.emplace(s.id, s);
-    for (const McapChannel& ch : channels) file_.channels.emplace(ch.id, ch);
+    for (const McapSchema& s : schemas) add_schema(chunk_at, s);
+    for (const McapChannel& ch : channels) add_channel(chunk_at, ch);
+    check_channels(chunk_at, first_message);
     return {};
+  }
+
+  /// "Channel": a record of it must come before any message on it. Reported once per channel.
+  void check_channels(std::uint64_t at, std::size_t first_message) {
+    for (std::size_t i = first_message; i < file_.messages.size(); ++i) {
+      const std::uint16_t id = file_.messages[i].channel_id;
+      if (file_.channels.count(id) == 0 && undeclared_.insert(id).second)
+        problem(at, "a message on channel " + std::to_string(id) + ", which no Channel record declared before it");
+    }
   }
 
   /// How many Message records a (possibly damaged) chunk holds, walking lengths while they fit.
@@ -435,6 +450,7 @@ class Reader {
   McapFile file_;
   std::string buffer_;  ///< the decompressed chunk
   std::unique_ptr<ZSTD_DCtx, FreeDctx> dctx_;
+  std::set<std::uint16_t> undeclared_;  ///< channels of messages without a Channel record, reported
   bool data_end_ = false, footer_ = false;
   std::uint64_t footer_at_ = 0, statistics_at_ = 0, chunk_count_ = 0;
 };

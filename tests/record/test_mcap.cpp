@@ -448,3 +448,28 @@ TEST_CASE("mcap zstd chunk declaring a huge size: memory follows the data, not t
   CHECK(any_problem_contains(f, "byte 25: decompressed to 1000 bytes, the chunk declares 943718400: 0 messages skipped"));
   CHECK(after.ru_maxrss - before.ru_maxrss < 64 * 1024);  // KiB: far from the 900 MiB declared
 }
+
+TEST_CASE("mcap message on a channel no Channel record declared: reported once, the messages kept", "[record]") {
+  const std::string path = tmp_path("undeclared.mcap");
+  rec::McapWriterOptions options;
+  options.compress = false;
+  {
+    rec::McapWriter w;
+    w.open(path, options);
+    w.add_channel(0, "t", "json");
+    for (std::uint32_t i = 0; i < 3; ++i) w.write(0, i, i, i, "{}");
+    w.close();
+  }
+  std::string b = read_bytes(path);
+  const auto all = records_of(b);
+  REQUIRE(all[1].op == 0x04);
+  const std::size_t chunk_at = all[2].at - (9 + all[1].length);
+  b.erase(all[1].at, 9 + all[1].length);  // the data section's Channel record: gone
+  const rec::McapFile f = rec::read_mcap_bytes(b);
+  CHECK(f.messages.size() == 3);
+  CHECK(std::count_if(f.report.problems.begin(), f.report.problems.end(), [](const std::string& p) {
+          return p.find("channel 0, which no Channel record declared") != std::string::npos;
+        }) == 1);
+  CHECK(any_problem_contains(f, "byte " + std::to_string(chunk_at) + ": a message on channel 0"));
+  CHECK_FALSE(f.report.complete);
+}
