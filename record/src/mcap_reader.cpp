@@ -4,9 +4,11 @@
 // goes on after it; a record cut short ends the pass. Each defect is reported with its byte offset.
 #include <zstd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -155,8 +157,12 @@ class Reader {
       }
       case f::kMessage: {
         McapMessage m;
-        if (parse_message(content, m)) file_.messages.push_back(std::move(m));
-        else malformed(at, op);
+        if (parse_message(content, m)) {
+          file_.messages.push_back(std::move(m));
+          check_channels(at, file_.messages.size() - 1);
+        } else {
+          malformed(at, op);
+        }
         break;
       }
       case f::kChunk: chunk(at, content); break;
@@ -217,17 +223,21 @@ class Reader {
       const std::uint32_t computed = crc32(plain);
       if (computed != stored_crc) why = "chunk CRC mismatch (stored " + hex32(stored_crc) + ", computed " + hex32(computed) + ")";
     }
-    if (why.empty()) why = chunk_records(plain);
+    if (why.empty()) why = chunk_records(at, plain);
     if (!why.empty()) {
       ++r.bad_chunks;
-      problem(at, why + ": " + (plain.empty() && uncompressed_size > 0 ? std::string("its") : std::to_string(count_messages(plain))) +
-                      " messages skipped");
+      // How many were lost: the chunk's message indexes say; without them, its records as far as they walk.
+      std::uint64_t lost = indexed_messages(at + f::kRecordPrefix + content.size());
+      if (lost == 0) lost = count_messages(plain);
+      problem(at, why + ": " + std::to_string(lost) + " messages skipped");
       return;
     }
     ++r.chunks;
   }
 
-  /// zstd → buffer_ (exactly size bytes); "" on success, else why not.
+  /// zstd → buffer_ (exactly size bytes); "" on success, else why not. The buffer grows with what
+  /// actually comes out (doubling, never past size), so a small chunk declaring a huge size costs
+  /// nothing: memory follows the data, not a length field.
   std::string decompress(std::string_view in, std::uint64_t size) {
     buffer_.clear();
     const unsigned long long declared = ZSTD_getFrameContentSize(in.data(), in.size());
@@ -236,22 +246,32 @@ class Reader {
       return "zstd frame holds " + std::to_string(declared) + " bytes, the chunk declares " + std::to_string(size);
     if (!dctx_) dctx_.reset(ZSTD_createDCtx());
     if (!dctx_) return "cannot create a zstd context";
-    buffer_.resize(static_cast<std::size_t>(size));
-    const std::size_t n = ZSTD_decompressDCtx(dctx_.get(), buffer_.data(), buffer_.size(), in.data(), in.size());
-    if (ZSTD_isError(n)) {
-      buffer_.clear();
-      return std::string("zstd decompression failed (") + ZSTD_getErrorName(n) + ")";
+    ZSTD_DCtx_reset(dctx_.get(), ZSTD_reset_session_only);
+    ZSTD_inBuffer input{in.data(), in.size(), 0};
+    std::size_t produced = 0;
+    buffer_.resize(static_cast<std::size_t>(std::min<std::uint64_t>(size, std::max<std::uint64_t>(1u << 20, 16 * in.size()))));
+    for (;;) {
+      ZSTD_outBuffer output{buffer_.data(), buffer_.size(), produced};
+      const std::size_t r = ZSTD_decompressStream(dctx_.get(), &output, &input);
+      produced = output.pos;
+      if (ZSTD_isError(r)) return std::string("zstd decompression failed (") + ZSTD_getErrorName(r) + ")";
+      if (r == 0 && input.pos == input.size) break;  // every frame whole
+      if (output.pos < output.size) {
+        if (input.pos == input.size) return "zstd data cut short";
+        continue;
+      }
+      if (buffer_.size() == size) return "decompresses to more than the " + std::to_string(size) + " bytes the chunk declares";
+      buffer_.resize(static_cast<std::size_t>(std::min<std::uint64_t>(size, 2 * buffer_.size())));
     }
-    if (n != size) {
-      buffer_.clear();
-      return "decompressed to " + std::to_string(n) + " bytes, the chunk declares " + std::to_string(size);
-    }
+    buffer_.resize(produced);
+    if (produced != size)
+      return "decompressed to " + std::to_string(produced) + " bytes, the chunk declares " + std::to_string(size);
     return {};
   }
 
   /// The records of a chunk ("Chunk": Schema, Channel and Message records). All or nothing: they are
   /// committed only when every record is whole. "" on success, else why not.
-  std::string chunk_records(std::string_view plain) {
+  std::string chunk_records(std::uint64_t chunk_at, std::string_view plain) {
     std::vector<McapSchema> schemas;
     std::vector<McapChannel> channels;
     const std::size_t first_message = file_.messages.size();
@@ -285,9 +305,19 @@ class Reader {
       file_.messages.resize(first_message);
       return why;
     }
-    for (const McapSchema& s : schemas) file_.schemas.emplace(s.id, s);
-    for (const McapChannel& ch : channels) file_.channels.emplace(ch.id, ch);
+    for (const McapSchema& s : schemas) add_schema(chunk_at, s);
+    for (const McapChannel& ch : channels) add_channel(chunk_at, ch);
+    check_channels(chunk_at, first_message);
     return {};
+  }
+
+  /// "Channel": a record of it must come before any message on it. Reported once per channel.
+  void check_channels(std::uint64_t at, std::size_t first_message) {
+    for (std::size_t i = first_message; i < file_.messages.size(); ++i) {
+      const std::uint16_t id = file_.messages[i].channel_id;
+      if (file_.channels.count(id) == 0 && undeclared_.insert(id).second)
+        problem(at, "a message on channel " + std::to_string(id) + ", which no Channel record declared before it");
+    }
   }
 
   /// How many Message records a (possibly damaged) chunk holds, walking lengths while they fit.
@@ -299,6 +329,21 @@ class Reader {
       c.bytes64();
       if (!c.ok) break;
       if (op == f::kMessage) ++n;
+    }
+    return n;
+  }
+
+  /// The messages the Message Index records from byte at on list ("Message Index": 16 bytes an entry).
+  std::uint64_t indexed_messages(std::uint64_t at) const {
+    std::uint64_t n = 0;
+    while (at + f::kRecordPrefix <= bytes_.size() && static_cast<std::uint8_t>(bytes_[at]) == f::kMessageIndex) {
+      f::Cursor c{bytes_.substr(at + 1)};
+      const std::uint64_t length = c.u64();
+      if (length > c.left()) break;
+      f::Cursor index{c.take(length)};
+      index.u16();  // channel_id
+      n += index.u32() / 16;
+      at += f::kRecordPrefix + length;
     }
     return n;
   }
@@ -405,6 +450,7 @@ class Reader {
   McapFile file_;
   std::string buffer_;  ///< the decompressed chunk
   std::unique_ptr<ZSTD_DCtx, FreeDctx> dctx_;
+  std::set<std::uint16_t> undeclared_;  ///< channels of messages without a Channel record, reported
   bool data_end_ = false, footer_ = false;
   std::uint64_t footer_at_ = 0, statistics_at_ = 0, chunk_count_ = 0;
 };
