@@ -8,6 +8,7 @@
 /// viewer never slows the recorder or the control loop.
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -86,6 +87,9 @@ class FoxgloveServer {
   void send_status(std::uint32_t client_id, int level, const std::string& message);
   /// Counters so far.
   ServerStats stats() const;
+  /// Key/values sent in serverInfo.metadata (e.g. "auv.faults"); sent to clients that connect
+  /// later, and serverInfo is sent again (same sessionId) to every connected client.
+  void set_metadata(const std::map<std::string, std::string>& metadata);
 
  private:
   struct Impl;

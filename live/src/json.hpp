@@ -1,0 +1,43 @@
+#pragma once
+/// A minimal strict JSON (RFC 8259) reader for the client's protocol messages, with a nesting
+/// depth and size limit, and the string escaper for what the server writes.
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace auv::live::json {
+
+/// A parsed value. Objects keep their members in order (duplicate keys: the first one wins in get()).
+struct Value {
+  enum class Type { kNull, kBool, kNumber, kString, kArray, kObject };
+  Type type = Type::kNull;
+  bool boolean = false;
+  double number = 0.0;
+  std::string string;
+  std::vector<Value> array;
+  std::vector<std::pair<std::string, Value>> object;
+
+  /// The member named key of an object, or null when this is not an object or has no such key.
+  const Value* get(std::string_view key) const;
+  /// An integer number in [0, 2^32) into *out; false otherwise.
+  bool as_u32(std::uint32_t* out) const;
+};
+
+/// Limits of parse().
+struct Limits {
+  std::size_t max_depth = 32;        ///< nested arrays/objects
+  std::size_t max_bytes = 1u << 20;  ///< text length
+};
+
+/// Parses one JSON text (whitespace around it allowed, nothing else). nullopt and *error (with
+/// the byte offset) on a syntax error or a limit.
+std::optional<Value> parse(std::string_view text, std::string* error, const Limits& limits = {});
+
+/// text as a quoted JSON string ("", \\, control characters escaped; UTF-8 passed through).
+std::string quote(std::string_view text);
+
+}  // namespace auv::live::json
