@@ -3,6 +3,7 @@
 // stop() with clients connected.
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -454,4 +455,40 @@ TEST_CASE("start() names the address and reason when it cannot bind", "[live][se
   options.address = "not-an-address";
   CHECK_FALSE(second.start(options, &error));
   CHECK(error.find("IPv4") != std::string::npos);
+}
+
+// The cost of publish() for the report (hidden: `live_tests "[bench]"`): 0, 1 and 4 subscribed
+// clients that read everything on their own threads; a 200-byte payload.
+TEST_CASE("publish() cost per call", "[.][bench]") {
+  for (const int n_clients : {0, 1, 4}) {
+    Fixture f;
+    std::vector<std::unique_ptr<RawClient>> clients;
+    for (int i = 0; i < n_clients; ++i) {
+      clients.push_back(std::make_unique<RawClient>());
+      open_session(*clients.back(), f.server.port());
+      clients.back()->send_text(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":1}]})");
+    }
+    REQUIRE(wait_for([&] { return n_clients == 0 || f.server.stats().clients_now == static_cast<std::uint64_t>(n_clients); }));
+    REQUIRE(wait_for([&] { return (n_clients > 0) == f.server.has_subscribers(1); }));
+    std::atomic<bool> reading{true};
+    std::vector<std::thread> readers;
+    for (auto& c : clients)
+      readers.emplace_back([&reading, fd = c->fd()] {
+        char buf[65536];
+        while (reading.load())
+          if (::recv(fd, buf, sizeof buf, 0) <= 0) break;
+      });
+    constexpr int kCalls = 200000;
+    const std::string payload(200, 'x');
+    const auto t0 = Clock::now();
+    for (int i = 0; i < kCalls; ++i) f.server.publish(1, static_cast<std::uint64_t>(i), payload);
+    const double ns = std::chrono::duration<double, std::nano>(Clock::now() - t0).count() / kCalls;
+    const auto st = f.server.stats();
+    std::printf("publish() with %d subscribed client(s): %.0f ns per call (sent %llu, dropped %llu)\n", n_clients, ns,
+                static_cast<unsigned long long>(st.messages_sent), static_cast<unsigned long long>(st.messages_dropped));
+    reading.store(false);
+    f.server.stop();  // closes the sockets: the readers return
+    for (auto& t : readers) t.join();
+    CHECK(ns > 0);
+  }
 }
