@@ -108,6 +108,7 @@ struct FoxgloveServer::Impl {
     std::size_t sending_bytes = 0;               // mu: bytes the I/O thread holds in `sending`
     std::deque<std::string> sending;             // io: frames being written
     std::size_t send_offset = 0;                 // io: bytes of sending.front() written
+    std::size_t sending_left = 0;                // io: bytes of `sending` not written yet
     bool was_websocket = false;                  // io: counted in clients_now
     bool shut = false;                           // io: our side is shut down (waiting for the peer's FIN)
     bool dead = false;                           // io: to be removed
@@ -523,16 +524,18 @@ struct FoxgloveServer::Impl {
     if (c.sending.empty()) {
       c.send_offset = 0;
       c.sending.swap(c.out);
+      c.sending_left = c.out_bytes;
       c.out_bytes = 0;
       if (c.sending.empty()) {  // the backlog is written: now the newest of each conflated subscription
-        for (auto& [sub, frame] : c.newest) c.sending.push_back(std::move(frame));
+        for (auto& [sub, frame] : c.newest) {
+          c.sending_left += frame.size();
+          c.sending.push_back(std::move(frame));
+        }
         stats.messages_sent += c.newest.size();
         c.newest.clear();
       }
     }
-    std::size_t bytes = 0;
-    for (const auto& f : c.sending) bytes += f.size();
-    c.sending_bytes = bytes - c.send_offset;
+    c.sending_bytes = c.sending_left;
   }
 
   bool has_output(Client& c) {
@@ -562,6 +565,7 @@ struct FoxgloveServer::Impl {
         return;
       }
       auto left = static_cast<std::size_t>(n);
+      c.sending_left -= left;
       while (left > 0) {
         const std::size_t rest = c.sending.front().size() - c.send_offset;
         if (left < rest) {

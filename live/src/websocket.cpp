@@ -14,6 +14,32 @@ bool is_control(Opcode op) { return (static_cast<std::uint8_t>(op) & 0x8u) != 0;
 
 }  // namespace
 
+bool valid_utf8(std::string_view text) {
+  const auto* p = reinterpret_cast<const std::uint8_t*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const std::uint8_t b = p[i];
+    if (b < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t len = 0;
+    std::uint32_t cp = 0, min = 0;
+    if ((b & 0xE0) == 0xC0) len = 2, cp = b & 0x1Fu, min = 0x80;
+    else if ((b & 0xF0) == 0xE0) len = 3, cp = b & 0x0Fu, min = 0x800;
+    else if ((b & 0xF8) == 0xF0) len = 4, cp = b & 0x07u, min = 0x10000;
+    else return false;
+    if (i + len > n) return false;
+    for (std::size_t k = 1; k < len; ++k) {
+      if ((p[i + k] & 0xC0) != 0x80) return false;
+      cp = cp << 6 | (p[i + k] & 0x3Fu);
+    }
+    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += len;
+  }
+  return true;
+}
+
 std::string accept_key(std::string_view client_key) {
   std::string text(client_key);
   text += kGuid;
@@ -140,6 +166,8 @@ Decoder::Result Decoder::next(Message* out) {
     }
     in_message_ = !fin;
     if (fin) {
+      if (message_opcode_ == Opcode::kText && !valid_utf8(message_))
+        return fail(kCloseInvalidData, "a text message that is not UTF-8");
       out->opcode = message_opcode_;
       out->payload = std::move(message_);
       message_.clear();

@@ -15,10 +15,14 @@ enum class Opcode : std::uint8_t { kContinuation = 0x0, kText = 0x1, kBinary = 0
 inline constexpr std::uint16_t kCloseNormal = 1000;
 inline constexpr std::uint16_t kCloseGoingAway = 1001;
 inline constexpr std::uint16_t kCloseProtocolError = 1002;
+inline constexpr std::uint16_t kCloseInvalidData = 1007;
 inline constexpr std::uint16_t kCloseTooBig = 1009;
 
 /// Sec-WebSocket-Accept for a client's Sec-WebSocket-Key: base64(SHA-1(key + the RFC's GUID)).
 std::string accept_key(std::string_view client_key);
+
+/// Whether text is well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+bool valid_utf8(std::string_view text);
 
 /// Bytes of a frame header for a payload of this size (unmasked: 2, 4 or 10).
 std::size_t header_size(std::size_t payload_size);
@@ -49,7 +53,8 @@ class Decoder {
   void feed(std::string_view bytes);
   /// The next message or control frame into *out; kError sets error_code()/error() and stays there.
   Result next(Message* out);
-  /// The close code to send after kError: 1002 (framing) or 1009 (too big).
+  /// The close code to send after kError: 1002 (framing), 1007 (a text message that is not UTF-8)
+  /// or 1009 (too big).
   std::uint16_t error_code() const { return error_code_; }
   const std::string& error() const { return error_; }
 

@@ -151,6 +151,22 @@ TEST_CASE("framing errors are refused with the close code to send", "[live][ws]"
                      ws::encode_frame(ws::Opcode::kContinuation, std::string(600, 'x'), true, kMask),
                  1000) == ws::kCloseTooBig);
   CHECK(error_of(ws::encode_frame(ws::Opcode::kBinary, std::string(1000, 'x'), true, kMask), 1000) == 0);
+  // Text must be UTF-8 (§8.1), checked on the whole message: a character split across fragments is fine.
+  CHECK(error_of(ws::encode_frame(ws::Opcode::kText, "caf\xc3", false, kMask) +
+                 ws::encode_frame(ws::Opcode::kContinuation, "\xa9", true, kMask)) == 0);
+  CHECK(error_of(ws::encode_frame(ws::Opcode::kText, "caf\xc3", true, kMask)) == ws::kCloseInvalidData);
+  CHECK(error_of(ws::encode_frame(ws::Opcode::kBinary, "caf\xc3", true, kMask)) == 0);  // binary: any bytes
+}
+
+TEST_CASE("UTF-8 validation", "[live][ws]") {
+  CHECK(ws::valid_utf8(""));
+  CHECK(ws::valid_utf8("plain ascii"));
+  CHECK(ws::valid_utf8("\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80 \xf4\x8f\xbf\xbf"));  // é € 😀 U+10FFFF
+  for (const char* bad : {"\x80", "\xc3", "\xc0\xaf", "\xe0\x80\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80",
+                          "\xf8\x88\x80\x80\x80", "\xc3\x28", "\xff"}) {
+    INFO(bad);
+    CHECK_FALSE(ws::valid_utf8(bad));
+  }
 }
 
 TEST_CASE("the JSON reader takes valid texts", "[live][json]") {

@@ -266,7 +266,8 @@ TEST_CASE("framing violations close the connection with 1002 or 1009", "[live][s
   // Over 1 MiB: refused from the header, before the payload is sent.
   CHECK(close_code(ws::encode_frame(ws::Opcode::kBinary, std::string((1u << 20) + 1, 'x'), true, test::kClientMask)
                        .substr(0, 14)) == 1009);
-  CHECK(f.server.stats().protocol_errors == 2);
+  CHECK(close_code(ws::encode_frame(ws::Opcode::kText, "{\"op\":\"\xff\"}", true, test::kClientMask)) == 1007);
+  CHECK(f.server.stats().protocol_errors == 3);
   // A clean close is echoed.
   RawClient c;
   open_session(c, f.server.port());
