@@ -111,6 +111,7 @@ struct FoxgloveServer::Impl {
     std::size_t sending_left = 0;                // io: bytes of `sending` not written yet
     bool was_websocket = false;                  // io: counted in clients_now
     bool shut = false;                           // io: our side is shut down (waiting for the peer's FIN)
+    bool peer_eof = false;                       // io: the peer shut its side; nothing more to read
     bool dead = false;                           // io: to be removed
     Clock::time_point close_deadline{};          // io
   };
@@ -235,6 +236,16 @@ struct FoxgloveServer::Impl {
     c.close_deadline = Clock::now() + kCloseTimeout;
   }
 
+  /// Answers a bad HTTP request (or handshake) with status and why, counts it and closes.
+  void refuse_http(Client& c, int status, const std::string& why, std::string_view extra_headers = {}) {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      ++stats.protocol_errors;
+    }
+    warn("client " + std::to_string(c.id) + ": " + why);
+    begin_close(c, http::response(status, "text/plain; charset=utf-8", why + "\n", false, extra_headers));
+  }
+
   void close_with(Client& c, std::uint16_t code, const std::string& reason) {
     begin_close(c, ws::encode_frame(ws::Opcode::kClose, ws::close_payload(code, reason)));
   }
@@ -281,15 +292,7 @@ struct FoxgloveServer::Impl {
     if (req.method != "GET") why = "WebSocket handshake with method " + req.method;
     else if (!key_bytes || key_bytes->size() != 16) why = "WebSocket handshake without a valid Sec-WebSocket-Key";
     else if (req.header("sec-websocket-version") != "13") why = "WebSocket handshake without Sec-WebSocket-Version 13";
-    if (!why.empty()) {
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        ++stats.protocol_errors;
-      }
-      warn(why);
-      begin_close(c, http::response(400, "text/plain; charset=utf-8", why + "\n", false, "Sec-WebSocket-Version: 13\r\n"));
-      return;
-    }
+    if (!why.empty()) return refuse_http(c, 400, why, "Sec-WebSocket-Version: 13\r\n");
     std::string response =
         "HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Accept: " +
         ws::accept_key(key) + "\r\n";
@@ -309,15 +312,7 @@ struct FoxgloveServer::Impl {
 
   void on_head(Client& c, std::string_view head) {
     const auto req = http::parse_request(head);
-    if (!req) {
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        ++stats.protocol_errors;
-      }
-      warn("malformed HTTP request from client " + std::to_string(c.id));
-      begin_close(c, http::response(400, "text/plain; charset=utf-8", "400 Bad Request\n"));
-      return;
-    }
+    if (!req) return refuse_http(c, 400, "malformed HTTP request");
     if (req->header_has_token("upgrade", "websocket")) handshake(c, *req);
     else serve_http(c, *req);
   }
@@ -477,8 +472,9 @@ struct FoxgloveServer::Impl {
     std::size_t total = 0;
     while (total < kReadPerTurn) {
       const ssize_t n = ::recv(c.fd, buf, sizeof buf, 0);
-      if (n == 0) {  // the peer closed
-        c.dead = true;
+      if (n == 0) {  // the peer closed (or only shut its side: what we still owe it is written first)
+        if (c.state == Client::State::kClosing && !c.shut && has_output(c)) c.peer_eof = true;
+        else c.dead = true;
         return;
       }
       if (n < 0) {
@@ -491,25 +487,14 @@ struct FoxgloveServer::Impl {
       if (c.state == Client::State::kHttp) {
         c.head.append(bytes);
         const std::size_t end = c.head.find("\r\n\r\n");
-        if (end == std::string::npos) {
-          if (c.head.size() > http::kMaxHeaderBytes) {
-            {
-              std::lock_guard<std::mutex> lock(mu);
-              ++stats.protocol_errors;
-            }
-            warn("client " + std::to_string(c.id) + ": HTTP head longer than 16 KiB");
-            begin_close(c, http::response(431, "text/plain; charset=utf-8", "431 Request Header Fields Too Large\n"));
-          }
+        if (end == std::string::npos || end + 4 > http::kMaxHeaderBytes) {
+          if (c.head.size() > http::kMaxHeaderBytes) refuse_http(c, 431, "HTTP request head longer than 16 KiB");
           continue;
         }
         const std::string head = c.head.substr(0, end + 4);
         const std::string rest = c.head.substr(end + 4);
         c.head.clear();
         c.head.shrink_to_fit();
-        if (head.size() > http::kMaxHeaderBytes) {
-          begin_close(c, http::response(431, "text/plain; charset=utf-8", "431 Request Header Fields Too Large\n"));
-          continue;
-        }
         on_head(c, head);
         if (c.state == Client::State::kWebSocket && !rest.empty()) on_ws_bytes(c, rest);
       } else if (c.state == Client::State::kWebSocket) {
@@ -624,7 +609,7 @@ struct FoxgloveServer::Impl {
       fds.push_back({wake_fd, POLLIN, 0});
       bool closing = false;
       for (auto& [id, c] : clients) {
-        short events = POLLIN;
+        short events = c->peer_eof ? 0 : POLLIN;
         if (has_output(*c)) events |= POLLOUT;
         closing = closing || c->state == Client::State::kClosing;
         fds.push_back({c->fd, events, 0});
@@ -652,6 +637,7 @@ struct FoxgloveServer::Impl {
           if (!c.shut && !has_output(c)) {
             ::shutdown(c.fd, SHUT_WR);  // then wait for the peer's FIN so our last bytes are not reset
             c.shut = true;
+            if (c.peer_eof) c.dead = true;
           }
           if (now >= c.close_deadline) c.dead = true;
         }

@@ -328,7 +328,17 @@ TEST_CASE("HTTP serves the static folder and nothing outside it", "[live][server
   CHECK(get("POST / HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 405", 0) == 0);
   CHECK(get("garbage\r\n\r\n").rfind("HTTP/1.1 400", 0) == 0);
   CHECK(get("GET / HTTP/1.1\r\nX: " + std::string(17000, 'a') + "\r\n\r\n").rfind("HTTP/1.1 431", 0) == 0);
-  CHECK(f.server.stats().http_requests == 7);
+  // A client that shuts its side after the request still gets the whole response.
+  {
+    RawClient c;
+    REQUIRE(c.connect(f.server.port()));
+    c.send_all("GET /data.json HTTP/1.1\r\n\r\n");
+    ::shutdown(c.fd(), SHUT_WR);
+    const std::string r = c.read_until_close();
+    CHECK(r.size() > 12);
+    CHECK(r.substr(r.size() - 12) == "{\"ok\":true}\n");
+  }
+  CHECK(f.server.stats().http_requests == 8);
 }
 
 TEST_CASE("runtime advertise sends the differences", "[live][server]") {
