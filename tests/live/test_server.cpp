@@ -5,6 +5,8 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdio>
+#include <fstream>
 #include <mutex>
 #include <thread>
 
@@ -328,17 +330,37 @@ TEST_CASE("HTTP serves the static folder and nothing outside it", "[live][server
   CHECK(get("POST / HTTP/1.1\r\n\r\n").rfind("HTTP/1.1 405", 0) == 0);
   CHECK(get("garbage\r\n\r\n").rfind("HTTP/1.1 400", 0) == 0);
   CHECK(get("GET / HTTP/1.1\r\nX: " + std::string(17000, 'a') + "\r\n\r\n").rfind("HTTP/1.1 431", 0) == 0);
-  // A client that shuts its side after the request still gets the whole response.
-  {
-    RawClient c;
-    REQUIRE(c.connect(f.server.port()));
-    c.send_all("GET /data.json HTTP/1.1\r\n\r\n");
-    ::shutdown(c.fd(), SHUT_WR);
-    const std::string r = c.read_until_close();
-    CHECK(r.size() > 12);
-    CHECK(r.substr(r.size() - 12) == "{\"ok\":true}\n");
-  }
-  CHECK(f.server.stats().http_requests == 8);
+  CHECK(f.server.stats().http_requests == 7);
+}
+
+TEST_CASE("a client that shuts its side after the request still gets the whole response", "[live][server][http]") {
+  // A file far larger than the socket buffers: the server sees the client's FIN long before it
+  // has written the response.
+  char dir_template[] = "/tmp/live_tests_XXXXXX";
+  REQUIRE(::mkdtemp(dir_template));
+  const std::string dir = dir_template;
+  std::string big(8u << 20, '\0');
+  for (std::size_t i = 0; i < big.size(); ++i) big[i] = static_cast<char>('a' + i % 26);
+  std::ofstream(dir + "/big.bin", std::ios::binary) << big;
+  FoxgloveServer server;
+  ServerOptions options;
+  options.port = 0;
+  options.static_dir = dir;
+  std::string error;
+  REQUIRE(server.start(options, &error));
+  RawClient c;
+  REQUIRE(c.connect(server.port(), 4096));
+  c.send_all("GET /big.bin HTTP/1.1\r\n\r\n");
+  ::shutdown(c.fd(), SHUT_WR);
+  REQUIRE(wait_for([&] { return server.stats().http_requests == 1; }));
+  const std::string r = c.read_until_close(20s);
+  const std::size_t body = r.find("\r\n\r\n");
+  REQUIRE(body != std::string::npos);
+  CHECK(r.size() - body - 4 == big.size());
+  CHECK(r.compare(body + 4, std::string::npos, big) == 0);
+  server.stop();
+  std::remove((dir + "/big.bin").c_str());
+  ::rmdir(dir.c_str());
 }
 
 TEST_CASE("runtime advertise sends the differences", "[live][server]") {
