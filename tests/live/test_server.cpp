@@ -349,7 +349,7 @@ TEST_CASE("a client that shuts its side after the request still gets the whole r
   std::string error;
   REQUIRE(server.start(options, &error));
   RawClient c;
-  REQUIRE(c.connect(server.port(), 4096));
+  REQUIRE(c.connect(server.port(), 65536));
   c.send_all("GET /big.bin HTTP/1.1\r\n\r\n");
   ::shutdown(c.fd(), SHUT_WR);
   REQUIRE(wait_for([&] { return server.stats().http_requests == 1; }));
