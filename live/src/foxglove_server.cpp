@@ -42,7 +42,7 @@ constexpr std::string_view kSubprotocol = "foxglove.websocket.v1";
 constexpr std::size_t kMaxClientMessage = 1u << 20;
 /// Bytes read from one client per loop turn (so one busy client cannot starve the others).
 constexpr std::size_t kReadPerTurn = 1u << 20;
-/// How long a closing connection may take to drain its output and see the peer's FIN.
+/// How long a closing connection may go without progress (bytes written, or the peer's FIN).
 constexpr auto kCloseTimeout = std::chrono::seconds(2);
 /// Largest static file served (the dashboard's files are small).
 constexpr std::size_t kMaxStaticFile = 64u << 20;
@@ -551,6 +551,7 @@ struct FoxgloveServer::Impl {
       }
       auto left = static_cast<std::size_t>(n);
       c.sending_left -= left;
+      if (c.state == Client::State::kClosing) c.close_deadline = Clock::now() + kCloseTimeout;  // progress
       while (left > 0) {
         const std::size_t rest = c.sending.front().size() - c.send_offset;
         if (left < rest) {
