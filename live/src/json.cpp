@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "utf8.hpp"
+
 namespace auv::live::json {
 namespace {
 
@@ -226,9 +228,21 @@ std::string quote(std::string_view text) {
   std::string out;
   out.reserve(text.size() + 2);
   out += '"';
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    switch (c) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  for (std::size_t i = 0; i < text.size();) {
+    const unsigned char u = p[i];
+    if (u >= 0x80) {  // a whole UTF-8 character, or U+FFFD for a byte that does not start one
+      const std::size_t len = utf8_char_length(p + i, text.size() - i);
+      if (len == 0) {
+        out += "\\ufffd";
+        ++i;
+      } else {
+        out.append(text.substr(i, len));
+        i += len;
+      }
+      continue;
+    }
+    switch (u) {
       case '"': out += "\\\""; break;
       case '\\': out += "\\\\"; break;
       case '\n': out += "\\n"; break;
@@ -240,9 +254,10 @@ std::string quote(std::string_view text) {
           out += kHex[u >> 4];
           out += kHex[u & 0xF];
         } else {
-          out += c;
+          out += static_cast<char>(u);
         }
     }
+    ++i;
   }
   out += '"';
   return out;

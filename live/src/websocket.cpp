@@ -1,6 +1,7 @@
 #include "websocket.hpp"
 
 #include "sha1.hpp"
+#include "utf8.hpp"
 
 namespace auv::live::ws {
 namespace {
@@ -15,26 +16,10 @@ bool is_control(Opcode op) { return (static_cast<std::uint8_t>(op) & 0x8u) != 0;
 }  // namespace
 
 bool valid_utf8(std::string_view text) {
-  const auto* p = reinterpret_cast<const std::uint8_t*>(text.data());
-  const std::size_t n = text.size();
-  for (std::size_t i = 0; i < n;) {
-    const std::uint8_t b = p[i];
-    if (b < 0x80) {
-      ++i;
-      continue;
-    }
-    std::size_t len = 0;
-    std::uint32_t cp = 0, min = 0;
-    if ((b & 0xE0) == 0xC0) len = 2, cp = b & 0x1Fu, min = 0x80;
-    else if ((b & 0xF0) == 0xE0) len = 3, cp = b & 0x0Fu, min = 0x800;
-    else if ((b & 0xF8) == 0xF0) len = 4, cp = b & 0x07u, min = 0x10000;
-    else return false;
-    if (i + len > n) return false;
-    for (std::size_t k = 1; k < len; ++k) {
-      if ((p[i + k] & 0xC0) != 0x80) return false;
-      cp = cp << 6 | (p[i + k] & 0x3Fu);
-    }
-    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t len = utf8_char_length(p + i, text.size() - i);
+    if (len == 0) return false;
     i += len;
   }
   return true;

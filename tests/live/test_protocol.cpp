@@ -226,6 +226,9 @@ TEST_CASE("the JSON reader limits depth and size", "[live][json]") {
 
 TEST_CASE("quote escapes what JSON requires", "[live][json]") {
   CHECK(json::quote("a\"b\\c\n\x01\xc3\xa9") == "\"a\\\"b\\\\c\\n\\u0001\xc3\xa9\"");
+  // Not UTF-8: each stray byte becomes U+FFFD, so the text frame carrying it stays valid.
+  CHECK(json::quote("a\xff\xc3(\xe2\x82") == "\"a\\ufffd\\ufffd(\\ufffd\\ufffd\"");
+  CHECK(ws::valid_utf8(json::quote("\xed\xa0\x80 \xc0\xaf ok \xf0\x9f\x98\x80")));
   std::string error;
   const std::string tricky = std::string("x\"\\\b\f\n\r\t\x1f y", 12);
   const auto back = json::parse(json::quote(tricky), &error);
