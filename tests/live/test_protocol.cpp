@@ -281,3 +281,48 @@ TEST_CASE("HTTP content types, heads and responses", "[live][http]") {
   CHECK(http::response(200, "text/plain", "body", true).find("body") == std::string::npos);
   CHECK(http::response(200, "text/plain", "body", true).find("Content-Length: 4") != std::string::npos);
 }
+
+TEST_CASE("random and mutated input never breaks the decoder or the JSON reader", "[live][ws][json]") {
+  // Fixed seed: the same inputs every run; run under the sanitizers this finds out-of-bounds reads.
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  const auto next = [&] {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return state;
+  };
+  const std::string valid_json = R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":2}],"s":"\u00e9\n","x":[1.5e3,true,null]})";
+  int parsed = 0, refused = 0;
+  for (int round = 0; round < 20000; ++round) {
+    std::string text = valid_json;
+    const int edits = 1 + static_cast<int>(next() % 4);
+    for (int e = 0; e < edits; ++e) text[next() % text.size()] = static_cast<char>(next() & 0xFF);
+    std::string error;
+    const auto v = json::parse(text, &error);
+    (v ? parsed : refused)++;
+    CHECK(v.has_value() == error.empty());
+  }
+  CHECK(parsed > 0);
+  CHECK(refused > 0);
+  int messages = 0, errors = 0;
+  for (int round = 0; round < 2000; ++round) {
+    std::string bytes = ws::encode_frame(ws::Opcode::kText, "{\"op\":\"x\"}", false, kMask) +
+                        ws::encode_frame(ws::Opcode::kPing, "p", true, kMask) +
+                        ws::encode_frame(ws::Opcode::kContinuation, std::string(300, 'y'), true, kMask);
+    bytes[next() % bytes.size()] = static_cast<char>(next() & 0xFF);
+    ws::Decoder d(1000, true);
+    ws::Decoder::Result last;
+    std::size_t pos = 0;
+    while (pos < bytes.size()) {  // fed in random pieces
+      const std::size_t n = std::min<std::size_t>(1 + next() % 40, bytes.size() - pos);
+      messages += static_cast<int>(decode_all(d, std::string_view(bytes).substr(pos, n), &last).size());
+      pos += n;
+      if (last == ws::Decoder::Result::kError) break;
+    }
+    if (last == ws::Decoder::Result::kError) {
+      ++errors;
+      CHECK((d.error_code() == ws::kCloseProtocolError || d.error_code() == ws::kCloseTooBig ||
+             d.error_code() == ws::kCloseInvalidData));
+    }
+  }
+  CHECK(messages > 0);
+  CHECK(errors > 0);
+}
