@@ -14,6 +14,7 @@
   const kMatchDepth = 256;            // VehicleState/ControllerStatus kept for matching by sim_time
   const kRestartBackS = 0.5;          // sim time going back this much: a new run, start over
   const kStaleMs = 3000;              // no message this long while connected: say so
+  const kFrameMs = 45;                // draw at most ~20 times a second: the canvases cost ms each
   const kThrusters = 8;
   const kFaultTopic = 'auv_FaultRequest';
   const kFaultChannelId = 1;          // our one client channel
@@ -100,6 +101,7 @@
     data.health = null;
     data.faultEvent = null;
     for (const p of panels) { p.dirty = true; p.has = false; }
+    pending.clear(); lastBucket.clear();  // (declared below, initialised before the first call)
   }
 
   const panels = ['path', 'pose', 'vel', 'thr', 'beta', 'timing', 'health'].map((name) => ({
@@ -176,21 +178,43 @@
     auv_FaultCommand(m) { data.faultEvent = m; touch(panel.health); },
   };
 
+  // At 20 kHz most samples are never seen: a topic's sample is decoded on arrival only when it is
+  // the first of its kSeriesDtS bucket of log time (the plots' resolution; log time = sim time, in
+  // the header, so this costs no parsing), and otherwise kept undecoded until the next frame, when
+  // the newest one is decoded. Fault events are all decoded.
+  const kEveryOne = new Set(['auv_FaultCommand']);
+  const pending = new Map();   // topic → the newest undecoded sample {bytes, logT}
+  const lastBucket = new Map();  // topic → log-time bucket of its last decoded sample
   const decoder = new TextDecoder();
+  function decode(topic, bytes, logT) {
+    try {
+      handlers[topic](JSON.parse(decoder.decode(bytes)), logT);
+    } catch (e) {
+      ++counters.bad;
+      counters.lastBad = `${topic}: ${e.message}`;
+    }
+  }
   function onMessageData(buffer) {
     const view = new DataView(buffer);
     if (view.byteLength < 13 || view.getUint8(0) !== 0x01) return;  // other binary ops (time, …) are not used
     const sub = subs.get(view.getUint32(1, true));
     if (!sub) return;
     const logT = Number(view.getBigUint64(5, true)) / 1e9;
+    const bytes = new Uint8Array(buffer, 13);
     ++counters.messages;
     counters.lastMessageMs = performance.now();
-    try {
-      handlers[sub.topic](JSON.parse(decoder.decode(new Uint8Array(buffer, 13))), logT);
-    } catch (e) {
-      ++counters.bad;
-      counters.lastBad = `${sub.topic}: ${e.message}`;
+    if (!kEveryOne.has(sub.topic)) {
+      const bucket = Math.floor(logT / kSeriesDtS);
+      if (bucket === lastBucket.get(sub.topic)) { pending.set(sub.topic, {bytes, logT}); return; }
+      lastBucket.set(sub.topic, bucket);
+      pending.delete(sub.topic);
     }
+    decode(sub.topic, bytes, logT);
+  }
+  /// Decodes the newest held-back sample of each topic (once per frame).
+  function flushPending() {
+    for (const [topic, m] of pending) decode(topic, m.bytes, m.logT);
+    pending.clear();
   }
 
   // ---------------------------------------------------------------------------------------------
@@ -473,8 +497,9 @@
       const xr = [(x0 + x1) / 2 - scale * r.w / 2, (x0 + x1) / 2 + scale * r.w / 2];
       const yr = [(y0 + y1) / 2 - scale * r.h / 2, (y0 + y1) / 2 + scale * r.h / 2];
       const map = axes(ctx, r, xr, yr, {xLabel: xl, yLabel: yl, title, yDown: j === 2});
-      polyline(ctx, r, d.n, (n) => d.v[i][n], (n) => d.v[j][n], map, kDesiredColor, [5, 4]);
+      // Desired on top, dashed: once the errors are small the two lines coincide.
       polyline(ctx, r, a.n, (n) => a.v[i][n], (n) => a.v[j][n], map, kActualColor);
+      polyline(ctx, r, d.n, (n) => d.v[i][n], (n) => d.v[j][n], map, kDesiredColor, [5, 4]);
       const last = a.n - 1;
       ctx.fillStyle = kActualColor;
       ctx.beginPath(); ctx.arc(map.X(a.v[i][last]), map.Y(a.v[j][last]), 3.5, 0, 2 * Math.PI); ctx.fill();
@@ -666,7 +691,13 @@
     health: drawHealth,
   };
   let lastW = 0;
+  let drawMs = 0;  // mean drawing time of the frames that drew (ms), for tests and the curious
+  let lastFrameMs = -Infinity;
   function frame() {
+    const t0 = performance.now();
+    if (t0 - lastFrameMs < kFrameMs) { requestAnimationFrame(frame); return; }
+    lastFrameMs = t0;
+    flushPending();
     const resized = window.innerWidth !== lastW;
     lastW = window.innerWidth;
     let any = false;
@@ -679,6 +710,8 @@
       if (had && drawn) { p.el.dataset.updates = String(++p.updates); any = true; }
     }
     if (any) {
+      drawMs += (performance.now() - t0 - drawMs) * 0.05;
+      body.dataset.drawMs = drawMs.toFixed(2);
       body.dataset.pathUpdates = panel.path.updates;
       body.dataset.thrusterUpdates = panel.thr.updates;
       body.dataset.messages = counters.messages;
@@ -701,6 +734,7 @@
     } else {
       $('stale').hidden = true;
     }
+    body.dataset.badMessages = counters.bad;
     $('bad').hidden = counters.bad === 0;
     if (counters.bad) $('bad').textContent = `${counters.bad} undecodable messages (last: ${counters.lastBad})`;
     requestAnimationFrame(frame);

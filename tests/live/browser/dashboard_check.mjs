@@ -10,7 +10,8 @@
 //   5. with --restart: prints {"phase":"restart-ready"} and waits for the page to show
 //      "disconnected" and then to be live again with new path updates (whoever runs this stops
 //      and restarts the server meanwhile).
-// Any console error or uncaught exception of the page fails the check, except, during the
+// Any console error or uncaught exception of the page fails the check, and so does any message the
+// page could not decode (a field missing or of another type than it expects); except, during the
 // restart phase, the browser's own "WebSocket connection … failed" lines of the 1 s retries.
 //
 //   node dashboard_check.mjs --url URL --screenshot FILE [--fault NAME] [--timeout S]
@@ -179,6 +180,10 @@ async function main() {
       if (banner !== 'disconnected — retrying') throw new Error(`restart: the banner said "${banner}"`);
       await page.screenshot({path: opt.screenshot.replace(/(\.png)?$/, '-restarted.png'), fullPage: true});
     }
+    result.messages = await numAttr(page, 'messages');
+    result.bad_messages = await numAttr(page, 'badMessages');
+    result.draw_ms = Number(await attr(page, 'drawMs'));
+    if (result.bad_messages) throw new Error(`decode: ${result.bad_messages} messages the page could not decode (${await page.locator('#bad').textContent()})`);
     if (result.console_errors.length) throw new Error(`console: ${result.console_errors.length} page errors`);
     result.ok = true;
   } finally {

@@ -82,7 +82,9 @@ const desired = (t) => {
 const desiredVel = () => [0.6, 0, 0.05, 0, 0, 0.2];
 function step() {
   const t = sim.t, seq = ++sim.seq;
-  const decay = Math.exp(-t / 4) + sim.kick * Math.exp(-(t - sim.kickT) / 3);
+  // A fault pushes the vehicle off its path within about a second, then the controller recovers.
+  const since = Math.max(0, t - sim.kickT);
+  const decay = Math.exp(-t / 4) + sim.kick * (1 - Math.exp(-since / 0.4)) * Math.exp(-since / 3);
   const err = [0.4 * decay + 0.004 * Math.sin(3.1 * t), -0.3 * decay + 0.003 * Math.sin(2.3 * t), 0.2 * decay,
                0.05 * decay * Math.sin(1.7 * t), -0.04 * decay, 0.1 * decay + 0.002 * Math.sin(1.3 * t)];
   const nuErr = err.map((e, i) => -e / 4 + 0.003 * Math.cos((i + 2) * t));
