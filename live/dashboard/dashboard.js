@@ -226,6 +226,7 @@
   const subs = new Map();                         // subscription id → {channelId, topic}
   let nextSubId = 1;
   let canPublish = false;
+  let advertisedOn = null;                        // the socket our client channel was advertised on
 
   function setState(state, text) {
     body.dataset.state = state;
@@ -304,18 +305,20 @@
     $('mode').textContent = meta.mode ?? '–';
     $('server').textContent = m.name || '–';
     canPublish = Array.isArray(m.capabilities) && m.capabilities.includes('clientPublish');
-    if (canPublish) {
+    if (canPublish && advertisedOn !== ws) {  // serverInfo may come again on one connection (new metadata)
+      advertisedOn = ws;
       send(ws, {op: 'advertise', channels: [{id: kFaultChannelId, topic: kFaultTopic, encoding: 'json',
                                              schemaName: 'auv_msgs::FaultRequest'}]});
     }
     renderFaultButtons();
-    setState('no-data', 'connected, no data yet');
+    if (body.dataset.state !== 'live') setState('no-data', 'connected, no data yet');
   }
 
   // ---------------------------------------------------------------------------------------------
   // Fault injection: one button per shipped fault, an in-page confirmation, the server's reply
 
-  let pendingFault = null;
+  let pendingFault = null;    // the fault the confirmation dialog is asking about
+  let awaitingReply = false;  // a request was sent and its status has not come yet
   function renderFaultButtons() {
     const box = $('fault-buttons');
     box.textContent = '';
@@ -361,6 +364,7 @@
     socket.send(frame);
     showFaultStatus(1, `fault ${name} requested, waiting for the server…`);
     body.dataset.faultStatus = '';
+    awaitingReply = true;
   });
   document.addEventListener('keydown', (ev) => { if (ev.key === 'Escape' && !$('confirm').hidden) closeConfirm(); });
 
@@ -373,10 +377,14 @@
     const text = String(m.message ?? '');
     const level = Number(m.level);
     // Fault replies, and every error, go to the fault panel; the body attribute holds the reply.
+    // The first fault status or error after a request is its reply (body attributes for tests).
     if (text.startsWith('fault ') || level === 2) {
       showFaultStatus(level, text);
-      body.dataset.faultStatus = text;
-      body.dataset.faultLevel = String(level);
+      if (awaitingReply) {
+        awaitingReply = false;
+        body.dataset.faultStatus = text;
+        body.dataset.faultLevel = String(level);
+      }
     }
   }
 
