@@ -100,6 +100,7 @@
     data.timing = null;
     data.health = null;
     data.faultEvent = null;
+    showFaultStatus('', '–');  // a reply of the previous server or run no longer applies
     for (const p of panels) { p.dirty = true; p.has = false; }
     pending.clear(); lastBucket.clear();  // (declared below, initialised before the first call)
   }
@@ -661,7 +662,10 @@
   function lamp(id, v) { $(id).dataset.alive = v === true ? 'true' : v === false ? 'false' : ''; }
   function drawHealth() {
     const m = data.health;
-    if (m) {
+    if (!m) {
+      for (const id of ['l-controller', 'l-plant', 'l-faults']) lamp(id, null);
+      for (const id of ['h-misses', 'h-alarms', 'h-message']) $(id).textContent = '–';
+    } else {
       lamp('l-controller', m.controller_alive); lamp('l-plant', m.plant_alive); lamp('l-faults', m.faults_alive);
       $('h-misses').textContent = num(m.deadline_misses);
       const box = $('h-alarms');
@@ -679,10 +683,9 @@
       $('h-message').textContent = m.message ? String(m.message) : '–';
     }
     const f = data.faultEvent;
-    if (f) {
-      const who = f.thruster === 0 ? 'all thrusters' : `T${f.thruster}`;
-      $('h-fault-event').textContent = `#${f.event_id} ${f.kind} ${who} value ${fmt(Number(f.value))} from ${fmt(Number(f.start_s))} s${f.announced ? '' : ' (silent)'}`;
-    }
+    const who = f && (f.thruster === 0 ? 'all thrusters' : `T${f.thruster}`);
+    $('h-fault-event').textContent = !f ? '–'
+      : `#${f.event_id} ${f.kind} ${who} value ${fmt(Number(f.value))} from ${fmt(Number(f.start_s))} s${f.announced ? '' : ' (silent)'}`;
     return Boolean(m || f);
   }
 

@@ -7,7 +7,10 @@
 //   3. a fault button opens the in-page confirmation "Inject NAME?"; Cancel closes it and sends
 //      nothing; Confirm sends it and the server's status reply appears ("fault NAME injected…");
 //   4. the screenshot (full page) is written;
-//   5. with --restart: prints {"phase":"restart-ready"} and waits for the page to show
+//   5. with --new-run: prints {"phase":"new-run-ready"} and waits for the page's simulated time to
+//      go back (whoever runs this restarts the stack behind the same server meanwhile) and for the
+//      page to start over: a short path that grows again;
+//   6. with --restart: prints {"phase":"restart-ready"} and waits for the page to show
 //      "disconnected" and then to be live again with new path updates (whoever runs this stops
 //      and restarts the server meanwhile).
 // Any console error or uncaught exception of the page fails the check, and so does any message the
@@ -15,7 +18,7 @@
 // restart phase, the browser's own "WebSocket connection … failed" lines of the 1 s retries.
 //
 //   node dashboard_check.mjs --url URL --screenshot FILE [--fault NAME] [--timeout S]
-//        [--updates N] [--expect-no-data] [--restart] [--profile DIR]
+//        [--updates N] [--expect-no-data] [--new-run] [--restart] [--profile DIR]
 //
 // Modules from NODE_PATH (install.sh). Prints one JSON line (the last line of stdout) with what it
 // saw; exit 0 when every check passed, 1 when one failed (the JSON says which), 2 on usage errors.
@@ -30,15 +33,16 @@ const kChromium = '/usr/lib/chromium/chromium';
 
 function usage(why) {
   console.error(`dashboard_check.mjs: ${why}\nusage: node dashboard_check.mjs --url URL --screenshot FILE [--fault NAME] ` +
-                '[--timeout S] [--updates N] [--expect-no-data] [--restart] [--profile DIR]');
+                '[--timeout S] [--updates N] [--expect-no-data] [--new-run] [--restart] [--profile DIR]');
   process.exit(2);
 }
 function parseArgs(argv) {
-  const o = {url: null, screenshot: null, fault: null, timeout: 60, updates: 5, expectNoData: false, restart: false, profile: null};
+  const o = {url: null, screenshot: null, fault: null, timeout: 60, updates: 5, expectNoData: false, newRun: false, restart: false, profile: null};
   for (let i = 0; i < argv.length; ++i) {
     const k = argv[i];
     if (k === '--expect-no-data') { o.expectNoData = true; continue; }
     if (k === '--restart') { o.restart = true; continue; }
+    if (k === '--new-run') { o.newRun = true; continue; }
     const v = argv[++i];
     if (v === undefined) usage(`${k} needs a value`);
     if (k === '--url') o.url = v;
@@ -59,7 +63,7 @@ const opt = parseArgs(process.argv.slice(2));
 
 const result = {ok: false, url: opt.url, no_data_seen: false, no_data_checked: false, path_points: 0, path_updates: 0,
                 thruster_updates: 0, sim_time_first: null, sim_time_last: null, fault: null, fault_status: null,
-                fault_cancel_sent_nothing: null, screenshot: null, restart: null, console_errors: [], reconnect_errors: 0,
+                fault_cancel_sent_nothing: null, screenshot: null, new_run: null, restart: null, console_errors: [], reconnect_errors: 0,
                 failed: null};
 let phase = 'load';
 const kRetryError = /WebSocket connection to .* failed/;
@@ -165,7 +169,22 @@ async function main() {
     await step('screenshot', () => page.screenshot({path: opt.screenshot, fullPage: true}));
     result.screenshot = path.resolve(opt.screenshot);
 
-    // 5. The server goes away and comes back.
+    // 5. A new run behind the same server: simulated time goes back, the page starts over.
+    if (opt.newRun) {
+      phase = 'new-run';
+      const t = Number(await attr(page, 'lastSimTime'));
+      const points = await numAttr(page, 'pathPoints');
+      process.stdout.write(JSON.stringify({phase: 'new-run-ready'}) + '\n');
+      await step('new-run', () => page.waitForFunction((t0) => document.body.dataset.lastSimTime !== '' &&
+                                                       Number(document.body.dataset.lastSimTime) < t0 - 0.5, t));
+      const before = await numAttr(page, 'pathUpdates');
+      await step('new-run', () => page.waitForFunction((n) => Number(document.body.dataset.pathUpdates) >= n, before + opt.updates));
+      result.new_run = {sim_time_before: t, path_points_before: points, sim_time: Number(await attr(page, 'lastSimTime')),
+                        path_points: await numAttr(page, 'pathPoints')};
+      if (!(result.new_run.path_points < points)) throw new Error(`new-run: the path did not start over (${points} → ${result.new_run.path_points} points)`);
+    }
+
+    // 6. The server goes away and comes back.
     if (opt.restart) {
       phase = 'restart';
       process.stdout.write(JSON.stringify({phase: 'restart-ready'}) + '\n');

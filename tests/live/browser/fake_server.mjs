@@ -10,6 +10,8 @@
 //
 // Modules come from NODE_PATH (tests/live/browser/install.sh). One JSON line per event on stdout:
 // {"event":"listening","port":N}, {"event":"client"}, {"event":"fault","name":…,"ok":…}.
+// SIGUSR1 starts a new run on the same server and session (the stack restarted behind auv-live):
+// simulated time starts again at 0, effectiveness back to 1 ({"event":"new-run"}).
 // SIGTERM/SIGINT close every connection and exit 0.
 import {createRequire} from 'node:module';
 import fs from 'node:fs';
@@ -181,5 +183,10 @@ function shutdown() {
   httpServer.close(() => process.exit(0));
   httpServer.closeAllConnections();
 }
+process.on('SIGUSR1', () => {
+  Object.assign(sim, {t: 0, seq: 0, kick: 0, kickT: 0, beta: 0.2});
+  sim.eTrue.fill(1); sim.eHat.fill(1);
+  say({event: 'new-run'});
+});
 process.on('SIGTERM', shutdown);
 process.on('SIGINT', shutdown);

@@ -1,7 +1,8 @@
 // The driver of ctest dashboard_fake_server: fake_server.mjs (a stand-in for auv-live) serves the
 // dashboard; dashboard_check.mjs loads it in Chromium and checks no-data, updates and a fault
-// injection; then the fake server is stopped and started again on the same port and the page must
-// show "disconnected" and resume. Every wait is on an event (a line of a child's output, a child's
+// injection; then the fake server starts a new run (the stack restarted behind it: simulated time
+// back to 0) and the page must start over; then the fake server is stopped and started again on
+// the same port and the page must show "disconnected" and resume. Every wait is on an event (a line of a child's output, a child's
 // exit), never a fixed sleep.
 //   node run_fake_server.mjs DASHBOARD_DIR WORK_DIR
 // Exit 0 when every check passed, 1 otherwise (the reason on stderr).
@@ -55,9 +56,11 @@ async function main() {
   const port = await server.ready;
   let result = null, restarted = null;
   const check = start('dashboard_check.mjs', ['--url', `http://127.0.0.1:${port}/`, '--screenshot', path.join(work, 'dashboard.png'),
-                                              '--fault', kFault, '--timeout', String(kTimeoutS), '--expect-no-data', '--restart',
+                                              '--fault', kFault, '--timeout', String(kTimeoutS), '--expect-no-data', '--new-run', '--restart',
                                               '--profile', path.join(work, 'chromium-profile')], 'check.log', (m) => {
-    if (m.phase === 'restart-ready') {
+    if (m.phase === 'new-run-ready') {
+      server.child.kill('SIGUSR1');  // the stack restarts behind the same server
+    } else if (m.phase === 'restart-ready') {
       // Stop the server (the page sees the socket close), then a new one on the same port.
       restarted = (async () => {
         server.child.kill('SIGTERM');
@@ -86,6 +89,8 @@ async function main() {
   expect(first.some((e) => e.event === 'fault' && e.name === kFault && e.ok), 'the fake server never received the fault request');
   expect(first.filter((e) => e.event === 'fault').length === 1, 'the fake server received the fault request more than once (Cancel sent it?)');
   expect(result.console_errors.length === 0, `page console errors: ${result.console_errors.join(' | ')}`);
+  expect(first.some((e) => e.event === 'new-run'), 'the fake server never started a new run');
+  expect(result.new_run && result.new_run.sim_time < result.new_run.sim_time_before, `new run: ${JSON.stringify(result.new_run)}`);
   expect(result.restart && result.restart.resumed && result.restart.banner === 'disconnected — retrying', `restart: ${JSON.stringify(result.restart)}`);
   expect(second.some((e) => e.event === 'client'), 'the page never connected to the restarted server');
   expect(fs.existsSync(path.join(work, 'dashboard.png')) && fs.statSync(path.join(work, 'dashboard.png')).size > 10000, 'no screenshot');
