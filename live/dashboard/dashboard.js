@@ -2,6 +2,16 @@
 // that plots the stack's topics on canvases. Plain ES2020, no framework, nothing fetched at run
 // time. Messages may arrive at 20 kHz (a lockstep run): arrival only updates bounded, decimated
 // buffers and marks panels dirty; drawing happens in requestAnimationFrame, at most once a frame.
+//
+// What tests can observe without pixels (attributes of <body>, tests/live/browser/dashboard_check.mjs):
+//   data-state          connecting | no-data (connected, nothing received) | live | disconnected
+//   data-path-points    points of the actual path now drawn; data-path-updates, data-thruster-updates:
+//                       redraws of those panels with new data (they only grow)
+//   data-last-sim-time  newest VehicleState simulated time (s), "" before any
+//   data-fault-status   the server's reply to the last fault request ("" until it comes);
+//                       data-fault-level its level
+//   data-messages, data-bad-messages  messages received / not decodable; data-draw-ms  mean frame cost
+// and on each section.panel: data-has-data (false: it shows "no data yet"), data-updates.
 'use strict';
 
 (() => {
