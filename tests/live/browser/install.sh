@@ -4,8 +4,8 @@
 # `npm ci`, unless that exact lock is installed there already (idempotent).
 #   install.sh DIR
 # Then: NODE_PATH=DIR/node_modules node dashboard_check.mjs … (or fake_server.mjs …).
-# Exit 0: installed; 77: skipped (node/npm missing, or the npm registry unreachable); 1: npm failed
-# although the registry answers; 2: usage.
+# Exit 0: installed; 77: skipped (node or npm missing); 1: npm failed (the registry unreachable
+# included); 2: usage.
 set -euo pipefail
 [ $# -eq 1 ] || { echo "usage: install.sh DIR" >&2; exit 2; }
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -19,11 +19,12 @@ if cmp -s "$here/package-lock.json" "$work/node_modules/.auv-installed-lock"; th
 fi
 cp "$here/package.json" "$here/package-lock.json" "$work/"
 if ! timeout 300 npm ci --prefix "$work" --no-audit --no-fund --loglevel=error >"$work/npm.log" 2>&1; then
-  if ! timeout 30 npm ping >/dev/null 2>&1; then
-    echo "SKIP: the npm registry is unreachable, playwright-core cannot be installed (log: $work/npm.log)"
-    exit 77
+  # Not a skip: with node and npm present the test must run (an unreachable registry is a failure).
+  if timeout 30 npm ping >/dev/null 2>&1; then
+    echo "npm ci failed although the registry answers:" >&2
+  else
+    echo "npm ci failed: the npm registry is unreachable:" >&2
   fi
-  echo "npm ci failed although the registry answers:" >&2
   tail -n 20 "$work/npm.log" >&2
   exit 1
 fi

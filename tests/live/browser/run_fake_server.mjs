@@ -41,7 +41,7 @@ function fakeServer(port, events) {
   let listening;
   const ready = new Promise((resolve) => { listening = resolve; });
   const child = start('fake_server.mjs', ['--static', dashboard, '--port-file', path.join(work, 'port'), '--port', String(port),
-                                          '--delay', '2', '--speed', '2'], 'fake_server.log', (m) => {
+                                          '--delay', '3', '--speed', '2'], 'fake_server.log', (m) => {
     events.push(m);
     if (m.event === 'listening') listening(m.port);
   });
