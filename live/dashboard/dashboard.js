@@ -104,7 +104,6 @@
     data.period = new Ring(Math.ceil(kWindowS / kSeriesDtS) + 64, 2, kSeriesDtS);
     data.states = new Map();                    // sim time key → eta, for matching
     data.statuses = new Map();                  // sim time key → eta_err, for matching
-    data.lastEta = null;
     data.thr = null;                            // {commanded, applied, effTrue, alive, fault, saturated, from}
     data.ehat = null;
     data.timing = null;
@@ -269,16 +268,21 @@
     switch (m.op) {
       case 'serverInfo': onServerInfo(ws, m); break;
       case 'advertise': {
-        const wanted = [];
+        const wanted = [], dropped = [];
         for (const ch of m.channels || []) {
           channels.set(ch.id, ch);
-          for (const [sid, s] of subs) if (s.channelId === ch.id) subs.delete(sid);  // re-advertised: subscribe again
+          // Advertised again without an unadvertise: the same topic keeps its subscription (the
+          // server would refuse a second one), another topic replaces it.
+          const held = [...subs].find(([, s]) => s.channelId === ch.id);
+          if (held && held[1].topic === ch.topic) continue;
+          if (held) { subs.delete(held[0]); dropped.push(held[0]); }
           if (kTopics.includes(ch.topic)) {
             const id = nextSubId++;
             subs.set(id, {channelId: ch.id, topic: ch.topic});
             wanted.push({id, channelId: ch.id});
           }
         }
+        if (dropped.length) send(ws, {op: 'unsubscribe', subscriptionIds: dropped});
         if (wanted.length) send(ws, {op: 'subscribe', subscriptions: wanted});
         break;
       }

@@ -11,7 +11,8 @@
 // Modules come from NODE_PATH (tests/live/browser/install.sh). One JSON line per event on stdout:
 // {"event":"listening","port":N}, {"event":"client"}, {"event":"fault","name":…,"ok":…}.
 // SIGUSR1 starts a new run on the same server and session (the stack restarted behind auv-live):
-// simulated time starts again at 0, effectiveness back to 1 ({"event":"new-run"}).
+// simulated time starts again at 0, effectiveness back to 1, and every channel is unadvertised and
+// advertised again under a new id, so a client must subscribe again ({"event":"new-run"}).
 // SIGTERM/SIGINT close every connection and exit 0.
 import {createRequire} from 'node:module';
 import fs from 'node:fs';
@@ -68,10 +69,14 @@ const server = new FoxgloveServer({
 });
 const topics = ['VehicleState', 'ThrusterCommand', 'ThrusterStatus', 'ControllerStatus', 'HealthStatus', 'FaultCommand'];
 const channel = {};
-for (const t of topics) {
-  channel[t] = server.addChannel({topic: `auv_${t}`, encoding: 'json', schemaName: `auv_msgs::${t}`,
-                                 schema: JSON.stringify({type: 'object', title: `auv_msgs::${t}`}), schemaEncoding: 'jsonschema'});
+function advertiseAll() {
+  for (const t of topics) {
+    if (channel[t] !== undefined) server.removeChannel(channel[t]);  // unadvertise; the new one gets a new id
+    channel[t] = server.addChannel({topic: `auv_${t}`, encoding: 'json', schemaName: `auv_msgs::${t}`,
+                                   schema: JSON.stringify({type: 'object', title: `auv_msgs::${t}`}), schemaEncoding: 'jsonschema'});
+  }
 }
+advertiseAll();
 
 // ---- the synthetic run ---------------------------------------------------------------------------
 const dt = 0.01;             // s of simulated time per step (100 Hz)
@@ -186,6 +191,7 @@ function shutdown() {
 process.on('SIGUSR1', () => {
   Object.assign(sim, {t: 0, seq: 0, kick: 0, kickT: 0, beta: 0.2});
   sim.eTrue.fill(1); sim.eHat.fill(1);
+  advertiseAll();  // as auv-live would if the new run's topics came back as new channels
   say({event: 'new-run'});
 });
 process.on('SIGTERM', shutdown);
