@@ -123,10 +123,14 @@ async function main() {
     // 2. The path and thruster panels update several times and simulated time advances.
     await step('live', () => page.waitForFunction(() => document.body.dataset.state === 'live'));
     await step('updates', () => page.waitForFunction(() => Number(document.body.dataset.pathUpdates) >= 1 && document.body.dataset.lastSimTime !== ''));
+    // Counted from here: the first look may already find several updates (a busy page).
     result.sim_time_first = Number(await attr(page, 'lastSimTime'));
-    await step('updates', () => page.waitForFunction((n) => Number(document.body.dataset.pathUpdates) >= n &&
-                                                      Number(document.body.dataset.thrusterUpdates) >= n &&
-                                                      Number(document.body.dataset.pathPoints) >= 2, opt.updates));
+    const path0 = await numAttr(page, 'pathUpdates'), thr0 = await numAttr(page, 'thrusterUpdates');
+    await step('updates', () => page.waitForFunction(([p, t, n, t0]) => Number(document.body.dataset.pathUpdates) >= p + n &&
+                                                      Number(document.body.dataset.thrusterUpdates) >= t + n &&
+                                                      Number(document.body.dataset.pathPoints) >= 2 &&
+                                                      Number(document.body.dataset.lastSimTime) > t0,
+                                                      [path0, thr0, opt.updates, result.sim_time_first]));
     result.sim_time_last = Number(await attr(page, 'lastSimTime'));
     if (!(result.sim_time_last > result.sim_time_first)) throw new Error(`updates: sim time did not advance (${result.sim_time_first} → ${result.sim_time_last})`);
 
