@@ -18,7 +18,7 @@
   const kSubprotocol = 'foxglove.websocket.v1';
   const kReconnectMs = 1000;          // retry period after the socket closes
   const kWindowS = 30;                // scrolling window of the error and timing plots (sim s)
-  const kSeriesDtS = 0.02;            // at most one plotted sample per 20 ms of sim time
+  const kSeriesDtS = 0.02;            // decode the first sample of each 20 ms of log time (and the newest per frame)
   const kTrailCapacity = 4000;        // path/β̂ points kept; beyond it every other point is dropped
   const kTrailDtS = 0.05;             // initial spacing of path/β̂ points (doubles at each halving)
   const kMatchDepth = 256;            // VehicleState/ControllerStatus kept for matching by sim_time
@@ -99,9 +99,12 @@
     data.actual = new Trail(kTrailCapacity, 3, kTrailDtS);
     data.desired = new Trail(kTrailCapacity, 3, kTrailDtS);
     data.beta = new Trail(kTrailCapacity, 1, kTrailDtS);
-    data.pose = new Ring(Math.ceil(kWindowS / kSeriesDtS) + 64, 6, kSeriesDtS);
-    data.vel = new Ring(Math.ceil(kWindowS / kSeriesDtS) + 64, 6, kSeriesDtS);
-    data.period = new Ring(Math.ceil(kWindowS / kSeriesDtS) + 64, 2, kSeriesDtS);
+    // Half the bucket width: the first sample of each bucket always passes (rounding), the ring
+    // holds the whole window even then.
+    const ring = (width) => new Ring(Math.ceil(kWindowS / (kSeriesDtS / 2)) + 64, width, kSeriesDtS / 2);
+    data.pose = ring(6);
+    data.vel = ring(6);
+    data.period = ring(2);
     data.states = new Map();                    // sim time key → eta, for matching
     data.statuses = new Map();                  // sim time key → eta_err, for matching
     data.thr = null;                            // {commanded, applied, effTrue, alive, fault, saturated, from}
@@ -556,7 +559,7 @@
       let lo = Infinity, hi = -Infinity;
       for (let i = first; i < ring.n; ++i) { const y = v[ring.at(i)]; lo = Math.min(lo, y); hi = Math.max(hi, y); }
       const yr = range(Math.min(lo, -band), Math.max(hi, band), 3 * band);
-      const map = axes(ctx, r, xr, yr, {title: names[k], yTicks: 3, xTickLabels: row === rows - 1});
+      const map = axes(ctx, r, xr, yr, {title: names[k], yTicks: 4, xTickLabels: row === rows - 1});
       ctx.fillStyle = C.band;
       const bt = Math.max(map.Y(band), r.y), bb = Math.min(map.Y(-band), r.y + r.h);
       if (bb > bt) ctx.fillRect(r.x, bt, r.w, bb - bt);
