@@ -45,15 +45,20 @@ std::vector<FaultMenuEntry> load_fault_menu(const std::string& dir) {
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   std::vector<FaultMenuEntry> menu;
-  std::set<std::string> timelines;
   for (const fs::path& f : files) {
     const faults::Timeline t = faults::load_scenario_timeline(f.string());
     if (t.events.empty()) continue;
     std::string description;
     for (const FaultEvent& e : shift_to(t.events, 0.0)) description += (description.empty() ? "" : "; ") + faults::describe(e);
-    if (!timelines.insert(description).second) continue;  // the same faults as another (fault1-lag: fault1's)
-    menu.push_back({f.stem().string(), description + " (start = now)", t.events});
+    // The same faults as another scenario (fault1-lag has fault1's): one button, the shorter name.
+    const auto same = std::find_if(menu.begin(), menu.end(), [&](const FaultMenuEntry& m) { return m.description == description; });
+    if (same != menu.end()) {
+      if (f.stem().string().size() < same->name.size()) same->name = f.stem().string();
+      continue;
+    }
+    menu.push_back({f.stem().string(), description, t.events});
   }
+  for (FaultMenuEntry& m : menu) m.description += " (start = now)";
   return menu;
 }
 
@@ -162,7 +167,10 @@ void LiveNode::handle_requests() {
         s.event_id = ids.first + static_cast<std::int32_t>(i);
         s.timeline_size = static_cast<std::int32_t>(events.size());
         s.event = events[i];
-        fault_writer_.write_or_throw(dds::to_msg(s));
+        std::string invalid;
+        const auto msg = dds::to_msg(s, &invalid);
+        if (!msg) throw std::runtime_error(invalid);
+        fault_writer_.write_or_throw(*msg);
         held_event_ids_.insert(s.event_id);
       }
       const std::string said = fmt::format("fault {} injected at t = {:.2f} s (event ids {}..{}): {}", entry->name,

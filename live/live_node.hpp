@@ -15,6 +15,7 @@
 #include "auv/dds/dds.hpp"
 #include "auv/io/config.hpp"
 #include "auv/live/foxglove_server.hpp"
+#include "auv/node/runtime.hpp"
 
 namespace auv::live {
 

@@ -1,5 +1,7 @@
 #include "auv/io/json.hpp"
 
+#include "auv/io/utf8.hpp"
+
 #include <cmath>
 #include <cstdlib>
 
@@ -231,9 +233,21 @@ std::string quote(std::string_view text) {
 void append_quoted(std::string& out, std::string_view text) {
   static constexpr char kHex[] = "0123456789abcdef";
   out += '"';
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    switch (c) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  for (std::size_t i = 0; i < text.size();) {
+    const unsigned char u = p[i];
+    if (u >= 0x80) {  // a whole UTF-8 character, or U+FFFD for a byte that does not start one
+      const std::size_t len = utf8_char_length(p + i, text.size() - i);
+      if (len == 0) {
+        out += "\\ufffd";
+        ++i;
+      } else {
+        out.append(text.substr(i, len));
+        i += len;
+      }
+      continue;
+    }
+    switch (u) {
       case '"': out += "\\\""; break;
       case '\\': out += "\\\\"; break;
       case '\n': out += "\\n"; break;
@@ -245,9 +259,10 @@ void append_quoted(std::string& out, std::string_view text) {
           out += kHex[u >> 4];
           out += kHex[u & 0xF];
         } else {
-          out += c;
+          out += static_cast<char>(u);
         }
     }
+    ++i;
   }
   out += '"';
 }

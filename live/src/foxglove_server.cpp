@@ -28,11 +28,14 @@
 #include <spdlog/spdlog.h>
 
 #include "http.hpp"
-#include "json.hpp"
+#include "auv/io/json.hpp"
 #include "sha1.hpp"
 #include "websocket.hpp"
 
 namespace auv::live {
+
+namespace json = io::json;  // the project's one JSON reader and quoting
+
 namespace {
 
 using Clock = std::chrono::steady_clock;

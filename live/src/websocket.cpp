@@ -1,9 +1,12 @@
 #include "websocket.hpp"
 
 #include "sha1.hpp"
-#include "utf8.hpp"
+#include "auv/io/utf8.hpp"
 
 namespace auv::live::ws {
+
+using io::utf8_char_length;
+
 namespace {
 
 /// RFC 6455 §1.3: the GUID appended to the client's key.

@@ -3,7 +3,7 @@
 # (@foxglove/ws-protocol, tests/live/peer/).
 add_executable(live_tests test_main.cpp test_protocol.cpp test_server.cpp)
 target_include_directories(live_tests PRIVATE ${PROJECT_SOURCE_DIR}/live/src)
-target_link_libraries(live_tests PRIVATE auv_live auv_warnings Catch2::Catch2)
+target_link_libraries(live_tests PRIVATE auv_live auv_io auv_warnings Catch2::Catch2)
 target_compile_definitions(live_tests PRIVATE AUV_TEST_LIVE_WWW="${CMAKE_CURRENT_SOURCE_DIR}/www")
 catch_discover_tests(live_tests PROPERTIES LABELS live)
 
@@ -15,3 +15,26 @@ add_test(NAME live_foxglove_peer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/peer/run_peer.sh $<TARGET_FILE:live_test_server>
                  ${CMAKE_CURRENT_SOURCE_DIR}/www ${CMAKE_CURRENT_BINARY_DIR}/peer_work)
 set_tests_properties(live_foxglove_peer PROPERTIES LABELS live TIMEOUT 400 SKIP_RETURN_CODE 77)
+
+# The built-in dashboard in headless Chromium (label: browser), against a stand-in server.
+add_subdirectory(browser)
+
+# auv-live in front of real lockstep stacks (DDS domains 193, 194): the reference client (label live)
+# and the dashboard in Chromium (label browser) each request a fault that must reach the plant.
+if(TARGET auv-live)
+  foreach(v IN ITEMS client browser)
+    if(v STREQUAL client)
+      set(name live_stack)
+      set(label live)
+      set(domain 193)
+    else()
+      set(name live_dashboard_stack)
+      set(label browser)
+      set(domain 194)
+    endif()
+    add_test(NAME ${name}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_stack.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/work_${name}
+                     ${domain} ${v})
+    set_tests_properties(${name} PROPERTIES LABELS "${label}" TIMEOUT 600 SKIP_RETURN_CODE 77)
+  endforeach()
+endif()

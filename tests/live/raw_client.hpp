@@ -14,10 +14,13 @@
 #include <string>
 #include <string_view>
 
-#include "json.hpp"
+#include "auv/io/json.hpp"
 #include "websocket.hpp"
 
 namespace auv::live::test {
+
+namespace json = auv::io::json;
+
 
 inline const std::uint8_t kClientMask[4] = {0x12, 0x34, 0x56, 0x78};
 

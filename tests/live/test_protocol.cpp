@@ -5,11 +5,12 @@
 #include <cstring>
 
 #include "http.hpp"
-#include "json.hpp"
+#include "auv/io/json.hpp"
 #include "sha1.hpp"
 #include "websocket.hpp"
 
 using namespace auv::live;
+namespace json = auv::io::json;
 
 namespace {
 

@@ -14,6 +14,7 @@
 #include "raw_client.hpp"
 
 using namespace auv::live;
+namespace json = auv::io::json;
 using auv::live::test::RawClient;
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;

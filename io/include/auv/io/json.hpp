@@ -41,7 +41,8 @@ struct Limits {
 /// the byte offset) on a syntax error or a limit.
 std::optional<Value> parse(std::string_view text, std::string* error, const Limits& limits = {});
 
-/// text as a quoted JSON string ("", \\, control characters escaped; UTF-8 passed through).
+/// text as a quoted JSON string ("", \\, control characters escaped; UTF-8 passed through, a byte
+/// that is not part of a UTF-8 character written as U+FFFD so a WebSocket text frame stays valid).
 std::string quote(std::string_view text);
 /// Appends quote(text) to out.
 void append_quoted(std::string& out, std::string_view text);

@@ -27,6 +27,9 @@ inline constexpr std::size_t kRunTopicCount = std::tuple_size_v<RunTopics>;
 inline constexpr const char* kRunMcapFile = "run.mcap";
 /// The MCAP header profile of a run's recording.
 inline constexpr const char* kRunProfile = "auv-ftc";
+/// zstd level of a run's chunks: level 1 compresses a run's JSON to about the same size as level 3
+/// at twice the speed, and the offline run waits on its writer thread.
+inline constexpr int kRunZstdLevel = 1;
 /// Message and schema encodings of every channel.
 inline constexpr const char* kMessageEncoding = "json";
 inline constexpr const char* kSchemaEncoding = "jsonschema";  ///< see kMessageEncoding
@@ -70,7 +73,13 @@ class RunRecording {
  public:
   /// Creates path, writes the channels, the attachments and metadata {"source": source}.
   void open(const std::string& path, const std::string& source, const std::vector<RunAttachment>& attachments,
-            const McapWriterOptions& options = {});
+            const McapWriterOptions& options = run_writer_options());
+  /// The writer options of a run's recording (kRunZstdLevel).
+  static McapWriterOptions run_writer_options() {
+    McapWriterOptions o;
+    o.zstd_level = kRunZstdLevel;
+    return o;
+  }
   /// Appends sample s of topic Msg, at simulated time sim_time_s (s) and wall time wall_ns (ns).
   template <class Msg>
   void write(const typename dds::MsgDesc<Msg>::Sample& s, double sim_time_s, std::int64_t wall_ns) {

@@ -1,10 +1,10 @@
 #pragma once
 /// The UTF-8 rule shared by the WebSocket decoder (text frames must be UTF-8, RFC 6455 §8.1) and
-/// the JSON writer (what we send in text frames must be, too).
+/// the JSON writer (what the live server sends in text frames must be, too).
 #include <cstddef>
 #include <cstdint>
 
-namespace auv::live {
+namespace auv::io {
 
 /// Bytes of the well-formed UTF-8 character at p (n bytes available), or 0 when it is not one
 /// (a stray continuation byte, an overlong form, a surrogate, past U+10FFFF or cut short).
@@ -27,4 +27,4 @@ inline std::size_t utf8_char_length(const unsigned char* p, std::size_t n) {
   return len;
 }
 
-}  // namespace auv::live
+}  // namespace auv::io

@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# auv-live in front of real lockstep stack runs (ctest live_stack, label live; live_dashboard_stack,
+# label browser). auv-live starts first and stays up while two stacks run one after the other on its
+# domain; a viewer connects before the first:
+#   client  — the reference Foxglove client (stack_client.mjs): every channel of the recording
+#             advertised and schema-valid, a fault requested mid-run that the plant applies, and
+#             the second run followed after the first stopped;
+#   browser — headless Chromium on the built-in dashboard (browser/dashboard_check.mjs): the
+#             path and thrusters update, a fault button is clicked and confirmed, the screenshot
+#             is kept in the run folder.
+# Either way the fault must reach the plant: the first run's recording holds the injected event
+# and the plant's ThrusterStatus shows the thruster dead. Waits on files, logs and process exits,
+# never on a fixed sleep.
+#   live_stack.sh BIN_DIR WORK_DIR DOMAIN client|browser
+# Exit 0 passed, 1 failed, 77 skipped (no node/npm; browser: no Chromium).
+set -uo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+repo="$(cd "$here/../.." && pwd)"
+[ $# -eq 4 ] || { echo "usage: live_stack.sh BIN_DIR WORK_DIR DOMAIN client|browser" >&2; exit 2; }
+bin=$1 work=$2 domain=$3 viewer=$4
+launch="$repo/deploy/launch.sh"
+command -v node > /dev/null && command -v npm > /dev/null || { echo "SKIP: node/npm not found"; exit 77; }
+if [ "$viewer" = browser ]; then
+  [ -x /usr/lib/chromium/chromium ] || { echo "SKIP: /usr/lib/chromium/chromium not found (apt-get install chromium)"; exit 77; }
+fi
+rm -rf "$work/run1" "$work/run2" "$work/export" && mkdir -p "$work"
+passed=0 failed=0
+check() { local what=$1; shift; if "$@"; then echo "ok: $what"; passed=$((passed + 1)); else echo "FAIL: $what"; failed=$((failed + 1)); fi; }
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; }
+trap cleanup EXIT
+wait_file() {  # file pid seconds: the file appears (non-empty) while pid lives
+  local i
+  for ((i = 0; i < $3 * 50; i++)); do
+    [ -s "$1" ] && return 0
+    kill -0 "$2" 2>/dev/null || return 1
+    sleep 0.02
+  done
+  return 1
+}
+
+if [ "$viewer" = client ]; then
+  "$here/peer/install.sh" "$work/peer" > "$work/install.log" 2>&1 || { cat "$work/install.log"; exit 1; }
+  modules="$work/peer/node_modules"
+else
+  "$here/browser/install.sh" "$work/browser" > "$work/install.log" 2>&1 || { cat "$work/install.log"; exit 1; }
+  modules="$work/browser/node_modules"
+fi
+
+rm -f "$work/port"
+"$bin/auv-live" --domain "$domain" --scenario healthy --port 0 --port-file "$work/port" > "$work/live.log" 2>&1 &
+live=$!; pids+=("$live")
+check "auv-live serves (port file)" wait_file "$work/port" "$live" 30
+port=$(cat "$work/port")
+
+# The first run is long enough in lockstep for the viewer to act during it.
+run1_s=2000 run2_s=200
+[ "$viewer" = browser ] && run1_s=4000
+if [ "$viewer" = client ]; then
+  rm -f "$work/ready"
+  node "$here/stack_client.mjs" "$modules" "$port" "$work/client.json" --fault dead --fault-after 30 --runs 2 \
+    --ready "$work/ready" --timeout 400 > "$work/client.log" 2>&1 &
+  viewer_pid=$!; pids+=("$viewer_pid")
+  check "the client subscribed to every channel before the stack started" wait_file "$work/ready" "$viewer_pid" 30
+fi
+"$launch" --scenario healthy --mode lockstep --duration "$run1_s" --out "$work/run1" --domain "$domain" --bin "$bin" \
+  --quiet --csv-topics &
+stack1=$!; pids+=("$stack1")
+if [ "$viewer" = browser ]; then
+  NODE_PATH="$modules" node "$here/browser/dashboard_check.mjs" --url "http://127.0.0.1:$port/" \
+    --screenshot "$work/run1/dashboard.png" --fault dead --timeout 180 > "$work/browser.json" 2> "$work/browser.log"
+  check "the dashboard showed the run, and a confirmed fault button got the server's answer" test $? -eq 0
+  cat "$work/browser.json"
+  check "the screenshot is kept in the run folder" test -s "$work/run1/dashboard.png"
+fi
+wait "$stack1"; r=$?
+check "the first stack ran its lockstep run beside the viewer (launch.sh exit $r)" test "$r" -eq 0
+"$launch" --scenario healthy --mode lockstep --duration "$run2_s" --out "$work/run2" --domain "$domain" --bin "$bin" --quiet
+check "a second stack ran after the first stopped, auv-live still up" test $? -eq 0
+check "auv-live survived both runs" kill -0 "$live"
+if [ "$viewer" = client ]; then
+  wait "$viewer_pid"; r=$?
+  cat "$work/client.log"
+  check "the reference client saw both runs, every payload schema-valid, the fault answered and applied (exit $r)" test "$r" -eq 0
+fi
+
+# The fault reached the plant: recorded in the first run, and thruster 6 reported dead after it.
+check "the first run's recording exports" "$bin/auv-tap" export "$work/run1/run.mcap" --csv "$work/export"
+check "the recording holds the viewer's dead-thruster event" \
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 && $c["kind"] == "dead" && $c["thruster"] == 6 { n++ } END { exit !(n >= 1) }' \
+  "$work/export/fault_command.csv"
+check "the plant applied it: thruster 6's effectiveness went to 0 during the run" \
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 && $c["e6"] == 0 && $c["e1"] == 1 { n++ } END { print "  states with T6 dead:", n; exit !(n >= 10) }' \
+  "$work/export/thruster_status.csv"
+check "auv-live logged the injection" grep -q "fault dead injected" "$work/live.log"
+kill -TERM "$live"; wait "$live"; r=$?
+check "auv-live stops cleanly on SIGTERM (exit $r)" test "$r" -eq 0
+grep "stopped:" "$work/live.log"
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
