@@ -140,9 +140,7 @@ void MonitorNode::wait_until(std::int64_t deadline_ns) {
 
 void MonitorNode::stream() {
   try {
-    const std::int64_t start = node::monotonic_ns();
     recorder_.flush();
-    recording_ns_ += node::monotonic_ns() - start;
   } catch (const std::exception& e) {
     // The samples stay in memory for the end of the run; the monitor goes on judging health.
     if (write_error_log_.allow()) spdlog::error("streaming the topics failed: {}", e.what());
@@ -193,11 +191,16 @@ int MonitorNode::run() {
     }
   }
   try {
-    const std::int64_t start = node::monotonic_ns();
     recorder_.finish();
-    recording_ns_ += node::monotonic_ns() - start;
     spdlog::info("recording {}: {:.2f} MB, {:.3f} s spent writing it", (fs::path(segment_.dir) / record::kRunMcapFile).string(),
-                 static_cast<double>(recorder_.recording_bytes()) / 1e6, static_cast<double>(recording_ns_) * 1e-9);
+                 static_cast<double>(recorder_.recording_bytes()) / 1e6, static_cast<double>(recorder_.recording_ns()) * 1e-9);
+    if (csv_topics_) {
+      std::uintmax_t csv_bytes = 0;
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(fs::path(segment_.dir) / kTopicsDir, ec)) csv_bytes += e.file_size(ec);
+      spdlog::info("topics CSV {}: {:.2f} MB, {:.3f} s spent writing them", (fs::path(segment_.dir) / kTopicsDir).string(),
+                   static_cast<double>(csv_bytes) / 1e6, static_cast<double>(recorder_.csv_ns()) * 1e-9);
+    }
   } catch (const std::exception& e) {
     spdlog::error("completing the recording failed: {}", e.what());
   }

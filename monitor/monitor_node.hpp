@@ -67,7 +67,6 @@ class MonitorNode {
   std::optional<dds::HealthSample> last_health_;  // the last one published
   node::RateLimiter write_error_log_;
   bool stream_failed_ = false;  // some append failed: the topics are rewritten whole at the end
-  std::int64_t recording_ns_ = 0;  // wall time spent writing the recording (the log's cost figure)
   bool seen_controller_ = false, seen_plant_ = false;
   bool qos_mismatch_reported_ = false;  // a writer this monitor cannot read was reported (once)
   /// Logs, once, a state or command writer whose QoS this monitor's readers refuse (the wrong --mode).

@@ -236,12 +236,23 @@ void Recorder::flush_recording() {
 
 void Recorder::finish() {
   flush();
+  const auto start = std::chrono::steady_clock::now();
   if (mcap_.is_open()) mcap_.close();
+  recording_ns_ += (std::chrono::steady_clock::now() - start).count();
 }
 
 void Recorder::flush() {
+  const auto mono = [] { return std::chrono::steady_clock::now().time_since_epoch().count(); };
+  const std::int64_t t0 = mono();
   flush_recording();
+  const std::int64_t t1 = mono();
+  recording_ns_ += t1 - t0;
   if (!streaming_) return;
+  struct CsvTimer {  // charged however flush() leaves (a write error throws)
+    std::int64_t start;
+    std::int64_t& total;
+    ~CsvTimer() { total += std::chrono::steady_clock::now().time_since_epoch().count() - start; }
+  } csv_timer{t1, csv_ns_};
   flush_topic<auv_msgs_VehicleState>(state_file_, states_);
   flush_topic<auv_msgs_ThrusterCommand>(command_file_, commands_);
   flush_topic<auv_msgs_ThrusterStatus>(thruster_file_, thruster_);

@@ -50,6 +50,10 @@ class Recorder {
   void finish();
   /// Bytes in the recording so far (0 without one).
   std::uint64_t recording_bytes() const { return mcap_.bytes_written(); }
+  /// Wall time spent so far writing the recording (encoding, compressing, writing), ns.
+  std::int64_t recording_ns() const { return recording_ns_; }
+  /// Wall time spent so far writing topics/*.csv, ns.
+  std::int64_t csv_ns() const { return csv_ns_; }
   /// Samples received per topic, for the log.
   std::string summary() const;
 
@@ -88,6 +92,7 @@ class Recorder {
   std::map<std::uint64_t, double> state_time_;      // state seq -> its simulated time (a command's moment)
   std::vector<double> health_time_;                 // the newest simulated time when each health sample came
   double last_sim_time_ = 0.0;                      // newest simulated time received
+  std::int64_t recording_ns_ = 0, csv_ns_ = 0;      // the cost of each sink (the log's figures)
 };
 
 /// The join key of a simulated time: microseconds, exact for the plant's grid.

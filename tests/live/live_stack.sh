@@ -93,6 +93,18 @@ check "the plant applied it: thruster 6's effectiveness went to 0 during the run
   awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 && $c["e6"] == 0 && $c["e1"] == 1 { n++ } END { print "  states with T6 dead:", n; exit !(n >= 10) }' \
   "$work/export/thruster_status.csv"
 check "auv-live logged the injection" grep -q "fault dead injected" "$work/live.log"
+if [ "$viewer" = client ]; then
+  # The stack's recording read by the independent @mcap reader: every sample the plant published.
+  published=$(sed -n 's/.*plant done at .* steps, \([0-9]*\) states,.*/\1/p' "$work/run1/logs/plant.log")
+  if "$repo/tests/record/peer/install.sh" "$work/mcap" > "$work/mcap-install.log" 2>&1 &&
+     MCAP_PEER_DIR="$work/mcap" node "$repo/tests/record/peer/read_mcap.mjs" "$work/run1/run.mcap" > "$work/peer.json"; then
+    check "@mcap/core reads the stack's run.mcap: $published states published, all recorded, fields equal the export's" \
+      python3 "$repo/tests/record/check_run_peer.py" "$work/peer.json" "$work/export" --published "$published"
+  else
+    cat "$work/mcap-install.log"
+    check "@mcap/core reads the stack's run.mcap indexed" false
+  fi
+fi
 kill -TERM "$live"; wait "$live"; r=$?
 check "auv-live stops cleanly on SIGTERM (exit $r)" test "$r" -eq 0
 grep "stopped:" "$work/live.log"

@@ -24,3 +24,10 @@ add_test(NAME record_fuzz_seeds
          COMMAND sh -c "d=$(mktemp -d) && \"$1\" --seeds \"$d\" && for f in \"$d\"/*; do cmp \"$f\" \"$2/\${f##*/}\" || s=1; done; rm -rf \"$d\"; exit \${s:-0}"
                  record_fuzz_seeds $<TARGET_FILE:write_sample_mcap> ${PROJECT_SOURCE_DIR}/fuzz/corpus/fuzz_mcap)
 set_tests_properties(record_fuzz_seeds PROPERTIES LABELS recording)
+
+# A run's recording end to end: auv-sim run's run.mcap, its exports, the @mcap reader, damage.
+if(TARGET auv-sim AND TARGET auv-tap)
+  add_test(NAME record_offline_run
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_recording.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/offline_run)
+  set_tests_properties(record_offline_run PROPERTIES LABELS recording TIMEOUT 400)
+endif()

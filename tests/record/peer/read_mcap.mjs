@@ -1,7 +1,7 @@
 // An independent reader of our MCAP files: the @mcap TypeScript packages (pinned in package.json),
 // through the INDEXED reader, so the summary, the chunk indexes and the message indexes must be right.
 //   node read_mcap.mjs FILE        (MCAP_PEER_DIR: the folder install.sh filled; default: beside this file)
-// Prints one JSON object: header, schemas, channels, per-channel counts and first payloads (from
+// Prints one JSON object: header, schemas (a JSON Schema's text too), channels, per-channel counts and first and last payloads (from
 // reading every message with CRC checks), whether log_time is monotonic per channel, the statistics,
 // the chunk, attachment and metadata indexes; and the count of messages a stream reader found. Exit 1 when the file cannot be opened indexed.
 import { createRequire } from "node:module";
@@ -36,12 +36,13 @@ if (reader.chunkIndexes.length === 0 && reader.statistics?.messageCount > 0n) {
   process.exit(1);
 }
 
-const counts = {}, firstPayloads = {}, monotonic = {}, lastTime = {};
+const counts = {}, firstPayloads = {}, lastPayloads = {}, monotonic = {}, lastTime = {};
 const decoder = new TextDecoder("utf-8", { fatal: true });
 for await (const m of reader.readMessages({ validateCrcs: true })) {
   const id = String(m.channelId);
   counts[id] = (counts[id] ?? 0) + 1;
   if (!(id in firstPayloads)) firstPayloads[id] = decoder.decode(m.data);
+  lastPayloads[id] = m.data;
   if (id in lastTime && m.logTime < lastTime[id]) monotonic[id] = false;
   else if (!(id in monotonic)) monotonic[id] = true;
   lastTime[id] = m.logTime;
@@ -67,13 +68,16 @@ const s = reader.statistics;
 console.log(JSON.stringify({
   profile: reader.header.profile,
   library: reader.header.library,
-  schemas: [...reader.schemasById.values()].map((x) => ({ id: x.id, name: x.name, encoding: x.encoding })),
+  schemas: [...reader.schemasById.values()].map((x) => ({
+    id: x.id, name: x.name, encoding: x.encoding, data: x.encoding === "jsonschema" ? decoder.decode(x.data) : undefined,
+  })),
   channels: [...reader.channelsById.values()].map((c) => ({
     id: c.id, topic: c.topic, schemaId: c.schemaId, messageEncoding: c.messageEncoding,
   })),
   messageCounts: counts,
   monotonic,
   firstPayloads,
+  lastPayloads: Object.fromEntries(Object.entries(lastPayloads).map(([k, v]) => [k, decoder.decode(v)])),
   statistics: s && {
     messageCount: Number(s.messageCount),
     chunkCount: s.chunkCount,
