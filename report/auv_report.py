@@ -10,6 +10,8 @@ import argparse
 import json
 import math
 import os
+import shutil
+import subprocess
 import sys
 
 os.environ.setdefault("MPLBACKEND", "Agg")
@@ -773,7 +775,10 @@ def build_parser():
                "is overlaid on the fault runs (same controller preferred). Exit status: 0 on "
                "success, 1 on a missing or garbled input (the message names the file), "
                "2 on a usage error.")
-    p.add_argument("dirs", nargs="+", metavar="DIR", help="run folder(s) to report on")
+    p.add_argument("dirs", nargs="+", metavar="DIR",
+                   help="run folder(s) to report on, or a run's recording (FILE.mcap): its run folder "
+                        "(timeseries.csv, metrics.json, config.yaml) is first computed from the file alone "
+                        "into FILE_report/ beside it (auv-tap export --run-folder)")
     p.add_argument("--healthy", metavar="DIR",
                    help="healthy run folder to overlay on every fault run (overrides the "
                         "auto-detection among DIRs)")
@@ -786,11 +791,26 @@ def build_parser():
     return p
 
 
+def folder_from_recording(path):
+    """The run folder of a recording, computed from it alone by auv-tap export (beside the file)."""
+    out = os.path.splitext(os.path.abspath(path))[0] + "_report"
+    tap = os.environ.get("AUV_TAP") or shutil.which("auv-tap")
+    if not tap or not os.path.exists(tap):
+        raise ReportError("%s: a recording needs auv-tap to export it (set AUV_TAP)" % path)
+    r = subprocess.run([tap, "export", path, "--run-folder", out], stderr=subprocess.PIPE, text=True)
+    if r.returncode == 4:  # damaged: what it held was used; say so
+        print("auv-report: %s is damaged, reporting what it held:\n%s" % (path, r.stderr.strip()), file=sys.stderr)
+    elif r.returncode != 0:
+        raise ReportError("%s: auv-tap export failed (exit %d): %s" % (path, r.returncode, r.stderr.strip()))
+    return out
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         runs = []
         seen = {}
+        args.dirs = [folder_from_recording(d) if d.endswith(".mcap") and os.path.isfile(d) else d for d in args.dirs]
         for d in args.dirs:
             if os.path.exists(d) and not os.path.isdir(d):
                 # e.g. `auv-report runs/*` after a comparison.md was written into runs/

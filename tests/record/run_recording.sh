@@ -9,7 +9,7 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 [ $# -eq 2 ] || { echo "usage: run_recording.sh BIN_DIR WORK_DIR" >&2; exit 2; }
 bin=$1 work=$2
-rm -rf "$work/run" "$work/from" "$work/csv" "$work/cut" && mkdir -p "$work"
+rm -rf "$work/run" "$work/run_report" "$work/from" "$work/csv" "$work/cut" && mkdir -p "$work"
 passed=0 failed=0
 check() { local what=$1; shift; if "$@"; then echo "ok: $what"; passed=$((passed + 1)); else echo "FAIL: $what"; failed=$((failed + 1)); fi; }
 exits() { local want=$1; shift; "$@"; [ $? -eq "$want" ]; }
@@ -24,6 +24,10 @@ check "export --run-folder" "$bin/auv-tap" export "$work/run/run.mcap" --run-fol
 for f in timeseries.csv metrics.json config.yaml; do
   check "$f from run.mcap alone equals auv-sim's byte for byte" cmp "$work/run/$f" "$work/from/$f"
 done
+check "auv-report on the folder" "$bin/auv-report" --no-figures "$work/run"
+check "auv-report on run.mcap alone" "$bin/auv-report" --no-figures "$work/run/run.mcap"
+check "the report from run.mcap alone equals the folder's (but for its folder line)" \
+  diff <(grep -v '^Run folder:' "$work/run/report.md") <(grep -v '^Run folder:' "$work/run/run_report/report.md")
 check "export --csv" "$bin/auv-tap" export "$work/run/run.mcap" --csv "$work/csv"
 check "the CSV export has a row per state" test "$(($(wc -l < "$work/csv/vehicle_state.csv") - 1))" -eq 4001
 
