@@ -1,5 +1,5 @@
-// The whole offline fault1 run (simulation, metrics, physical limits, run-folder files), printed
-// as a real-time factor (target ≥ 2000×).
+// The whole offline fault1 run (simulation, metrics, physical limits, run-folder files: with and
+// without run.mcap), and the simulation alone, printed as real-time factors.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -11,19 +11,20 @@
 namespace {
 
 void BM_OfflineFault1(benchmark::State& st) {
+  const bool record = st.range(0) != 0;
   spdlog::set_level(spdlog::level::warn);
   const auv::io::RunConfig rc = auv::io::load_run_config("fault1");
   const std::string dir = (std::filesystem::temp_directory_path() / "auv_bench_offline").string();
   double simulated = 0.0;
   for (auto _ : st) {
-    auv::io::RunSummary s = auv::sim::run_offline(rc, dir, false);
+    auv::io::RunSummary s = auv::sim::run_offline(rc, dir, false, record);
     benchmark::DoNotOptimize(s);
     simulated += rc.scenario.duration_s;
   }
   st.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_OfflineFault1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_OfflineFault1)->ArgName("recording")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_SimulationOnly(benchmark::State& st) {
   const auv::io::RunConfig rc = auv::io::load_run_config("fault1");

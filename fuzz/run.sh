@@ -10,7 +10,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${AUV_FUZZ_BUILD_DIR:-$root/build-fuzz}"
 # FUZZ_TARGETS="fuzz_config ..." picks some of them; AUV_FUZZ_CRASH_DIR moves fuzz/crashes/.
-read -r -a targets <<<"${FUZZ_TARGETS:-fuzz_config fuzz_messages fuzz_replay_csv fuzz_mavlink fuzz_board}"
+read -r -a targets <<<"${FUZZ_TARGETS:-fuzz_config fuzz_messages fuzz_replay_csv fuzz_mavlink fuzz_board fuzz_mcap}"
 crashes="${AUV_FUZZ_CRASH_DIR:-$root/fuzz/crashes}"
 cc="${AUV_FUZZ_CC:-clang-14}" cxx="${AUV_FUZZ_CXX:-clang++-14}"
 

@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   run->add_option("--out", out_dir, "run folder to write")->required();
   run_overrides.add_to(*run, auv::io::kOverrideAll);
   run->add_flag("--quiet", quiet, "no progress lines");
+  bool no_recording = false;
+  run->add_flag("--no-recording", no_recording, "skip run.mcap (the topics' recording): about 4x faster, for sweeps");
 
   auto* replay = app.add_subcommand("replay", "Open-loop replay of a thrust table through the default true plant");
   std::string thrust_csv, replay_out, replay_scenario = "healthy";
@@ -84,7 +86,7 @@ int main(int argc, char** argv) {
       spdlog::info("running {} with {} ({}), {:.0f} s at {:.0f} Hz", rc.scenario.name,
                    auv::to_string(rc.scenario.controller.mode), auv::to_string(rc.scenario.allocation),
                    rc.scenario.duration_s, rc.scenario.controller_rate_hz);
-      const auv::io::RunSummary s = auv::sim::run_offline(rc, out_dir, !quiet);
+      const auv::io::RunSummary s = auv::sim::run_offline(rc, out_dir, !quiet, !no_recording);
       std::printf("run folder: %s\n", out_dir.c_str());
       if (s.failure) return kExitDiverged;  // already logged, with the reason and the time
       const auto& m = s.metrics;

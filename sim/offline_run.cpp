@@ -87,7 +87,7 @@ class OfflineRecording {
 }  // namespace
 
 
-io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, bool progress) {
+io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, bool progress, bool with_recording) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -96,7 +96,8 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
 
   const ScenarioConfig& c = rc.scenario;
   io::TimeseriesWriter csv((fs::path(out_dir) / "timeseries.csv").string());
-  OfflineRecording recording(rc, (fs::path(out_dir) / record::kRunMcapFile).string());
+  std::optional<OfflineRecording> recording;
+  if (with_recording) recording.emplace(rc, (fs::path(out_dir) / record::kRunMcapFile).string());
 
   // The CSV and the recording are written on the second core while the loop runs. Rows pass through a ring of
   // kRingRows (memory does not grow with the run): each is written once, in order, only after
@@ -119,12 +120,12 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
         }
         for (; done < ready; ++done) {
           csv.write(ring[done % kRingRows]);
-          recording.write(steps[done % kRingRows], done);
+          if (recording) recording->write(steps[done % kRingRows], done);
         }
         consumed.store(done, std::memory_order_release);
       }
       csv.close();
-      recording.close();
+      if (recording) recording->close();
     } catch (...) {
       writer_error = std::current_exception();
       writer_failed.store(true, std::memory_order_release);

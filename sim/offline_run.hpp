@@ -10,8 +10,9 @@
 
 namespace auv::sim {
 
-/// Runs a scenario closed loop and writes the run folder (config.yaml, timeseries.csv, metrics.json).
-io::RunSummary run_offline(const io::RunConfig& config, const std::string& out_dir, bool progress);
+/// Runs a scenario closed loop and writes the run folder (config.yaml, timeseries.csv, metrics.json,
+/// and, with_recording, run.mcap with every topic a stack would publish).
+io::RunSummary run_offline(const io::RunConfig& config, const std::string& out_dir, bool progress, bool with_recording = true);
 
 /// A replay input that is refused (exit 2): the message names the file, the line and the reason.
 class ReplayInputError : public std::runtime_error {

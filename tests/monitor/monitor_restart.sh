@@ -70,6 +70,15 @@ check "the running monitor has streamed both fault events" wait_lines "$run/topi
 kill -KILL "$m1"; wait "$m1" 2>/dev/null
 check "a SIGKILLed monitor leaves every topics file complete" topics_complete "$run/topics"
 cp -a "$run/topics" "$work/topics-at-kill"
+# Its run.mcap was never closed: reported as damaged (exit 4), and it holds every sample the CSVs
+# had at the kill (both are written by the same flush, the recording first).
+"$bin/auv-tap" export "$run/run.mcap" --csv "$work/mcap-at-kill" 2> "$work/mcap-at-kill.err"; r=$?
+check "the killed monitor's run.mcap is reported damaged, not whole (exit $r)" test "$r" -eq 4
+check "it says the footer is missing" grep -q "no footer" "$work/mcap-at-kill.err"
+for f in vehicle_state fault_command; do
+  check "the killed monitor's run.mcap holds every $f row its CSV had" \
+    cmp "$work/topics-at-kill/$f.csv" <(head -n "$(wc -l < "$work/topics-at-kill/$f.csv")" "$work/mcap-at-kill/$f.csv")
+done
 
 # 2. A second monitor on the same folder: segment 2, the first one left as it was.
 "$bin/auv-monitor" "${common[@]}" --csv-topics --mode realtime --out "$run" > "$run/logs/monitor-2.log" 2>&1 & m2=$!
@@ -87,8 +96,11 @@ for f in config.yaml timeseries.csv metrics.json; do
 done
 check "segment-2's topics are complete" topics_complete "$run/segment-2/topics"
 check "the first segment's topics are byte for byte as the kill left them" diff -r "$work/topics-at-kill" "$run/topics"
+check "segment-2's run.mcap is complete" "$bin/auv-tap" info "$run/segment-2/run.mcap"
 check "no other file was written into the first segment" \
   bash -c "! ls '$run' | grep -qE '^(config.yaml|timeseries.csv|metrics.json)$'"
+check "the first segment's run.mcap is as the kill left it" cmp <(cd "$work/mcap-at-kill" && cat ./*.csv) \
+  <("$bin/auv-tap" export "$run/run.mcap" --csv "$work/mcap-later" 2>/dev/null; cd "$work/mcap-later" && cat ./*.csv)
 check "segment-2's config.yaml holds the faults injected before it started" /usr/bin/python3 -c \
   "import sys,yaml; a=yaml.safe_load(open(sys.argv[1]))['faults']; b=yaml.safe_load(open(sys.argv[2]))['faults']; print('  faults', a); sys.exit(0 if a == b and len(a) == 2 else 1)" \
   "$run/segment-2/config.yaml" "$work/config.yaml"

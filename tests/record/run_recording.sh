@@ -9,7 +9,7 @@ set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 [ $# -eq 2 ] || { echo "usage: run_recording.sh BIN_DIR WORK_DIR" >&2; exit 2; }
 bin=$1 work=$2
-rm -rf "$work/run" "$work/run_report" "$work/from" "$work/csv" "$work/cut" && mkdir -p "$work"
+rm -rf "$work/run" "$work/norec" "$work/run_report" "$work/from" "$work/csv" "$work/cut" && mkdir -p "$work"
 passed=0 failed=0
 check() { local what=$1; shift; if "$@"; then echo "ok: $what"; passed=$((passed + 1)); else echo "FAIL: $what"; failed=$((failed + 1)); fi; }
 exits() { local want=$1; shift; "$@"; [ $? -eq "$want" ]; }
@@ -30,6 +30,11 @@ check "the report from run.mcap alone equals the folder's (but for its folder li
   diff <(grep -v '^Run folder:' "$work/run/report.md") <(grep -v '^Run folder:' "$work/run/run_report/report.md")
 check "export --csv" "$bin/auv-tap" export "$work/run/run.mcap" --csv "$work/csv"
 check "the CSV export has a row per state" test "$(($(wc -l < "$work/csv/vehicle_state.csv") - 1))" -eq 4001
+
+check "auv-sim run --no-recording writes the same run folder without run.mcap" \
+  "$bin/auv-sim" run --scenario fault1 --duration 40 --out "$work/norec" --quiet --no-recording
+check "--no-recording: no run.mcap" test ! -e "$work/norec/run.mcap"
+check "--no-recording: the same timeseries.csv" cmp "$work/run/timeseries.csv" "$work/norec/timeseries.csv"
 
 # The independent reader: indexed, CRCs checked, fields equal to the export's.
 if command -v node > /dev/null && command -v npm > /dev/null; then
