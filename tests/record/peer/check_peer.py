@@ -14,6 +14,8 @@ def check(what, ours, theirs):
         problems.append(f"{what}: wrote {ours!r}, the peer read {theirs!r}")
 
 
+# The peer also reports a JSON Schema's text (check_run_peer.py uses it): compare what was written.
+peer["schemas"] = [{k: v for k, v in s.items() if k in ("id", "name", "encoding")} for s in peer["schemas"]]
 for key in ("profile", "library", "schemas", "channels", "messageCounts", "firstPayloads", "attachments", "metadata"):
     check(key, expected[key], peer[key])
 stats = peer.get("statistics") or {}
