@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -276,17 +277,73 @@ TEST_CASE("choose_segment_dir records beside an earlier recording, never over it
   const auto first = monitor::choose_segment_dir(dir.string());
   CHECK(first.number == 1);
   CHECK(fs::path(first.dir) == dir);
-  CHECK(fs::is_directory(dir / "topics"));  // claimed
+  CHECK(fs::is_regular_file(dir / "run.mcap"));  // claimed
   const auto second = monitor::choose_segment_dir(dir.string());
   CHECK(second.number == 2);
   CHECK(fs::path(second.dir) == dir / "segment-2");
-  CHECK(fs::is_directory(dir / "segment-2" / "topics"));
+  CHECK(fs::is_regular_file(dir / "segment-2" / "run.mcap"));
   const auto third = monitor::choose_segment_dir(dir.string());
   CHECK(third.number == 3);
   CHECK(fs::path(third.dir) == dir / "segment-3");
   // A folder that does not exist yet is the first segment.
   const auto fresh = monitor::choose_segment_dir((dir / "new" / "run").string());
   CHECK(fresh.number == 1);
-  CHECK(fs::is_directory(dir / "new" / "run" / "topics"));
+  CHECK(fs::is_regular_file(dir / "new" / "run" / "run.mcap"));
+  // A topics/ folder alone (CSV files from an export) is no recording.
+  fs::create_directories(dir / "csv-only" / "topics");
+  CHECK(monitor::choose_segment_dir((dir / "csv-only").string()).number == 1);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("Recorder records run.mcap as it flushes: each sample once, at its simulated time", "[monitor][recorder][mcap]") {
+  namespace fs = std::filesystem;
+  const auto dir = temp_dir("mcap");
+  fs::create_directories(dir);
+  const std::string path = (dir / "run.mcap").string();
+  Recorder r;
+  r.add(state(0.01, 1));
+  r.record(path, {{"config.yaml", "application/yaml", "scenario: x\n"}});  // what came before is recorded too
+  r.add(state(0.02, 2));
+  dds::CommandSample c;
+  c.vehicle_id = 1;
+  c.seq = 3;
+  c.state_seq = 1;  // answers the state at 0.01 s
+  r.add(c);
+  r.add(thrusters(0.01));
+  dds::FaultSample f;
+  f.vehicle_id = 1;
+  f.event_id = 1;
+  f.timeline_size = 1;
+  f.event.thruster = 3;
+  f.event.value = 0.83;
+  r.add(f);
+  r.flush();
+  r.flush();  // nothing new: nothing written twice
+  f.event.value = 0.5;  // the same event, changed: recorded again
+  r.add(f);
+  dds::HealthSample h;
+  h.vehicle_id = 1;
+  r.add(h);
+  r.finish();
+  const record::RunContents got = record::read_run_recording(path);
+  CHECK(got.report.complete);
+  CHECK(got.refused == 0);
+  CHECK(got.source == "auv-monitor");
+  REQUIRE(got.states.size() == 2);
+  CHECK(got.states[1].state.t == 0.02);
+  CHECK(got.commands.size() == 1);
+  CHECK(got.thruster.size() == 1);
+  REQUIRE(got.faults.size() == 2);
+  CHECK(got.faults[1].event.value == 0.5);
+  CHECK(got.health.size() == 1);
+  REQUIRE(got.attachment("config.yaml"));
+  CHECK(got.attachment("config.yaml")->data == "scenario: x\n");
+  // Log times: a command at its state's simulated time, health at the newest state's.
+  const record::McapFile file = record::read_mcap(path);
+  std::map<std::string, std::vector<std::uint64_t>> times;
+  for (const auto& m : file.messages) times[file.channels.at(m.channel_id).topic].push_back(m.log_time);
+  CHECK(times["auv_ThrusterCommand"] == std::vector<std::uint64_t>{10'000'000});
+  CHECK(times["auv_HealthStatus"] == std::vector<std::uint64_t>{20'000'000});
+  CHECK(times["auv_VehicleState"] == std::vector<std::uint64_t>{10'000'000, 20'000'000});
   fs::remove_all(dir);
 }
