@@ -296,6 +296,9 @@ start() {  # name: starts its command (a restart appends to its log, under a mar
     "${argv[@]}" > "$out/logs/$name.log" 2>&1 &
   fi
   pid[$name]=$!
+  # The recorder is the one process with no deadline: it yields the CPU to the loop (nice 10), whose
+  # timeouts are counted in milliseconds on a two-core machine.
+  [ "$name" = monitor ] && renice -n 10 -p "${pid[$name]}" > /dev/null 2>&1
   started[$name]=$(start_ticks "${pid[$name]}")
   since[$name]=$SECONDS
   write_pids

@@ -1,6 +1,7 @@
 # Tests mirror the modules: core (math), io (config, run folder, auv-sim CLI), scenario (closed-loop
 # runs), dds (the C++ layer across processes), faults (timeline), monitor (recorder, health, tap), controller (the DDS-free loop and a
-# restarted plant), stack (the four processes), deploy (launcher, tools, README lines), report.
+# restarted plant), stack (the four processes), deploy (launcher, tools, README lines), report,
+# record (the MCAP writer and reader, a run's recording), live (the Foxglove server, auv-live, the dashboard).
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(record)

@@ -272,3 +272,22 @@ TEST_CASE("take_valid hands on valid samples, counts and refuses the rest", "[dd
   CHECK(rejected == 1);
   CHECK(last_reason == "VehicleState: nu is not finite");
 }
+
+TEST_CASE("An observer's reader is matched but never counted as a peer; others are", "[dds][observer]") {
+  StateLink link(domain_for(9), vehicle_state_qos(1s));  // one ordinary reader, matched both ways
+  DomainParticipant viewer(domain_for(9));
+  Topic<auv_msgs_VehicleState> vt(viewer, kVehicleStateTopic);
+  Qos observer_qos;
+  observer_qos.best_effort().observer();
+  DataReader<auv_msgs_VehicleState> observer(viewer, vt, observer_qos);
+  REQUIRE(link.writer.wait_for_readers(2, 10s));
+  CHECK(link.writer.publication_matched_status().current_count == 2);
+  CHECK(matched_peers(link.writer, true) == 1);  // the observer is left out
+  CHECK(matched_peers(link.reader, false) == 1);  // an ordinary writer counts
+  // An observer's writer is left out of a reader's peers the same way.
+  Qos observer_writer_qos = vehicle_state_qos(1s);
+  observer_writer_qos.observer();
+  DataWriter<auv_msgs_VehicleState> observer_writer(viewer, vt, observer_writer_qos);
+  REQUIRE(link.reader.wait_for_writers(2, 10s));
+  CHECK(matched_peers(link.reader, false) == 1);
+}

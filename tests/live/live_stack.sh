@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# auv-live in front of real lockstep stack runs (ctest live_stack, label live; live_dashboard_stack,
-# label browser). auv-live starts first and stays up while two stacks run one after the other on its
-# domain; a viewer connects before the first:
+# auv-live in front of real stack runs (ctest live_stack, label live; live_dashboard_stack, label
+# browser). auv-live starts first and stays up while two stacks run one after the other on its
+# domain, a lockstep one and then a realtime one; a viewer connects before the first:
 #   client  — the reference Foxglove client (stack_client.mjs): every channel of the recording
 #             advertised and schema-valid, a fault requested mid-run that the plant applies, and
-#             the second run followed after the first stopped;
+#             the second (realtime) run followed after the first stopped;
 #   browser — headless Chromium on the built-in dashboard (browser/dashboard_check.mjs): the
 #             path and thrusters update, a fault button is clicked and confirmed, the screenshot
 #             is kept in the run folder.
@@ -54,7 +54,7 @@ check "auv-live serves (port file)" wait_file "$work/port" "$live" 30
 port=$(cat "$work/port")
 
 # The first run is long enough in lockstep for the viewer to act during it.
-run1_s=2000 run2_s=200
+run1_s=2000 run2_s=8
 [ "$viewer" = browser ] && run1_s=4000
 if [ "$viewer" = client ]; then
   rm -f "$work/ready"
@@ -75,8 +75,9 @@ if [ "$viewer" = browser ]; then
 fi
 wait "$stack1"; r=$?
 check "the first stack ran its lockstep run beside the viewer (launch.sh exit $r)" test "$r" -eq 0
-"$launch" --scenario healthy --mode lockstep --duration "$run2_s" --out "$work/run2" --domain "$domain" --bin "$bin" --quiet
-check "a second stack ran after the first stopped, auv-live still up" test $? -eq 0
+# The second run is realtime: followed as it happens (the client waits for 100 of its states).
+"$launch" --scenario healthy --mode realtime --duration "$run2_s" --out "$work/run2" --domain "$domain" --bin "$bin" --quiet
+check "a second stack ran, in real time, after the first stopped, auv-live still up" test $? -eq 0
 check "auv-live survived both runs" kill -0 "$live"
 if [ "$viewer" = client ]; then
   wait "$viewer_pid"; r=$?

@@ -24,7 +24,9 @@ finish() {
   exit $?
 }
 trap finish EXIT
-now_ns() { date +%s%N; }
+# stamp VAR: the wall clock (ns, µs resolution) into VAR without a fork: `k=$(date +%s%N)` stamped
+# the signal 1-3 ms before it was sent (fork and exec), and the figures measured from it included that.
+stamp() { local t=$EPOCHREALTIME; printf -v "$1" '%s000' "${t/./}"; }
 pid_of() { awk -v n="$1" '$1 == n { print $2 }' "$run/stack.pids" 2>/dev/null; }
 
 start_stack() {  # scenario duration launch-args...: starts the stack in the background
@@ -67,7 +69,7 @@ case "$case_name" in
     start_stack healthy 50 --respawn controller
     wait_sim_time 20
     victim=$(pid_of controller)
-    k=$(now_ns); kill -KILL "$victim"
+    stamp k; kill -KILL "$victim"
     check "the launcher respawns the controller" wait_new_pid controller "$victim"
     check "the run ends well (exit 0) with the controller restarted" end_stack
     check "the launcher says it restarted the controller once" grep -q 'restarts: controller 1' "$work/launch.out"
@@ -83,9 +85,9 @@ case "$case_name" in
     start_stack healthy 40
     wait_sim_time 20
     victim=$(pid_of controller)
-    k=$(now_ns); kill -STOP "$victim"
+    stamp k; kill -STOP "$victim"
     sleep 2     # the fault: a loop hung for 2 s
-    e=$(now_ns); kill -CONT "$victim"
+    stamp e; kill -CONT "$victim"
     check "the run ends well (exit 0)" end_stack
     check "the figures meet their bounds" python3 "$figures" "$run" controller-stop "$k" "$e" \
       --bound zero_thrust_latency_s=zero_thrust_bound_s --bound controller_lost_latency_s=0.25 \
@@ -101,7 +103,7 @@ case "$case_name" in
     start_stack healthy 30 --respawn plant
     wait_sim_time 15
     victim=$(pid_of plant)
-    k=$(now_ns); kill -KILL "$victim"
+    stamp k; kill -KILL "$victim"
     check "the launcher respawns the plant" wait_new_pid plant "$victim"
     check "the run ends well (exit 0) on the new plant's end" end_stack
     # Bound: the missing-state periods, plus the state period the last sample may be old, plus one
