@@ -16,6 +16,8 @@ namespace auv::node {
 namespace {
 
 std::atomic<bool> g_stop{false};
+/// Added to CLOCK_REALTIME by wall_ns() (ns).
+std::atomic<std::int64_t> g_wall_offset_ns{0};
 
 /// The variable Cyclone DDS reads its configuration from.
 constexpr const char* kDdsConfigVariable = "CYCLONEDDS_URI";
@@ -64,7 +66,9 @@ void request_stop() { g_stop.store(true); }
 
 std::int64_t monotonic_ns() { return clock_ns(CLOCK_MONOTONIC); }
 
-std::int64_t wall_ns() { return clock_ns(CLOCK_REALTIME); }
+std::int64_t wall_ns() { return clock_ns(CLOCK_REALTIME) + g_wall_offset_ns.load(std::memory_order_relaxed); }
+
+void set_wall_clock_offset_ns(std::int64_t offset_ns) { g_wall_offset_ns.store(offset_ns); }
 
 void sleep_until_monotonic(std::int64_t deadline_ns) {
   timespec ts{};
@@ -80,6 +84,29 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->capture_default_str();
   app.add_option("--domain", o.domain, "DDS domain id (default: $AUV_DOMAIN, else 0)")->check(auv::io::cli::range(0, 232));
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")->capture_default_str();
+  app.add_option("--secure", o.secure_dir,
+                 "DDS Security credentials folder made by deploy/security/make-credentials.sh (this process "
+                 "uses its own identity in it)")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--clock-offset", o.clock_offset_s,
+                 "seconds added to this process's wall clock (tests: a computer whose clock is off)")
+      ->check(auv::io::cli::range(-3600.0, 3600.0));
+}
+
+bool use_security_config(const std::string& secure_dir, const std::string& identity) {
+  const std::filesystem::path fragment = std::filesystem::path(secure_dir) / identity / "security.xml";
+  if (!std::filesystem::exists(fragment)) {
+    spdlog::error("--secure {}: {} is missing (no credentials for identity '{}': run "
+                  "deploy/security/make-credentials.sh)",
+                  secure_dir, fragment.string(), identity);
+    return false;
+  }
+  const char* base = std::getenv(kDdsConfigVariable);
+  std::string uri = base && *base ? std::string(base) + "," : std::string();
+  uri += "file://" + std::filesystem::absolute(fragment).string();
+  setenv(kDdsConfigVariable, uri.c_str(), 1);
+  spdlog::info("DDS Security: identity '{}' from {}", identity, secure_dir);
+  return true;
 }
 
 int setup_process(const std::string& name, const CommonOptions& o) {
@@ -88,6 +115,11 @@ int setup_process(const std::string& name, const CommonOptions& o) {
   spdlog::set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%n] [%^%l%$] %v");
   spdlog::set_level(spdlog::level::from_str(o.log_level));
   use_default_dds_config();
+  if (!o.secure_dir.empty() && !use_security_config(o.secure_dir, name)) std::exit(2);
+  if (o.clock_offset_s != 0.0) {
+    set_wall_clock_offset_ns(static_cast<std::int64_t>(std::llround(o.clock_offset_s * 1e9)));
+    spdlog::warn("wall clock offset by {:+.3f} s (--clock-offset)", o.clock_offset_s);
+  }
   int domain = o.domain;
   if (domain < 0) {
     const char* env = std::getenv("AUV_DOMAIN");

@@ -19,8 +19,11 @@ void request_stop();
 
 /// CLOCK_MONOTONIC now (ns): loop timing.
 std::int64_t monotonic_ns();
-/// CLOCK_REALTIME now (ns): stamps that cross processes.
+/// CLOCK_REALTIME now (ns) plus the process's configured clock offset (--clock-offset, 0 by
+/// default): stamps that cross processes, and so cross computers whose clocks may differ.
 std::int64_t wall_ns();
+/// Sets the offset wall_ns() adds (ns): a test stands in for a computer whose clock is off.
+void set_wall_clock_offset_ns(std::int64_t offset_ns);
 /// Sleeps until the absolute CLOCK_MONOTONIC time (ns); returns early on a signal.
 void sleep_until_monotonic(std::int64_t deadline_ns);
 
@@ -29,9 +32,11 @@ struct CommonOptions {
   std::string scenario = "fault1";  ///< scenario name or YAML file
   int domain = -1;                  ///< DDS domain id; -1: $AUV_DOMAIN or 0
   std::string log_level = "info";   ///< spdlog level
+  std::string secure_dir;           ///< DDS Security credentials folder (make-credentials.sh); "" = none
+  double clock_offset_s = 0.0;      ///< added to this process's wall clock (s): tests of clock skew
 };
 
-/// Adds --scenario, --domain and --log-level to app.
+/// Adds --scenario, --domain, --log-level, --secure and --clock-offset to app.
 void add_common_options(CLI::App& app, CommonOptions& options);
 
 /// Points CYCLONEDDS_URI at the project's deploy/cyclonedds-loopback.xml (path compiled in) unless
@@ -39,8 +44,14 @@ void add_common_options(CLI::App& app, CommonOptions& options);
 /// a hint. Call before the first DDS entity.
 void use_default_dds_config();
 
+/// With credentials (--secure DIR): appends DIR/<identity>/security.xml, the <Security> fragment
+/// make-credentials.sh wrote for this process's identity, to CYCLONEDDS_URI (Cyclone merges a
+/// comma-separated list). Returns false (and logs why) when the fragment is missing.
+bool use_security_config(const std::string& secure_dir, const std::string& identity);
+
 /// Sets up spdlog (stderr, "[time] [name] [level] msg"), the DDS configuration
-/// (use_default_dds_config) and returns the resolved domain id.
+/// (use_default_dds_config, then use_security_config with name as the identity), the clock offset,
+/// and returns the resolved domain id. Exits 2 when the credentials are unusable.
 int setup_process(const std::string& name, const CommonOptions& options);
 
 /// Lets through at most one event per interval; counts the ones it held back.
