@@ -14,6 +14,7 @@ ControlLoop::ControlLoop(const io::RunConfig& config, TimingMode mode)
       dt_(1.0 / config.scenario.controller_rate_hz),
       period_ns_(static_cast<std::int64_t>(std::llround(1e9 / config.scenario.controller_rate_hz))),
       state_max_age_s_(config.stack.state_max_age_s),
+      clock_skew_tolerance_ns_(static_cast<std::int64_t>(std::llround(config.stack.clock_skew_tolerance_s * 1e9))),
       missing_state_periods_(config.stack.missing_state_periods),
       source_id_(static_cast<std::uint32_t>(config.stack.state_source_id)),
       law_(nominal_model(config.scenario), thruster_matrix(config.scenario), controller_params(config.scenario)) {
@@ -55,7 +56,7 @@ LoopResult ControlLoop::step(const Instant& now, const std::optional<StateInput>
   if (state) {
     WriterSeq& slot = writer_slot(state->writer);
     r.writer_last_seq = slot.last_seq;
-    r.state_age_s = static_cast<double>(now.wall_ns - state->stamp_ns) * 1e-9;
+    if (mode_ == TimingMode::kRealtime && state->source_id == source_id_) r.state_age_s = judge_age(now, *state, r);
     const bool other_writer_alive =
         active_writer_ && *active_writer_ != state->writer &&
         now.monotonic_ns - active_last_ns_ < static_cast<std::int64_t>(missing_state_periods_) * period_ns_;
@@ -94,6 +95,23 @@ LoopResult ControlLoop::step(const Instant& now, const std::optional<StateInput>
   r.output.status = ControlStatus::kNoFreshState;  // zero thrust; the status carries the reason
   r.output.beta_hat = law_.beta_hat();
   return r;
+}
+
+double ControlLoop::judge_age(const Instant& now, const StateInput& s, LoopResult& r) {
+  if (clock_writer_ != s.writer) {
+    // Another writer may be another computer with another clock: start the estimate afresh.
+    clock_.reset();
+    clock_writer_ = s.writer;
+  }
+  const std::int64_t delay_ns = now.wall_ns - s.stamp_ns;
+  clock_.add(delay_ns);
+  const std::optional<std::int64_t> offset = clock_.offset_ns();
+  const bool skew = offset && std::llabs(*offset) > clock_skew_tolerance_ns_;
+  r.clock_skew_started = skew && !counters_.clock_skew;
+  r.clock_skew_cleared = !skew && counters_.clock_skew;
+  counters_.clock_skew = skew;
+  counters_.state_clock_offset_s = offset ? std::optional<double>(static_cast<double>(*offset) * 1e-9) : std::nullopt;
+  return static_cast<double>(skew ? delay_ns + *offset : delay_ns) * 1e-9;
 }
 
 void ControlLoop::run_law(const Instant& now, const StateInput& s, WriterSeq& slot, LoopResult& r) {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "auv/core/clock_offset.hpp"
 #include "auv/core/controller.hpp"
 #include "auv/io/config.hpp"
 #include "auv/node/runtime.hpp"
@@ -57,7 +58,9 @@ struct LoopResult {
   StateVerdict verdict = StateVerdict::kNone; ///< what happened to the offered state
   bool failsafe_started = false;              ///< this step engaged the failsafe (it was off)
   bool failsafe_cleared = false;              ///< this step's fresh state ended the failsafe
-  double state_age_s = 0.0;                   ///< wall age of the offered state (s), for the log
+  double state_age_s = 0.0;                   ///< age judged for the offered state (s), for the log
+  bool clock_skew_started = false;            ///< this step found the state writer's clock off ours
+  bool clock_skew_cleared = false;            ///< this step found it back within the tolerance
   std::uint64_t writer_last_seq = 0;          ///< last seq used from the offered state's writer (0: none)
   std::uint64_t state_seq = 0;                ///< the state the command answers (failsafe: the last used)
   double sim_time = 0.0;                      ///< simulated time of that state (s)
@@ -73,6 +76,10 @@ struct LoopCounters {
   std::uint64_t overruns = 0;             ///< realtime periods whose work ran past the next deadline
   std::uint64_t dds_deadline_misses = 0;  ///< the state reader's requested-deadline-missed total (DDS)
   bool failsafe = false;                  ///< commanding zero thrust now
+  /// Realtime: how far the state writer's clock runs ahead of ours, less the least latency (s);
+  /// empty until enough states came from the writer in use.
+  std::optional<double> state_clock_offset_s;
+  bool clock_skew = false;                ///< |state_clock_offset_s| > stack.clock_skew_tolerance_s
 };
 
 /// The control loop. Realtime: start(), then per period step() and next_wake(). Lockstep: step()
@@ -120,6 +127,10 @@ class ControlLoop {
   };
   /// The writer's slot; a writer not seen before takes the least recently used one.
   WriterSeq& writer_slot(std::uint64_t writer);
+  /// Realtime: the state's age (s). With the clocks in step, our wall clock minus its stamp; with
+  /// the writer's clock off ours beyond the tolerance, its delay beyond the least one seen, so a
+  /// skew between two computers neither refuses every state nor hides a late one.
+  double judge_age(const Instant& now, const StateInput& s, LoopResult& r);
   /// Runs the law on an accepted state and fills r.
   void run_law(const Instant& now, const StateInput& s, WriterSeq& slot, LoopResult& r);
 
@@ -128,6 +139,11 @@ class ControlLoop {
   double dt_;                  // nominal control period (s)
   std::int64_t period_ns_;     // the same, rounded (ns)
   double state_max_age_s_;
+  std::int64_t clock_skew_tolerance_ns_;
+  // One-way delays of the states from clock_writer_: the window is one to two blocks (1–2 s at
+  // 100 Hz), an estimate needs 20 states (0.2 s).
+  ClockOffsetEstimator clock_{100, 20};
+  std::optional<std::uint64_t> clock_writer_;
   int missing_state_periods_;
   std::uint32_t source_id_;     // the one navigation source accepted
   // The writer in use and when (monotonic) it last gave a fresh state: another writer is refused

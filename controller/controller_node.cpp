@@ -112,6 +112,14 @@ void ControllerNode::handle(const LoopResult& r, const std::optional<StateInput>
     spdlog::error("refused a state from a second writer of navigation source {} while the one in use is alive: "
                   "two plants, or a plant and a navigation source, publish VehicleState ({} more held back)",
                   s->source_id, source_log_.suppressed());
+  if (r.clock_skew_started)
+    spdlog::error("clock skew: the state writer's clock is {:+.3f} s off this computer's (less the least latency): "
+                  "states are judged by their delay beyond the least one seen; synchronise the clocks "
+                  "(chrony or PTP)",
+                  loop_.counters().state_clock_offset_s.value_or(0.0));
+  if (r.clock_skew_cleared)
+    spdlog::info("clock skew gone: the state writer's clock is within {:.3f} s of this computer's",
+                 config_.stack.clock_skew_tolerance_s);
   switch (r.action) {
     case LoopAction::kCommand:
       compute_time_ns_ = node::monotonic_ns() - start;

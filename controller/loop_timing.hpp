@@ -22,6 +22,8 @@ inline dds::ControllerTiming controller_timing(const ControlLoop& loop, std::int
   t.source_rejected = c.source_rejected;
   t.nonfinite_rejected = c.invalid_rejected;
   t.zero_thrust_failsafe = c.failsafe;
+  t.state_clock_offset_s = c.state_clock_offset_s;
+  t.clock_skew = c.clock_skew;
   return t;
 }
 

@@ -15,6 +15,8 @@ HealthEvaluator::HealthEvaluator(const io::StackParams& p, const ScenarioConfig&
 void HealthEvaluator::observe(const dds::ControllerStatusSample& s) {
   position_error_m_ = s.eta_err.head<3>().norm();
   controller_failsafe_ = s.timing.zero_thrust_failsafe;
+  clock_skew_ = s.timing.clock_skew;
+  clock_offset_s_ = s.timing.state_clock_offset_s.value_or(0.0);
 }
 
 void HealthEvaluator::observe(const dds::ThrusterStatusSample& s) {
@@ -62,6 +64,8 @@ dds::HealthSample HealthEvaluator::evaluate(const Liveliness& l) {
     raise(dds::kAlarmSaturation, fmt::format("{:.0f}% of thrust saturated", 100.0 * saturation_share()));
   if (l.rejected > 0) raise(dds::kAlarmNonFinite, fmt::format("{} samples rejected", l.rejected));
   if (controller_failsafe_ || plant_failsafe_) raise(dds::kAlarmFailsafe, "zero-thrust failsafe");
+  if (clock_skew_)
+    raise(dds::kAlarmClockSkew, fmt::format("clock skew {:+.3f} s plant vs controller: sync with chrony or PTP", clock_offset_s_));
   h.message = msg.empty() ? "ok" : msg;
   if (last_telemetry_t_ >= 0.0) h.effectiveness_estimate = estimator_.estimate();
   return h;

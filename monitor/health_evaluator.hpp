@@ -39,6 +39,8 @@ class HealthEvaluator {
   double umax_;
   double position_error_m_ = 0.0;
   bool controller_failsafe_ = false;
+  bool clock_skew_ = false;        // the controller finds the state writer's clock off its own
+  double clock_offset_s_ = 0.0;    // its estimate of how far (s)
   bool plant_failsafe_ = false;
   EffectivenessEstimator estimator_;           // Ê from the thruster telemetry
   double last_telemetry_t_ = -1.0;

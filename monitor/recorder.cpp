@@ -35,7 +35,7 @@ void put_value(std::string& b, const C& c) {
     b += v;
   } else if constexpr (dds::detail::IsOptional<C>::value) {
     if (c) put_value<W>(b, *c);
-    else b.append(std::extent_v<W>, ',');  // no value yet: empty cells, never a made-up one
+    else b.append(std::is_array_v<W> ? std::extent_v<W> : 1, ',');  // no value yet: empty cells, never a made-up one
   } else if constexpr (std::is_enum_v<C>) {
     b += ',';
     b += dds::EnumNames<C>::name(c);

@@ -92,6 +92,85 @@ TEST_CASE("realtime: state older than stack.state_max_age_s is refused and count
   CHECK(controller_timing(loop, 0).stale_rejected == 1);  // and reported
 }
 
+TEST_CASE("realtime: a state writer whose clock is 0.5 s behind ours keeps control and raises clock skew",
+          "[control_loop][clock_skew]") {
+  // Two computers: every state looks 0.5 s old by our clock (stamp from the writer's), plus a
+  // 0.3 ms link and up to 9 ms in the reader's queue. Judged by our clock alone, all are stale.
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  FakeClock clock;
+  loop.start(clock.now.monotonic_ns);
+  constexpr std::int64_t kSkewNs = 500 * kMs;
+  int refused = 0;
+  std::optional<int> first_fresh;
+  for (int i = 0; i < 200; ++i) {
+    const std::int64_t queue_ns = (i * 37 % 10) * kMs / 10 * 9;  // 0..8.1 ms, varying
+    const LoopResult r = loop.step(clock.now, state(clock, 3, i + 1, 0.01 * i, kSkewNs + 300'000 + queue_ns));
+    if (r.verdict == StateVerdict::kStale) ++refused;
+    if (r.verdict == StateVerdict::kFresh && !first_fresh) first_fresh = i;
+    if (r.clock_skew_started) CHECK(i == 19);  // declared at the 20th state, once
+    clock.advance(kPeriodNs);
+  }
+  CHECK(refused == 19);  // only while the estimate forms (0.19 s)
+  CHECK(first_fresh == 19);
+  CHECK(loop.counters().clock_skew);
+  REQUIRE(loop.counters().state_clock_offset_s.has_value());
+  CHECK(*loop.counters().state_clock_offset_s == Approx(-0.5003).margin(1e-6));
+  const dds::ControllerTiming t = controller_timing(loop, 0);  // and published
+  CHECK(t.clock_skew);
+  CHECK(t.state_clock_offset_s == loop.counters().state_clock_offset_s);
+
+  // A state that is really late (0.2 s beyond the least delay) is still refused.
+  LoopResult r = loop.step(clock.now, state(clock, 3, 201, 2.0, kSkewNs + 300'000 + 200 * kMs));
+  CHECK(r.verdict == StateVerdict::kStale);
+  CHECK(r.state_age_s == Approx(0.2).margin(1e-9));
+  clock.advance(kPeriodNs);
+  r = loop.step(clock.now, state(clock, 3, 202, 2.01, kSkewNs + 300'000 + 2 * kMs));
+  CHECK(r.verdict == StateVerdict::kFresh);
+  CHECK(r.state_age_s == Approx(0.002).margin(1e-9));
+}
+
+TEST_CASE("realtime: a writer clock ahead of ours is skew too; clocks in step are not", "[control_loop][clock_skew]") {
+  for (const std::int64_t skew_ns : {std::int64_t{-500 * kMs}, std::int64_t{15 * kMs}}) {
+    ControlLoop loop(config(), TimingMode::kRealtime);
+    FakeClock clock;
+    loop.start(clock.now.monotonic_ns);
+    for (int i = 0; i < 50; ++i) {
+      const LoopResult r = loop.step(clock.now, state(clock, 4, i + 1, 0.01 * i, skew_ns + 1 * kMs));
+      CHECK(r.verdict == StateVerdict::kFresh);
+      clock.advance(kPeriodNs);
+    }
+    INFO("skew " << skew_ns << " ns");
+    // -0.5 s: states from the future; 15 ms (1 ms link): within the 20 ms tolerance, ages as they are.
+    CHECK(loop.counters().clock_skew == (skew_ns < 0));
+    REQUIRE(loop.counters().state_clock_offset_s.has_value());
+    CHECK(*loop.counters().state_clock_offset_s == Approx(-static_cast<double>(skew_ns + kMs) * 1e-9));
+  }
+}
+
+TEST_CASE("realtime: a new state writer starts the clock estimate afresh and can clear the skew",
+          "[control_loop][clock_skew]") {
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  FakeClock clock;
+  loop.start(clock.now.monotonic_ns);
+  for (int i = 0; i < 30; ++i) {
+    (void)loop.step(clock.now, state(clock, 5, i + 1, 0.01 * i, -300 * kMs));  // 0.3 s ahead
+    clock.advance(kPeriodNs);
+  }
+  REQUIRE(loop.counters().clock_skew);
+  // The plant restarts on a computer whose clock is right: a new writer, silent old one.
+  for (int i = 0; i < 20; ++i) clock.advance(kPeriodNs);
+  bool cleared = false;
+  for (int i = 0; i < 30; ++i) {
+    const LoopResult r = loop.step(clock.now, state(clock, 6, i + 1, 1.0 + 0.01 * i, 1 * kMs));
+    CHECK(r.verdict == StateVerdict::kFresh);
+    cleared = cleared || r.clock_skew_cleared;
+    clock.advance(kPeriodNs);
+  }
+  CHECK(cleared);
+  CHECK_FALSE(loop.counters().clock_skew);
+  CHECK(*loop.counters().state_clock_offset_s == Approx(-0.001));
+}
+
 TEST_CASE("samples the node's validation refused are counted and reported", "[control_loop]") {
   ControlLoop loop(config(), TimingMode::kRealtime);
   loop.count_invalid();

@@ -11,6 +11,7 @@ add_executable(core_tests
   test_allocation.cpp
   test_metrics.cpp
   test_limits.cpp
+  test_clock_offset.cpp
   test_effectiveness_estimator.cpp
   test_thruster_response.cpp
 )

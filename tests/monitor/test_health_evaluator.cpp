@@ -132,6 +132,23 @@ TEST_CASE("Failsafe alarm from the controller's or the plant's flag", "[monitor]
   }
 }
 
+TEST_CASE("Clock-skew alarm from the controller's flag, naming the offset and the fix", "[monitor][health]") {
+  Fixture f;
+  auto e = f.make();
+  auto s = position_error(0.0);
+  s.timing.state_clock_offset_s = -0.5;
+  e.observe(s);
+  CHECK(e.evaluate(all_alive()).alarms == 0u);  // an offset alone is not an alarm: the controller judges it
+  s.timing.clock_skew = true;
+  e.observe(s);
+  const dds::HealthSample h = e.evaluate(all_alive());
+  CHECK(h.alarms == dds::kAlarmClockSkew);
+  CHECK(h.message.find("clock skew -0.500 s") != std::string::npos);
+  CHECK(h.message.find("chrony or PTP") != std::string::npos);
+  CHECK(h.message.size() <= dds::kHealthMessageMax);
+  CHECK(dds::alarm_names(h.alarms) == "clock-skew");
+}
+
 namespace {
 /// 3 s of telemetry at 100 Hz, every thruster commanded 50 N; fill sets what the sample reports.
 template <class Fill>

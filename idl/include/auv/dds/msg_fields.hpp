@@ -86,6 +86,8 @@ struct ControllerTiming {
   std::uint64_t loop_overruns = 0;      ///< loop periods the controller overran (not DDS deadline misses)
   std::uint64_t source_rejected = 0;    ///< states refused: another navigation source or a second live writer
   bool zero_thrust_failsafe = false;    ///< controller is commanding zero thrust
+  std::optional<double> state_clock_offset_s;  ///< state writer's clock ahead of ours, less the least latency (s)
+  bool clock_skew = false;              ///< |state_clock_offset_s| beyond stack.clock_skew_tolerance_s
 };
 
 /// A ControllerStatus sample.
@@ -411,7 +413,12 @@ AUV_DESCRIBE(ControllerStatus, ControllerStatusSample, "controller_status.csv") 
         field("nonfinite_rejected", &Msg::nonfinite_rejected, AUV_CORE(s.timing.nonfinite_rejected)),
         field("zero_thrust_failsafe", &Msg::zero_thrust_failsafe, AUV_CORE(s.timing.zero_thrust_failsafe)),
         field("loop_overruns", &Msg::loop_overruns, AUV_CORE(s.timing.loop_overruns)),
-        field("source_rejected", &Msg::source_rejected, AUV_CORE(s.timing.source_rejected)));
+        field("source_rejected", &Msg::source_rejected, AUV_CORE(s.timing.source_rejected)),
+        field("state_clock_offset_s", &Msg::state_clock_offset_s, AUV_CORE(s.timing.state_clock_offset_s))
+            .u("s")
+            .finite()
+            .when(&Msg::state_clock_offset_valid),
+        field("clock_skew", &Msg::clock_skew, AUV_CORE(s.timing.clock_skew)));
   }
 };
 

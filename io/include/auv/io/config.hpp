@@ -49,6 +49,10 @@ struct StackParams {
   double command_timeout_s = 0.1;
   double state_max_age_s = 0.1;        ///< controller rejects state older than this (wall s, realtime)
   int missing_state_periods = 10;      ///< controller commands zero thrust after this many periods without state
+  /// Controller: a state writer whose clock is more than this off ours (s) raises the clock-skew
+  /// alarm, and its states are then judged by their delay beyond the least one seen. Far above a
+  /// link's one-way latency (µs–ms), far below state_max_age_s's purpose.
+  double clock_skew_tolerance_s = 0.02;
   double liveliness_lease_s = 0.2;     ///< controller's manual liveliness lease (s)
   double deadline_periods = 5.0;       ///< state/command topic deadline, in controller periods
   double lockstep_timeout_s = 2.0;     ///< plant's bounded wait for the answering command (s)

@@ -134,6 +134,9 @@ void visit_fields(V& v, StackParams& k) {
           k.state_max_age_s);
   v.field({"missing_state_periods", "", within(1, 1e6), "controller commands zero thrust after this many periods without state"},
           k.missing_state_periods);
+  v.field({"clock_skew_tolerance_s", "s", positive(kMaxTimeoutS),
+           "controller: clock-skew alarm when the state writer's clock is further off than this (wall, realtime)"},
+          k.clock_skew_tolerance_s);
   v.field({"liveliness_lease_s", "s", within(0.01, kMaxTimeoutS), "controller's manual liveliness lease"},
           k.liveliness_lease_s);
   v.field({"deadline_periods", "periods", within(1, 1000), "state/command topic deadline, in controller periods"},
