@@ -20,9 +20,11 @@ std::optional<std::string> request_refusal(int request_vehicle, std::int64_t sta
     return "for vehicle " + std::to_string(request_vehicle) + ", not " + std::to_string(our_vehicle);
   const double age_s = static_cast<double>(wall_now_ns - stamp_ns) * 1e-9;
   if (!(std::abs(age_s) <= kRequestMaxAgeS)) {
-    char buf[96];
-    std::snprintf(buf, sizeof buf, "%s by %.3f s (at most %.0f s)", age_s > 0 ? "too old" : "stamped ahead",
-                  std::abs(age_s), kRequestMaxAgeS);
+    // A request from another computer is judged by two clocks: say so, since a skew looks the same.
+    char buf[192];
+    std::snprintf(buf, sizeof buf,
+                  "%s by %.3f s (at most %.0f s; from another computer, check that the clocks agree: chrony or PTP)",
+                  age_s > 0 ? "too old" : "stamped ahead", std::abs(age_s), kRequestMaxAgeS);
     return std::string(buf);
   }
   return std::nullopt;

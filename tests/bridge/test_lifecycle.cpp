@@ -256,4 +256,5 @@ TEST_CASE("lifecycle: requests for another vehicle, too old or stamped ahead are
   const auto ahead = request_refusal(1, kNow + 3 * kS, 1, kNow);
   REQUIRE(ahead);
   CHECK_THAT(*ahead, Contains("stamped ahead by 3.000 s"));
+  CHECK_THAT(*ahead, Contains("chrony or PTP"));  // two computers: the clocks may be what is wrong
 }
