@@ -7,6 +7,7 @@
 #                    [--controller apism|apism-paper] [--allocation pseudo_inverse|minmax] [--active] [--bin DIR]
 #                    [--progress S] [--quiet] [--respawn NAMES] [--respawn-delay S] [--respawn-max N]
 #                    [--plant emulator|bridge] [--bridge-config F] [--nav-replay FILE] [--arm] [--csv-topics]
+#                    [--secure DIR]
 #   deploy/launch.sh status [--out DIR]     which processes of a stack are running (exit 0: some are)
 #   deploy/launch.sh stop   [--out DIR]     stop a running stack
 #
@@ -34,6 +35,14 @@
 # run fails. --arm asks the bridge to arm once everything is up (auv-bridge arm) and fails the
 # run if it does not confirm; without it the bridge stays disarmed, outputs neutral. Every run writes
 # binaries.txt into the run folder: each process's executable, its sha256 and its size.
+#
+# --secure DIR runs every process (and the progress taps, and the arm request) under DDS Security
+# with the credentials deploy/security/make-credentials.sh made in DIR: each process authenticates
+# as its own identity, may publish and read only what its permissions grant, and the data is
+# encrypted. Before any process starts, deploy/security/check-credentials.sh verifies every signed
+# file against the permissions CA and every certificate against the identity CA: a file altered
+# after signing, a missing file or an expired certificate exits 2 naming the file and the reason.
+# Cyclone's access control takes domain ids 0..230 only. See docs/security.md.
 #
 # --csv-topics has the monitor also stream every topic to topics/*.csv as it comes (the files
 # `auv-tap export run.mcap --csv DIR` writes afterwards from the recording).
@@ -63,7 +72,7 @@ case "${1:-}" in
 esac
 
 scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation="" active=0
-plant=emulator bridge_config="" nav_replay="" arm=0 csv_topics=0
+plant=emulator bridge_config="" nav_replay="" arm=0 csv_topics=0 secure=""
 progress_s=5
 respawn="" respawn_delay=0.5 respawn_max=10
 bin="${AUV_BIN:-$repo/build/bin}"
@@ -73,7 +82,7 @@ while [ $# -gt 0 ]; do
     -h|--help) usage; exit 0 ;;
     --out) ;;
     --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--quiet|\
-    --respawn|--respawn-delay|--respawn-max|--plant|--bridge-config|--nav-replay|--arm|--csv-topics)
+    --respawn|--respawn-delay|--respawn-max|--plant|--bridge-config|--nav-replay|--arm|--csv-topics|--secure)
       [ "$cmd" = run ] || usage_error "$cmd takes only --out, not '$opt'" ;;
     *) usage_error "unknown argument '$opt'" ;;
   esac
@@ -100,6 +109,7 @@ while [ $# -gt 0 ]; do
     --plant) plant=$2 ;;
     --bridge-config) bridge_config=$2 ;;
     --nav-replay) nav_replay=$2 ;;
+    --secure) secure=$2 ;;
   esac
   shift 2
 done
@@ -197,6 +207,14 @@ done
   usage_error "--respawn-delay must be a number of seconds in (0, 60], not '$respawn_delay'"
 [[ "$respawn_max" =~ ^[0-9]+$ ]] && [ "$respawn_max" -ge 1 ] ||
   usage_error "--respawn-max must be a whole number >= 1, not '$respawn_max'"
+if [ -n "$secure" ]; then
+  [ -d "$secure" ] || usage_error "--secure: no such credentials folder '$secure'"
+  secure=$(cd "$secure" && pwd)
+  # The one secured-domain limit (make-credentials.sh writes it into every grant).
+  max_secure=$(sed -n 's/^kMaxSecureDomain=\([0-9]*\).*/\1/p' "$repo/deploy/security/make-credentials.sh")
+  [ "$domain" -le "${max_secure:-230}" ] ||
+    usage_error "--secure: DDS Security takes domain ids 0..${max_secure:-230} only, not $domain"
+fi
 needed=(auv-sim auv-monitor auv-faults auv-controller auv-tap)
 if [ "$plant" = bridge ]; then needed+=(auv-bridge auv-nav); else needed+=(auv-plant); fi
 for b in "${needed[@]}"; do
@@ -213,6 +231,14 @@ if [ "$plant" = bridge ]; then
   bridge_config=$(cd "$(dirname "$bridge_config")" && pwd)/$(basename "$bridge_config")
 fi
 
+if [ -n "$secure" ]; then
+  # Every credential this stack will use, checked before anything starts (a process that meets a
+  # bad one only says its participant was refused). The tap watches progress; bridge also arms.
+  ids=("${procs[@]}" tap)
+  why=$("$repo/deploy/security/check-credentials.sh" "$secure" "${ids[@]}" 2>&1 >/dev/null) ||
+    die "--secure: ${why#check-credentials: }; no process was started" 2
+  log "DDS Security: credentials in $secure verified (${ids[*]})"
+fi
 mkdir -p "$out/logs" || die "cannot create $out/logs"
 out=$(cd "$out" && pwd)
 if [ -f "$out/stack.pids" ]; then
@@ -251,7 +277,7 @@ time_owner=plant
 sim_duration=$(sed -n 's/.* duration_s=\([^ ]*\).*/\1/p' <<< "$summary")
 log "$summary; mode $mode, domain $domain, run folder $out"
 [ "$plant" = bridge ] && log "bridge in the plant's place: $bridge_config${nav_replay:+, navigation replayed from $nav_replay}"
-log "watch it: $bin/auv-tap echo health --domain $domain   (stop it: deploy/launch.sh stop --out $out)"
+log "watch it: $bin/auv-tap echo health --domain $domain${secure:+ --secure $secure}   (stop it: deploy/launch.sh stop --out $out)"
 
 declare -A pid rc started restarts delay timer
 echo "launch $$ $(start_ticks $$)" > "$out/stack.pids"
@@ -267,6 +293,9 @@ write_pids() {  # stack.pids: the launcher, then each process's current pid and 
 }
 
 common=(--scenario "$config" --domain "$domain")
+secure_opt=()
+[ -z "$secure" ] || secure_opt=(--secure "$secure")
+common+=("${secure_opt[@]}")
 monitor_cmd=("$bin/auv-monitor" "${common[@]}" --mode "$mode" --out "$out")
 [ "$csv_topics" -eq 0 ] || monitor_cmd+=(--csv-topics)
 faults_cmd=("$bin/auv-faults" "${common[@]}")
@@ -333,9 +362,9 @@ progress_loop() {
   while true; do
     sleep "$progress_s" & taps=($!); wait "${taps[@]}"
     kill -0 $$ 2>/dev/null || exit 0   # $$ is the launcher's pid: never outlive it (even a SIGKILL)
-    "$bin/auv-tap" echo controller_status --count 1 --duration 2 --domain "$domain" > "$tmp/c" 2>/dev/null &
+    "$bin/auv-tap" echo controller_status --count 1 --duration 2 --domain "$domain" "${secure_opt[@]}" > "$tmp/c" 2>/dev/null &
     taps=($!)
-    "$bin/auv-tap" echo health --count 1 --duration 2 --domain "$domain" > "$tmp/h" 2>/dev/null &
+    "$bin/auv-tap" echo health --count 1 --duration 2 --domain "$domain" "${secure_opt[@]}" > "$tmp/h" 2>/dev/null &
     taps+=($!)
     wait "${taps[@]}"
     now=$(date +%s.%N)
@@ -367,7 +396,7 @@ if [ "$arm" -eq 1 ]; then
   # Armed only on this explicit request, once the bridge listens (never by a command).
   vehicle=$(sed -n 's/^ *vehicle_id: *\([0-9]*\).*/\1/p' "$config" | head -n 1)
   if "$bin/auv-bridge" arm --vehicle "${vehicle:-1}" --scenario "$config" --domain "$domain" --requester launch.sh \
-       --timeout 30 >> "$out/logs/arm.log" 2>&1; then
+       --timeout 30 "${secure_opt[@]}" >> "$out/logs/arm.log" 2>&1; then
     log "bridge armed (vehicle ${vehicle:-1})"
   else
     printf '[launch] error: the bridge did not arm: see %s\n' "$out/logs/arm.log" >&2
