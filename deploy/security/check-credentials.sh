@@ -56,8 +56,12 @@ for id in "${identities[@]}"; do
   d="$dir/$id"
   need "$d/security.xml"
   # Every file the fragment names (file: URIs) must be there: Cyclone reports a missing one only as
-  # a refused participant.
-  while read -r f; do need "$f"; done < <(sed -n 's|.*>file:\([^<]*\)<.*|\1|p' "$d/security.xml")
+  # a missing one only as a refused participant. A fragment naming files outside DIR (a folder
+  # copied or moved after make-credentials.sh) would load credentials other than the ones checked.
+  while read -r f; do
+    case "$f" in "$dir"/*) ;; *) bad "$d/security.xml" "names $f, outside $dir (folder moved or copied? make the credentials again)" ;; esac
+    need "$f"
+  done < <(sed -n 's|.*>file:\([^<]*\)<.*|\1|p' "$d/security.xml")
   need "$d/identity.pem"; need "$d/identity_key.pem"
   if ! openssl verify -CAfile "$id_ca" "$d/identity.pem" > "$tmp" 2>&1; then
     why=$(openssl_why < "$tmp")

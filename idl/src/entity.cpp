@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 
 #include <stdexcept>
 #include <string>
@@ -178,9 +181,51 @@ std::uint32_t matched_peers(const Entity& endpoint, bool endpoint_is_writer) {
 
 // ---- DomainParticipant ------------------------------------------------------------------------
 
+namespace {
+
+// The parts of CYCLONEDDS_URI that hold a <Security> element (files by path, inline XML as
+// "inline"), comma-separated; "" when the configuration is not secured.
+std::string security_parts() {
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  std::string found;
+  std::string rest = uri ? uri : "";
+  while (!rest.empty()) {
+    const std::size_t comma = rest.find(',');
+    std::string part = rest.substr(0, comma);
+    rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
+    std::string text = part;
+    if (part.rfind("file://", 0) == 0) {
+      part.erase(0, 7);
+      std::ifstream in(part);
+      text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    } else {
+      part = "inline";
+    }
+    if (text.find("<Security") != std::string::npos) found += (found.empty() ? "" : ", ") + part;
+  }
+  return found;
+}
+
+// dds_create_participant; under DDS Security a refusal says so (Cyclone itself answers only
+// "Error", after logging its reason on stderr).
+dds_entity_t create_participant(dds_domainid_t domain, const Qos* qos, const Listener* listener) {
+  const dds_entity_t p = dds_create_participant(domain, qos ? qos->get() : nullptr, listener ? listener->get() : nullptr);
+  if (p < 0) {
+    const std::string parts = security_parts();
+    if (!parts.empty())
+      throw std::runtime_error("dds_create_participant: " + std::string(dds_strretcode(p)) +
+                               ": the DDS Security configuration was refused (" + parts +
+                               "): Cyclone's reason is in the lines it logged just before (identity certificate, "
+                               "key, governance or permissions); deploy/security/check-credentials.sh on the "
+                               "credentials folder (the one given to --secure) names the bad file");
+  }
+  return check(p, "dds_create_participant");
+}
+
+}  // namespace
+
 DomainParticipant::DomainParticipant(dds_domainid_t domain, const Qos* qos, const Listener* listener)
-    : Entity(check(dds_create_participant(domain, qos ? qos->get() : nullptr, listener ? listener->get() : nullptr),
-                   "dds_create_participant")) {
+    : Entity(create_participant(domain, qos, listener)) {
   if (listener) keep_alive(listener->state());
 }
 
