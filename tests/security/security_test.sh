@@ -63,7 +63,7 @@ case "$case_name" in
       --bin "$bin" --secure "$creds" --quiet > "$work/launch.log" 2>&1 &
     lp=$!
     check "the secured stack publishes state (seen by a secured tap)" \
-      "$bin/auv-tap" echo state --count 1 --timeout 30 --domain "$domain" --secure "$creds" > "$work/tap.log" 2>&1
+      env CYCLONEDDS_URI="$base,file://$creds/tap/security.xml" "$bin/auv-tap" echo state --count 1 --timeout 30 --domain "$domain" > "$work/tap.log" 2>&1
     declare -A uri value expect
     uri[none]=$base;                                         value[none]=142.125;   expect[none]=wrote
     uri[untrusted_ca]="$base,file://$rogue/controller/security.xml"; value[untrusted_ca]=143.125; expect[untrusted_ca]=wrote
@@ -190,6 +190,19 @@ EOF
     ;;
 
   tampered_files)
+    check "make-credentials.sh refuses a folder that holds credentials (exit 2)" \
+      bash -c '"$1" --vehicle-id 1 --out "$2" 2> "$3"; [ $? -eq 2 ] && grep -q "is not empty" "$3"' _ "$make_creds" "$creds" "$work/again.err"
+    cp "$creds/plant/identity.pem" "$work/plant_before.pem"
+    check "make-credentials.sh --force replaces them" "$make_creds" --vehicle-id 1 --out "$creds" --force
+    check "... with new certificates" bash -c '! cmp -s "$1" "$2"' _ "$work/plant_before.pem" "$creds/plant/identity.pem"
+    check "check-credentials.sh passes the fresh set" "$repo/deploy/security/check-credentials.sh" "$creds"
+    # Least privilege, locally: of all the identities only the controller may create a ThrusterCommand writer.
+    for id in controller plant bridge nav faults monitor tap live; do
+      CYCLONEDDS_URI="$base,file://$creds/$id/security.xml" "$bin/forger" "$domain" 1 1 0.01 > "$work/writer_$id.out" 2>&1
+      r=$?
+      [ "$id" = controller ] && want=0 || want=11
+      check "identity $id: a ThrusterCommand writer is $([ $want -eq 0 ] && echo allowed || echo refused) (forger exit $r)" status_is "$r" "$want"
+    done
     run_launch() {  # name: launch.sh on creds, status in $r, stderr in $work/$name.err
       "$launch" --scenario fault1 --mode lockstep --out "$work/$1" --domain "$domain" --bin "$bin" --secure "$creds" \
         > "$work/$1.out" 2> "$work/$1.err"
