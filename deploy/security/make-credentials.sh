@@ -111,7 +111,9 @@ done
 
 # Governance: nobody joins unauthenticated, every participant's permissions are checked (join,
 # read and write access control on every topic), and everything is encrypted: commands and state,
-# but also faults (a forged FaultCommand disables a thruster), health and bridge requests (arming).
+# but also faults (a forged FaultCommand disables a thruster), health and bridge requests (arming);
+# discovery and liveliness too, and every RTPS message is signed (heartbeats and acknowledgements
+# included, which data protection alone leaves open to a forger on the link).
 cat > "$out/governance.xml" <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -123,7 +125,7 @@ cat > "$out/governance.xml" <<EOF
       <enable_join_access_control>true</enable_join_access_control>
       <discovery_protection_kind>ENCRYPT</discovery_protection_kind>
       <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>
-      <rtps_protection_kind>NONE</rtps_protection_kind>
+      <rtps_protection_kind>SIGN</rtps_protection_kind>
       <topic_access_rules>
         <topic_rule>
           <topic_expression>*</topic_expression>
