@@ -195,6 +195,15 @@ EOF
     cp "$creds/plant/identity.pem" "$work/plant_before.pem"
     check "make-credentials.sh --force replaces them" "$make_creds" --vehicle-id 1 --out "$creds" --force
     check "... with new certificates" bash -c '! cmp -s "$1" "$2"' _ "$work/plant_before.pem" "$creds/plant/identity.pem"
+    one_line_exit2() {  # name args...: launch.sh usage error, exit 2 with one line, nothing started
+      "$launch" "${@:2}" --scenario fault1 --mode lockstep --out "$work/$1" --bin "$bin" > /dev/null 2> "$work/$1.err"
+      local st=$?
+      sed 's/^/  /' "$work/$1.err"
+      [ "$st" -eq 2 ] && [ "$(wc -l < "$work/$1.err")" -eq 1 ] && [ ! -e "$work/$1/stack.pids" ]
+    }
+    check "launch.sh --secure on a missing folder: exit 2, one line" one_line_exit2 nodir --secure "$work/nowhere"
+    check "launch.sh --secure with domain 231 (Cyclone's access control stops at 230): exit 2, one line" \
+      one_line_exit2 dom231 --secure "$creds" --domain 231
     check "check-credentials.sh passes the fresh set" "$repo/deploy/security/check-credentials.sh" "$creds"
     # Least privilege, locally: of all the identities only the controller may create a ThrusterCommand writer.
     for id in controller plant bridge nav faults monitor tap live; do
