@@ -175,9 +175,9 @@ EOF
     fragment_from "$creds/tap" "$perf"
     for kind in plain secured; do
       u=$base; [ "$kind" = secured ] && u="$base,file://$perf/security.xml"
-      CYCLONEDDS_URI=$u ddsperf -i "$domain" -D 8 pong > "$work/pong_$kind.log" 2>&1 &
+      CYCLONEDDS_URI=$u ddsperf -i "$domain" -D 30 pong > "$work/pong_$kind.log" 2>&1 &
       pp=$!
-      CYCLONEDDS_URI=$u ddsperf -i "$domain" -D 6 -Qminmatch:1 -Qinitwait:5 ping 100Hz > "$work/ping_$kind.log" 2>&1
+      CYCLONEDDS_URI=$u ddsperf -i "$domain" -D 8 -Qminmatch:1 -Qinitwait:10 ping 100Hz > "$work/ping_$kind.log" 2>&1
       echo "  ddsperf ping $kind exit $?"
       kill "$pp" 2>/dev/null; wait "$pp" 2>/dev/null
     done
