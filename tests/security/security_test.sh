@@ -148,6 +148,16 @@ EOF
     echo "  lockstep fault1 real-time factor: secured ${rs:-?}x, plain ${rp:-?}x (same run)"
     check "both lockstep real-time factors are finite numbers" \
       awk -v s="${rs:-x}" -v p="${rp:-x}" 'BEGIN { exit !(s + 0 > 0 && p + 0 > 0) }'
+    # The bridge in the plant's place, secured: the mock device, 10 s of the lockstep run replayed
+    # as navigation (auv-nav), armed by `auv-bridge arm` (the bridge identity).
+    head -n 1002 "$work/lockstep_secured/timeseries.csv" > "$work/nav_10s.csv"
+    check "launch.sh --plant bridge --arm runs secured (mock device, 10 s navigation replay)" \
+      "$launch" --plant bridge --bridge-config "$repo/bridge/config/mock.yaml" --nav-replay "$work/nav_10s.csv" --arm \
+      --scenario healthy --mode realtime --out "$work/bridge" --domain "$domain" --bin "$bin" --quiet --secure "$creds"
+    for id in monitor controller bridge nav; do
+      check "... $id ran as identity '$id'" contains "$work/bridge/logs/$id.log" "DDS Security: identity '$id'"
+    done
+    check "... the arm request ran as identity 'bridge' (launch.sh fails a run whose bridge does not confirm arming)" contains "$work/bridge/logs/arm.log" "DDS Security: identity 'bridge'"
     # fault1 realtime secured: the paper's judge (recovery within 15 s).
     check "launch.sh runs fault1 realtime secured for 60 s" \
       "$launch" --scenario fault1 --mode realtime --duration 60 --out "$work/realtime" --domain "$domain" --bin "$bin" \
