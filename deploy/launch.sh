@@ -239,10 +239,8 @@ if [ -n "$secure" ]; then
     die "--secure: ${why#check-credentials: }; no process was started" 2
   log "DDS Security: credentials in $secure verified (${ids[*]})"
 fi
-secure_opt=() tap_env=()
+secure_opt=()
 [ -z "$secure" ] || secure_opt=(--secure "$secure")
-# auv-tap takes no --secure yet: its identity's fragment goes on CYCLONEDDS_URI as --secure would put it.
-[ -z "$secure" ] || tap_env=(env "CYCLONEDDS_URI=${CYCLONEDDS_URI:-file://$repo/deploy/cyclonedds-loopback.xml},file://$secure/tap/security.xml")
 mkdir -p "$out/logs" || die "cannot create $out/logs"
 out=$(cd "$out" && pwd)
 if [ -f "$out/stack.pids" ]; then
@@ -281,7 +279,7 @@ time_owner=plant
 sim_duration=$(sed -n 's/.* duration_s=\([^ ]*\).*/\1/p' <<< "$summary")
 log "$summary; mode $mode, domain $domain, run folder $out"
 [ "$plant" = bridge ] && log "bridge in the plant's place: $bridge_config${nav_replay:+, navigation replayed from $nav_replay}"
-log "watch it: ${tap_env[*]:+${tap_env[*]} }$bin/auv-tap echo health --domain $domain   (stop it: deploy/launch.sh stop --out $out)"
+log "watch it: $bin/auv-tap echo health --domain $domain${secure:+ --secure $secure}   (stop it: deploy/launch.sh stop --out $out)"
 
 declare -A pid rc started restarts delay timer
 echo "launch $$ $(start_ticks $$)" > "$out/stack.pids"
@@ -364,9 +362,9 @@ progress_loop() {
   while true; do
     sleep "$progress_s" & taps=($!); wait "${taps[@]}"
     kill -0 $$ 2>/dev/null || exit 0   # $$ is the launcher's pid: never outlive it (even a SIGKILL)
-    "${tap_env[@]}" "$bin/auv-tap" echo controller_status --count 1 --duration 2 --domain "$domain" > "$tmp/c" 2>/dev/null &
+    "$bin/auv-tap" echo controller_status --count 1 --duration 2 --domain "$domain" "${secure_opt[@]}" > "$tmp/c" 2>/dev/null &
     taps=($!)
-    "${tap_env[@]}" "$bin/auv-tap" echo health --count 1 --duration 2 --domain "$domain" > "$tmp/h" 2>/dev/null &
+    "$bin/auv-tap" echo health --count 1 --duration 2 --domain "$domain" "${secure_opt[@]}" > "$tmp/h" 2>/dev/null &
     taps+=($!)
     wait "${taps[@]}"
     now=$(date +%s.%N)

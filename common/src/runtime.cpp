@@ -79,15 +79,19 @@ void sleep_until_monotonic(std::int64_t deadline_ns) {
   }
 }
 
+void add_security_option(CLI::App& app, CommonOptions& o) {
+  app.add_option("--secure", o.secure_dir,
+                 "DDS Security credentials folder made by deploy/security/make-credentials.sh (this process "
+                 "uses its own identity in it)")
+      ->check(CLI::ExistingDirectory);
+}
+
 void add_common_options(CLI::App& app, CommonOptions& o) {
   app.add_option("--scenario", o.scenario, "scenario name (deploy/scenarios/NAME.yaml) or a YAML file")
       ->capture_default_str();
   app.add_option("--domain", o.domain, "DDS domain id (default: $AUV_DOMAIN, else 0)")->check(auv::io::cli::range(0, 232));
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")->capture_default_str();
-  app.add_option("--secure", o.secure_dir,
-                 "DDS Security credentials folder made by deploy/security/make-credentials.sh (this process "
-                 "uses its own identity in it)")
-      ->check(CLI::ExistingDirectory);
+  add_security_option(app, o);
   app.add_option("--clock-offset", o.clock_offset_s,
                  "seconds added to this process's wall clock (tests: a computer whose clock is off)")
       ->check(auv::io::cli::range(-3600.0, 3600.0));

@@ -33,6 +33,7 @@ std::chrono::nanoseconds seconds(double s) {
 void add_process_options(CLI::App& cmd, auv::node::CommonOptions& o) {
   cmd.add_option("--domain", o.domain, "DDS domain id (default: $AUV_DOMAIN, else 0)")->check(auv::io::cli::range(0, 232));
   cmd.add_option("--log-level", o.log_level, "trace, debug, info, warn, error");
+  auv::node::add_security_option(cmd, o);
 }
 
 }  // namespace

@@ -63,7 +63,7 @@ case "$case_name" in
       --bin "$bin" --secure "$creds" --quiet > "$work/launch.log" 2>&1 &
     lp=$!
     check "the secured stack publishes state (seen by a secured tap)" \
-      env CYCLONEDDS_URI="$base,file://$creds/tap/security.xml" "$bin/auv-tap" echo state --count 1 --timeout 30 --domain "$domain" > "$work/tap.log" 2>&1
+      "$bin/auv-tap" echo state --count 1 --timeout 30 --domain "$domain" --secure "$creds" > "$work/tap.log" 2>&1
     declare -A uri value expect
     uri[none]=$base;                                         value[none]=142.125;   expect[none]=wrote
     uri[untrusted_ca]="$base,file://$rogue/controller/security.xml"; value[untrusted_ca]=143.125; expect[untrusted_ca]=wrote

@@ -36,6 +36,9 @@ struct CommonOptions {
   double clock_offset_s = 0.0;      ///< added to this process's wall clock (s): tests of clock skew
 };
 
+/// Adds --secure DIR (DDS Security credentials) to app: tools with their own options take it too.
+void add_security_option(CLI::App& app, CommonOptions& options);
+
 /// Adds --scenario, --domain, --log-level, --secure and --clock-offset to app.
 void add_common_options(CLI::App& app, CommonOptions& options);
 
