@@ -28,6 +28,7 @@ finish() {
   exit $?
 }
 trap finish EXIT
+trap 'exit 143' TERM; trap 'exit 130' INT   # a stopped test still runs finish (namespaces removed)
 die() { echo "FAIL $*"; failed=$((failed + 1)); exit 1; }
 stamp() { local t=$EPOCHREALTIME; printf -v "$1" '%s000' "${t/./}"; }   # wall clock, ns, without a fork
 show() { echo "--- figures"; cat "$1"; echo "---"; }
@@ -96,9 +97,19 @@ mh_args_a=() mh_args_b=() mh_secure=""
 
 case "$case_name" in
   fault1)
-    # fault1 in realtime across the veth, 60 s: the paper's figure (recovered within 15 s), judged
-    # from metrics.json as tests/reliability judges it.
+    # fault1 in realtime across the veth, 60 s, each host behind the firewall docs/deployment.md
+    # gives (input dropped but for the peer's DDS ports): the paper's figure (recovered within 15 s),
+    # judged from metrics.json as tests/reliability judges it.
+    check "host A behind the documented firewall" mh_firewall A "$mh_addr_b"
+    check "host B behind the documented firewall" mh_firewall B "$mh_addr_a"
     mh_stack_start "$run" fault1 60 || die "the stack did not start"
+    wait_sim_time 5
+    # The UDP ports each process bound (docs/deployment.md lists what to open).
+    for h in A B; do
+      read -r ns x < <(mh_host "$h")
+      ip netns exec "$ns" ss -uanpH | awk -v h="$h" '{ split($NF, u, "\""); sub(/.*:/, "", $4); p[u[2]] = p[u[2]] " " $4 }
+        END { for (n in p) printf "  host %s: %s binds UDP%s\n", h, n, p[n] }' | sort
+    done
     check "the run ends well: the plant ends, every process stops cleanly" mh_stack_end 150
     print_run
     check "fault1 across two hosts recovers within 15 s" recovered_within 15

@@ -34,7 +34,23 @@ mh_up() {
   mh_xml_a="$work/cyclonedds-a.xml" mh_xml_b="$work/cyclonedds-b.xml"
   "$repo/deploy/make-dds-config.sh" --address "$mh_addr_a" --peer "$mh_addr_b" --out "$mh_xml_a" &&
     "$repo/deploy/make-dds-config.sh" --address "$mh_addr_b" --peer "$mh_addr_a" --out "$mh_xml_b" || return 1
+  mh_max_index=$(sed -n 's:.*<MaxAutoParticipantIndex>\([0-9]*\)</MaxAutoParticipantIndex>.*:\1:p' "$mh_xml_a")
   echo "hosts: A $mh_ns_a ($mh_addr_a, controller + monitor), B $mh_ns_b ($mh_addr_b, plant + fault service)"
+}
+
+# mh_firewall HOST PEER_ADDR: loads the nftables example of docs/deployment.md on a host, for this
+# test's peer and domain (its two `define` lines rewritten): the stack must pass behind exactly it.
+mh_firewall() {
+  local ns x base
+  read -r ns x < <(mh_host "$1")
+  base=$((7400 + 250 * domain))
+  awk '/^```nft$/ { on = 1; next } on && /^```/ { exit } on' "$repo/docs/deployment.md" |
+    sed -E -e "s/^define PEER = [^ ]+/define PEER = $2/" \
+           -e "s/^define DDS_PORTS = [0-9]+-[0-9]+/define DDS_PORTS = $((base + 10))-$((base + 11 + 2 * mh_max_index))/" \
+    > "$work/firewall-$1.nft"
+  grep -q "^define PEER = $2\b" "$work/firewall-$1.nft" || { echo "docs/deployment.md: no nft example with 'define PEER'"; return 1; }
+  ip netns exec "$ns" nft -f "$work/firewall-$1.nft" || return 1
+  echo "host $1: firewall of docs/deployment.md loaded (peer $2, UDP $((base + 10))-$((base + 11 + 2 * mh_max_index)))"
 }
 
 # mh_cleanup: stops what is still running and removes both namespaces (the veth goes with them).
