@@ -76,14 +76,14 @@ lease=$(loopback_value LeaseDuration)
 verbosity=$(loopback_value Verbosity)
 trace_out=$(loopback_value OutputFile)
 
-xml() {
+xml() {  # (its comment holds no double hyphen: XML forbids one inside a comment)
   cat <<EOF
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
   Cyclone DDS 0.10.2 configuration for the host at $address of a stack on several hosts, unicast only.
-  Made by deploy/make-dds-config.sh --address $address$(printf -- ' --peer %s' "${peers[@]}").
+  Made by deploy/make-dds-config.sh for this address and the peers $(IFS=' '; echo "${peers[*]}").
   Use:  export CYCLONEDDS_URI=file://<this file>
-  Domain Id="any": the domain id each process is given (--domain, \$AUV_DOMAIN) selects the domain.
+  Domain Id="any": the domain id each process is given (its domain option, \$AUV_DOMAIN) selects the domain.
   UDP ports (docs/deployment.md): 7400 + 250*domain + 10 + 2*index (discovery) and + 11 + 2*index
   (data), index 0..$max_index: one index per process of the domain on this host.
 -->

@@ -26,3 +26,7 @@ foreach(_case IN LISTS _multihost_cases)
   set_tests_properties(multihost_${_name} PROPERTIES LABELS multihost TIMEOUT ${_timeout} RUN_SERIAL TRUE
                        SKIP_RETURN_CODE 77)
 endforeach()
+# deploy/make-dds-config.sh itself: its XML parsed back, its usage errors (no DDS, no namespace).
+add_test(NAME multihost_dds_config
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dds_config_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work_dds_config)
+set_tests_properties(multihost_dds_config PROPERTIES LABELS multihost TIMEOUT 60)

@@ -33,15 +33,26 @@ die() { echo "FAIL $*"; failed=$((failed + 1)); exit 1; }
 stamp() { local t=$EPOCHREALTIME; printf -v "$1" '%s000' "${t/./}"; }   # wall clock, ns, without a fork
 show() { echo "--- figures"; cat "$1"; echo "---"; }
 
-wait_sim_time() {  # T: until the plant's state, read on the plant's host, says t >= T
-  local t
-  for _ in $(seq 1 300); do
+# Simulated time, read without starting a participant per look (each new participant is discovery
+# work for every process, and CPU the realtime loops on this 2-core VM then miss): from the line the
+# plant logs at each quarter of the run, or from what status_probe prints on host B.
+wait_log_time() {  # T: until the plant's log says "t = T / ... simulated" (T a quarter of the run)
+  for _ in $(seq 1 1500); do
+    grep -q "t = $1 / [0-9]* s simulated" "$run/logs/plant.log" 2>/dev/null && return 0
     kill -0 "$mh_plant" 2>/dev/null || die "the plant ended before t = $1 s"
-    t=$(mh_exec B "$bin/auv-tap" echo state --count 1 --timeout 5 --domain "$domain" 2>/dev/null |
-          grep -oE '(^| )t=[-+0-9.eE]+' | head -n 1 | cut -d= -f2)
-    [ -n "$t" ] && awk -v t="$t" -v w="$1" 'BEGIN { exit !(t >= w) }' && return 0
+    sleep 0.1   # polling the plant's log: its line is the event
   done
   die "t = $1 s never came"
+}
+wait_probe_time() {  # FILE T: until status_probe's newest line in FILE says t >= T
+  local t
+  for _ in $(seq 1 3000); do
+    t=$(tail -n 1 "$1" 2>/dev/null | sed -n 's/^t=\([-+0-9.eE]*\) .*/\1/p')
+    [ -n "$t" ] && awk -v t="$t" -v w="$2" 'BEGIN { exit !(t >= w) }' && return 0
+    kill -0 "$mh_plant" 2>/dev/null || die "the plant ended before t = $2 s"
+    sleep 0.02  # polling the probe's output: each sample (10 ms apart) is the event
+  done
+  die "t = $2 s never came"
 }
 metric() {  # key: a figure of the run's metrics.json ("null" when it has none)
   python3 -c "import json,sys; v=json.load(open(sys.argv[1])).get(sys.argv[2]); print('null' if v is None else v)" \
@@ -103,7 +114,7 @@ case "$case_name" in
     check "host A behind the documented firewall" mh_firewall A "$mh_addr_b"
     check "host B behind the documented firewall" mh_firewall B "$mh_addr_a"
     mh_stack_start "$run" fault1 60 || die "the stack did not start"
-    wait_sim_time 5
+    wait_log_time 15
     # The UDP ports each process bound (docs/deployment.md lists what to open).
     for h in A B; do
       read -r ns x < <(mh_host "$h")
@@ -144,12 +155,9 @@ case "$case_name" in
     # reports plant-lost (health topic), and control resumes when the link returns: commands applied
     # again and tracking back in the 1 cm band.
     mh_stack_start "$run" healthy 50 || die "the stack did not start"
-    wait_sim_time 18
     # A reader on the plant's host sees the plant's ThrusterStatus while host A cannot.
     mh_spawn probe B "$work/status_probe.txt" "$bin/status_probe" "$domain"
-    for _ in $(seq 1 100); do [ -s "$work/status_probe.txt" ] && break; sleep 0.1; done   # its first sample
-    [ -s "$work/status_probe.txt" ] || die "the reader on host B saw no ThrusterStatus"
-    wait_sim_time 20
+    wait_probe_time "$work/status_probe.txt" 20
     stamp k; ip -n "$mh_ns_a" link set "$mh_dev_a" down || die "could not set $mh_dev_a down"
     sleep 2     # the fault: the link is down for 2 s
     stamp e; ip -n "$mh_ns_a" link set "$mh_dev_a" up || die "could not set $mh_dev_a up"
