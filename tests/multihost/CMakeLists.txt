@@ -6,7 +6,7 @@
 set(_bin ${CMAKE_BINARY_DIR}/bin)
 # ThrusterStatus as the plant's own host sees it (link_pull: while host A cannot).
 add_executable(status_probe status_probe.cpp)
-target_link_libraries(status_probe PRIVATE auv_dds auv_warnings)
+target_link_libraries(status_probe PRIVATE auv_dds auv_node auv_warnings)
 set_target_properties(status_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(_multihost_cases
   "fault1 198 200"

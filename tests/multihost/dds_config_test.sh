@@ -8,11 +8,8 @@ set -uo pipefail
 repo=$1 work=$2
 make="$repo/deploy/make-dds-config.sh"
 rm -rf "$work"; mkdir -p "$work"
-passed=0 failed=0
-check() {  # description, command...
-  local what=$1; shift
-  if "$@"; then passed=$((passed + 1)); echo "PASS $what"; else failed=$((failed + 1)); echo "FAIL $what"; fi
-}
+# shellcheck source=checks.sh
+. "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
 
 check "--help prints the usage, exit 0" bash -c "'$make' --help | grep -q -- '--address A --peer B'"
 check "a configuration for a host with two peers is written" \
@@ -70,5 +67,4 @@ unwritable() {
   [ "$r" -eq 1 ] && [ ! -e "$work/no" ] && grep -q "cannot write $work/no/such/x.xml" "$work/err" || { echo "  status $r: $(cat "$work/err")"; return 1; }
 }
 check "an unwritable --out: exit 1, said, nothing left behind" unwritable
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+checks_summary

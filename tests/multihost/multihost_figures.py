@@ -77,7 +77,7 @@ def link_pull(args, fig):
     fig["pull_sim_time_s"] = t_pull
     fig["link_down_s"] = (e - k) * 1e-9
     t_back = t_pull + (e - k) * 1e-9 if t_pull is not None else None
-    before = [r for r in cs if t_pull is not None and t_pull - 5 <= float(r["t"]) <= t_pull]
+    before = [r for r in cs if t_pull is not None and t_pull - 3 <= float(r["t"]) <= t_pull]
     fig["max_pose_error_before_pull"] = max((max_abs_eta_err(r) for r in before), default=None)
 
     # The plant, alone on its host: its failsafe (log) and its ThrusterStatus (read on its host).

@@ -9,27 +9,23 @@ set -uo pipefail
 case_name=$1 bin=$2 repo=$3 domain=$4 work=$5
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 figures="$here/multihost_figures.py"
+# shellcheck source=checks.sh
+. "$here/checks.sh"
 # shellcheck source=two_hosts.sh
 . "$here/two_hosts.sh"
 rm -rf "$work"; mkdir -p "$work"
 run="$work/stack"
-passed=0 failed=0
-check() {  # description, command...
-  local what=$1; shift
-  if "$@"; then passed=$((passed + 1)); echo "PASS $what"; else failed=$((failed + 1)); echo "FAIL $what"; fi
-}
 finish() {
   local r=$?
   mh_cleanup
   [ "$r" -eq "$mh_skip_code" ] && exit "$r"
   ip netns list 2>/dev/null | grep -q "^mh$$[ab]\b" && { echo "FAIL a namespace of this test is left"; failed=$((failed + 1)); }
-  echo "$passed passed, $failed failed"
-  [ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]
+  checks_summary
   exit $?
 }
 trap finish EXIT
-trap 'exit 143' TERM; trap 'exit 130' INT   # a stopped test still runs finish (namespaces removed)
 die() { echo "FAIL $*"; failed=$((failed + 1)); exit 1; }
+trap 'die "stopped by a signal"' TERM INT   # a stopped test fails, and still removes its namespaces
 stamp() { local t=$EPOCHREALTIME; printf -v "$1" '%s000' "${t/./}"; }   # wall clock, ns, without a fork
 show() { echo "--- figures"; cat "$1"; echo "---"; }
 
@@ -150,14 +146,15 @@ case "$case_name" in
       bash -c "grep -qw $((base + 10)) <<< '$ports' && grep -qw $((base + 11)) <<< '$ports'"
     ;;
   link_pull)
-    # The link pulled (the veth set down on host A) for 2 s during a healthy realtime run: the plant's
+    # The link pulled (the veth set down on host A) for 2 s at t = 25 s of a healthy realtime run (late
+    # enough that a VM stall at the start has settled out of the band check before it): the plant's
     # failsafe zeroes the thrusters (its log, its ThrusterStatus read on its own host), the monitor
     # reports plant-lost (health topic), and control resumes when the link returns: commands applied
     # again and tracking back in the 1 cm band.
-    mh_stack_start "$run" healthy 50 || die "the stack did not start"
+    mh_stack_start "$run" healthy 55 || die "the stack did not start"
     # A reader on the plant's host sees the plant's ThrusterStatus while host A cannot.
     mh_spawn probe B "$work/status_probe.txt" "$bin/status_probe" "$domain"
-    wait_probe_time "$work/status_probe.txt" 20
+    wait_probe_time "$work/status_probe.txt" 25
     stamp k; ip -n "$mh_ns_a" link set "$mh_dev_a" down || die "could not set $mh_dev_a down"
     sleep 2     # the fault: the link is down for 2 s
     stamp e; ip -n "$mh_ns_a" link set "$mh_dev_a" up || die "could not set $mh_dev_a up"

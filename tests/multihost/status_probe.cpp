@@ -3,27 +3,20 @@
 // observer (best effort; never a peer the plant waits for). The monitor on the other host cannot see
 // the samples written while the link is down; this reader, beside the plant, does.
 //   status_probe DOMAIN      runs until SIGINT/SIGTERM
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 
 #include "auv/dds/dds.hpp"
 #include "auv/dds/take_valid.hpp"
-
-namespace {
-std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
-}  // namespace
+#include "auv/node/runtime.hpp"
 
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: status_probe DOMAIN\n");
     return 2;
   }
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  auv::node::install_signal_handlers();
   try {
     namespace dds = auv::dds;
     dds::DomainParticipant participant(static_cast<dds_domainid_t>(std::atoi(argv[1])));
@@ -34,7 +27,7 @@ int main(int argc, char** argv) {
     dds::WaitSet waitset(participant);
     waitset.attach_status(reader, DDS_DATA_AVAILABLE_STATUS, 1);
     std::uint64_t refused = 0;
-    while (!g_stop.load()) {
+    while (!auv::node::stop_requested()) {
       waitset.wait(std::chrono::milliseconds(50));
       dds::take_valid(
           reader,
