@@ -27,6 +27,10 @@ std::string show(const W& w) {
     std::string s = "[";
     for (bool b : w) s += b ? '1' : '0';
     return s + "]";
+  } else if constexpr (std::is_array_v<W> && std::is_integral_v<B>) {
+    std::string s = "[";  // device codes and counts: whole numbers (a precision is a format error for them)
+    for (std::size_t i = 0; i < std::extent_v<W>; ++i) s += fmt::format("{}{}", i ? "," : "", w[i]);
+    return s + "]";
   } else if constexpr (std::is_array_v<W>) {
     std::string s = "[";
     for (std::size_t i = 0; i < std::extent_v<W>; ++i) s += fmt::format("{}{:.4g}", i ? "," : "", w[i]);

@@ -103,6 +103,27 @@ TEST_CASE("tap names alarm bits, absent values and the loop overruns", "[monitor
   CHECK(cs.find(" deadline_misses=2 ") != std::string::npos);
 }
 
+TEST_CASE("tap formats thruster status, whose device fault codes are whole numbers", "[monitor][tap]") {
+  // `auv-tap echo thruster_status` threw on its first sample: {:.4g} is a format error for integers.
+  dds::ThrusterStatusSample s;
+  s.vehicle_id = 1;
+  s.seq = 4;
+  s.fault_code[2] = 17;
+  s.commanded(0) = 12.5;
+  std::string line;
+  REQUIRE_NOTHROW(line = tap::format_sample(dds::to_msg(s)));
+  CHECK(line.find("[0,0,17,0,0,0,0,0]") != std::string::npos);
+  CHECK(line.find("[12.5,0,0,0,0,0,0,0]") != std::string::npos);
+  CHECK(line.find("INVALID") == std::string::npos);
+
+  dds::ControllerStatusSample c;  // the clock estimate: a number when known, n/a before
+  c.timing.state_clock_offset_s = -0.5;
+  c.timing.clock_skew = true;
+  const std::string cs = tap::format_sample(dds::to_msg(c));
+  CHECK(cs.find("state_clock_offset_s=-0.5") != std::string::npos);
+  CHECK(cs.find("clock_skew=true") != std::string::npos);
+}
+
 TEST_CASE("tap shows every described field", "[monitor][tap]") {
   // By construction: a field added to the IDL and its description shows up in auv-tap echo.
   const std::string line = tap::format_sample(auv_msgs_ControllerStatus{});

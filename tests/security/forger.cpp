@@ -6,6 +6,10 @@
 //   forger: writer refused: WHY                                   (exit 11)
 //   forger: wrote N commands of VALUE N, matched readers max M    (exit 0)
 //   forger DOMAIN VEHICLE VALUE SECONDS
+// With a fifth argument, a topic name (auv_HealthStatus …), it only asks for a writer on that topic
+// (the grant's publish side, checked locally) and says which:
+//   forger: writer created on TOPIC                               (exit 0)
+//   forger: writer refused: WHY                                   (exit 11)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,24 +18,58 @@
 #include <optional>
 #include <thread>
 
+#include <cstring>
+
 #include "auv/dds/dds.hpp"
 
+namespace {
+
+namespace dds = auv::dds;
+
+/// Asks for a writer of Msg's topic when it is `name`: 0 created, 11 refused, -1 not this topic.
+template <class Msg>
+int try_writer(const dds::DomainParticipant& participant, const char* name) {
+  if (std::strcmp(name, dds::MsgDesc<Msg>::kTopic) != 0) return -1;
+  try {
+    dds::Topic<Msg> topic(participant, dds::MsgDesc<Msg>::kTopic);
+    dds::DataWriter<Msg> writer(participant, topic, dds::Qos{});
+    std::printf("forger: writer created on %s\n", name);
+    return 0;
+  } catch (const std::exception& e) {
+    std::printf("forger: writer refused: %s\n", e.what());
+    return 11;
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  if (argc != 5) {
-    std::fprintf(stderr, "usage: forger DOMAIN VEHICLE VALUE SECONDS\n");
+  if (argc != 5 && argc != 6) {
+    std::fprintf(stderr, "usage: forger DOMAIN VEHICLE VALUE SECONDS [TOPIC]\n");
     return 2;
   }
   const int domain = std::atoi(argv[1]);
   const int vehicle = std::atoi(argv[2]);
   const double value = std::atof(argv[3]);
   const double seconds = std::atof(argv[4]);
-  namespace dds = auv::dds;
   std::optional<dds::DomainParticipant> participant;
   try {
     participant.emplace(static_cast<dds_domainid_t>(domain));
   } catch (const std::exception& e) {
     std::printf("forger: participant refused: %s\n", e.what());
     return 10;
+  }
+  if (argc == 6) {
+    for (int r : {try_writer<auv_msgs_VehicleState>(*participant, argv[5]),
+                  try_writer<auv_msgs_ThrusterCommand>(*participant, argv[5]),
+                  try_writer<auv_msgs_ThrusterStatus>(*participant, argv[5]),
+                  try_writer<auv_msgs_FaultCommand>(*participant, argv[5]),
+                  try_writer<auv_msgs_ControllerStatus>(*participant, argv[5]),
+                  try_writer<auv_msgs_HealthStatus>(*participant, argv[5]),
+                  try_writer<auv_msgs_BridgeRequest>(*participant, argv[5])})
+      if (r >= 0) return r;
+    std::fprintf(stderr, "forger: unknown topic '%s'\n", argv[5]);
+    return 2;
   }
   std::optional<dds::Topic<auv_msgs_ThrusterCommand>> topic;
   std::optional<dds::DataWriter<auv_msgs_ThrusterCommand>> writer;

@@ -76,10 +76,32 @@ case "$case_name" in
       fp[$f]=$!
     done
     for f in "${forgers[@]}"; do wait "${fp[$f]}"; echo "  forger $f: status $? $(cat "$work/forger_$f.out")"; done
-    # The positive control: the real controller identity, 2 s.
+    # The positive control: the real controller identity, 2 s, while every packet on lo is captured.
+    # Beside it a plain pair (a plain forger and a plain tap, which match each other and nothing of
+    # the stack) sends 141.125 in clear: the capture must see that one, and never the control's.
+    sniff_ready="$work/sniff.ready"
+    /usr/bin/python3 "$(dirname "$0")/sniff_udp.py" lo "$sniff_ready" 141.125 146.125 > "$work/sniff.json" 2>&1 &
+    sp=$!
+    while [ ! -e "$sniff_ready" ] && kill -0 "$sp" 2>/dev/null; do sleep 0.05; done  # until it captures (an event)
+    "$bin/auv-tap" echo command --duration 4 --domain "$domain" > "$work/plain_tap.log" 2>&1 &
+    tp=$!
+    CYCLONEDDS_URI="$base" "$bin/forger" "$domain" 1 141.125 2 > "$work/forger_plain.out" 2>&1 &
+    pp=$!
     CYCLONEDDS_URI="$base,file://$creds/controller/security.xml" "$bin/forger" "$domain" 1 146.125 2 \
       > "$work/forger_control.out" 2> "$work/forger_control.err"
     echo "  control (controller's credentials): $(cat "$work/forger_control.out")"
+    wait "$pp" "$tp"
+    kill -TERM "$sp" 2>/dev/null; wait "$sp"; sr=$?
+    echo "  capture on lo: $(cat "$work/sniff.json")"
+    if [ "$sr" -eq 77 ]; then
+      echo "SKIP the capture on lo (no CAP_NET_RAW): encryption on the wire not checked"
+    else
+      clear_count() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['in_clear'][sys.argv[2]])" "$work/sniff.json" "$1"; }
+      check "the capture works: the plain pair's 141.125 N crossed lo in clear ($(clear_count 141.125) packets)" \
+        test "$(clear_count 141.125)" -gt 0
+      check "commands are encrypted: the controller identity's 146.125 N never crossed lo in clear ($(clear_count 146.125) packets)" \
+        test "$(clear_count 146.125)" -eq 0
+    fi
     wait "$lp"; r=$?
     check "the secured realtime stack ran to its end (launch.sh exit 0)" status_is "$r" 0
     [ "$r" -eq 0 ] || tail -n 5 "$work/launch.log"
@@ -101,7 +123,7 @@ case "$case_name" in
     # The recorded applied thrust: ThrusterStatus.commanded is what the plant put on the thrusters.
     check "the run recorded the applied thrust" test -s "$work/stack/topics/thruster_status.csv"
     check "no forged value was ever applied or recorded as a command; the control's was" \
-      /usr/bin/python3 - "$work/stack/topics" 142.125 143.125 144.125 145.125 --control 146.125 <<'EOF'
+      /usr/bin/python3 - "$work/stack/topics" 141.125 142.125 143.125 144.125 145.125 --control 146.125 <<'EOF'
 import csv, sys
 folder, args = sys.argv[1], sys.argv[2:]
 forged = [float(v) for v in args[:args.index('--control')]]
@@ -215,12 +237,21 @@ EOF
     check "launch.sh --secure with domain 231 (Cyclone's access control stops at 230): exit 2, one line" \
       one_line_exit2 dom231 --secure "$creds" --domain 231
     check "check-credentials.sh passes the fresh set" "$repo/deploy/security/check-credentials.sh" "$creds"
-    # Least privilege, locally: of all the identities only the controller may create a ThrusterCommand writer.
-    for id in controller plant bridge nav faults monitor tap live; do
-      CYCLONEDDS_URI="$base,file://$creds/$id/security.xml" "$bin/forger" "$domain" 1 1 0.01 > "$work/writer_$id.out" 2>&1
-      r=$?
-      [ "$id" = controller ] && want=0 || want=11
-      check "identity $id: a ThrusterCommand writer is $([ $want -eq 0 ] && echo allowed || echo refused) (forger exit $r)" status_is "$r" "$want"
+    # Least privilege, locally: every identity against every topic's publish side. The table is
+    # docs/security.md's (and the README's): who may publish what; everyone else is refused.
+    declare -A may=(
+      [auv_ThrusterCommand]="controller" [auv_ControllerStatus]="controller"
+      [auv_VehicleState]="plant bridge nav" [auv_ThrusterStatus]="plant bridge"
+      [auv_FaultCommand]="faults live" [auv_HealthStatus]="monitor" [auv_BridgeRequest]="bridge")
+    for t in "${!may[@]}"; do
+      for id in controller plant bridge nav faults monitor tap live; do
+        CYCLONEDDS_URI="$base,file://$creds/$id/security.xml" "$bin/forger" "$domain" 1 1 0.01 "$t" \
+          > "$work/writer_${id}_$t.out" 2>&1
+        r=$?
+        [[ " ${may[$t]} " == *" $id "* ]] && want=0 || want=11
+        check "identity $id: a $t writer is $([ $want -eq 0 ] && echo allowed || echo refused) (forger exit $r)" \
+          status_is "$r" "$want"
+      done
     done
     run_launch() {  # name: launch.sh on creds, status in $r, stderr in $work/$name.err
       "$launch" --scenario fault1 --mode lockstep --out "$work/$1" --domain "$domain" --bin "$bin" --secure "$creds" \
