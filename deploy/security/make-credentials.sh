@@ -17,7 +17,7 @@
 # 1 openssl failed, 2 usage error. What each identity may do: docs/security.md.
 set -euo pipefail
 
-here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd -P)  # physical: a symlinked deploy/ still finds the tree
 repo=$(cd "$here/../.." && pwd)
 usage() { awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "${BASH_SOURCE[0]}"; }
 usage_error() {
