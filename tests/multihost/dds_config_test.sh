@@ -8,8 +8,8 @@ set -uo pipefail
 repo=$1 work=$2
 make="$repo/deploy/make-dds-config.sh"
 rm -rf "$work"; mkdir -p "$work"
-# shellcheck source=checks.sh
-. "$(dirname "${BASH_SOURCE[0]}")/checks.sh"
+# shellcheck source=../support/checks.sh
+. "$(dirname "${BASH_SOURCE[0]}")/../support/checks.sh"
 
 check "--help prints the usage, exit 0" bash -c "'$make' --help | grep -q -- '--address A --peer B'"
 check "a configuration for a host with two peers is written" \

@@ -9,8 +9,8 @@ set -uo pipefail
 case_name=$1 bin=$2 repo=$3 domain=$4 work=$5
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 figures="$here/multihost_figures.py"
-# shellcheck source=checks.sh
-. "$here/checks.sh"
+# shellcheck source=../support/checks.sh
+. "$here/../support/checks.sh"
 # shellcheck source=two_hosts.sh
 . "$here/two_hosts.sh"
 rm -rf "$work"; mkdir -p "$work"

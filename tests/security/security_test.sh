@@ -10,16 +10,9 @@ make_creds="$repo/deploy/security/make-credentials.sh"
 base="file://$repo/deploy/cyclonedds-loopback.xml"
 export CYCLONEDDS_URI="$base"
 rm -rf "$work"; mkdir -p "$work"
-passed=0 failed=0
-check() {  # description, command...
-  local what=$1; shift
-  if "$@"; then passed=$((passed + 1)); echo "PASS $what"; else failed=$((failed + 1)); echo "FAIL $what"; fi
-}
-finish() {
-  echo "$passed passed, $failed failed"
-  [ "$failed" -eq 0 ]
-  exit $?
-}
+# shellcheck source=../support/checks.sh
+. "$(dirname "${BASH_SOURCE[0]}")/../support/checks.sh"
+finish() { checks_summary; exit $?; }
 json() {  # file key: prints the value
   /usr/bin/python3 -c "import json,sys; v=json.load(open(sys.argv[1]))[sys.argv[2]]; print('null' if v is None else v)" "$1" "$2"
 }

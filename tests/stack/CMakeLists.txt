@@ -1,6 +1,5 @@
 # Multi-process tests (label `stack`): the four processes on loopback through deploy/launch.sh.
 # Each case has its own DDS domain id, so they may run in parallel with each other and the dds tests.
-set(_stack_bin ${CMAKE_BINARY_DIR}/bin)
 
 # A peer that publishes non-finite samples into a running stack (the rejects_nonfinite case).
 add_executable(rogue_publisher rogue_publisher.cpp)
@@ -10,7 +9,7 @@ set_target_properties(rogue_publisher PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAK
 add_executable(stalled_reader stalled_reader.cpp)
 target_link_libraries(stalled_reader PRIVATE auv_dds auv_warnings)
 set_target_properties(stalled_reader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-set(_stack_cases
+auv_add_script_cases(stack ${CMAKE_CURRENT_SOURCE_DIR}/stack_test.sh stack CASES
   "lockstep_fault1 211 300"
   "lockstep_after_adhoc 226 300"
   "lockstep_fault2 212 300"
@@ -21,16 +20,6 @@ set(_stack_cases
   "stop 215 120"
   "rejects_nonfinite 217 120"
   "plant_sigterm 222 240")
-foreach(_case IN LISTS _stack_cases)
-  separate_arguments(_parts UNIX_COMMAND "${_case}")
-  list(GET _parts 0 _name)
-  list(GET _parts 1 _domain)
-  list(GET _parts 2 _timeout)
-  add_test(NAME stack_${_name}
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stack_test.sh ${_name} ${_stack_bin} ${PROJECT_SOURCE_DIR}
-                   ${_domain} ${CMAKE_CURRENT_BINARY_DIR}/work_${_name})
-  set_tests_properties(stack_${_name} PROPERTIES LABELS stack TIMEOUT ${_timeout})
-endforeach()
 # A realtime run measures the loop against the wall clock: give it the machine to itself.
 set_tests_properties(stack_realtime_healthy stack_stop stack_rejects_nonfinite PROPERTIES RUN_SERIAL TRUE)
 

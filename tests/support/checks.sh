@@ -1,4 +1,4 @@
-# PASS/FAIL lines and their tally for the multihost test scripts (sourced).
+# PASS/FAIL lines and their tally for the test scripts (sourced).
 passed=0 failed=0
 check() {  # description, command...: runs the command, prints PASS or FAIL with the description
   local what=$1; shift
