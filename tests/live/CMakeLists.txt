@@ -37,4 +37,9 @@ if(TARGET auv-live)
                      ${domain} ${v})
     set_tests_properties(${name} PROPERTIES LABELS "${label}" TIMEOUT 600 SKIP_RETURN_CODE 77)
   endforeach()
+  # The same client case under DDS Security (both stacks and auv-live secured; label security).
+  add_test(NAME live_secured
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_stack.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/work_live_secured
+                   195 secure)
+  set_tests_properties(live_secured PROPERTIES LABELS "security;live" TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()

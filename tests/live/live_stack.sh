@@ -9,15 +9,20 @@
 #             path and thrusters update, a fault button is clicked and confirmed, the screenshot
 #             is kept in the run folder.
 # Either way the fault must reach the plant: the first run's recording holds the injected event
-# and the plant's ThrusterStatus shows the thruster dead. Waits on files, logs and process exits,
+# and the plant's ThrusterStatus shows the thruster dead.
+#   secure  — the client case under DDS Security (ctest live_secured, label security): credentials
+#             from deploy/security/make-credentials.sh, both stacks and auv-live secured (auv-live
+#             as its own `live` identity, which may publish FaultCommand and read every topic), a
+#             shorter first run. Waits on files, logs and process exits,
 # never on a fixed sleep.
-#   live_stack.sh BIN_DIR WORK_DIR DOMAIN client|browser
+#   live_stack.sh BIN_DIR WORK_DIR DOMAIN client|browser|secure
 # Exit 0 passed, 1 failed, 77 skipped (no node/npm; browser: no Chromium).
 set -uo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
-[ $# -eq 4 ] || { echo "usage: live_stack.sh BIN_DIR WORK_DIR DOMAIN client|browser" >&2; exit 2; }
+[ $# -eq 4 ] || { echo "usage: live_stack.sh BIN_DIR WORK_DIR DOMAIN client|browser|secure" >&2; exit 2; }
 bin=$1 work=$2 domain=$3 viewer=$4
+client=0; [ "$viewer" = browser ] || client=1   # the reference client is the viewer (client, secure)
 launch="$repo/deploy/launch.sh"
 command -v node > /dev/null && command -v npm > /dev/null || { echo "SKIP: node/npm not found"; exit 77; }
 if [ "$viewer" = browser ]; then
@@ -39,7 +44,7 @@ wait_file() {  # file pid seconds: the file appears (non-empty) while pid lives
   return 1
 }
 
-if [ "$viewer" = client ]; then
+if [ "$client" -eq 1 ]; then
   "$here/peer/install.sh" "$work/peer" > "$work/install.log" 2>&1 || { cat "$work/install.log"; exit 1; }
   modules="$work/peer/node_modules"
 else
@@ -47,8 +52,15 @@ else
   modules="$work/browser/node_modules"
 fi
 
+secure=()
+if [ "$viewer" = secure ]; then
+  rm -rf "$work/creds"
+  check "credentials for a secured stack" "$repo/deploy/security/make-credentials.sh" --vehicle-id 1 --out "$work/creds"
+  secure=(--secure "$work/creds")
+fi
+
 rm -f "$work/port"
-"$bin/auv-live" --domain "$domain" --scenario healthy --port 0 --port-file "$work/port" > "$work/live.log" 2>&1 &
+"$bin/auv-live" --domain "$domain" --scenario healthy --port 0 --port-file "$work/port" "${secure[@]}" > "$work/live.log" 2>&1 &
 live=$!; pids+=("$live")
 check "auv-live serves (port file)" wait_file "$work/port" "$live" 30
 port=$(cat "$work/port")
@@ -56,14 +68,15 @@ port=$(cat "$work/port")
 # The first run is long enough in lockstep for the viewer to act during it.
 run1_s=2000 run2_s=8
 [ "$viewer" = browser ] && run1_s=4000
-if [ "$viewer" = client ]; then
+[ "$viewer" = secure ] && run1_s=300   # secured lockstep is slower; 300 s leaves the viewer time to act
+if [ "$client" -eq 1 ]; then
   rm -f "$work/ready"
   node "$here/stack_client.mjs" "$modules" "$port" "$work/client.json" --fault dead --fault-after 30 --runs 2 \
     --ready "$work/ready" --timeout 400 > "$work/client.log" 2>&1 &
   viewer_pid=$!; pids+=("$viewer_pid")
   check "the client subscribed to every channel before the stack started" wait_file "$work/ready" "$viewer_pid" 30
 fi
-"$launch" --scenario healthy --mode lockstep --duration "$run1_s" --out "$work/run1" --domain "$domain" --bin "$bin" \
+"$launch" --scenario healthy --mode lockstep --duration "$run1_s" --out "$work/run1" --domain "$domain" --bin "$bin" "${secure[@]}" \
   --quiet --csv-topics &
 stack1=$!; pids+=("$stack1")
 if [ "$viewer" = browser ]; then
@@ -76,10 +89,10 @@ fi
 wait "$stack1"; r=$?
 check "the first stack ran its lockstep run beside the viewer (launch.sh exit $r)" test "$r" -eq 0
 # The second run is realtime: followed as it happens (the client waits for 100 of its states).
-"$launch" --scenario healthy --mode realtime --duration "$run2_s" --out "$work/run2" --domain "$domain" --bin "$bin" --quiet
+"$launch" --scenario healthy --mode realtime --duration "$run2_s" --out "$work/run2" --domain "$domain" --bin "$bin" --quiet "${secure[@]}"
 check "a second stack ran, in real time, after the first stopped, auv-live still up" test $? -eq 0
 check "auv-live survived both runs" kill -0 "$live"
-if [ "$viewer" = client ]; then
+if [ "$client" -eq 1 ]; then
   wait "$viewer_pid"; r=$?
   cat "$work/client.log"
   check "the reference client saw both runs, every payload schema-valid, the fault answered and applied (exit $r)" test "$r" -eq 0
@@ -94,6 +107,8 @@ check "the plant applied it: thruster 6's effectiveness went to 0 during the run
   awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 && $c["e6"] == 0 && $c["e1"] == 1 { n++ } END { print "  states with T6 dead:", n; exit !(n >= 10) }' \
   "$work/export/thruster_status.csv"
 check "auv-live logged the injection" grep -q "fault dead injected" "$work/live.log"
+[ "$viewer" = secure ] &&
+  check "auv-live ran secured, as its own identity" grep -q "DDS Security: identity 'live'" "$work/live.log"
 if [ "$viewer" = client ]; then
   # The stack's recording read by the independent @mcap reader: every sample the plant published.
   published=$(sed -n 's/.*plant done at .* steps, \([0-9]*\) states,.*/\1/p' "$work/run1/logs/plant.log")
