@@ -5,4 +5,9 @@ set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bash "$repo/deploy/build.sh"
 cd "$repo/build"
-ctest --output-on-failure -j"$(nproc 2>/dev/null || echo 2)" "$@"
+r=0
+ctest --output-on-failure -j"$(nproc 2>/dev/null || echo 2)" "$@" || r=$?
+# The security and multihost tests measure what a reader of this log wants (round trips, recovery,
+# the cost of security): print what they printed, passed or not (ctest keeps it in its log only).
+python3 "$repo/tests/support/print_test_output.py" Testing/Temporary/LastTest.log '^(security|multihost)_|^live_secured$'
+exit "$r"
