@@ -14,7 +14,8 @@ auv_add_script_cases(multihost ${CMAKE_CURRENT_SOURCE_DIR}/multihost_test.sh mul
   "secure_fault1 198 240"
   "clock_skew_ahead 199 150"
   "clock_skew_behind 200 150")
-# deploy/make-dds-config.sh itself: its XML parsed back, its usage errors (no DDS, no namespace).
+# deploy/make-dds-config.sh itself: its XML parsed back, its usage errors (no DDS, no namespace); and
+# a machine that refuses namespaces (a stand-in `ip`): a case skips (77), never passes.
 add_test(NAME multihost_dds_config
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dds_config_test.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work_dds_config)
 set_tests_properties(multihost_dds_config PROPERTIES LABELS multihost TIMEOUT 60)

@@ -2,7 +2,8 @@
 # deploy/make-dds-config.sh as an operator meets it (label `multihost`, no DDS): the XML it writes
 # holds this host's interface, multicast off, this host and every peer, the loopback file's index
 # range, lease and tracing; every usage error is one line on stderr and exit 2, and a file it cannot
-# write is exit 1 with nothing left behind.
+# write is exit 1 with nothing left behind. And a machine that refuses network namespaces: a
+# multihost case says SKIPPED and exits 77, a skip for ctest, never a pass.
 #   dds_config_test.sh REPO WORK_DIR
 set -uo pipefail
 repo=$1 work=$2
@@ -67,4 +68,26 @@ unwritable() {
   [ "$r" -eq 1 ] && [ ! -e "$work/no" ] && grep -q "cannot write $work/no/such/x.xml" "$work/err" || { echo "  status $r: $(cat "$work/err")"; return 1; }
 }
 check "an unwritable --out: exit 1, said, nothing left behind" unwritable
+
+# `ip` as a container without CAP_SYS_ADMIN answers it (earlier on PATH than the real one).
+real_ip=$(command -v ip)
+mkdir -p "$work/refusing"
+cat > "$work/refusing/ip" <<EOF
+#!/usr/bin/env bash
+if [ "\${1:-}" = netns ] && [ "\${2:-}" = add ]; then
+  echo "mount --make-shared /run/netns failed: Operation not permitted" >&2
+  exit 1
+fi
+exec "$real_ip" "\$@"
+EOF
+chmod +x "$work/refusing/ip"
+refused() {
+  PATH="$work/refusing:$PATH" bash "$(dirname "${BASH_SOURCE[0]}")/multihost_test.sh" fault1 /nonexistent "$repo" 198 \
+    "$work/refused" > "$work/refused.log" 2>&1
+  local r=$?
+  sed 's/^/  /' "$work/refused.log"
+  [ "$r" -eq 77 ] && grep -q "^SKIPPED: this machine refuses network namespaces" "$work/refused.log" &&
+    ! grep -q "^PASS" "$work/refused.log"
+}
+check "namespaces refused: the multihost case says SKIPPED and exits 77 (skipped, not passed)" refused
 checks_summary
