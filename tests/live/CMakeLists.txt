@@ -41,5 +41,8 @@ if(TARGET auv-live)
   add_test(NAME live_secured
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_stack.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/work_live_secured
                    195 secure)
-  set_tests_properties(live_secured PROPERTIES LABELS "security;live" TIMEOUT 600 SKIP_RETURN_CODE 77)
+  # Alone: beside live_stack and live_dashboard_stack (three stacks and Chromium on two cores) the
+  # monitor, at nice 10, fell more than its writers' 4096-sample history behind in a lockstep run
+  # and live_stack's recording missed 721 of 200 001 states.
+  set_tests_properties(live_secured PROPERTIES LABELS "security;live" TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endif()
