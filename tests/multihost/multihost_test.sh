@@ -131,8 +131,7 @@ case "$case_name" in
     check "a round trip on one host over loopback" ddsperf_roundtrip A A "$loopback" "$loopback" loopback
     # The UDP ports Cyclone bound on host B (docs/deployment.md: the firewall's list), while a
     # participant runs there.
-    mh_exec B ddsperf -i "$domain" -D 3 pong > /dev/null 2>&1 &
-    p=$!; mh_pids+=("$p")
+    mh_spawn p B /dev/null ddsperf -i "$domain" -D 3 pong   # its own pid: stopped below, never left behind
     ports=""
     for _ in $(seq 1 50); do
       ports=$(ip netns exec "$mh_ns_b" ss -uanpH 2>/dev/null | awk '/ddsperf/ { sub(/.*:/, "", $4); print $4 }' | sort -n | tr '\n' ' ')
@@ -140,6 +139,8 @@ case "$case_name" in
       sleep 0.1   # polling for the participant's sockets: their creation is the event
     done
     mh_stop "$p" > /dev/null
+    check "nothing is left running on host B (the probe was the process itself, not a subshell)" \
+      test -z "$(ip netns pids "$mh_ns_b")"
     base=$((7400 + 250 * domain))
     echo "  UDP ports bound on host B by one participant, domain $domain: $ports(7400 + 250·$domain = $base: discovery $((base + 10)), data $((base + 11)) for index 0)"
     check "the participant listens on the unicast discovery and data ports of index 0" \
