@@ -434,10 +434,17 @@ TEST_CASE("a slow client costs publish() nothing and gets the newest message", "
   CHECK(total < 5s);
   CHECK(worst < 50ms);  // a loaded 2-core VM may deschedule us; never a wait for the socket
   CHECK(stats.messages_dropped > 0);
-  // Now it reads: the last message of each subscription is the newest published.
+  // Now it reads, with a full-size buffer: the megabytes the kernel holds for it drain through a
+  // 4 KB window slowly on a loaded machine (once 20 s were not enough). The loop ends on the newest
+  // message of each subscription; each read still fails after 5 s without one, and the overall
+  // guard only stops a server that would never send the newest.
+  const int big = 1 << 20;
+  REQUIRE(::setsockopt(slow.fd(), SOL_SOCKET, SO_RCVBUF, &big, sizeof big) == 0);
   std::uint64_t last_time[3] = {0, 0, 0};
-  const auto deadline = Clock::now() + 20s;
-  while ((last_time[1] != kMessages - 2 || last_time[2] != kMessages - 1) && Clock::now() < deadline) {
+  std::size_t drained = 0;
+  const auto drain_start = Clock::now();
+  const auto guard = drain_start + 180s;
+  while ((last_time[1] != kMessages - 2 || last_time[2] != kMessages - 1) && Clock::now() < guard) {
     auto m = slow.read_message(5s);
     REQUIRE(m);
     if (m->opcode != ws::Opcode::kBinary) continue;
@@ -448,8 +455,11 @@ TEST_CASE("a slow client costs publish() nothing and gets the newest message", "
     REQUIRE((sub == 1 || sub == 2));
     if (last_time[sub] != 0) CHECK(t > last_time[sub]);  // in order, never an older one after a newer
     last_time[sub] = t;
+    ++drained;
     CHECK(m->payload.find("\"seq\":" + std::to_string(t) + ",") != std::string::npos);
   }
+  INFO("drained " << drained << " messages in "
+                  << std::chrono::duration<double>(Clock::now() - drain_start).count() << " s");
   CHECK(last_time[1] == kMessages - 2);
   CHECK(last_time[2] == kMessages - 1);
   const auto after = f.server.stats();  // each message either went to the socket or was replaced
