@@ -100,6 +100,23 @@ std::size_t utf8_error_at(const std::string& s) {
   return std::string::npos;
 }
 
+/// Where the UTF-8 text s holds its first control character (U+0000-001F or U+007F-009F: tabs and
+/// line breaks too), as "byte 14 is U+000D"; empty when it holds none.
+std::string control_character_in(const std::string& s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    unsigned code = b;
+    if (b == 0xc2 && i + 1 < s.size() && static_cast<unsigned char>(s[i + 1]) <= 0x9f)
+      code = static_cast<unsigned char>(s[i + 1]);  // C1: U+0080-009F
+    else if (b >= 0x20 && b != 0x7f)
+      continue;
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "byte %zu is U+%04X", i + 1, code);
+    return buf;
+  }
+  return "";
+}
+
 /// "> 0", ">= 0", "(0, 86400]", "any": the allowed values of a number.
 std::string range_text(const Range& r) {
   const bool low = std::isfinite(r.lo), high = std::isfinite(r.hi);
@@ -187,14 +204,27 @@ void check_duplicate_keys(const YAML::Node& map, const std::string& path, const 
 }
 
 /// check_duplicate_keys on every mapping of a document, at any depth (scenarios and timelines alike).
-void check_duplicate_keys_everywhere(const YAML::Node& node, const std::string& path, const std::string& file) {
+/// An alias makes the document a graph, not a tree: one inside its own anchor ("a: &x [b: *x]") is a
+/// cycle, and aliases of aliases multiply the nodes reached. So each node is checked once (`seen`,
+/// by identity); yaml-cpp's parser already bounds the nesting depth.
+void check_duplicate_keys_everywhere(const YAML::Node& node, const std::string& path, const std::string& file,
+                                     std::vector<YAML::Node>& seen) {
+  if (!node.IsMap() && !node.IsSequence()) return;
+  for (const YAML::Node& s : seen)
+    if (s.is(node)) return;
+  seen.push_back(node);
   if (node.IsMap()) {
     check_duplicate_keys(node, path, file);
-    for (const auto& kv : node) check_duplicate_keys_everywhere(kv.second, join(path, kv.first.Scalar()), file);
-  } else if (node.IsSequence()) {
+    for (const auto& kv : node) check_duplicate_keys_everywhere(kv.second, join(path, kv.first.Scalar()), file, seen);
+  } else {
     for (std::size_t i = 0; i < node.size(); ++i)
-      check_duplicate_keys_everywhere(node[i], path + "[" + std::to_string(i) + "]", file);
+      check_duplicate_keys_everywhere(node[i], path + "[" + std::to_string(i) + "]", file, seen);
   }
+}
+
+void check_duplicate_keys_everywhere(const YAML::Node& root, const std::string& file) {
+  std::vector<YAML::Node> seen;
+  check_duplicate_keys_everywhere(root, "", file, seen);
 }
 
 /// Reads a YAML mapping through a field list. Within each mapping unknown keys are refused first,
@@ -354,6 +384,10 @@ class Checker {
       // a run folder's config.yaml.
       if (const std::size_t bad = utf8_error_at(x); bad != std::string::npos)
         throw ConfigError(file_, k, "must be UTF-8 text (byte " + std::to_string(bad + 1) + " is not)");
+      // Nor do control characters: yaml-cpp reads a carriage return ending a file into the text,
+      // writes it back bare, and the next read takes it for a line break. A name has no use for them.
+      if (const std::string c = control_character_in(x); !c.empty())
+        throw ConfigError(file_, k, "must hold no control characters (" + c + ")");
     } else if constexpr (NumberList<T>::value) {
       for (std::size_t i = 0; i < NumberList<T>::kSize; ++i) number(f, element(x, i), index_key(k, i));
     } else if constexpr (std::is_same_v<T, std::optional<Calibration>>) {
@@ -540,7 +574,7 @@ std::string allowed_text(const Field& f) {
   } else if constexpr (std::is_same_v<T, bool>) {
     return "true or false";
   } else if constexpr (std::is_same_v<T, std::string>) {
-    return "text, not empty";
+    return "text, not empty, no control characters";
   } else if constexpr (std::is_same_v<T, std::uint64_t>) {
     return "whole number >= 0";
   } else if constexpr (std::is_same_v<T, std::optional<Calibration>>) {
@@ -758,7 +792,7 @@ YAML::Node load_yaml_string(const std::string& yaml, const std::string& file) {
                       "a second YAML document" + (line >= 0 ? " at line " + std::to_string(line + 1) : std::string()) +
                           ": a file holds one scenario");
   }
-  check_duplicate_keys_everywhere(first, "", file);
+  check_duplicate_keys_everywhere(first, file);
   return first;
 }
 

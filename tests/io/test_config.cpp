@@ -1,6 +1,7 @@
 // YAML configuration (auv_io): shipped scenarios, to_yaml round trip, and every rejection naming
 // the file, the key and a reason. The field-list tests (every field round-trips, the reference
 // is generated) are in test_config_fields.cpp.
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -280,6 +281,23 @@ TEST_CASE("YAML that is not a scenario is refused (issue 8)", "[config]") {
     expect_error("plant:\n  disturbance:\n    phase_rad: [0, 0, 0, 0, 0, 0]\n    phase_rad: [0, 0, 0, 0, 0, 0]\n",
                  "plant.disturbance.phase_rad");
   }
+  SECTION("an alias inside its own anchor (a cycle) is an error, never a stack overflow") {
+    // The fuzzer's find: the duplicate-key walk followed the alias round and round.
+    expect_error("plant: &x {mass_scale: 1, y: *x}\n", "plant.y");
+    expect_error("faults: &x [*x]\n", "faults[0]");
+    expect_error("x: &x [0, {b: *x}]\n", "x");
+  }
+  SECTION("aliases of aliases are walked once each, not once per path (a billion laughs)") {
+    std::string yaml = "a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+    for (int i = 1; i < 10; ++i) {  // 10^10 paths to the last list's leaves
+      yaml += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+      for (int j = 0; j < 10; ++j) yaml += (j ? ", *a" : "*a") + std::to_string(i - 1);
+      yaml += "]\n";
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    expect_error(yaml, "a0");
+    CHECK(std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5));
+  }
   SECTION("a second YAML document") {
     const ConfigError e = expect_error("duration_s: 10\n---\nduration_s: 20\n", "document 2");
     CHECK(e.reason().find("line 3") != std::string::npos);
@@ -369,8 +387,25 @@ TEST_CASE("text that is not UTF-8 is refused, since config.yaml could not carry 
   expect_error("scenario: a\xed\xa0\x80\n", "scenario");   // a surrogate
   expect_error("scenario: a\xe2\x82\n", "scenario");       // cut short
   // UTF-8 names load, and survive to_yaml.
-  const io::RunConfig rc = io::load_run_config_from_string("scenario: \"é \\t ∑ \U0001F30A\"\n", "ok.yaml");
-  CHECK(rc.scenario.name == "é \t ∑ \U0001F30A");
+  const io::RunConfig rc = io::load_run_config_from_string("scenario: \"é ∑ \U0001F30A\"\n", "ok.yaml");
+  CHECK(rc.scenario.name == "é ∑ \U0001F30A");
+  CHECK(io::load_run_config_from_string(io::to_yaml(rc), "again.yaml").scenario.name == rc.scenario.name);
+}
+
+TEST_CASE("text with control characters is refused, since config.yaml could not carry it (fuzz)", "[config]") {
+  // Old code: "scenario: a:b\r" at the end of a file loaded with the carriage return in the name;
+  // to_yaml wrote it bare and the next load read "a:b" (fuzz/corpus/fuzz_config/regress_name_cr.yaml).
+  ConfigError e = expect_error("scenario: a:b\r", "scenario");
+  CHECK(e.reason() == "must hold no control characters (byte 4 is U+000D)");
+  e = expect_error("scenario: \"a\\tb\"\n", "scenario");
+  CHECK(e.reason() == "must hold no control characters (byte 2 is U+0009)");
+  e = expect_error("scenario: \"ab\\x85\"\n", "scenario");  // NEL, a C1 control
+  CHECK(e.reason() == "must hold no control characters (byte 3 is U+0085)");
+  expect_error("scenario: \"a\\x7f\"\n", "scenario");
+  expect_error("scenario: \"a\\0\"\n", "scenario");
+  // Their neighbours are text: U+00A0 (no-break space) and U+2028 (line separator) survive to_yaml.
+  const io::RunConfig rc = io::load_run_config_from_string("scenario: \"a\\u00a0b\\u2028c\"\n", "ok.yaml");
+  CHECK(rc.scenario.name == "a\u00a0b\u2028c");
   CHECK(io::load_run_config_from_string(io::to_yaml(rc), "again.yaml").scenario.name == rc.scenario.name);
 }
 

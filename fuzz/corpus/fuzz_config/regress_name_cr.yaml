@@ -1,0 +1,1 @@
+scenario: a7vehicle:w7b
