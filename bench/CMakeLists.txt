@@ -4,3 +4,9 @@ target_link_libraries(bench_core PRIVATE auv_core benchmark::benchmark auv_warni
 add_executable(bench_offline bench_offline.cpp)
 target_link_libraries(bench_offline PRIVATE auv_sim_lib benchmark::benchmark spdlog::spdlog auv_warnings)
 set_target_properties(bench_core bench_offline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+# bench/run.sh's tools: the heap allocations of N control steps, and the loop round trip over DDS.
+add_executable(step_allocations step_allocations.cpp)
+target_link_libraries(step_allocations PRIVATE auv_core auv_warnings)
+add_executable(loop_rtt loop_rtt.cpp)
+target_link_libraries(loop_rtt PRIVATE auv_dds auv_io auv_node CLI11::CLI11 spdlog::spdlog auv_warnings)
+set_target_properties(step_allocations loop_rtt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

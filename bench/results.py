@@ -1,0 +1,364 @@
+#!/usr/bin/env python3
+"""bench/run.sh's last step: reads the raw outputs in its work folder and writes results.json
+(exactly issue 10's keys; null where a measurement failed or its tool is missing) and results.md
+(machine, every figure beside its target and floor, what limits it, the profiles, memory)."""
+import argparse
+import datetime
+import json
+import os
+import platform
+import re
+import statistics
+
+# Issue 10's keys, in its order: results.json holds exactly these.
+KEYS = [
+    "control_step_ns_median", "plant_step_ns_median", "control_step_heap_allocations",
+    "loop_rtt_us_median", "loop_rtt_us_p99", "ddsperf_rtt_us_median", "ddsperf_rtt_us_p99",
+    "rt_1khz_period_error_us_p50", "rt_1khz_period_error_us_p99", "rt_1khz_period_error_us_max",
+    "rt_1khz_misses", "rt_1khz_loaded_misses",
+    "cyclictest_us_p50", "cyclictest_us_p99", "cyclictest_us_max", "rt_states_answered_fraction",
+    "lockstep_realtime_factor", "offline_realtime_factor",
+    "max_vehicles_100hz_no_miss", "cpu_percent_per_vehicle_100hz", "max_rss_mb",
+]
+
+
+def read(path):
+    try:
+        with open(path, encoding="utf-8", errors="replace") as f:
+            return f.read()
+    except OSError:
+        return None
+
+
+def read_json(path):
+    text = read(path)
+    if text is None:
+        return None
+    try:
+        return json.loads(text)
+    except ValueError:
+        return None
+
+
+def rnd(x, digits=2):
+    return None if x is None else round(float(x), digits)
+
+
+class Results:
+    def __init__(self, work):
+        self.work = work
+        self.values = {k: None for k in KEYS}
+        self.why = {}  # key -> why it is null
+        self.notes = {}  # group -> reason, from run.sh's notes.txt
+        for line in (read(os.path.join(work, "notes.txt")) or "").splitlines():
+            if "\t" in line:
+                group, reason = line.split("\t", 1)
+                self.notes.setdefault(group, reason)
+        self.extra = {}  # figures for results.md only
+
+    def set(self, key, value, why_null):
+        self.values[key] = value
+        if value is None:
+            self.why[key] = why_null
+
+    def path(self, name):
+        return os.path.join(self.work, name)
+
+
+def steps(r):
+    j = read_json(r.path("bench_core.json"))
+    medians = {}
+    if j:
+        for b in j.get("benchmarks", []):
+            if b.get("aggregate_name") == "median" or b.get("name", "").endswith("_median"):
+                unit = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[b.get("time_unit", "ns")]
+                medians[b["run_name"] if "run_name" in b else b["name"][: -len("_median")]] = b["real_time"] * unit
+        r.extra["bench_context"] = j.get("context", {})
+    why = r.notes.get("core", "bench_core wrote no median")
+    r.set("control_step_ns_median", rnd(medians.get("BM_ControllerStep"), 1), why)
+    r.set("plant_step_ns_median", rnd(medians.get("BM_PlantStep"), 1), why)
+    r.extra["rk4_ns_median"] = medians.get("BM_Rk4Only")
+    a = read_json(r.path("step_allocations.json"))
+    if a and a.get("counting"):
+        r.set("control_step_heap_allocations", a["allocations"], "")
+        r.extra["allocation_steps"] = a["steps"]
+    else:
+        r.set("control_step_heap_allocations", None,
+              r.notes.get("allocations", "step_allocations did not count (built with AddressSanitizer?)"))
+
+
+DDSPERF_LINE = re.compile(r"size (\d+) mean ([\d.]+)us min ([\d.]+)us 50% ([\d.]+)us 90% ([\d.]+)us "
+                          r"99% ([\d.]+)us max ([\d.]+)us cnt (\d+)")
+
+
+def round_trip(r):
+    j = read_json(r.path("loop_rtt.json"))
+    why = r.notes.get("loop_rtt", "loop_rtt wrote no figures")
+    r.set("loop_rtt_us_median", rnd(j["rtt_us"]["p50"]) if j else None, why)
+    r.set("loop_rtt_us_p99", rnd(j["rtt_us"]["p99"]) if j else None, why)
+    r.extra["loop_rtt"] = j
+    # ddsperf prints one line per second; the first holds discovery: leave it out when there are
+    # more. The run's figure is the count-weighted mean of the intervals' quantiles.
+    lines = [m.groups() for m in DDSPERF_LINE.finditer(read(r.path("ddsperf_ping.txt")) or "")]
+    if len(lines) > 1:
+        lines = lines[1:]
+    why = r.notes.get("ddsperf", "ddsperf printed no round-trip line (did the pong match?)")
+    if lines:
+        cnt = [int(x[7]) for x in lines]
+        total = sum(cnt)
+        wmean = lambda i: sum(float(x[i]) * c for x, c in zip(lines, cnt)) / total
+        r.set("ddsperf_rtt_us_median", rnd(wmean(3)), why)
+        r.set("ddsperf_rtt_us_p99", rnd(wmean(5)), why)
+        r.extra["ddsperf"] = {"intervals": len(lines), "roundtrips": total, "size": int(lines[0][0]),
+                              "max_us": max(float(x[6]) for x in lines)}
+    else:
+        r.set("ddsperf_rtt_us_median", None, why)
+        r.set("ddsperf_rtt_us_p99", None, why)
+
+
+def cyclictest(r):
+    text = read(r.path("cyclictest.txt")) or ""
+    why = r.notes.get("cyclictest", "cyclictest printed no histogram")
+    hist = []
+    for line in text.splitlines():
+        m = re.match(r"^(\d+)\s+(\d+)", line)
+        if m:
+            hist.append((int(m.group(1)), int(m.group(2))))
+    mx = re.search(r"# Max Latencies:\s+(\d+)", text)
+    over = re.search(r"# Histogram Overflows:\s+(\d+)", text)
+    overflows = int(over.group(1)) if over else 0
+    total = sum(c for _, c in hist) + overflows
+    if not hist or total == 0:
+        for k in ("cyclictest_us_p50", "cyclictest_us_p99", "cyclictest_us_max"):
+            r.set(k, None, why)
+        return
+
+    def quantile(q):
+        want, seen = q * total, 0
+        for us, c in hist:
+            seen += c
+            if seen >= want:
+                return us
+        return None  # in the overflow bin (beyond the histogram's range)
+
+    over_why = "beyond the 10 000 µs histogram (overflow bin)"
+    r.set("cyclictest_us_p50", quantile(0.5), over_why)
+    r.set("cyclictest_us_p99", quantile(0.99), over_why)
+    r.set("cyclictest_us_max", int(mx.group(1)) if mx else None, why)
+    r.extra["cyclictest"] = {"samples": total, "overflows": overflows,
+                             "fallback": (read(r.path("cyclictest.fallback")) or "").strip()}
+
+
+def realtime(r):
+    for load in ("unloaded", "loaded"):
+        j = read_json(r.path(f"rt_{load}.json"))
+        why = r.notes.get(f"rt_{load}", f"auv-controller --timing-out wrote no {load} figures")
+        if load == "unloaded":
+            pe = (j or {}).get("period_error_us", {})
+            r.set("rt_1khz_period_error_us_p50", pe.get("p50"), why)
+            r.set("rt_1khz_period_error_us_p99", pe.get("p99"), why)
+            r.set("rt_1khz_period_error_us_max", pe.get("max"), why)
+            r.set("rt_1khz_misses", (j or {}).get("misses"), why)
+            r.set("rt_states_answered_fraction", (j or {}).get("states_answered_fraction"), why)
+        else:
+            r.set("rt_1khz_loaded_misses", (j or {}).get("misses"), why)
+        r.extra[f"rt_{load}"] = j
+
+
+def lockstep_offline(r):
+    f = [float(x) for x in (read(r.path("lockstep_factors.txt")) or "").split()]
+    r.set("lockstep_realtime_factor", rnd(statistics.median(f), 1) if f else None,
+          r.notes.get("lockstep", "no lockstep run reported its factor"))
+    r.extra["lockstep_factors"] = f
+    cfg = read(r.path("offline1/config.yaml")) or ""
+    m = re.search(r"^\s*duration_s:\s*([\d.]+)", cfg, re.M)
+    duration = float(m.group(1)) if m else None
+    wall = [int(x) * 1e-9 for x in (read(r.path("offline_wall_ns.txt")) or "").split()]
+    why = r.notes.get("offline", "no offline run completed" if wall else "no offline run timed")
+    if wall and duration:
+        r.set("offline_realtime_factor", rnd(duration / statistics.median(wall), 0), why)
+    else:
+        r.set("offline_realtime_factor", None, why if wall else r.notes.get("offline", "no offline run timed"))
+    r.extra["offline_wall_s"] = wall
+    r.extra["duration_s"] = duration
+    j = read_json(r.path("bench_offline.json"))
+    bo = {}
+    for b in (j or {}).get("benchmarks", []):
+        if "realtime_factor" in b:
+            bo[b["name"]] = b["realtime_factor"]
+    r.extra["bench_offline"] = bo
+
+
+def fleet(r):
+    j = read_json(r.path("fleet.json"))
+    why = r.notes.get("fleet", "bench/fleet.sh wrote no figures")
+    r.set("max_vehicles_100hz_no_miss", (j or {}).get("max_vehicles_100hz_no_miss"), why)
+    r.set("cpu_percent_per_vehicle_100hz", (j or {}).get("cpu_percent_per_vehicle_100hz"), why)
+    r.extra["fleet"] = j
+
+
+def memory(r):
+    per = {}  # name -> {"hwm_kb", "first_rss_kb", "last_rss_kb", "samples"}
+    for line in (read(r.path("rss.tsv")) or "").splitlines():
+        parts = line.split("\t")
+        if len(parts) != 4:
+            continue
+        _, name, hwm, rss = parts
+        p = per.setdefault(name, {"hwm_kb": 0, "first_rss_kb": int(rss), "last_rss_kb": 0, "samples": 0})
+        p["hwm_kb"] = max(p["hwm_kb"], int(hwm))
+        p["last_rss_kb"] = int(rss)
+        p["samples"] += 1
+    r.extra["rss"] = per
+    r.set("max_rss_mb", rnd(max(p["hwm_kb"] for p in per.values()) / 1024.0, 1) if per else None,
+          r.notes.get("memory", "no stack process was sampled"))
+
+
+def ratio(a, b):
+    return None if a is None or b is None or b == 0 else a / b
+
+
+def fmt(v, unit=""):
+    if v is None:
+        return "**null**"
+    if isinstance(v, float):
+        v = f"{v:.3f}" if abs(v) < 1 else f"{v:,.1f}".replace(",", " ")
+    return f"{v}{unit}"
+
+
+def machine():
+    cpu = "?"
+    for line in (read("/proc/cpuinfo") or "").splitlines():
+        if line.startswith("model name"):
+            cpu = line.split(":", 1)[1].strip()
+            break
+    return {"nproc": os.cpu_count(), "cpu": cpu, "kernel": platform.release(), "arch": platform.machine()}
+
+
+def markdown(r, a):
+    v, e = r.values, r.extra
+    mc = machine()
+    out = ["# Performance against the floors (bench/run.sh)", ""]
+    out.append(f"Machine: {mc['nproc']} cores, {mc['cpu']}, kernel {mc['kernel']} ({mc['arch']}). "
+               f"Run started {a.started} ({'quick' if a.quick else 'full'} mode, {a.seconds} s, DDS domain {a.domain}). "
+               "Every figure is measured beside its floor in this same run; on a shared VM the figures are noisy.")
+    out += ["", "## Figures", "",
+            "| key | value | target | floor / ratio | what limits it |", "|---|---|---|---|---|"]
+
+    def row(key, unit, target, floor, limit):
+        val = fmt(v[key], unit)
+        if v[key] is None:
+            limit = f"not measured: {r.why.get(key, '?')}"
+        out.append(f"| `{key}` | {val} | {target} | {floor} | {limit} |")
+
+    lr_med, lr_p99 = ratio(v["loop_rtt_us_median"], v["ddsperf_rtt_us_median"]), ratio(v["loop_rtt_us_p99"], v["ddsperf_rtt_us_p99"])
+    rk4 = e.get("rk4_ns_median")
+    plant_floor = 1e6 / v["plant_step_ns_median"] if v["plant_step_ns_median"] else None
+    per_period_us = 1e6 / (100.0 * v["lockstep_realtime_factor"]) if v["lockstep_realtime_factor"] else None
+    rt_p99_ratio = ratio(v["rt_1khz_period_error_us_p99"], v["cyclictest_us_p99"])
+    row("control_step_ns_median", " ns", "≤ 2 000 ns", "—", "the law itself (RBF network, allocation): see bench_core")
+    row("plant_step_ns_median", " ns", "≤ 300 ns", f"bare RK4 {fmt(rk4, ' ns')}", "four evaluations of the 6-DOF model per step")
+    row("control_step_heap_allocations", "", "0", f"over {e.get('allocation_steps', '?')} steps", "operator new counted around the steps")
+    row("loop_rtt_us_median", " µs", "≤ 1.5× ddsperf median", f"{fmt(lr_med, '×')} ddsperf",
+        "Cyclone's own round trip plus the controller's take, step and two writes (command, status)")
+    row("loop_rtt_us_p99", " µs", "≤ 2× ddsperf p99", f"{fmt(lr_p99, '×')} ddsperf", "scheduling of 2 processes on 2 shared cores")
+    row("ddsperf_rtt_us_median", " µs", "(floor)", f"payload {e.get('ddsperf', {}).get('size', a.state_bytes)} B",
+        "Cyclone over loopback, listener-triggered ping/pong")
+    row("ddsperf_rtt_us_p99", " µs", "(floor)", "count-weighted mean of 1 s intervals", "as above")
+    row("rt_1khz_period_error_us_p50", " µs", "—", f"cyclictest p50 {fmt(v['cyclictest_us_p50'], ' µs')}", "the kernel's timer wake-up")
+    row("rt_1khz_period_error_us_p99", " µs", "≤ 1.5× cyclictest p99", f"{fmt(rt_p99_ratio, '×')} cyclictest", "the kernel's timer wake-up, VM stalls")
+    row("rt_1khz_period_error_us_max", " µs", "—", f"cyclictest max {fmt(v['cyclictest_us_max'], ' µs')}", "VM stalls")
+    row("rt_1khz_misses", "", "0 beyond cyclictest's", "—", "")
+    row("rt_1khz_loaded_misses", "", "0 beyond cyclictest's at the same load", "—", "stress-ng on every core")
+    fb = e.get("cyclictest", {}).get("fallback")
+    cyc_note = fb if fb else f"SCHED_FIFO 80, 1 kHz, {e.get('cyclictest', {}).get('samples', '?')} wake-ups, mlockall"
+    row("cyclictest_us_p50", " µs", "(floor)", cyc_note, "the kernel and the hypervisor")
+    row("cyclictest_us_p99", " µs", "(floor)", "", "the kernel and the hypervisor")
+    row("cyclictest_us_max", " µs", "(floor)", "", "the hypervisor's stalls")
+    row("rt_states_answered_fraction", "", "≥ 0.999", "—", "two unsynchronised clocks, VM stalls")
+    row("lockstep_realtime_factor", "×", "≥ 200×",
+        f"{fmt(per_period_us, ' µs')} per control period vs {fmt(v['ddsperf_rtt_us_median'], ' µs')} ddsperf",
+        "see the lockstep profile below")
+    row("offline_realtime_factor", "×", "≥ 3 000×", f"plain plant loop {fmt(plant_floor, '×')}", "see the offline profile below")
+    row("max_vehicles_100hz_no_miss", "", "≥ 16", "—", "")
+    row("cpu_percent_per_vehicle_100hz", " %", "(one core = 100 %)", "—", "")
+    row("max_rss_mb", " MB", "≤ 20 MB", "—", "per process below")
+
+    out += ["", "## Round trip", ""]
+    lj = e.get("loop_rtt")
+    if lj:
+        q = lj["rtt_us"]
+        out.append(f"loop_rtt (bench/loop_rtt.cpp) played the plant against `auv-controller --mode lockstep` with the "
+                   f"stack's topics and lockstep QoS: {lj['samples']} round trips after {lj['warmup']} untimed, "
+                   f"{lj['timeouts']} lost; min {q['min']} µs, mean {q['mean']} µs, p50 {q['p50']}, p90 {q['p90']}, "
+                   f"p99 {q['p99']}, max {q['max']} µs. VehicleState sample: {lj['state_sample_bytes']} B.")
+    d = e.get("ddsperf")
+    if d:
+        out.append(f"ddsperf ping/pong, size {d['size']}: {d['roundtrips']} round trips over {d['intervals']} intervals "
+                   f"(the first left out), max {d['max_us']} µs.")
+    out += ["", "## Lockstep and offline", ""]
+    if e.get("lockstep_factors"):
+        out.append(f"Lockstep fault1, four processes (launch.sh), the plant's own loop figure: "
+                   f"{', '.join(f'{x:g}×' for x in e['lockstep_factors'])}.")
+    if e.get("offline_wall_s"):
+        out.append(f"Offline `auv-sim run --scenario fault1` with its files ({e.get('duration_s')} s simulated), wall "
+                   f"times incl. process start: {', '.join(f'{x * 1e3:.0f} ms' for x in e['offline_wall_s'])}.")
+    if e.get("bench_offline"):
+        out.append("bench_offline (in process): " + ", ".join(f"{k} {x:.0f}×" for k, x in e["bench_offline"].items()) + ".")
+    if plant_floor:
+        out.append(f"The floor: the true plant's step alone, {v['plant_step_ns_median']} ns per 1 ms step = {plant_floor:.0f}× "
+                   f"(bare RK4 of the model: {fmt(rk4, ' ns')}).")
+    for name, title in (("perf_lockstep.txt", "Lockstep fault1 profile"), ("perf_offline.txt", "Offline fault1 profile")):
+        text = read(r.path(name))
+        out += ["", f"### {title} (perf record -g, self time by process, library, symbol)", ""]
+        if text and text.strip():
+            out += ["```", text.rstrip(), "```"]
+        else:
+            out.append(f"No profile: {r.notes.get('perf', 'perf report was empty')}.")
+    out += ["", "## Memory", ""]
+    per = e.get("rss", {})
+    if per:
+        out += [f"Realtime fault1 run of {a.rss_seconds} s (launch.sh), each process sampled every second from /proc:",
+                "", "| process | peak RSS (VmHWM) | RSS first → last sample | samples |", "|---|---|---|---|"]
+        for name, p in sorted(per.items()):
+            out.append(f"| {name} | {p['hwm_kb'] / 1024:.1f} MB | {p['first_rss_kb'] / 1024:.1f} → {p['last_rss_kb'] / 1024:.1f} MB | {p['samples']} |")
+    else:
+        out.append(f"Not measured: {r.why.get('max_rss_mb', '?')}.")
+    nulls = [k for k in KEYS if v[k] is None]
+    if nulls:
+        out += ["", "## Not measured", ""] + [f"- `{k}`: {r.why.get(k, '?')}" for k in nulls]
+    return "\n".join(out) + "\n"
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--work", required=True)
+    p.add_argument("--json", required=True)
+    p.add_argument("--md", required=True)
+    p.add_argument("--started", default=datetime.datetime.utcnow().isoformat())
+    p.add_argument("--seconds", type=int, default=0)
+    p.add_argument("--quick", type=int, default=0)
+    p.add_argument("--domain", type=int, default=197)
+    p.add_argument("--state-bytes", default="?")
+    p.add_argument("--cyclic-loops", type=int, default=0)
+    p.add_argument("--rt-seconds", type=int, default=0)
+    p.add_argument("--rss-seconds", type=int, default=0)
+    a = p.parse_args()
+    r = Results(a.work)
+    for f in (steps, round_trip, cyclictest, realtime, lockstep_offline, fleet, memory):
+        try:
+            f(r)
+        except (KeyError, TypeError, ValueError, ZeroDivisionError) as ex:  # a malformed output: its keys stay null
+            for k in KEYS:
+                if r.values[k] is None and k not in r.why:
+                    r.why[k] = f"{f.__name__}: could not read its output ({ex!r})"
+    with open(a.json, "w", encoding="utf-8") as fh:
+        json.dump({k: r.values[k] for k in KEYS}, fh, indent=2)
+        fh.write("\n")
+    md = markdown(r, a)
+    with open(a.md, "w", encoding="utf-8") as fh:
+        fh.write(md)
+    print(md)
+
+
+if __name__ == "__main__":
+    main()
