@@ -67,12 +67,16 @@ class Results:
 
 def steps(r):
     j = read_json(r.path("bench_core.json"))
-    medians = {}
+    medians, single = {}, {}  # the median aggregate; a single repetition's value when there is none
     if j:
         for b in j.get("benchmarks", []):
-            if b.get("aggregate_name") == "median" or b.get("name", "").endswith("_median"):
-                unit = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[b.get("time_unit", "ns")]
-                medians[b["run_name"] if "run_name" in b else b["name"][: -len("_median")]] = b["real_time"] * unit
+            unit = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[b.get("time_unit", "ns")]
+            if b.get("aggregate_name") == "median":
+                medians[b["run_name"]] = b["real_time"] * unit
+            elif b.get("run_type") == "iteration":
+                single[b["run_name"]] = b["real_time"] * unit
+        for name, t in single.items():
+            medians.setdefault(name, t)
         r.extra["bench_context"] = j.get("context", {})
     why = r.notes.get("core", "bench_core wrote no median")
     r.set("control_step_ns_median", rnd(medians.get("BM_ControllerStep"), 1), why)
@@ -213,6 +217,67 @@ def memory(r):
           r.notes.get("memory", "no stack process was sampled"))
 
 
+PROFILE_INCLUSIVE = re.compile(r"^\s*([\d.]+)%\s+([\d.]+)%\s+(?:(\S+)\s+)?\[[.k]\]\s+(.*)$")
+PROFILE_SHARE = re.compile(r"^\s*([\d.]+)%\s+(\S+)\s*$")
+
+
+def parse_profile(text):
+    """perf_top's output: {"process": {comm: %}, "inclusive": [(children %, self %, comm, symbol)]}."""
+    p = {"process": {}, "inclusive": []}
+    section = ""
+    for line in text.splitlines():
+        if not line.startswith(" "):
+            section = line
+            continue
+        if section.startswith("by process"):
+            m = PROFILE_SHARE.match(line)
+            if m:
+                p["process"][m.group(2)] = float(m.group(1))
+        elif "inclusive" in section:
+            m = PROFILE_INCLUSIVE.match(line)
+            if m:
+                p["inclusive"].append((float(m.group(1)), float(m.group(2)), m.group(3) or "", m.group(4)))
+    return p
+
+
+def inclusive(p, pattern, comm=None):
+    """The largest inclusive share of a symbol matching pattern (in comm), or None."""
+    hits = [c for c, _, cm, sym in p["inclusive"] if re.search(pattern, sym) and (comm is None or cm == comm)]
+    return max(hits) if hits else None
+
+
+def pct(x):
+    return "?" if x is None else f"{x:.0f} %"
+
+
+def offline_summary(p):
+    return ("Where the time goes (% of the process's samples, inclusive): the writer thread "
+            f"(`OfflineRecording::write`, run.mcap) {pct(inclusive(p, r'OfflineRecording::write'))}, of which zstd "
+            f"{pct(inclusive(p, r'ZSTD_compressCCtx'))} and the JSON encoding of the samples "
+            f"{pct(inclusive(p, r'append_json<auv_msgs_ControllerStatus'))} (ControllerStatus) + "
+            f"{pct(inclusive(p, r'append_json<auv_msgs_ThrusterStatus'))} (ThrusterStatus); timeseries.csv "
+            f"{pct(inclusive(p, r'TimeseriesWriter::write'))}; the simulation thread (`Simulation::run`) "
+            f"{pct(inclusive(p, r'Simulation::run'))}, of which stepping the plant "
+            f"{pct(inclusive(p, r'PlantSimulator::step'))} and `sched_yield` {pct(inclusive(p, r'sched_yield'))} "
+            "(the loop waiting for the writer: its ring of rows is full). "
+            + ("The run is as fast as its writer thread: the recording, not the physics, bounds the offline factor; "
+               if (inclusive(p, r'sched_yield') or 0) > 10 else "The simulation thread bounds the run; ")
+            + "the plain plant loop above is the floor without any file.")
+
+
+def lockstep_summary(p):
+    shares = ", ".join(f"{k} {v:.0f} %" for k, v in p["process"].items())
+    return ("Where the time goes (% of all samples): " + shares + " (recvUC: Cyclone's receive thread). "
+            f"The controller's `dds_write` calls {pct(inclusive(p, r'^dds_write', 'auv-controller'))} "
+            f"(the plant's {pct(inclusive(p, r'^dds_write', 'auv-plant'))}), the two spin-waits' `sched_yield` "
+            f"{pct(inclusive(p, r'sched_yield', 'auv-controller'))} (controller) and "
+            f"{pct(inclusive(p, r'sched_yield', 'auv-plant'))} (plant), the monitor's recording "
+            f"{pct(inclusive(p, r'Recorder::flush', 'auv-monitor'))}. A control period costs the DDS round trip "
+            "(state out, command back, each through the kernel's loopback and Cyclone's receive thread) plus two "
+            "more writes per period (ThrusterStatus, ControllerStatus) that the monitor must receive and record, "
+            "on two shared cores.")
+
+
 def ratio(a, b):
     return None if a is None or b is None or b == 0 else a / b
 
@@ -247,7 +312,8 @@ def markdown(r, a):
     def row(key, unit, target, floor, limit):
         val = fmt(v[key], unit)
         if v[key] is None:
-            limit = f"not measured: {r.why.get(key, '?')}"
+            why = r.why.get(key, "?")
+            limit = why if why.startswith("not yet measured") else f"not measured: {why}"
         out.append(f"| `{key}` | {val} | {target} | {floor} | {limit} |")
 
     lr_med, lr_p99 = ratio(v["loop_rtt_us_median"], v["ddsperf_rtt_us_median"]), ratio(v["loop_rtt_us_p99"], v["ddsperf_rtt_us_p99"])
@@ -307,11 +373,12 @@ def markdown(r, a):
     if plant_floor:
         out.append(f"The floor: the true plant's step alone, {v['plant_step_ns_median']} ns per 1 ms step = {plant_floor:.0f}× "
                    f"(bare RK4 of the model: {fmt(rk4, ' ns')}).")
-    for name, title in (("perf_lockstep.txt", "Lockstep fault1 profile"), ("perf_offline.txt", "Offline fault1 profile")):
+    for name, title, summary in (("perf_lockstep.txt", "Lockstep fault1 profile", lockstep_summary),
+                                 ("perf_offline.txt", "Offline fault1 profile", offline_summary)):
         text = read(r.path(name))
-        out += ["", f"### {title} (perf record -g, self time by process, library, symbol)", ""]
+        out += ["", f"### {title} (perf record, DWARF call graphs)", ""]
         if text and text.strip():
-            out += ["```", text.rstrip(), "```"]
+            out += [summary(parse_profile(text)), "", "```", text.rstrip(), "```"]
         else:
             out.append(f"No profile: {r.notes.get('perf', 'perf report was empty')}.")
     out += ["", "## Memory", ""]

@@ -54,7 +54,7 @@ bash "$repo/deploy/install-deps.sh" >&2 || log "install-deps failed: some figure
 if [ ! -f "$build/CMakeCache.txt" ]; then
   cmake -S "$repo" -B "$build" -DCMAKE_BUILD_TYPE=Release > /dev/null || { log "cmake failed"; exit 1; }
 fi
-targets=(bench_core bench_offline step_allocations loop_rtt auv-controller auv-plant auv-monitor auv-faults auv-sim)
+targets=(bench_core bench_offline step_allocations loop_rtt auv-controller auv-plant auv-monitor auv-faults auv-sim auv-tap)
 cmake --build "$build" -j"$(nproc)" --target "${targets[@]}" > "$work/build.log" 2>&1 \
   || { log "build failed: see $work/build.log"; exit 1; }
 bin="$build/bin" bb="$build/bench"
@@ -128,10 +128,22 @@ else
   [ "$perf_on" -eq 0 ] && note perf "profiles skipped (--no-perf)"
 fi
 rm -f "$work/perf.probe"
-# Prints the top symbols of a perf.data (self time, by process and symbol).
+# Prints where a perf.data's time went: the share of each process and library, the top symbols
+# (self time) of the processes named in $2 (comma-separated), and the project's functions with
+# what they call (inclusive time: which part of the run costs what).
 perf_top() {
-  perf report -i "$1" --no-children --sort comm,dso,symbol --stdio --percent-limit 1.5 2>/dev/null \
-    | grep -v '^#' | grep -v '^$' | grep '%' | head -25
+  local squeeze='s/ {2,}/  /g; s/( +-)+ *$//; s/[[:space:]]*$//'
+  echo "by process (% of all samples):"
+  perf report -i "$1" --no-children -g none --sort comm --stdio --percent-limit 1 2>/dev/null | grep '%' | sed -E "$squeeze" | head -12
+  echo "by library, in $2:"
+  perf report -i "$1" --no-children -g none --comms "$2" --sort dso --stdio --percent-limit 1 2>/dev/null | grep '%' | sed -E "$squeeze" | head -12
+  echo "top symbols, self time:"
+  perf report -i "$1" --no-children -g none --comms "$2" --sort comm,dso,symbol --stdio --percent-limit 0.8 2>/dev/null \
+    | grep '%' | sed -E "$squeeze" | cut -c1-160 | head -25
+  echo "the project's functions (and Cyclone's, zstd's), inclusive time: children %, self % (DWARF call graphs):"
+  perf report -i "$1" --children -g none --comms "$2" --sort comm,symbol --stdio --percent-limit 1 2>/dev/null \
+    | grep '%' | grep -E 'auv::|ZSTD_compress|dds_(write|take)|ddsi_|sched_yield|main' | grep -v '\] std::' \
+    | sed -E "$squeeze" | cut -c1-160 | head -30
 }
 log "lockstep fault1 over the four processes: $lockstep_runs run(s)"
 for i in $(seq 1 "$lockstep_runs"); do
@@ -141,9 +153,9 @@ for i in $(seq 1 "$lockstep_runs"); do
 done
 if [ "$perf_ok" -eq 1 ]; then
   log "perf: lockstep fault1"
-  perf record -q -g -o "$work/perf_lockstep.data" -- "$repo/deploy/launch.sh" --scenario fault1 --mode lockstep \
+  perf record -q -F 499 --call-graph dwarf,8192 -o "$work/perf_lockstep.data" -- "$repo/deploy/launch.sh" --scenario fault1 --mode lockstep \
     --out "$work/lockstep_perf" --bin "$bin" --domain "$domain" --quiet > /dev/null 2>&1
-  perf_top "$work/perf_lockstep.data" > "$work/perf_lockstep.txt"
+  perf_top "$work/perf_lockstep.data" auv-plant,auv-controller,auv-monitor,auv-faults > "$work/perf_lockstep.txt"
 fi
 log "offline fault1: auv-sim run, $offline_runs runs; bench_offline"
 for i in $(seq 1 "$offline_runs"); do
@@ -158,9 +170,9 @@ done
   || note bench_offline "bench_offline failed: $(tail -1 "$work/bench_offline.err")"
 if [ "$perf_ok" -eq 1 ]; then
   log "perf: offline fault1"
-  perf record -q -g -o "$work/perf_offline.data" -- "$bin/auv-sim" run --scenario fault1 --out "$work/offline_perf" \
+  perf record -q -F 999 --call-graph dwarf,16384 -o "$work/perf_offline.data" -- "$bin/auv-sim" run --scenario fault1 --out "$work/offline_perf" \
     > /dev/null 2>&1
-  perf_top "$work/perf_offline.data" > "$work/perf_offline.txt"
+  perf_top "$work/perf_offline.data" auv-sim > "$work/perf_offline.txt"
 fi
 
 # ---- 5. a fleet (bench/fleet.sh, once it exists) -----------------------------------------------
