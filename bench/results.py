@@ -120,9 +120,8 @@ def round_trip(r):
         r.set("ddsperf_rtt_us_p99", None, why)
 
 
-def cyclictest(r):
-    text = read(r.path("cyclictest.txt")) or ""
-    why = r.notes.get("cyclictest", "cyclictest printed no histogram")
+def parse_cyclictest(text):
+    """cyclictest -h output: ([(µs, count)], max µs or None, overflows)."""
     hist = []
     for line in text.splitlines():
         m = re.match(r"^(\d+)\s+(\d+)", line)
@@ -130,7 +129,19 @@ def cyclictest(r):
             hist.append((int(m.group(1)), int(m.group(2))))
     mx = re.search(r"# Max Latencies:\s+(\d+)", text)
     over = re.search(r"# Histogram Overflows:\s+(\d+)", text)
-    overflows = int(over.group(1)) if over else 0
+    return hist, int(mx.group(1)) if mx else None, int(over.group(1)) if over else 0
+
+
+def cyclictest(r):
+    # Loaded (stress-ng on every core): for results.md, beside the loaded controller run. A "miss" is
+    # a wake-up later than one 1 ms period, as the controller counts its own.
+    hist, mx, overflows = parse_cyclictest(read(r.path("cyclictest_loaded.txt")) or "")
+    if hist:
+        r.extra["cyclictest_loaded"] = {"samples": sum(c for _, c in hist) + overflows, "max": mx,
+                                        "misses": sum(c for us, c in hist if us >= 1000) + overflows}
+    text = read(r.path("cyclictest.txt")) or ""
+    why = r.notes.get("cyclictest", "cyclictest printed no histogram")
+    hist, mx, overflows = parse_cyclictest(text)
     total = sum(c for _, c in hist) + overflows
     if not hist or total == 0:
         for k in ("cyclictest_us_p50", "cyclictest_us_p99", "cyclictest_us_max"):
@@ -148,13 +159,14 @@ def cyclictest(r):
     over_why = "beyond the 10 000 µs histogram (overflow bin)"
     r.set("cyclictest_us_p50", quantile(0.5), over_why)
     r.set("cyclictest_us_p99", quantile(0.99), over_why)
-    r.set("cyclictest_us_max", int(mx.group(1)) if mx else None, why)
+    r.set("cyclictest_us_max", mx, why)
     r.extra["cyclictest"] = {"samples": total, "overflows": overflows,
+                             "misses": sum(c for us, c in hist if us >= 1000) + overflows,
                              "fallback": (read(r.path("cyclictest.fallback")) or "").strip()}
 
 
 def realtime(r):
-    for load in ("unloaded", "loaded"):
+    for load in ("unloaded", "loaded", "100hz"):
         j = read_json(r.path(f"rt_{load}.json"))
         why = r.notes.get(f"rt_{load}", f"auv-controller --timing-out wrote no {load} figures")
         if load == "unloaded":
@@ -163,6 +175,7 @@ def realtime(r):
             r.set("rt_1khz_period_error_us_p99", pe.get("p99"), why)
             r.set("rt_1khz_period_error_us_max", pe.get("max"), why)
             r.set("rt_1khz_misses", (j or {}).get("misses"), why)
+        elif load == "100hz":  # the stack's own rate: the issue's 94 % was measured there
             r.set("rt_states_answered_fraction", (j or {}).get("states_answered_fraction"), why)
         else:
             r.set("rt_1khz_loaded_misses", (j or {}).get("misses"), why)
@@ -361,6 +374,22 @@ def markdown(r, a):
     if d:
         out.append(f"ddsperf ping/pong, size {d['size']}: {d['roundtrips']} round trips over {d['intervals']} intervals "
                    f"(the first left out), max {d['max_us']} µs.")
+    out += ["", "## Real time", ""]
+    c = e.get("cyclictest")
+    if c:
+        out.append(f"cyclictest -m -p 80 -i 1000 -l {a.cyclic_loops} -h 10000: {c['samples']} wake-ups, "
+                   f"{c['overflows']} beyond 10 ms, {c['misses']} later than one period (1 ms). {c['fallback']}".rstrip())
+    cl = e.get("cyclictest_loaded")
+    if cl:
+        out.append(f"The same beside stress-ng on every core: {cl['samples']} wake-ups, max {cl['max']} µs, "
+                   f"{cl['misses']} later than one period: the floor of `rt_1khz_loaded_misses`.")
+    for load, what in (("unloaded", f"1 kHz, {a.rt_seconds} s, unloaded"), ("loaded", f"1 kHz, {a.rt_seconds} s, "
+                       "stress-ng on every core"), ("100hz", f"fault1 at 100 Hz, {a.rt_seconds} s")):
+        j = e.get(f"rt_{load}")
+        if j:
+            out.append(f"- auv-controller --timing-out, {what}: `{json.dumps(j)}`")
+        else:
+            out.append(f"- {what}: {r.notes.get(f'rt_{load}', 'no figures')}")
     out += ["", "## Lockstep and offline", ""]
     if e.get("lockstep_factors"):
         out.append(f"Lockstep fault1, four processes (launch.sh), the plant's own loop figure: "

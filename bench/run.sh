@@ -94,29 +94,46 @@ if [ $? -ne 0 ] || ! grep -q '^# Max Latencies' "$work/cyclictest.txt"; then
   cyclictest -m -i 1000 -l "$cyc_loops" -q -h 10000 > "$work/cyclictest.txt" 2>> "$work/cyclictest.err" \
     || note cyclictest "cyclictest failed: $(tail -1 "$work/cyclictest.err")"
 fi
-# The realtime controller's own timing (auv-controller --timing-out), once that option exists.
+# The same at the same load as the loaded controller run below: stress-ng on every core.
+log "cyclictest: $cyc_loops loops at 1 kHz, stress-ng --cpu $(nproc) beside it"
+stress-ng --cpu "$(nproc)" --timeout $((cyc_loops / 1000 + 30))s > "$work/stress_cyclictest.log" 2>&1 &
+lp=$!
+cyc_args=(-m -p 80)
+[ -f "$work/cyclictest.fallback" ] && cyc_args=(-m)
+cyclictest "${cyc_args[@]}" -i 1000 -l "$cyc_loops" -q -h 10000 > "$work/cyclictest_loaded.txt" 2>> "$work/cyclictest.err"
+stop_pid "$lp"
+# The realtime controller's own timing (auv-controller --timing-out), once that option exists: plant
+# and controller at 1 kHz (state and control), unloaded and with stress-ng on every core; then the
+# stack's 100 Hz fault1 for the fraction of states answered. No fault service: timing only.
+rt_run() {  # name scenario-file [load]
+  local lp="" pl ctl
+  if [ "${3:-}" = load ]; then
+    stress-ng --cpu "$(nproc)" --timeout $((rt_s + 10))s > "$work/stress_$1.log" 2>&1 &
+    lp=$!
+  fi
+  "$bin/auv-plant" --mode realtime --scenario "$2" --duration "$rt_s" --expect-readers 1 --domain "$domain" \
+    > "$work/rt_plant_$1.log" 2>&1 &
+  pl=$!
+  "$bin/auv-controller" --mode realtime --scenario "$2" --domain "$domain" --timing-out "$work/rt_$1.json" \
+    > "$work/rt_controller_$1.log" 2>&1 &
+  ctl=$!
+  wait "$pl" || note "rt_$1" "the realtime plant failed: $(tail -1 "$work/rt_plant_$1.log")"
+  stop_pid "$ctl"
+  [ -n "$lp" ] && stop_pid "$lp"
+  [ -s "$work/rt_$1.json" ] || note "rt_$1" "auv-controller --timing-out wrote nothing: $(tail -1 "$work/rt_controller_$1.log")"
+}
 if "$bin/auv-controller" --help 2>/dev/null | grep -q -- '--timing-out'; then
-  for load in unloaded loaded; do
-    log "realtime controller at 1 kHz, $rt_s s, $load"
-    lp=""
-    if [ "$load" = loaded ]; then
-      stress-ng --cpu "$(nproc)" --timeout $((rt_s + 10))s > "$work/stress.log" 2>&1 &
-      lp=$!
-    fi
-    "$bin/auv-plant" --mode realtime --scenario fault1 --duration "$rt_s" --expect-readers 1 --domain "$domain" \
-      > "$work/rt_plant_$load.log" 2>&1 &
-    pl=$!
-    "$bin/auv-controller" --mode realtime --scenario fault1 --rate 1000 --domain "$domain" \
-      --timing-out "$work/rt_$load.json" > "$work/rt_controller_$load.log" 2>&1 &
-    ctl=$!
-    wait "$pl"
-    stop_pid "$ctl"
-    [ -n "$lp" ] && stop_pid "$lp"
-    [ -s "$work/rt_$load.json" ] || note "rt_$load" "auv-controller --timing-out wrote nothing: see rt_controller_$load.log"
-  done
+  { cat "$repo/deploy/scenarios/fault1.yaml"; printf 'rates: {controller_hz: 1000}\nstack: {state_rate_hz: 1000}\n'; } \
+    | sed 's/^scenario: .*/scenario: fault1-1khz/' > "$work/fault1_1khz.yaml"
+  log "realtime controller at 1 kHz, $rt_s s unloaded, then $rt_s s with stress-ng --cpu $(nproc)"
+  rt_run unloaded "$work/fault1_1khz.yaml"
+  rt_run loaded "$work/fault1_1khz.yaml" load
+  log "realtime fault1 at 100 Hz, $rt_s s: states answered"
+  rt_run 100hz fault1
 else
-  note rt_unloaded "not yet measured: needs auv-controller --timing-out FILE (the realtime helper's part)"
-  note rt_loaded "not yet measured: needs auv-controller --timing-out FILE (the realtime helper's part)"
+  for n in unloaded loaded 100hz; do
+    note "rt_$n" "not yet measured: needs auv-controller --timing-out FILE (the realtime helper's part)"
+  done
 fi
 
 # ---- 4. lockstep and offline, with profiles ----------------------------------------------------
@@ -179,7 +196,10 @@ fi
 if [ -x "$repo/bench/fleet.sh" ]; then
   log "fleet: bench/fleet.sh"
   fq=()
-  [ "$quick" -eq 1 ] && "$repo/bench/fleet.sh" --help 2>&1 | grep -q -- '--quick' && fq=(--quick)
+  fleet_help=$("$repo/bench/fleet.sh" --help 2>&1)
+  grep -q -- '--domain' <<< "$fleet_help" && fq+=(--domain "$domain")
+  [ "$quick" -eq 1 ] && grep -q -- '--vehicles' <<< "$fleet_help" && fq+=(--vehicles "1 4 16")
+  [ "$quick" -eq 1 ] && grep -q -- '--duration' <<< "$fleet_help" && fq+=(--duration 10)
   "$repo/bench/fleet.sh" "${fq[@]}" --json "$work/fleet.json" > "$work/fleet.log" 2>&1 \
     || note fleet "bench/fleet.sh failed: $(tail -1 "$work/fleet.log")"
 else

@@ -63,13 +63,18 @@ def full_fixture(d):
     write(d, "cyclictest.txt", "# /dev/cpu_dma_latency set to 0us\n# Histogram\n000030 000050\n000040 000049\n"
                                "000900 000001\n# Total: 000000100\n# Min Latencies: 00030\n# Max Latencies: 00900\n"
                                "# Histogram Overflows: 00000\n")
+    # Loaded: 1 wake-up at 1.2 ms and 1 beyond the histogram are the 2 later than one period.
+    write(d, "cyclictest_loaded.txt", "000030 000098\n001200 000001\n# Max Latencies: 12000\n# Histogram Overflows: 00001\n")
     write(d, "lockstep_factors.txt", "100\n60\n80\n")
     write(d, "offline1/config.yaml", "scenario:\n  duration_s: 150\n")
     write(d, "offline_wall_ns.txt", "100000000\n50000000\n75000000\n")
     write(d, "rss.tsv", "1\tplant\t10240\t9000\n2\tplant\t12288\t9100\n1\tmonitor\t15360\t15000\n")
     write(d, "rt_unloaded.json", json.dumps({"periods": 10000, "period_error_us": {"p50": 40, "p99": 120, "max": 5000},
-                                             "misses": 2, "states_seen": 1000, "states_answered": 999,
-                                             "states_answered_fraction": 0.999}))
+                                             "misses": 2, "states_seen": 1000, "states_answered": 500,
+                                             "states_answered_fraction": 0.5}))
+    write(d, "rt_100hz.json", json.dumps({"periods": 1000, "period_error_us": {"p50": 40, "p99": 120, "max": 5000},
+                                          "misses": 0, "states_seen": 1000, "states_answered": 999,
+                                          "states_answered_fraction": 0.999}))
     write(d, "rt_loaded.json", json.dumps({"period_error_us": {"p50": 50, "p99": 200, "max": 9000}, "misses": 7}))
     write(d, "fleet.json", json.dumps({"max_vehicles_100hz_no_miss": 16, "cpu_percent_per_vehicle_100hz": 12.5}))
     write(d, "notes.txt", "")
@@ -93,6 +98,7 @@ with tempfile.TemporaryDirectory() as d:
         check(j[k] == v, f"{k}: expected {v}, got {j[k]}")
     check("1.7×" in md, "results.md gives the loop's ratio to ddsperf (30.5 / 17.5 = 1.7×)")
     check("| plant | 12.0 MB | 8.8 → 8.9 MB | 2 |" in md, "results.md lists each process's peak RSS")
+    check("max 12000 µs, 2 later than one period" in md, "results.md gives loaded cyclictest's misses")
     check("## Not measured" not in md, "nothing is reported missing when every output is there")
 
 with tempfile.TemporaryDirectory() as d:
