@@ -123,8 +123,12 @@ rt_run() {  # name scenario-file [load]
   [ -s "$work/rt_$1.json" ] || note "rt_$1" "auv-controller --timing-out wrote nothing: $(tail -1 "$work/rt_controller_$1.log")"
 }
 if "$bin/auv-controller" --help 2>/dev/null | grep -q -- '--timing-out'; then
-  { cat "$repo/deploy/scenarios/fault1.yaml"; printf 'rates: {controller_hz: 1000}\nstack: {state_rate_hz: 1000}\n'; } \
-    | sed 's/^scenario: .*/scenario: fault1-1khz/' > "$work/fault1_1khz.yaml"
+  # fault1 at 1 kHz, the control thread at cyclictest's SCHED_FIFO 80 with locked memory (stack.realtime
+  # falls back with one warning where that is refused, as cyclictest does above).
+  { cat "$repo/deploy/scenarios/fault1.yaml"
+    printf 'rates: {controller_hz: 1000, plant_hz: 1000}\n'
+    printf 'stack:\n  state_rate_hz: 1000\n  realtime: {policy: fifo, priority: 80, lock_memory: true, cpu: -1}\n'
+  } | sed 's/^scenario: .*/scenario: fault1-1khz/' > "$work/fault1_1khz.yaml"
   log "realtime controller at 1 kHz, $rt_s s unloaded, then $rt_s s with stress-ng --cpu $(nproc)"
   rt_run unloaded "$work/fault1_1khz.yaml"
   rt_run loaded "$work/fault1_1khz.yaml" load
@@ -198,6 +202,7 @@ if [ -x "$repo/bench/fleet.sh" ]; then
   fq=()
   fleet_help=$("$repo/bench/fleet.sh" --help 2>&1)
   grep -q -- '--domain' <<< "$fleet_help" && fq+=(--domain "$domain")
+  grep -q -- '--bin' <<< "$fleet_help" && fq+=(--bin "$bin")
   [ "$quick" -eq 1 ] && grep -q -- '--vehicles' <<< "$fleet_help" && fq+=(--vehicles "1 4 16")
   [ "$quick" -eq 1 ] && grep -q -- '--duration' <<< "$fleet_help" && fq+=(--duration 10)
   "$repo/bench/fleet.sh" "${fq[@]}" --json "$work/fleet.json" > "$work/fleet.log" 2>&1 \
