@@ -95,6 +95,19 @@ DDSPERF_LINE = re.compile(r"size (\d+) mean ([\d.]+)us min ([\d.]+)us 50% ([\d.]
                           r"99% ([\d.]+)us max ([\d.]+)us cnt (\d+)")
 
 
+def ddsperf_intervals(text):
+    """ddsperf ping's 1 s lines (size, mean, min, 50%, 90%, 99%, max, cnt); the first holds discovery:
+    it is left out when there are more."""
+    lines = [m.groups() for m in DDSPERF_LINE.finditer(text)]
+    return lines[1:] if len(lines) > 1 else lines
+
+
+def interval_mean(lines, i):
+    """The count-weighted mean of field i over the intervals: the run's figure."""
+    cnt = [int(x[7]) for x in lines]
+    return sum(float(x[i]) * c for x, c in zip(lines, cnt)) / sum(cnt)
+
+
 def round_trip(r):
     j = read_json(r.path("loop_rtt.json"))
     why = r.notes.get("loop_rtt", "loop_rtt wrote no figures")
@@ -103,17 +116,15 @@ def round_trip(r):
     r.extra["loop_rtt"] = j
     # ddsperf prints one line per second; the first holds discovery: leave it out when there are
     # more. The run's figure is the count-weighted mean of the intervals' quantiles.
-    lines = [m.groups() for m in DDSPERF_LINE.finditer(read(r.path("ddsperf_ping.txt")) or "")]
-    if len(lines) > 1:
-        lines = lines[1:]
+    lines = ddsperf_intervals(read(r.path("ddsperf_ping.txt")) or "")
+    w = ddsperf_intervals(read(r.path("ddsperf_ping_waitset.txt")) or "")
+    if w:
+        r.extra["ddsperf_waitset"] = {"p50": interval_mean(w, 3), "p99": interval_mean(w, 5)}
     why = r.notes.get("ddsperf", "ddsperf printed no round-trip line (did the pong match?)")
     if lines:
-        cnt = [int(x[7]) for x in lines]
-        total = sum(cnt)
-        wmean = lambda i: sum(float(x[i]) * c for x, c in zip(lines, cnt)) / total
-        r.set("ddsperf_rtt_us_median", rnd(wmean(3)), why)
-        r.set("ddsperf_rtt_us_p99", rnd(wmean(5)), why)
-        r.extra["ddsperf"] = {"intervals": len(lines), "roundtrips": total, "size": int(lines[0][0]),
+        r.set("ddsperf_rtt_us_median", rnd(interval_mean(lines, 3)), why)
+        r.set("ddsperf_rtt_us_p99", rnd(interval_mean(lines, 5)), why)
+        r.extra["ddsperf"] = {"intervals": len(lines), "roundtrips": sum(int(x[7]) for x in lines), "size": int(lines[0][0]),
                               "max_us": max(float(x[6]) for x in lines)}
     else:
         r.set("ddsperf_rtt_us_median", None, why)
@@ -374,6 +385,16 @@ def markdown(r, a):
     if d:
         out.append(f"ddsperf ping/pong, size {d['size']}: {d['roundtrips']} round trips over {d['intervals']} intervals "
                    f"(the first left out), max {d['max_us']} µs.")
+    dw = e.get("ddsperf_waitset")
+    if dw:
+        out.append(f"ddsperf with waitset triggering (each sample handed from Cyclone's receive thread to an application "
+                   f"thread, as the stack's processes take theirs): p50 {dw['p50']:.1f} µs, p99 {dw['p99']:.1f} µs.")
+    if v["loop_rtt_us_median"] is not None and v["ddsperf_rtt_us_median"] is not None:
+        out.append(f"The loop's median exceeds Cyclone's listener round trip by "
+                   f"{v['loop_rtt_us_median'] - v['ddsperf_rtt_us_median']:.1f} µs; the control step itself takes "
+                   f"{fmt(v['control_step_ns_median'], ' ns')}. The rest is the two hand-offs per round trip from the receive "
+                   "thread to the process's own loop (the plant's and the controller's yield-poll, then the waitset) "
+                   "and the controller's ControllerStatus write, which shares the two cores with the command's delivery.")
     out += ["", "## Real time", ""]
     c = e.get("cyclictest")
     if c:

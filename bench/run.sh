@@ -79,6 +79,12 @@ pong=$!
 ddsperf -i "$domain" -D "$ddsperf_s" ping size "$state_bytes" > "$work/ddsperf_ping.txt" 2>&1 \
   || note ddsperf "ddsperf ping failed: $(tail -1 "$work/ddsperf_ping.txt")"
 stop_pid "$pong"
+# The same with waitset triggering: each sample handed from Cyclone's receive thread to an
+# application thread, as the stack's processes take theirs (results.md only, half as long).
+ddsperf -i "$domain" -D $((ddsperf_s / 2 + 5)) pong waitset > "$work/ddsperf_pong_waitset.txt" 2>&1 &
+pong=$!
+ddsperf -i "$domain" -D $((ddsperf_s / 2)) ping size "$state_bytes" waitset > "$work/ddsperf_ping_waitset.txt" 2>&1
+stop_pid "$pong"
 "$bin/auv-controller" --mode lockstep --scenario fault1 --domain "$domain" --log-level warn > "$work/loop_controller.log" 2>&1 &
 ctl=$!
 "$bb/loop_rtt" --scenario fault1 --domain "$domain" --samples "$rtt_samples" --json "$work/loop_rtt.json" \
