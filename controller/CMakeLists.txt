@@ -1,6 +1,6 @@
 # auv_control_loop: the controller's loop without I/O (law, pacing, watchdog, failsafe, period
 # statistics); no DDS, unit-tested with a fake clock in tests/controller.
-add_library(auv_control_loop STATIC control_loop.cpp)
+add_library(auv_control_loop STATIC control_loop.cpp timing_figures.cpp)
 target_include_directories(auv_control_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(auv_control_loop PUBLIC auv_core auv_io auv_node PRIVATE auv_warnings)
 

@@ -17,23 +17,20 @@ ControlLoop::ControlLoop(const io::RunConfig& config, TimingMode mode)
       clock_skew_tolerance_ns_(static_cast<std::int64_t>(std::llround(config.stack.clock_skew_tolerance_s * 1e9))),
       missing_state_periods_(config.stack.missing_state_periods),
       source_id_(static_cast<std::uint32_t>(config.stack.state_source_id)),
-      law_(nominal_model(config.scenario), thruster_matrix(config.scenario), controller_params(config.scenario)) {
+      law_(nominal_model(config.scenario), thruster_matrix(config.scenario), controller_params(config.scenario)),
+      figures_(period_ns_) {
   law_.allocator().set_strategy(config.scenario.allocation);
 }
 
 std::int64_t ControlLoop::start(std::int64_t now_monotonic_ns) {
-  next_wake_ns_ = now_monotonic_ns + period_ns_;
-  return next_wake_ns_;
+  watchdog_anchor_ns_ = now_monotonic_ns;
+  next_tick_ns_ = now_monotonic_ns + period_ns_;
+  return next_tick_ns_;
 }
 
-std::int64_t ControlLoop::next_wake(std::int64_t now_monotonic_ns) {
-  next_wake_ns_ += period_ns_;
-  if (now_monotonic_ns > next_wake_ns_) {
-    // Overran a whole period: count it and re-anchor instead of bursting to catch up.
-    ++counters_.overruns;
-    next_wake_ns_ = now_monotonic_ns + period_ns_ - (now_monotonic_ns - next_wake_ns_) % period_ns_;
-  }
-  return next_wake_ns_;
+std::int64_t ControlLoop::finish(std::int64_t step_start_ns, std::int64_t now_monotonic_ns) {
+  if (now_monotonic_ns - step_start_ns > period_ns_) ++counters_.overruns;
+  return next_tick_ns_;
 }
 
 ControlLoop::WriterSeq& ControlLoop::writer_slot(std::uint64_t writer) {
@@ -48,10 +45,6 @@ ControlLoop::WriterSeq& ControlLoop::writer_slot(std::uint64_t writer) {
 }
 
 LoopResult ControlLoop::step(const Instant& now, const std::optional<StateInput>& state) {
-  if (mode_ == TimingMode::kRealtime) {
-    if (last_period_start_ns_) periods_.add(now.monotonic_ns - *last_period_start_ns_);
-    last_period_start_ns_ = now.monotonic_ns;
-  }
   LoopResult r;
   if (state) {
     WriterSeq& slot = writer_slot(state->writer);
@@ -82,11 +75,19 @@ LoopResult ControlLoop::step(const Instant& now, const std::optional<StateInput>
       return r;
     }
   }
-  // Lockstep answers states only; before the first state there is nothing to command and
-  // nothing is lost ("no value yet" is not "lost").
-  if (mode_ == TimingMode::kLockstep || !last_state_t_) return r;
-  if (++periods_without_state_ < missing_state_periods_) return r;
+  // Lockstep answers states only.
+  if (mode_ == TimingMode::kLockstep) return r;
+  // Realtime: the watchdog acts on its ticks only (a refused state between them changes nothing).
+  if (now.monotonic_ns < next_tick_ns_) return r;
+  // The next tick: the first grid point after now, on the grid from the last fresh state.
+  next_tick_ns_ = now.monotonic_ns + period_ns_ - (now.monotonic_ns - watchdog_anchor_ns_) % period_ns_;
+  // Before the first state there is nothing to command and nothing is lost ("no value yet" is
+  // not "lost").
+  if (!last_state_t_) return r;
+  if (now.monotonic_ns - watchdog_anchor_ns_ < static_cast<std::int64_t>(missing_state_periods_) * period_ns_)
+    return r;
   // No fresh state for too long: whatever the law would say is a guess. Stop pushing.
+  if (!counters_.failsafe) last_period_start_ns_.reset();  // the silence is no loop period
   r.action = LoopAction::kFailsafe;
   r.failsafe_started = !counters_.failsafe;
   counters_.failsafe = true;
@@ -115,9 +116,17 @@ double ControlLoop::judge_age(const Instant& now, const StateInput& s, LoopResul
 }
 
 void ControlLoop::run_law(const Instant& now, const StateInput& s, WriterSeq& slot, LoopResult& r) {
-  if (mode_ == TimingMode::kLockstep) {
-    if (last_period_start_ns_) periods_.add(now.monotonic_ns - *last_period_start_ns_);
-    last_period_start_ns_ = now.monotonic_ns;
+  if (last_period_start_ns_) {
+    periods_.add(now.monotonic_ns - *last_period_start_ns_);
+    figures_.add_period(now.monotonic_ns - *last_period_start_ns_);
+  }
+  last_period_start_ns_ = now.monotonic_ns;
+  figures_.add_state_used(s.writer, s.seq);
+  if (mode_ == TimingMode::kRealtime) {
+    // The watchdog restarts from this state; the token bucket spends one period.
+    watchdog_anchor_ns_ = now.monotonic_ns;
+    next_tick_ns_ = now.monotonic_ns + period_ns_;
+    tat_ns_ = std::max(tat_ns_, now.monotonic_ns) + period_ns_;
   }
   const ReferenceSample ref = sample_reference(reference_, s.state.t);
   // Lockstep: the nominal period, exactly as offline (bit-identical runs). Realtime: the simulated
@@ -133,7 +142,6 @@ void ControlLoop::run_law(const Instant& now, const StateInput& s, WriterSeq& sl
   last_used_seq_ = s.seq;
   active_writer_ = s.writer;
   active_last_ns_ = now.monotonic_ns;
-  periods_without_state_ = 0;
   r.failsafe_cleared = counters_.failsafe;
   counters_.failsafe = false;
   r.action = LoopAction::kCommand;

@@ -11,12 +11,15 @@
 #include "auv/core/controller.hpp"
 #include "auv/io/config.hpp"
 #include "auv/node/runtime.hpp"
+#include "timing_figures.hpp"
 
 namespace auv::controller {
 
 /// How the loop is paced.
 enum class TimingMode {
-  kRealtime,  ///< own fixed-rate loop on CLOCK_MONOTONIC (absolute deadlines), freshest state
+  /// Each state's arrival triggers a step (at most the configured rate: see ready_at()); a
+  /// watchdog timed from the last fresh state (deadline()) steps without one.
+  kRealtime,
   kLockstep,  ///< exactly one command per state sample, for deterministic runs
 };
 
@@ -73,7 +76,7 @@ struct LoopCounters {
   std::uint64_t stale_rejected = 0;       ///< states refused as too old or out of order
   std::uint64_t source_rejected = 0;      ///< states refused as another source's or a second live writer's
   std::uint64_t invalid_rejected = 0;     ///< samples the node's validation refused (count_invalid)
-  std::uint64_t overruns = 0;             ///< realtime periods whose work ran past the next deadline
+  std::uint64_t overruns = 0;             ///< realtime steps whose work lasted longer than a period
   std::uint64_t dds_deadline_misses = 0;  ///< the state reader's requested-deadline-missed total (DDS)
   bool failsafe = false;                  ///< commanding zero thrust now
   /// Realtime: how far the state writer's clock runs ahead of ours, less the least latency (s);
@@ -82,8 +85,9 @@ struct LoopCounters {
   bool clock_skew = false;                ///< |state_clock_offset_s| > stack.clock_skew_tolerance_s
 };
 
-/// The control loop. Realtime: start(), then per period step() and next_wake(). Lockstep: step()
-/// on each state sample.
+/// The control loop. Realtime: start(); then wait for a state until deadline(); on one, wait
+/// until ready_at(), take the newest and step(); without one by deadline(), step() with none; after
+/// each step's work, finish(). Lockstep: step() on each state sample.
 class ControlLoop {
  public:
   /// Writers whose last sequence is remembered; a new one replaces the least recently used.
@@ -92,14 +96,30 @@ class ControlLoop {
   /// Law, reference, watchdog limits (config.stack) and control period from the configuration.
   ControlLoop(const io::RunConfig& config, TimingMode mode);
 
-  /// Realtime: anchors the schedule at now; returns the first wake-up (monotonic ns).
+  /// Realtime: anchors the watchdog at now; returns deadline().
   std::int64_t start(std::int64_t now_monotonic_ns);
-  /// Realtime: after a period's work, at now: the next wake-up (monotonic ns). Work that ran past
-  /// it is an overrun: counted, and the schedule re-anchors on the period grid (no catch-up burst).
-  std::int64_t next_wake(std::int64_t now_monotonic_ns);
+  /// Realtime: when to step without a state (monotonic ns): the watchdog's next tick, on the period
+  /// grid from the last fresh state (from start() before the first). The failsafe engages at the
+  /// tick stack.missing_state_periods periods after the last fresh state.
+  std::int64_t deadline() const { return next_tick_ns_; }
+  /// Realtime: the earliest a law step may run (monotonic ns): the configured rate as a token
+  /// bucket (GCRA) half a period deep, so a burst of states never runs the law more than once per
+  /// period on average nor two steps closer than half a period, while a state late by up to half
+  /// a period is answered at once and the next on-time one still is.
+  std::int64_t ready_at() const { return tat_ns_ - period_ns_ / 2; }
+  /// Realtime: after a step's work that began at step_start: work longer than a period is an
+  /// overrun (counted). Returns deadline().
+  std::int64_t finish(std::int64_t step_start_ns, std::int64_t now_monotonic_ns);
 
-  /// One step at now with the newest valid state taken since the last step (if any).
+  /// One step at now with the newest valid state taken since the last step (if any). Realtime
+  /// without a fresh state: the watchdog, when deadline() is due (else nothing).
   LoopResult step(const Instant& now, const std::optional<StateInput>& state);
+  /// A command was published answering a state `delay_ns` after its publication, from a law step
+  /// of `compute_ns`: the timing figures.
+  void record_answer(std::int64_t delay_ns, std::int64_t compute_ns) {
+    figures_.add_answer(delay_ns);
+    figures_.add_compute(compute_ns);
+  }
 
   /// Counts a sample the node's validation refused (non-finite…).
   void count_invalid() { ++counters_.invalid_rejected; }
@@ -114,8 +134,10 @@ class ControlLoop {
   std::optional<double> last_state_time() const { return last_state_t_; }
   /// Counters so far.
   const LoopCounters& counters() const { return counters_; }
-  /// Loop periods: realtime, between wake-ups; lockstep, between law steps.
+  /// Loop periods between law steps (a failsafe interval is not one).
   const node::PeriodStats& periods() const { return periods_; }
+  /// The --timing-out figures so far.
+  const TimingFigures& figures() const { return figures_; }
   /// The nominal control period (s).
   double period_s() const { return dt_; }
 
@@ -154,10 +176,12 @@ class ControlLoop {
   std::array<WriterSeq, kMaxWriters> writers_{};
   std::optional<double> last_state_t_;
   std::uint64_t last_used_seq_ = 0;
-  int periods_without_state_ = 0;
-  std::int64_t next_wake_ns_ = 0;
+  std::int64_t watchdog_anchor_ns_ = 0;  // the last fresh state's step (start() before the first)
+  std::int64_t next_tick_ns_ = 0;        // deadline()
+  std::int64_t tat_ns_ = 0;              // the token bucket's theoretical arrival time (GCRA)
   std::optional<std::int64_t> last_period_start_ns_;
   node::PeriodStats periods_;
+  TimingFigures figures_;
   LoopCounters counters_;
 };
 

@@ -1,11 +1,13 @@
 #include "controller_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
 #include <spdlog/spdlog.h>
 
 #include "auv/dds/take_valid.hpp"
+#include "auv/node/realtime.hpp"
 #include "loop_timing.hpp"
 
 namespace auv::controller {
@@ -59,6 +61,8 @@ int ControllerNode::run() {
                to_string(config_.scenario.controller.mode), to_string(config_.scenario.allocation),
                mode_ == TimingMode::kLockstep ? "lockstep" : "realtime", config_.scenario.controller_rate_hz,
                config_.stack.state_max_age_s * 1e3, config_.stack.missing_state_periods);
+  // After the participant made DDS's threads: SCHED_FIFO and the CPU are this thread's alone.
+  (void)node::apply_realtime(config_.stack.realtime);
   const int rc = mode_ == TimingMode::kLockstep ? run_lockstep() : run_realtime();
   const dds_return_t ack = dds_wait_for_acks(command_writer_.handle(), DDS_SECS(2));
   if (ack != DDS_RETCODE_OK) spdlog::warn("not every command was acknowledged: {}", dds_strretcode(ack));
@@ -127,6 +131,9 @@ void ControllerNode::handle(const LoopResult& r, const std::optional<StateInput>
       if (r.output.status != ControlStatus::kOk && invalid_log_.allow())
         spdlog::error("control step at t = {:.3f} s: {}: zero thrust", r.sim_time, status_text(r.output.status));
       publish(r);
+      // From the state's publication (its judged age at the step) to the command's.
+      loop_.record_answer(static_cast<std::int64_t>(r.state_age_s * 1e9) + (node::monotonic_ns() - start),
+                          compute_time_ns_);
       break;
     case LoopAction::kFailsafe:
       if (r.failsafe_started)
@@ -202,16 +209,25 @@ int ControllerNode::run_lockstep() {
 }
 
 int ControllerNode::run_realtime() {
-  std::int64_t next = loop_.start(node::monotonic_ns());
+  // Each state's arrival triggers the step; the watchdog's deadline bounds the wait.
+  std::int64_t deadline = loop_.start(node::monotonic_ns());
   while (!node::stop_requested()) {
-    node::sleep_until_monotonic(next);
+    dds_attach_t token = 0;
+    const dds_return_t n =
+        waitset_.wait(&token, 1, std::chrono::nanoseconds(std::max<std::int64_t>(0, deadline - node::monotonic_ns())));
+    if (n < 0) {
+      spdlog::error("waitset failed: {}", dds_strretcode(n));
+      return 1;
+    }
+    // A burst never runs the law faster than the configured rate: hold until the bucket allows.
+    if (n > 0 && node::monotonic_ns() < loop_.ready_at()) node::sleep_until_monotonic(loop_.ready_at());
     const Instant t = now();
     const std::optional<StateInput> s = take_state();
     if (s && telemetry_reader_) update_effectiveness(loop_.last_state_time());
     const LoopResult r = loop_.step(t, s);
     handle(r, s, t.monotonic_ns);
     loop_.set_dds_deadline_misses(state_reader_.requested_deadline_missed_status().total_count);
-    next = loop_.next_wake(node::monotonic_ns());
+    deadline = loop_.finish(t.monotonic_ns, node::monotonic_ns());
   }
   return 0;
 }

@@ -22,6 +22,8 @@ class ControllerNode {
   ControllerNode(const io::RunConfig& config, dds::DomainParticipant& participant, TimingMode mode);
   /// Runs until a stop signal; returns the process exit status.
   int run();
+  /// The --timing-out figures (after run()).
+  const TimingFigures& figures() const { return loop_.figures(); }
 
  private:
   int run_lockstep();

@@ -1,5 +1,7 @@
 // auv-controller: the APISM-FTC controller process. The same binary can face the plant emulator
 // or a hardware bridge: it only sees VehicleState and answers with ThrusterCommand.
+#include <fstream>
+
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -14,10 +16,14 @@ int main(int argc, char** argv) {
   auv::node::CommonOptions common;
   auv::node::add_common_options(app, common);
   std::string mode = "realtime";
+  std::string timing_out;
   auv::io::RunOverrides overrides;
   app.add_option("--mode", mode, "realtime (own fixed-rate loop) | lockstep (one command per state)")
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
+  app.add_option("--timing-out", timing_out,
+                 "write the loop's timing figures (period error, compute time, misses, states answered) to this "
+                 "JSON file at exit");
   overrides.add_to(app, auv::io::kOverrideLaw | auv::io::kOverrideRate);
   if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   const int domain = auv::node::setup_process("controller", common);
@@ -25,10 +31,20 @@ int main(int argc, char** argv) {
   return auv::io::run_checked([&] {
     auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     overrides.apply(rc);
+    auv::io::validate(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
     auv::dds::DomainParticipant participant(domain);
     auv::controller::ControllerNode node(
         rc, participant,
         mode == "lockstep" ? auv::controller::TimingMode::kLockstep : auv::controller::TimingMode::kRealtime);
-    return node.run();
+    const int status = node.run();
+    if (!timing_out.empty()) {
+      std::ofstream out(timing_out);
+      out << node.figures().to_json();
+      if (!out.flush()) {
+        spdlog::error("--timing-out {}: cannot write the file", timing_out);
+        return 1;
+      }
+    }
+    return status;
   });
 }

@@ -369,35 +369,104 @@ TEST_CASE("a second live writer of the same source is refused until the first fa
   }
 }
 
-TEST_CASE("an overrun is counted and the schedule re-anchors on the period grid (no burst)", "[control_loop]") {
+TEST_CASE("an overrun is a step whose work lasted longer than a period", "[control_loop]") {
   ControlLoop loop(config(), TimingMode::kRealtime);
   const std::int64_t t0 = 1'000 * kMs;
-  std::int64_t wake = loop.start(t0);
-  CHECK(wake == t0 + kPeriodNs);
-  // On time: the work took 1 ms.
-  wake = loop.next_wake(wake + kMs);
-  CHECK(wake == t0 + 2 * kPeriodNs);
+  CHECK(loop.start(t0) == t0 + kPeriodNs);
+  loop.finish(t0, t0 + kMs);  // 1 ms of work
   CHECK(loop.counters().overruns == 0);
-  // A 35 ms stall: the next wake-ups at +30 and +40 are in the past.
-  const std::int64_t after = wake + 35 * kMs;
-  wake = loop.next_wake(after);
+  loop.finish(t0, t0 + kPeriodNs);  // exactly a period: not yet
+  CHECK(loop.counters().overruns == 0);
+  loop.finish(t0, t0 + 35 * kMs);  // a 35 ms stall
   CHECK(loop.counters().overruns == 1);
-  CHECK(wake > after);
-  CHECK(wake <= after + kPeriodNs);
-  CHECK((wake - t0) % kPeriodNs == 0);  // still on the grid
-  CHECK(wake == t0 + 6 * kPeriodNs);
-  // Then on time again: one period later, not a catch-up burst of the missed ones.
-  wake = loop.next_wake(wake + kMs);
-  CHECK(wake == t0 + 7 * kPeriodNs);
-  CHECK(loop.counters().overruns == 1);
+}
+
+TEST_CASE("realtime: the watchdog ticks on the period grid from the last fresh state", "[control_loop][event]") {
+  io::RunConfig c = config();
+  c.stack.missing_state_periods = 3;
+  ControlLoop loop(c, TimingMode::kRealtime);
+  FakeClock clock;
+  const std::int64_t t0 = clock.now.monotonic_ns;
+  CHECK(loop.start(t0) == t0 + kPeriodNs);
+  // A state 3.7 ms after start: the deadline moves to one period after it, not after start.
+  clock.advance(3'700'000);
+  const std::int64_t fresh = clock.now.monotonic_ns;
+  REQUIRE(loop.step(clock.now, state(clock, 1, 1, 0.0)).action == LoopAction::kCommand);
+  CHECK(loop.deadline() == fresh + kPeriodNs);
+  // Woken early without a state (another vehicle's sample): nothing, the deadline stays.
+  clock.advance(kMs);
+  CHECK(loop.step(clock.now, std::nullopt).action == LoopAction::kNone);
+  CHECK(loop.deadline() == fresh + kPeriodNs);
+  // A refused state between ticks changes nothing either.
+  CHECK(loop.step(clock.now, state(clock, 1, 1, 0.0)).verdict == StateVerdict::kOutOfOrder);
+  CHECK(loop.deadline() == fresh + kPeriodNs);
+  // Ticks 1 and 2: the grace; a late wake-up (tick 2 at +2.4 periods) keeps the grid.
+  clock.now.monotonic_ns = fresh + kPeriodNs;
+  CHECK(loop.step(clock.now, std::nullopt).action == LoopAction::kNone);
+  CHECK(loop.deadline() == fresh + 2 * kPeriodNs);
+  clock.now.monotonic_ns = fresh + 2 * kPeriodNs + 4 * kMs;
+  CHECK(loop.step(clock.now, std::nullopt).action == LoopAction::kNone);
+  CHECK(loop.deadline() == fresh + 3 * kPeriodNs);
+  // Tick 3 = stack.missing_state_periods after the state: zero thrust.
+  clock.now.monotonic_ns = fresh + 3 * kPeriodNs;
+  const LoopResult r = loop.step(clock.now, std::nullopt);
+  CHECK(r.action == LoopAction::kFailsafe);
+  CHECK(r.failsafe_started);
+  CHECK(loop.deadline() == fresh + 4 * kPeriodNs);
+}
+
+TEST_CASE("realtime: a burst of states never runs the law faster than the configured rate", "[control_loop][event]") {
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  FakeClock clock;
+  loop.start(clock.now.monotonic_ns);
+  std::uint64_t seq = 0;
+  // The node runs a step only from ready_at(): feed states as fast as that allows, for 1 s.
+  const std::int64_t t0 = clock.now.monotonic_ns;
+  std::int64_t previous = -1;
+  std::int64_t closest = kPeriodNs;
+  for (;;) {
+    clock.advance(std::max<std::int64_t>(0, loop.ready_at() - clock.now.monotonic_ns));
+    if (clock.now.monotonic_ns - t0 >= 1'000 * kMs) break;
+    ++seq;
+    REQUIRE(loop.step(clock.now, state(clock, 1, seq, 0.01 * static_cast<double>(seq))).action ==
+            LoopAction::kCommand);
+    if (previous >= 0) closest = std::min(closest, clock.now.monotonic_ns - previous);
+    previous = clock.now.monotonic_ns;
+  }
+  // 1 s at 100 Hz: 100 steps, plus the bucket's half-period depth.
+  CHECK(seq == 101);
+  CHECK(closest >= kPeriodNs / 2);  // never two steps closer than half a period
+}
+
+TEST_CASE("realtime: a state late by less than half a period is answered at once, and so is the next",
+          "[control_loop][event]") {
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  FakeClock clock;
+  loop.start(clock.now.monotonic_ns);
+  const std::int64_t t0 = clock.now.monotonic_ns;
+  REQUIRE(loop.step(clock.now, state(clock, 1, 1, 0.0)).action == LoopAction::kCommand);
+  // The plant's period is ours, but state 2 comes 4 ms late and state 3 on time (6 ms after it).
+  clock.now.monotonic_ns = t0 + kPeriodNs + 4 * kMs;
+  CHECK(loop.ready_at() <= clock.now.monotonic_ns);
+  REQUIRE(loop.step(clock.now, state(clock, 1, 2, 0.01)).action == LoopAction::kCommand);
+  clock.now.monotonic_ns = t0 + 2 * kPeriodNs;
+  CHECK(loop.ready_at() <= clock.now.monotonic_ns);  // not held back a period after state 2
+  REQUIRE(loop.step(clock.now, state(clock, 1, 3, 0.02)).action == LoopAction::kCommand);
+  // Steady again: every state at once, however long it goes on (no accumulated delay).
+  for (std::uint64_t k = 3; k < 300; ++k) {
+    clock.now.monotonic_ns = t0 + static_cast<std::int64_t>(k) * kPeriodNs;
+    CHECK(loop.ready_at() <= clock.now.monotonic_ns);
+    loop.step(clock.now, state(clock, 1, k + 1, 0.01 * static_cast<double>(k)));
+  }
 }
 
 TEST_CASE("overruns and DDS deadline misses are kept apart and both published", "[control_loop]") {
   ControlLoop loop(config(), TimingMode::kRealtime);
   FakeClock clock;
-  std::int64_t wake = loop.start(clock.now.monotonic_ns);
-  wake = loop.next_wake(wake + 3 * kPeriodNs);  // one overrun
-  wake = loop.next_wake(wake + 3 * kPeriodNs);  // two
+  const std::int64_t t0 = clock.now.monotonic_ns;
+  loop.start(t0);
+  loop.finish(t0, t0 + 3 * kPeriodNs);  // one overrun
+  loop.finish(t0, t0 + 3 * kPeriodNs);  // two
   loop.set_dds_deadline_misses(5);              // the reader's total, read after the overruns
   CHECK(loop.counters().overruns == 2);
   CHECK(loop.counters().dds_deadline_misses == 5);
@@ -412,13 +481,17 @@ TEST_CASE("overruns and DDS deadline misses are kept apart and both published", 
   CHECK(msg.loop_overruns == 2);
 }
 
-TEST_CASE("realtime period statistics: mean, max and jitter of the wake-ups", "[control_loop]") {
+TEST_CASE("realtime period statistics: mean, max and jitter between law steps", "[control_loop]") {
   ControlLoop loop(config(), TimingMode::kRealtime);
   FakeClock clock;
-  loop.step(clock.now, std::nullopt);
+  loop.start(clock.now.monotonic_ns);
+  std::uint64_t seq = 1;
+  loop.step(clock.now, state(clock, 1, seq, 0.0));
   for (const std::int64_t p : {10 * kMs, 10 * kMs, 14 * kMs, 6 * kMs}) {
     clock.advance(p);
-    loop.step(clock.now, std::nullopt);
+    loop.step(clock.now, std::nullopt);  // watchdog ticks are not periods
+    ++seq;
+    loop.step(clock.now, state(clock, 1, seq, 0.01 * static_cast<double>(seq)));
   }
   CHECK(loop.periods().count() == 4);
   CHECK(loop.periods().mean_ns() == 10 * kMs);
@@ -429,6 +502,30 @@ TEST_CASE("realtime period statistics: mean, max and jitter of the wake-ups", "[
   CHECK(t.period_mean_ns == 10 * kMs);
   CHECK(t.period_max_ns == 14 * kMs);
   CHECK(t.period_jitter_ns == loop.periods().jitter_ns());
+  // The same periods in the timing figures: errors {0, 0, 4, 4} ms, no miss.
+  CHECK(loop.figures().periods() == 4);
+  CHECK(loop.figures().period_error().max_ns() == 4 * kMs);
+  CHECK(loop.figures().misses() == 0);
+}
+
+TEST_CASE("realtime: the silence of a failsafe is not a loop period", "[control_loop]") {
+  ControlLoop loop(config(), TimingMode::kRealtime);
+  FakeClock clock;
+  loop.start(clock.now.monotonic_ns);
+  loop.step(clock.now, state(clock, 1, 1, 0.0));
+  clock.advance(kPeriodNs);
+  loop.step(clock.now, state(clock, 1, 2, 0.01));
+  for (int i = 0; i < 30; ++i) {  // 300 ms without state: the failsafe
+    clock.advance(kPeriodNs);
+    loop.step(clock.now, std::nullopt);
+  }
+  REQUIRE(loop.counters().failsafe);
+  loop.step(clock.now, state(clock, 1, 3, 0.32));
+  clock.advance(kPeriodNs);
+  loop.step(clock.now, state(clock, 1, 4, 0.33));
+  CHECK(loop.periods().count() == 2);
+  CHECK(loop.periods().max_ns() == kPeriodNs);
+  CHECK(loop.figures().misses() == 0);
 }
 
 TEST_CASE("lockstep period statistics are measured between law steps and published", "[control_loop]") {
@@ -492,7 +589,7 @@ TEST_CASE("a step allocates nothing", "[control_loop]") {
   for (const TimingMode mode : {TimingMode::kRealtime, TimingMode::kLockstep}) {
     ControlLoop loop(config(), mode);
     FakeClock clock;
-    std::int64_t wake = loop.start(clock.now.monotonic_ns);
+    loop.start(clock.now.monotonic_ns);
     const StateInput s1 = state(clock, 1, 1, 0.0), s2 = state(clock, 2, 1, 0.01);
     const std::size_t before = g_allocations.load();
     loop.step(clock.now, s1);
@@ -501,7 +598,9 @@ TEST_CASE("a step allocates nothing", "[control_loop]") {
     for (int i = 0; i < 20; ++i) {
       clock.advance(kPeriodNs);
       loop.step(clock.now, std::nullopt);  // into the failsafe (realtime)
-      wake = loop.next_wake(wake + 3 * kPeriodNs);
+      loop.finish(clock.now.monotonic_ns, clock.now.monotonic_ns + 3 * kPeriodNs);
+      loop.record_answer(kMs, 2'000);
+      (void)loop.ready_at();
     }
     CHECK(g_allocations.load() == before);
   }

@@ -39,6 +39,41 @@ inline constexpr std::array<EnumName<ControlQos>, 2> kControlQosNames{
 /// The name table of ControlQos (enum_names overload, found by argument-dependent lookup).
 constexpr const auto& enum_names(ControlQos) { return kControlQosNames; }
 
+/// How a process's control thread is scheduled (`stack.realtime.policy`).
+enum class RealtimePolicy {
+  kOther,  ///< SCHED_OTHER: the kernel's normal time sharing
+  kFifo,   ///< SCHED_FIFO at stack.realtime.priority: the control thread only, never DDS's own threads
+};
+/// Realtime policy names as written in configs.
+inline constexpr std::array<EnumName<RealtimePolicy>, 2> kRealtimePolicyNames{
+    {{RealtimePolicy::kOther, "other"}, {RealtimePolicy::kFifo, "fifo"}}};
+/// The name table of RealtimePolicy (enum_names overload, found by argument-dependent lookup).
+constexpr const auto& enum_names(RealtimePolicy) { return kRealtimePolicyNames; }
+
+/// Highest SCHED_FIFO priority on Linux (sched_get_priority_max(SCHED_FIFO)).
+inline constexpr int kMaxRealtimePriority = 99;
+/// Highest CPU index accepted for stack.realtime.cpu (CPU_SETSIZE − 1 in glibc).
+inline constexpr int kMaxCpuIndex = 1023;
+
+/// The control thread's scheduling (`stack.realtime:`); missing permissions fall back with one warning.
+struct RealtimeParams {
+  RealtimePolicy policy = RealtimePolicy::kOther;  ///< scheduling policy of the control thread
+  int priority = 0;           ///< SCHED_FIFO priority 1..99 (fifo); 0 with other
+  bool lock_memory = false;   ///< mlockall(MCL_CURRENT | MCL_FUTURE): no page fault in a step
+  int cpu = -1;               ///< pin the control thread to this CPU; -1: any
+};
+
+/// The rule joining stack.realtime's fields (each field's range is in config_fields.hpp): fifo needs
+/// a priority 1..99, other takes none. Throws ConfigError naming `file` and the key.
+inline void validate(const RealtimeParams& r, const std::string& file) {
+  if (r.policy == RealtimePolicy::kFifo && r.priority < 1)
+    throw ConfigError(file, "stack.realtime.priority", "must be 1.." + std::to_string(kMaxRealtimePriority) +
+                                                           " with policy fifo (got " + std::to_string(r.priority) + ")");
+  if (r.policy == RealtimePolicy::kOther && r.priority != 0)
+    throw ConfigError(file, "stack.realtime.priority",
+                      "must be 0 with policy other (got " + std::to_string(r.priority) + "): set policy: fifo");
+}
+
 /// Settings of the multi-process stack (the `stack:` section); unused offline.
 struct StackParams {
   int vehicle_id = 1;                  ///< key of every topic instance this vehicle publishes
@@ -60,6 +95,7 @@ struct StackParams {
   double alarm_saturation_fraction = 0.5;  ///< monitor: alarm when this share of a 1 s window saturates
   double health_rate_hz = 10.0;        ///< HealthStatus publication rate (Hz)
   ControlQos control_qos = ControlQos::kSensorData;  ///< realtime VehicleState/ThrusterCommand delivery
+  RealtimeParams realtime;             ///< the controller's control thread: policy, priority, memory, CPU
 };
 
 /// A complete run configuration: the scenario and the stack settings.

@@ -1,0 +1,177 @@
+// stack.realtime (config, validation, the fallback) and the --timing-out figures: no DDS.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <string>
+#include <thread>
+
+#include <catch2/catch.hpp>
+
+#include "auv/io/config.hpp"
+#include "auv/node/realtime.hpp"
+#include "timing_figures.hpp"
+
+namespace auv {
+namespace {
+
+constexpr std::int64_t kMs = 1'000'000;
+
+/// Loads yaml and validates stack.realtime as auv-controller does; returns the error (or fails).
+io::ConfigError realtime_error(const std::string& yaml, const std::string& key) {
+  try {
+    const io::RunConfig rc = io::load_run_config_from_string(yaml, "rt.yaml");
+    io::validate(rc.stack.realtime, "rt.yaml");
+  } catch (const io::ConfigError& e) {
+    CHECK(e.file() == "rt.yaml");
+    CHECK(e.key() == key);
+    return e;
+  }
+  FAIL("no error for:\n" << yaml);
+  return io::ConfigError("", "", "");
+}
+
+}  // namespace
+
+TEST_CASE("stack.realtime: defaults other, 0, false, -1; fifo with priority, memory and CPU on request",
+          "[realtime][config]") {
+  const io::RealtimeParams d = io::load_run_config("fault1").stack.realtime;
+  CHECK(d.policy == io::RealtimePolicy::kOther);
+  CHECK(d.priority == 0);
+  CHECK_FALSE(d.lock_memory);
+  CHECK(d.cpu == -1);
+  const io::RunConfig rc = io::load_run_config_from_string(
+      "stack:\n  realtime:\n    policy: fifo\n    priority: 80\n    lock_memory: true\n    cpu: 1\n", "rt.yaml");
+  CHECK(rc.stack.realtime.policy == io::RealtimePolicy::kFifo);
+  CHECK(rc.stack.realtime.priority == 80);
+  CHECK(rc.stack.realtime.lock_memory);
+  CHECK(rc.stack.realtime.cpu == 1);
+  CHECK_NOTHROW(io::validate(rc.stack.realtime, "rt.yaml"));
+  // Written back and read again: the same.
+  const io::RunConfig back = io::load_run_config_from_string(io::to_yaml(rc), "back.yaml");
+  CHECK(io::equal(rc, back));
+  CHECK(io::to_yaml(rc).find("\n  realtime:\n    policy: fifo\n") != std::string::npos);
+}
+
+TEST_CASE("stack.realtime: bad values name the file, the key and the reason", "[realtime][config]") {
+  CHECK_THAT(realtime_error("stack:\n  realtime:\n    policy: rr\n", "stack.realtime.policy").reason(),
+             Catch::Contains("fifo"));
+  realtime_error("stack:\n  realtime:\n    policy: fifo\n    priority: 100\n", "stack.realtime.priority");
+  realtime_error("stack:\n  realtime:\n    priority: -1\n", "stack.realtime.priority");
+  realtime_error("stack:\n  realtime:\n    cpu: -2\n", "stack.realtime.cpu");
+  realtime_error("stack:\n  realtime:\n    lock_memory: 3\n", "stack.realtime.lock_memory");
+  realtime_error("stack:\n  realtime:\n    colour: red\n", "stack.realtime.colour");
+  // The rule joining two fields.
+  CHECK_THAT(realtime_error("stack:\n  realtime:\n    policy: fifo\n", "stack.realtime.priority").reason(),
+             Catch::Contains("1..99 with policy fifo"));
+  CHECK_THAT(realtime_error("stack:\n  realtime:\n    priority: 10\n", "stack.realtime.priority").reason(),
+             Catch::Contains("0 with policy other"));
+}
+
+TEST_CASE("apply_realtime: nothing asked, nothing done, no warning", "[realtime]") {
+  const node::RealtimeOutcome o = node::apply_realtime(io::RealtimeParams{});
+  CHECK(o.asked.empty());
+  CHECK(o.warning().empty());
+  CHECK(o.running == "SCHED_OTHER, memory not locked, on any CPU");
+}
+
+TEST_CASE("apply_realtime without the permission: one warning with what was asked, the errno and what runs",
+          "[realtime]") {
+  // In a child without privileges (nobody, RLIMIT_RTPRIO and RLIMIT_MEMLOCK 0): the kernel refuses.
+  int fds[2];
+  REQUIRE(pipe(fds) == 0);
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    close(fds[0]);
+    const rlimit zero{0, 0};
+    setrlimit(RLIMIT_RTPRIO, &zero);
+    setrlimit(RLIMIT_MEMLOCK, &zero);
+    if (getuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(3);
+    io::RealtimeParams r;
+    r.policy = io::RealtimePolicy::kFifo;
+    r.priority = 80;
+    r.lock_memory = true;
+    r.cpu = 0;  // allowed: pinning needs no privilege
+    const node::RealtimeOutcome o = node::apply_realtime(r);
+    const std::string line = std::to_string(o.fifo) + std::to_string(o.memory_locked) + std::to_string(o.pinned) +
+                             "\n" + o.warning();
+    if (write(fds[1], line.data(), line.size()) != static_cast<ssize_t>(line.size())) _exit(4);
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string got;
+  char buf[512];
+  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 0);
+  INFO(got);
+  CHECK(got.rfind("001\n", 0) == 0);  // neither SCHED_FIFO nor mlockall, but the CPU
+  CHECK_THAT(got, Catch::Contains("asked SCHED_FIFO 80, mlockall, CPU 0"));
+  CHECK_THAT(got, Catch::Contains("SCHED_FIFO refused: Operation not permitted (EPERM)"));
+  CHECK_THAT(got, Catch::Contains("mlockall refused:"));
+  CHECK_THAT(got, Catch::Contains("runs SCHED_OTHER, memory not locked, on CPU 0 instead"));
+  CHECK_THAT(got, Catch::Contains("CAP_SYS_NICE"));  // how to grant it
+  CHECK(got.find('\n', 4) == std::string::npos);  // one line
+}
+
+TEST_CASE("apply_realtime: a CPU the machine lacks is refused with its errno", "[realtime]") {
+  io::RealtimeParams r;
+  r.cpu = io::kMaxCpuIndex;
+  // Run in a thread of its own so the test runner's affinity stays as it is, were it granted.
+  node::RealtimeOutcome o;
+  std::thread([&] { o = node::apply_realtime(r); }).join();
+  CHECK_FALSE(o.pinned);
+  CHECK_THAT(o.warning(), Catch::Contains("CPU 1023 refused: Invalid argument (EINVAL)"));
+  CHECK_THAT(o.warning(), !Catch::Contains("permissions"));  // not a permission: no such hint
+}
+
+TEST_CASE("duration histogram: exact small values, quantiles within 1.6 %, exact max", "[timing]") {
+  controller::DurationHistogram h;
+  CHECK(h.quantile_ns(0.5) == 0.0);
+  for (int v = 1; v <= 20; ++v) h.add(v);
+  CHECK(h.quantile_ns(0.5) == 10.0);
+  CHECK(h.quantile_ns(1.0) == 20.0);
+  controller::DurationHistogram big;
+  for (int i = 1; i <= 1000; ++i) big.add(static_cast<std::int64_t>(i) * 1000);  // 1..1000 µs
+  CHECK(big.count() == 1000);
+  CHECK(big.max_ns() == 1'000'000);
+  CHECK(big.quantile_ns(0.5) == Approx(500'000).epsilon(0.016));
+  CHECK(big.quantile_ns(0.99) == Approx(990'000).epsilon(0.016));
+  CHECK(big.quantile_ns(1.0) <= 1'000'000);
+  big.add(-5);  // a negative duration counts as 0
+  CHECK(big.quantile_ns(0.0001) == 0.0);
+  big.add(std::int64_t{1} << 50);  // beyond the last octave: the last bin, max exact
+  CHECK(big.max_ns() == std::int64_t{1} << 50);
+}
+
+TEST_CASE("timing figures: period error and misses, states seen by seq span, answered within a period",
+          "[timing]") {
+  controller::TimingFigures f(10 * kMs);
+  for (const std::int64_t p : {10 * kMs, 12 * kMs, 8 * kMs, 21 * kMs, 20 * kMs}) f.add_period(p);
+  CHECK(f.periods() == 5);
+  CHECK(f.misses() == 1);  // 21 ms: error 11 ms > one period; 20 ms: exactly one, not a miss
+  CHECK(f.period_error().max_ns() == 11 * kMs);
+  // Writer 7 seqs 5..14 with 3 lost (10 seen), then a restarted writer 9 seqs 1..5 (5 seen).
+  for (const std::uint64_t seq : {5, 6, 7, 9, 10, 13, 14}) f.add_state_used(7, seq);
+  for (const std::uint64_t seq : {1, 2, 3, 4, 5}) f.add_state_used(9, seq);
+  CHECK(f.states_seen() == 15);
+  for (int i = 0; i < 11; ++i) f.add_answer(2 * kMs);
+  f.add_answer(10 * kMs);      // exactly one period: answered
+  f.add_answer(10 * kMs + 1);  // later: not
+  CHECK(f.states_answered() == 12);
+  CHECK(f.states_answered_fraction() == Approx(12.0 / 15.0));
+  f.add_compute(3'000);
+  const std::string j = f.to_json();
+  for (const char* key : {"\"periods\": 5", "\"period_error_us\": {\"p50\": ", "\"p99\": ", "\"max\": 11000.000",
+                          "\"compute_us\": {\"p50\": 2.976", "\"max\": 3.000}", "\"misses\": 1", "\"states_seen\": 15",
+                          "\"states_answered\": 12", "\"states_answered_fraction\": 0.800000"})
+    CHECK_THAT(j, Catch::Contains(key));
+  CHECK(j.front() == '{');
+  CHECK(j.substr(j.size() - 2) == "}\n");
+}
+
+}  // namespace auv
