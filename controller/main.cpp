@@ -12,13 +12,13 @@
 #include "controller_node.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"auv-controller: APISM-FTC at a fixed rate over DDS (VehicleState in, ThrusterCommand out)"};
+  CLI::App app{"auv-controller: APISM-FTC over DDS (VehicleState in, ThrusterCommand out)"};
   auv::node::CommonOptions common;
   auv::node::add_common_options(app, common);
   std::string mode = "realtime";
   std::string timing_out;
   auv::io::RunOverrides overrides;
-  app.add_option("--mode", mode, "realtime (own fixed-rate loop) | lockstep (one command per state)")
+  app.add_option("--mode", mode, "realtime (each state triggers a step, at most rates.controller_hz; a watchdog without one) | lockstep (one command per state)")
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
   app.add_option("--timing-out", timing_out,
