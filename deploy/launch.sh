@@ -7,7 +7,7 @@
 #                    [--controller apism|apism-paper] [--allocation pseudo_inverse|minmax] [--active] [--bin DIR]
 #                    [--progress S] [--quiet] [--respawn NAMES] [--respawn-delay S] [--respawn-max N]
 #                    [--plant emulator|bridge] [--bridge-config F] [--nav-replay FILE] [--arm] [--csv-topics]
-#                    [--secure DIR]
+#                    [--secure DIR] [--vehicles N]
 #   deploy/launch.sh status [--out DIR]     which processes of a stack are running (exit 0: some are)
 #   deploy/launch.sh stop   [--out DIR]     stop a running stack
 #
@@ -47,6 +47,13 @@
 # --csv-topics has the monitor also stream every topic to topics/*.csv as it comes (the files
 # `auv-tap export run.mcap --csv DIR` writes afterwards from the recording).
 #
+# --vehicles N (realtime, emulated plants) runs a fleet on the one domain: N controller+plant pairs
+# with stack.vehicle_id 1..N and one monitor for all, which records each vehicle into
+# DIR/vehicle-K/ (its run.mcap, config.yaml, metrics.json, and its processes' logs in logs/). The
+# scenario may be a comma-separated list, taken in turn (vehicle K: entry (K-1) mod its length),
+# so vehicles can fly different paths and faults; each vehicle with faults gets its own fault
+# service. status and stop work as for one vehicle. Not with --secure, --respawn or --plant bridge.
+#
 # Exit status: 0 when every process ended well, 2 for a usage error or a configuration that did not
 # validate (no process is started then), 1 when any process failed, 130 when stopped early.
 set -uo pipefail
@@ -72,7 +79,7 @@ case "${1:-}" in
 esac
 
 scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation="" active=0
-plant=emulator bridge_config="" nav_replay="" arm=0 csv_topics=0 secure=""
+plant=emulator bridge_config="" nav_replay="" arm=0 csv_topics=0 secure="" vehicles=0
 progress_s=5
 respawn="" respawn_delay=0.5 respawn_max=10
 bin="${AUV_BIN:-$repo/build/bin}"
@@ -82,7 +89,7 @@ while [ $# -gt 0 ]; do
     -h|--help) usage; exit 0 ;;
     --out) ;;
     --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--quiet|\
-    --respawn|--respawn-delay|--respawn-max|--plant|--bridge-config|--nav-replay|--arm|--csv-topics|--secure)
+    --respawn|--respawn-delay|--respawn-max|--plant|--bridge-config|--nav-replay|--arm|--csv-topics|--secure|--vehicles)
       [ "$cmd" = run ] || usage_error "$cmd takes only --out, not '$opt'" ;;
     *) usage_error "unknown argument '$opt'" ;;
   esac
@@ -110,6 +117,7 @@ while [ $# -gt 0 ]; do
     --bridge-config) bridge_config=$2 ;;
     --nav-replay) nav_replay=$2 ;;
     --secure) secure=$2 ;;
+    --vehicles) vehicles=$2 ;;
   esac
   shift 2
 done
@@ -198,6 +206,14 @@ case "$plant" in
     [ -n "$nav_replay" ] && procs+=(nav) ;;
   *) usage_error "--plant must be emulator or bridge, not '$plant'" ;;
 esac
+if [ "$vehicles" != 0 ]; then
+  [[ "$vehicles" =~ ^[1-9][0-9]*$ ]] && [ "$vehicles" -le 100 ] ||
+    usage_error "--vehicles must be a whole number in 1..100, not '$vehicles'"
+  [ "$mode" = realtime ] || usage_error "--vehicles runs in real time: give --mode realtime"
+  [ "$plant" = emulator ] || usage_error "--vehicles runs emulated plants only, not --plant $plant"
+  [ -z "$secure" ] || usage_error "--vehicles does not take --secure (credentials are per vehicle)"
+  [ -z "$respawn" ] || usage_error "--vehicles does not take --respawn"
+fi
 declare -A respawns=()
 IFS=, read -ra _names <<< "$respawn"
 for n in "${_names[@]}"; do
@@ -254,19 +270,73 @@ for f in run.mcap topics metrics.json timeseries.csv; do
 done
 
 # One configuration for every process: validated and resolved before anything starts.
+resolve_config() {  # scenario file log: auv-sim check --write file; sets summary, dies (no process started) on error
+  local check_args=(check --scenario "$1" --write "$2") r why
+  [ -n "$duration" ] && check_args+=(--duration "$duration")
+  [ -n "$controller" ] && check_args+=(--controller "$controller")
+  [ -n "$allocation" ] && check_args+=(--allocation "$allocation")
+  [ "$active" -eq 1 ] && check_args+=(--active)
+  summary=$("$bin/auv-sim" "${check_args[@]}" 2> "$3"); r=$?
+  if [ "$r" -ne 0 ]; then
+    # auv-sim says what is wrong in one line (file, key, reason; or the usage error): pass it on.
+    [ "$(wc -l < "$3")" -gt 1 ] && head -n -1 "$3" >&2
+    why=$(tail -n 1 "$3" | sed -E 's/^(\[[^]]*\] ){3}//')   # no log stamp, name, level
+    [ "$r" -eq 2 ] || r=1
+    die "${why:-auv-sim check failed (status $r)}; no process was started" "$r"
+  fi
+}
+fleet_args=()
+declare -A logfile=()   # a process's log when not logs/NAME.log (a fleet's vehicles log in their folders)
+if [ "$vehicles" -gt 0 ]; then
+  # A fleet: vehicle K's configuration is entry (K-1) mod M of the scenario list, with stack.vehicle_id K.
+  IFS=, read -ra fleet_scenarios <<< "$scenario"
+  [ "${#fleet_scenarios[@]}" -ge 1 ] || usage_error "--scenario needs a value"
+  procs=(monitor)
+  fleet_args=()
+  for k in $(seq 1 "$vehicles"); do
+    vdir="$out/vehicle-$k"
+    mkdir -p "$vdir/logs" || die "cannot create $vdir/logs"
+    for f in run.mcap metrics.json; do
+      [ -e "$vdir/$f" ] && die "$vdir already holds a run ($f): give another --out or remove it; no process was started" 2
+    done
+    vs=${fleet_scenarios[$(( (k - 1) % ${#fleet_scenarios[@]} ))]}
+    resolve_config "$vs" "$vdir/stack-config.yaml" "$vdir/logs/config-check.log"
+    [ "$(grep -c '^  vehicle_id: ' "$vdir/stack-config.yaml")" -eq 1 ] ||
+      die "$vdir/stack-config.yaml: no single stack.vehicle_id line to set; no process was started"
+    sed -i "s/^  vehicle_id: .*/  vehicle_id: $k/" "$vdir/stack-config.yaml"
+    resolve_config "$vdir/stack-config.yaml" "$vdir/stack-config.yaml" "$vdir/logs/config-check.log"
+    vfaults=$(sed -n 's/.* faults=\([0-9]*\).*/\1/p' <<< "$summary")
+    [ "$k" -eq 1 ] && first_summary=$summary
+    log "vehicle $k: $vs, $vfaults fault(s), run folder $vdir"
+    vcommon=(--scenario "$vdir/stack-config.yaml" --domain "$domain")
+    declare -a "controller${k}_cmd=()" "plant${k}_cmd=()" "faults${k}_cmd=()"
+    declare -n _c="controller${k}_cmd" _p="plant${k}_cmd" _f="faults${k}_cmd"
+    _c=("$bin/auv-controller" "${vcommon[@]}" --mode "$mode")
+    _p=("$bin/auv-plant" "${vcommon[@]}" --mode "$mode" --expect-readers 2)
+    # A fault service only where the scenario has faults: every process is a participant on the domain.
+    if [ "${vfaults:-0}" -gt 0 ]; then
+      _p+=(--expect-faults)
+      _f=("$bin/auv-faults" "${vcommon[@]}")
+      procs+=("faults$k"); logfile[faults$k]="$vdir/logs/faults.log"
+    fi
+    unset -n _c _p _f
+    procs+=("controller$k" "plant$k")
+    logfile[controller$k]="$vdir/logs/controller.log"
+    logfile[plant$k]="$vdir/logs/plant.log"
+    [ "$k" -eq 1 ] || fleet_args+=(--fleet-vehicle "$vdir/stack-config.yaml" "$vdir")
+  done
+  summary="$first_summary"
+  config="$out/vehicle-1/stack-config.yaml"
+  # Unicast discovery probes a port per participant index: a fleet needs an index per process
+  # (and the progress taps), beyond the 30 of deploy/cyclonedds-loopback.xml.
+  max_index=$(( ${#procs[@]} + 8 ))
+  [ $(( 7400 + 250 * domain + 11 + 2 * max_index )) -le 65535 ] ||
+    usage_error "--vehicles $vehicles needs $max_index participant indices: domain $domain has no ports for them (take a lower --domain)"
+  dds_base=${CYCLONEDDS_URI:-file://$repo/deploy/cyclonedds-loopback.xml}
+  export CYCLONEDDS_URI="$dds_base,<CycloneDDS><Domain Id=\"any\"><Discovery><MaxAutoParticipantIndex>$max_index</MaxAutoParticipantIndex></Discovery></Domain></CycloneDDS>"
+else
 config="$out/stack-config.yaml"
-check_args=(check --scenario "$scenario" --write "$config")
-[ -n "$duration" ] && check_args+=(--duration "$duration")
-[ -n "$controller" ] && check_args+=(--controller "$controller")
-[ -n "$allocation" ] && check_args+=(--allocation "$allocation")
-[ "$active" -eq 1 ] && check_args+=(--active)
-summary=$("$bin/auv-sim" "${check_args[@]}" 2> "$out/logs/config-check.log"); r=$?
-if [ "$r" -ne 0 ]; then
-  # auv-sim says what is wrong in one line (file, key, reason; or the usage error): pass it on.
-  [ "$(wc -l < "$out/logs/config-check.log")" -gt 1 ] && head -n -1 "$out/logs/config-check.log" >&2
-  why=$(tail -n 1 "$out/logs/config-check.log" | sed -E 's/^(\[[^]]*\] ){3}//')   # no log stamp, name, level
-  [ "$r" -eq 2 ] || r=1
-  die "${why:-auv-sim check failed (status $r)}; no process was started" "$r"
+resolve_config "$scenario" "$config" "$out/logs/config-check.log"
 fi
 nfaults=$(sed -n 's/.* faults=\([0-9]*\).*/\1/p' <<< "$summary")
 # Faults are the emulator's: in front of a bridge the fault service runs only when the scenario has some.
@@ -296,7 +366,9 @@ write_pids() {  # stack.pids: the launcher, then each process's current pid and 
 
 common=(--scenario "$config" --domain "$domain")
 common+=("${secure_opt[@]}")
-monitor_cmd=("$bin/auv-monitor" "${common[@]}" --mode "$mode" --out "$out")
+monitor_out=$out
+[ "$vehicles" -eq 0 ] || monitor_out="$out/vehicle-1"   # one monitor for a fleet: vehicle 1, then fleet_args
+monitor_cmd=("$bin/auv-monitor" "${common[@]}" --mode "$mode" --out "$monitor_out" "${fleet_args[@]}")
 [ "$csv_topics" -eq 0 ] || monitor_cmd+=(--csv-topics)
 faults_cmd=("$bin/auv-faults" "${common[@]}")
 controller_cmd=("$bin/auv-controller" "${common[@]}" --mode "$mode")
@@ -318,11 +390,12 @@ done > "$out/binaries.txt"
 start() {  # name: starts its command (a restart appends to its log, under a marked line)
   local name=$1
   local -n argv="${name}_cmd"
+  local logf=${logfile[$name]:-$out/logs/$name.log}
   if [ -n "${restarts[$name]:-}" ]; then
-    printf '\n==== %s restart %s at %s ====\n' "$name" "${restarts[$name]}" "$(date -u +%FT%T.%3NZ)" >> "$out/logs/$name.log"
-    "${argv[@]}" >> "$out/logs/$name.log" 2>&1 &
+    printf '\n==== %s restart %s at %s ====\n' "$name" "${restarts[$name]}" "$(date -u +%FT%T.%3NZ)" >> "$logf"
+    "${argv[@]}" >> "$logf" 2>&1 &
   else
-    "${argv[@]}" > "$out/logs/$name.log" 2>&1 &
+    "${argv[@]}" > "$logf" 2>&1 &
   fi
   pid[$name]=$!
   # The recorder is the one process with no deadline: it yields the CPU to the loop (nice 10), whose
@@ -414,7 +487,7 @@ respawned=0
 while [ $interrupted -eq 0 ]; do
   done_pid=""
   waitees=()
-  for n in "${procs[@]}"; do [ -n "${pid[$n]:-}" ] && waitees+=("${pid[$n]}"); done
+  for n in "${procs[@]}"; do [ -n "${pid[$n]:-}" ] && [ -z "${rc[$n]:-}" ] && waitees+=("${pid[$n]}"); done
   waitees+=("${timer[@]}")
   wait -n -p done_pid "${waitees[@]}"; r=$?
   [ -n "${done_pid:-}" ] || continue       # a trapped signal woke us
@@ -442,6 +515,12 @@ while [ $interrupted -eq 0 ]; do
   fi
   rc[$name]=$r
   [ "$name" = "$time_owner" ] && [ "$r" -eq 0 ] && break
+  # A fleet's time is its plants': the run ends when every one has ended well.
+  if [ "$vehicles" -gt 0 ] && [[ "$name" == plant* ]] && [ "$r" -eq 0 ]; then
+    left=0; for n in "${procs[@]}"; do [[ "$n" == plant* ]] && [ -z "${rc[$n]:-}" ] && left=$((left + 1)); done
+    [ "$left" -eq 0 ] && break
+    continue
+  fi
   if [ -n "${respawns[$name]:-}" ] && [ "$r" -ne 0 ]; then
     log "$name ended (status $r) after $respawn_max restarts: stopping the stack"
   else
@@ -454,9 +533,16 @@ if [ -n "$progress_pid" ]; then kill "$progress_pid" 2>/dev/null; wait "$progres
 
 stop_one "$time_owner"
 for n in plant nav bridge; do [ -n "${pid[$n]:-}" ] && stop_one "$n"; done
+stop_each() {  # prefix: stop_one on every fleet process of that kind (controller3, …), all signalled first
+  local n
+  for n in "${procs[@]}"; do [[ "$n" =~ ^$1[0-9]+$ ]] && [ -z "${rc[$n]:-}" ] && kill -TERM "${pid[$n]}" 2>/dev/null; done
+  for n in "${procs[@]}"; do [[ "$n" =~ ^$1[0-9]+$ ]] && stop_one "$n"; done
+}
+[ "$vehicles" -eq 0 ] || stop_each plant
 stop_one monitor       # writes timeseries.csv and metrics.json from what it recorded
 stop_one controller
 stop_one faults
+[ "$vehicles" -eq 0 ] || { stop_each controller; stop_each faults; }
 trap - INT TERM
 
 status=0
@@ -464,7 +550,7 @@ status=0
 for name in "${procs[@]}"; do
   r=${rc[$name]:-0}
   if [ "$r" -ne 0 ]; then
-    printf '[launch] %s failed (status %s): see %s\n' "$name" "$r" "$out/logs/$name.log" >&2
+    printf '[launch] %s failed (status %s): see %s\n' "$name" "$r" "${logfile[$name]:-$out/logs/$name.log}" >&2
     status=1
   fi
 done
@@ -475,6 +561,10 @@ if [ -n "${restarts[monitor]:-}" ]; then
     [ -s "$d/metrics.json" ] && metrics="$d/metrics.json"
   done
 fi
+[ "$vehicles" -eq 0 ] || metrics="$out/vehicle-1/metrics.json"
+for k in $(seq 2 "$vehicles"); do
+  [ -s "$out/vehicle-$k/metrics.json" ] || { printf '[launch] no vehicle-%s/metrics.json was written\n' "$k" >&2; status=1; }
+done
 if [ ! -s "$metrics" ]; then
   printf '[launch] no %s was written\n' "${metrics#"$out/"}" >&2
   status=1
@@ -490,6 +580,10 @@ if [ $status -eq 0 ]; then
   [ "$quiet" -eq 1 ] ||
     grep -E '"(settle_time_s|hold_until_s|recovery_time_s|rms_position_error_m)"' "$metrics" | sed 's/^ */[launch]   /' >&2
 fi
-log "logs: $out/logs/{$(IFS=,; echo "${procs[*]}")}.log"
+if [ "$vehicles" -eq 0 ]; then
+  log "logs: $out/logs/{$(IFS=,; echo "${procs[*]}")}.log"
+else
+  log "logs: $out/logs/monitor.log, $out/vehicle-{1..$vehicles}/logs/; run folders $out/vehicle-{1..$vehicles}"
+fi
 echo "run folder: $out"
 exit $status

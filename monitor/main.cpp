@@ -2,6 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "auv/io/cli.hpp"
 #include "auv/io/run_checked.hpp"
 #include "auv/node/runtime.hpp"
@@ -21,6 +25,10 @@ int main(int argc, char** argv) {
   app.add_option("--mode", mode, "the stack's timing mode, which sets the state/command readers' QoS (stack.control_qos)")
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
+  std::vector<std::pair<std::string, std::string>> fleet;
+  app.add_option("--fleet-vehicle", fleet, "CONFIG DIR: one more vehicle on the domain (repeatable): its resolved "
+                 "configuration (its stack.vehicle_id, its scenario) and its run folder; --scenario and --out are the "
+                 "first vehicle's (deploy/launch.sh --vehicles N)");
   if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   const int domain = auv::node::setup_process("monitor", common);
   auv::node::install_signal_handlers();
@@ -28,6 +36,7 @@ int main(int argc, char** argv) {
     const auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     auv::dds::DomainParticipant participant(domain);
     auv::monitor::MonitorNode node(rc, participant, out_dir, mode == "lockstep", csv_topics);
+    for (const auto& [config, dir] : fleet) node.add_vehicle(auv::io::load_run_config(config), dir);
     return node.run();
   });
 }

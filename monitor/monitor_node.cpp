@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <initializer_list>
 #include <iterator>
+#include <stdexcept>
+#include <tuple>
 
 #include <spdlog/spdlog.h>
 
@@ -45,15 +47,39 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
                          dds::recorder_reader_qos(qos_.controller_status)),
       fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
       health_writer_(participant, health_topic_, dds::health_status_qos()),
-      liveliness_waitset_(participant),
-      evaluator_(config.stack, config.scenario) {
+      liveliness_waitset_(participant) {
+  vehicles_.push_back(std::make_unique<Vehicle>(config_, out_dir_));
+}
+
+MonitorNode::Vehicle::Vehicle(const io::RunConfig& c, std::string dir)
+    : config(c), out_dir(std::move(dir)), evaluator(c.stack, c.scenario) {}
+
+void MonitorNode::add_vehicle(const io::RunConfig& config, std::string out_dir) {
+  const int id = config.stack.vehicle_id;
+  if (vehicle(id)) throw std::invalid_argument("vehicle " + std::to_string(id) + " is monitored twice");
+  // The readers were made with the first vehicle's QoS: a vehicle offering another would go unread.
+  const auto qos_inputs = [](const io::RunConfig& c) {  // what StackProfiles is built from
+    return std::make_tuple(c.scenario.controller_rate_hz, c.stack.deadline_periods, c.stack.liveliness_lease_s,
+                           c.stack.control_qos);
+  };
+  if (qos_inputs(config) != qos_inputs(config_))
+    throw std::invalid_argument("vehicle " + std::to_string(id) + " (" + config.source + "): its topics' QoS (stack and "
+                                "controller rate) differ from vehicle " + std::to_string(config_.stack.vehicle_id) +
+                                "'s: one monitor reads one QoS");
+  vehicles_.push_back(std::make_unique<Vehicle>(config, std::move(out_dir)));
+}
+
+MonitorNode::Vehicle* MonitorNode::vehicle(std::int32_t vehicle_id) {
+  for (const auto& v : vehicles_)
+    if (v->config.stack.vehicle_id == vehicle_id) return v.get();
+  return nullptr;
 }
 
 template <class Msg, class F>
 void MonitorNode::take_mine(dds::DataReader<Msg>& reader, F&& on_sample) {
   // Refused samples are counted and raised as an alarm; never recorded.
   dds::take_valid(
-      reader, [&](const auto& s) { if (s.vehicle_id == config_.stack.vehicle_id) on_sample(s); },
+      reader, [&](const auto& s) { if (Vehicle* v = vehicle(s.vehicle_id)) on_sample(*v, s); },
       dds::RejectCounter{rejected_, reject_log_, dds::MsgDesc<Msg>::kName});
 }
 
@@ -70,24 +96,34 @@ void MonitorNode::report_qos_mismatch() {
 
 void MonitorNode::drain() {
   report_qos_mismatch();
-  take_mine(state_reader_, [&](const dds::StateSample& s) { recorder_.add(s); });
-  take_mine(command_reader_, [&](const dds::CommandSample& s) { recorder_.add(s); });
-  take_mine(thruster_reader_, [&](const dds::ThrusterStatusSample& s) {
-    recorder_.add(s);
-    evaluator_.observe(s);
+  const std::int64_t now = node::monotonic_ns();
+  take_mine(state_reader_, [&](Vehicle& v, const dds::StateSample& s) {
+    v.recorder.add(s);
+    v.last_plant_ns = now;
   });
-  take_mine(controller_reader_, [&](const dds::ControllerStatusSample& s) {
-    recorder_.add(s);
-    evaluator_.observe(s);
+  take_mine(command_reader_, [&](Vehicle& v, const dds::CommandSample& s) {
+    v.recorder.add(s);
+    v.last_controller_ns = now;
   });
-  take_mine(fault_reader_, [&](const dds::FaultSample& s) {
-    spdlog::info("fault event {}: thruster {} {} {} from t = {} s", s.event_id, s.event.thruster,
+  take_mine(thruster_reader_, [&](Vehicle& v, const dds::ThrusterStatusSample& s) {
+    v.recorder.add(s);
+    v.evaluator.observe(s);
+  });
+  take_mine(controller_reader_, [&](Vehicle& v, const dds::ControllerStatusSample& s) {
+    v.recorder.add(s);
+    v.evaluator.observe(s);
+    v.last_controller_ns = now;
+  });
+  take_mine(fault_reader_, [&](Vehicle& v, const dds::FaultSample& s) {
+    spdlog::info("fault event {}{}: thruster {} {} {} from t = {} s", s.event_id,
+                 vehicles_.size() > 1 ? fmt::format(" of vehicle {}", s.vehicle_id) : std::string(), s.event.thruster,
                  to_string(s.event.kind), s.event.value, s.event.start_s);
-    recorder_.add(s);
+    v.recorder.add(s);
+    v.last_faults_ns = now;
   });
 }
 
-bool MonitorNode::publish_health(bool force) {
+void MonitorNode::publish_health(bool force) {
   Liveliness l;
   // Each status is read (never short-circuited): reading it is what resets the waitset's trigger.
   const bool commands_alive = command_reader_.liveliness_changed_status().alive_count > 0;
@@ -98,30 +134,44 @@ bool MonitorNode::publish_health(bool force) {
   l.deadline_misses = state_reader_.requested_deadline_missed_status().total_count +
                       command_reader_.requested_deadline_missed_status().total_count;
   l.rejected = rejected_;
-  // Before a process first appears it is "not yet", not "lost": no alarm for it yet.
-  seen_controller_ = seen_controller_ || l.controller_alive;
-  seen_plant_ = seen_plant_ || l.plant_alive;
-  dds::HealthSample h = evaluator_.evaluate(l);
-  if (!seen_controller_) h.alarms &= ~static_cast<std::uint32_t>(dds::kAlarmControllerLost);
-  if (!seen_plant_) h.alarms &= ~static_cast<std::uint32_t>(dds::kAlarmPlantLost);
-  // A change is news now, not at the next fixed-rate sample: a lost controller is told within its lease.
-  const bool changed = !last_health_ || h.alarms != last_health_->alarms ||
-                       h.controller_alive != last_health_->controller_alive ||
-                       h.plant_alive != last_health_->plant_alive || h.faults_alive != last_health_->faults_alive;
-  if (!force && !changed) return false;
-  h.seq = ++health_seq_;
-  h.stamp_ns = node::wall_ns();
-  if (h.alarms != last_alarms_) {
-    const auto log = h.alarms & ~last_alarms_ ? spdlog::level::warn : spdlog::level::info;
-    const std::string names = dds::alarm_names(h.alarms);
-    spdlog::log(log, "health: alarms {} ({})", names.empty() ? "none" : names, h.message);
-    last_alarms_ = h.alarms;
+  const bool fleet = vehicles_.size() > 1;
+  // A vehicle's own samples within the liveliness lease (and a drain period, their batching) say its process lives.
+  const std::int64_t now = node::monotonic_ns();
+  const auto window_ns = static_cast<std::int64_t>(config_.stack.liveliness_lease_s * 1e9) + kDrainPeriodNs;
+  const auto fresh = [&](std::int64_t at) { return at > 0 && now - at <= window_ns; };
+  for (const auto& vp : vehicles_) {
+    Vehicle& v = *vp;
+    Liveliness lv = l;
+    if (fleet) {
+      lv.controller_alive = l.controller_alive && fresh(v.last_controller_ns);
+      lv.plant_alive = l.plant_alive && fresh(v.last_plant_ns);
+      lv.faults_alive = l.faults_alive && v.last_faults_ns > 0;  // fault events are sent once, then kept
+    }
+    // Before a process first appears it is "not yet", not "lost": no alarm for it yet.
+    v.seen_controller = v.seen_controller || lv.controller_alive;
+    v.seen_plant = v.seen_plant || lv.plant_alive;
+    dds::HealthSample h = v.evaluator.evaluate(lv);
+    if (!v.seen_controller) h.alarms &= ~static_cast<std::uint32_t>(dds::kAlarmControllerLost);
+    if (!v.seen_plant) h.alarms &= ~static_cast<std::uint32_t>(dds::kAlarmPlantLost);
+    // A change is news now, not at the next fixed-rate sample: a lost controller is told within its lease.
+    const auto& last = v.last_health;
+    const bool changed = !last || h.alarms != last->alarms || h.controller_alive != last->controller_alive ||
+                         h.plant_alive != last->plant_alive || h.faults_alive != last->faults_alive;
+    if (!force && !changed) continue;
+    h.seq = ++v.health_seq;
+    h.stamp_ns = node::wall_ns();
+    if (h.alarms != v.last_alarms) {
+      const auto log = h.alarms & ~v.last_alarms ? spdlog::level::warn : spdlog::level::info;
+      const std::string names = dds::alarm_names(h.alarms);
+      spdlog::log(log, "health{}: alarms {} ({})", fleet ? fmt::format(" of vehicle {}", h.vehicle_id) : std::string(),
+                  names.empty() ? "none" : names, h.message);
+      v.last_alarms = h.alarms;
+    }
+    if (const dds_return_t rc = health_writer_.write(dds::to_msg(h)); rc != DDS_RETCODE_OK)
+      spdlog::error("HealthStatus write failed: {}", dds_strretcode(rc));
+    v.recorder.add(h);
+    v.last_health = std::move(h);
   }
-  if (const dds_return_t rc = health_writer_.write(dds::to_msg(h)); rc != DDS_RETCODE_OK)
-    spdlog::error("HealthStatus write failed: {}", dds_strretcode(rc));
-  recorder_.add(h);
-  last_health_ = std::move(h);
-  return true;
 }
 
 void MonitorNode::wait_until(std::int64_t deadline_ns) {
@@ -139,33 +189,38 @@ void MonitorNode::wait_until(std::int64_t deadline_ns) {
 }
 
 void MonitorNode::stream() {
-  try {
-    recorder_.flush();
-  } catch (const std::exception& e) {
-    // The samples stay in memory for the end of the run; the monitor goes on judging health.
-    if (write_error_log_.allow()) spdlog::error("streaming the topics failed: {}", e.what());
-    stream_failed_ = true;
+  for (const auto& v : vehicles_) {
+    try {
+      v->recorder.flush();
+    } catch (const std::exception& e) {
+      // The samples stay in memory for the end of the run; the monitor goes on judging health.
+      if (write_error_log_.allow()) spdlog::error("streaming the topics failed: {}", e.what());
+      v->stream_failed = true;
+    }
   }
 }
 
 int MonitorNode::run() {
   namespace fs = std::filesystem;
-  segment_ = choose_segment_dir(out_dir_);
-  if (segment_.number > 1)
-    spdlog::warn("{} already holds an earlier monitor's recording ({} exists): recording segment {} into {}, "
-                 "leaving the earlier one untouched",
-                 out_dir_, (fs::path(out_dir_) / record::kRunMcapFile).string(), segment_.number, segment_.dir);
-  std::vector<record::RunAttachment> attachments;
-  for (const io::RunConfigFile& f : io::run_config_files(config_)) attachments.push_back({f.name, "application/yaml", f.text});
-  recorder_.record((fs::path(segment_.dir) / record::kRunMcapFile).string(), attachments);
-  if (csv_topics_) recorder_.stream_topics((fs::path(segment_.dir) / kTopicsDir).string());
+  for (const auto& vp : vehicles_) {
+    Vehicle& v = *vp;
+    v.segment = choose_segment_dir(v.out_dir);
+    if (v.segment.number > 1)
+      spdlog::warn("{} already holds an earlier monitor's recording ({} exists): recording segment {} into {}, "
+                   "leaving the earlier one untouched",
+                   v.out_dir, (fs::path(v.out_dir) / record::kRunMcapFile).string(), v.segment.number, v.segment.dir);
+    std::vector<record::RunAttachment> attachments;
+    for (const io::RunConfigFile& f : io::run_config_files(v.config)) attachments.push_back({f.name, "application/yaml", f.text});
+    v.recorder.record((fs::path(v.segment.dir) / record::kRunMcapFile).string(), attachments);
+    if (csv_topics_) v.recorder.stream_topics((fs::path(v.segment.dir) / kTopicsDir).string());
+    spdlog::info("monitoring vehicle {}; recording into {}", v.config.stack.vehicle_id, v.segment.dir);
+  }
   int token = 0;
   for (dds::Entity* r : std::initializer_list<dds::Entity*>{&command_reader_, &controller_reader_, &state_reader_, &fault_reader_})
     liveliness_waitset_.attach_status(*r, DDS_LIVELINESS_CHANGED_STATUS, token++);
   const auto health_period_ns = static_cast<std::int64_t>(1e9 / config_.stack.health_rate_hz);
   std::int64_t next_health = node::monotonic_ns();
   std::int64_t next_drain = next_health;
-  spdlog::info("monitoring vehicle {}; recording into {}", config_.stack.vehicle_id, segment_.dir);
   while (!node::stop_requested()) {
     // The readers keep every sample (KEEP_ALL), so draining in batches loses nothing and leaves
     // the CPU to the control loop: a wake-up per sample would cost a lockstep run a third of its speed.
@@ -183,33 +238,42 @@ int MonitorNode::run() {
   drain();  // whatever arrived before the stop
   publish_health(true);
   stream();
-  if (stream_failed_ && csv_topics_) {  // a write failed on the way: one more try at the whole of every topic
+  int status = 0;
+  for (const auto& vp : vehicles_) {
+    const int r = finish_vehicle(*vp);
+    if (r != 0) status = r;
+  }
+  return status;
+}
+
+int MonitorNode::finish_vehicle(Vehicle& v) {
+  namespace fs = std::filesystem;
+  Recorder& recorder = v.recorder;
+  const fs::path dir(v.segment.dir);
+  if (v.stream_failed && csv_topics_) {  // a write failed on the way: one more try at the whole of every topic
     try {
-      recorder_.stream_topics((fs::path(segment_.dir) / kTopicsDir).string());
+      recorder.stream_topics((dir / kTopicsDir).string());
     } catch (const std::exception& e) {
       spdlog::error("rewriting the topics failed: {}", e.what());
     }
   }
   try {
-    recorder_.finish();
-    spdlog::info("recording {}: {:.2f} MB, {:.3f} s spent writing it", (fs::path(segment_.dir) / record::kRunMcapFile).string(),
-                 static_cast<double>(recorder_.recording_bytes()) / 1e6, static_cast<double>(recorder_.recording_ns()) * 1e-9);
+    recorder.finish();
+    spdlog::info("recording {}: {:.2f} MB, {:.3f} s spent writing it", (dir / record::kRunMcapFile).string(),
+                 static_cast<double>(recorder.recording_bytes()) / 1e6, static_cast<double>(recorder.recording_ns()) * 1e-9);
     if (csv_topics_) {
       std::uintmax_t csv_bytes = 0;
       std::error_code ec;
-      for (const auto& e : fs::directory_iterator(fs::path(segment_.dir) / kTopicsDir, ec)) csv_bytes += e.file_size(ec);
-      spdlog::info("topics CSV {}: {:.2f} MB, {:.3f} s spent writing them", (fs::path(segment_.dir) / kTopicsDir).string(),
-                   static_cast<double>(csv_bytes) / 1e6, static_cast<double>(recorder_.csv_ns()) * 1e-9);
+      for (const auto& e : fs::directory_iterator(dir / kTopicsDir, ec)) csv_bytes += e.file_size(ec);
+      spdlog::info("topics CSV {}: {:.2f} MB, {:.3f} s spent writing them", (dir / kTopicsDir).string(),
+                   static_cast<double>(csv_bytes) / 1e6, static_cast<double>(recorder.csv_ns()) * 1e-9);
     }
   } catch (const std::exception& e) {
     spdlog::error("completing the recording failed: {}", e.what());
   }
-  return write_run_folder();
-}
-
-int MonitorNode::write_run_folder() {
-  spdlog::info("recorded {}", recorder_.summary());
-  return write_run_results(recorder_, config_, segment_.dir);
+  spdlog::info("recorded {}{}", vehicles_.size() > 1 ? fmt::format("(vehicle {}) ", v.config.stack.vehicle_id) : std::string(),
+               recorder.summary());
+  return write_run_results(recorder, v.config, v.segment.dir);
 }
 
 }  // namespace auv::monitor

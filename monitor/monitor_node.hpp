@@ -2,8 +2,10 @@
 /// The health monitor: listens to every topic, judges liveliness and alarms, publishes
 /// HealthStatus, records every topic into the run folder (run.mcap, and topics/*.csv on request)
 /// as samples come, and at the end writes timeseries and metrics.
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "auv/dds/dds.hpp"
 #include "auv/io/config.hpp"
@@ -22,23 +24,50 @@ class MonitorNode {
   /// csv_topics: also stream topics/*.csv (the recording's CSV export, as the run goes).
   MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir, bool lockstep,
               bool csv_topics = false);
-  /// Claims its segment of the run folder, streams every topic into it until a stop signal, then
-  /// writes the rest of the folder; returns the exit status.
+  /// One more vehicle of a fleet on the same domain (before run()): its samples (by vehicle_id) are
+  /// recorded into its own run folder out_dir and judged against its own configuration, and it gets
+  /// its own HealthStatus instance. The readers' QoS is the first vehicle's: throws
+  /// std::invalid_argument for a vehicle_id already monitored or a configuration whose QoS differs.
+  void add_vehicle(const io::RunConfig& config, std::string out_dir);
+  /// Claims its segment of each vehicle's run folder, streams every topic into it until a stop
+  /// signal, then writes the rest of each folder; returns the exit status (1 if any vehicle failed).
   int run();
 
  private:
+  /// What the monitor keeps for one vehicle: its configuration, recording and verdicts.
+  struct Vehicle {
+    Vehicle(const io::RunConfig& c, std::string dir);
+    io::RunConfig config;
+    std::string out_dir;
+    RunSegment segment;  // where this vehicle is recorded (chosen in run())
+    Recorder recorder;
+    HealthEvaluator evaluator;
+    std::uint64_t health_seq = 0;
+    std::uint32_t last_alarms = 0;
+    std::optional<dds::HealthSample> last_health;  // the last one published
+    bool stream_failed = false;  // some append failed: the topics are rewritten whole at the end
+    bool seen_controller = false, seen_plant = false;
+    // Monotonic ns of the newest controller / plant / fault sample of this vehicle (0: none yet):
+    // in a fleet a reader's liveliness counts every vehicle's writers, so each vehicle is judged alive
+    // only while its own samples keep coming within the liveliness lease.
+    std::int64_t last_controller_ns = 0, last_plant_ns = 0, last_faults_ns = 0;
+  };
+  /// Completes one vehicle's recording and writes the rest of its run folder; its exit status.
+  int finish_vehicle(Vehicle& v);
+  /// The vehicle whose samples carry this id, or null (another fleet's vehicle: ignored).
+  Vehicle* vehicle(std::int32_t vehicle_id);
   void drain();
   /// Sleeps until deadline_ns (monotonic), publishing health at once whenever a writer's liveliness changes.
   void wait_until(std::int64_t deadline_ns);
   /// Appends the new samples to the recording (and topics files); a failed write is logged, never fatal.
   void stream();
-  /// dds::take_valid over reader: valid samples of this vehicle go to on_sample, refused ones are counted.
+  /// dds::take_valid over reader: valid samples of a monitored vehicle go to on_sample(vehicle, sample),
+  /// refused ones are counted.
   template <class Msg, class F>
   void take_mine(dds::DataReader<Msg>& reader, F&& on_sample);
-  /// Publishes a HealthStatus when forced (the fixed rate) or when an alarm bit or a liveliness flag
-  /// differs from the last one published; true when it published.
-  bool publish_health(bool force);
-  int write_run_folder();
+  /// Publishes each vehicle's HealthStatus when forced (the fixed rate) or when an alarm bit or a
+  /// liveliness flag differs from the last one published.
+  void publish_health(bool force);
 
   io::RunConfig config_;
   std::string out_dir_;
@@ -57,17 +86,10 @@ class MonitorNode {
   dds::DataReader<auv_msgs_FaultCommand> fault_reader_;
   dds::DataWriter<auv_msgs_HealthStatus> health_writer_;
   dds::WaitSet liveliness_waitset_;  // wakes the loop on any reader's liveliness change
-  RunSegment segment_;               // where this monitor records (chosen in run())
-  Recorder recorder_;
-  HealthEvaluator evaluator_;
+  std::vector<std::unique_ptr<Vehicle>> vehicles_;  // the first is the constructor's
   std::uint64_t rejected_ = 0;
   node::RateLimiter reject_log_;  // the refused-sample warning, at most once a second
-  std::uint64_t health_seq_ = 0;
-  std::uint32_t last_alarms_ = 0;
-  std::optional<dds::HealthSample> last_health_;  // the last one published
   node::RateLimiter write_error_log_;
-  bool stream_failed_ = false;  // some append failed: the topics are rewritten whole at the end
-  bool seen_controller_ = false, seen_plant_ = false;
   bool qos_mismatch_reported_ = false;  // a writer this monitor cannot read was reported (once)
   /// Logs, once, a state or command writer whose QoS this monitor's readers refuse (the wrong --mode).
   void report_qos_mismatch();
