@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Three vehicles on one domain (deploy/launch.sh --vehicles 3, realtime, 10 s simulated): a healthy
+# helix, the helix with thruster 3 dead from 1 s, a held point with thruster 5 stuck at +40 N from 1 s.
+# check_fleet.py asserts that each vehicle's plant applied only its own commands (none of another's),
+# each recording holds only its vehicle's samples, each fault reached its vehicle only, and each vehicle
+# tracks its own reference. The run ends on simulated time (the plants' end), never on a sleep.
+#   fleet_test.sh BIN_DIR REPO DOMAIN WORK_DIR
+set -uo pipefail
+bin=$1 repo=$2 domain=$3 work=$4
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+rm -rf "$work"; mkdir -p "$work/runtime"
+export XDG_RUNTIME_DIR="$work/runtime"   # launch.sh's "last stack started" marker: this test's own
+unset AUV_DOMAIN
+"$repo/deploy/launch.sh" --vehicles 3 --mode realtime --domain "$domain" --bin "$bin" --quiet \
+  --scenario "$here/fleet-helix.yaml,$here/fleet-dead.yaml,$here/fleet-hold.yaml" --out "$work/run" \
+  > "$work/launch.out" 2> "$work/launch.err"
+r=$?
+if [ "$r" -ne 0 ]; then
+  echo "FAIL launch.sh --vehicles 3 exited $r"; sed 's/^/  | /' "$work/launch.err"
+  tail -n 20 "$work/run/logs/monitor.log" 2>/dev/null | sed 's/^/  monitor | /'
+  exit 1
+fi
+echo "PASS launch.sh --vehicles 3 ended cleanly"
+grep -E '\] recorded ' "$work/run/logs/monitor.log" | sed -E 's/^(\[[^]]*\] ){3}/monitor: /'
+# Mean position error over the last 2 s, against each vehicle's own reference: 0.02-0.05 m on the
+# helices, 0.15 m holding the point with a thruster stuck (offline the same); vehicle 3's point is
+# about 1 m from the helix then, so a vehicle steered by another's commands would be far off.
+python3 "$here/check_fleet.py" "$work/run" --vehicles 3 --tap "$bin/auv-tap" \
+  --dead 2:3:1 --stuck 3:5:40:1 --tracking 0.35
