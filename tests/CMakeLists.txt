@@ -42,6 +42,7 @@ if(TARGET auv_dds)
   add_subdirectory(controller)
   add_subdirectory(deploy)
   add_subdirectory(reliability)
+  add_subdirectory(fleet)
   # DDS Security (label security) and two hosts in network namespaces (label multihost).
   foreach(_dir IN ITEMS security multihost)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/CMakeLists.txt)
