@@ -5,7 +5,9 @@ For each RUN/vehicle-K/run.mcap (exported with auv-tap): every sample of every t
 thrust vector vehicle K's plant applied (ThrusterStatus.commanded, not all zero) is one of vehicle K's
 recorded commands, and never one of another vehicle's (eight doubles equal by chance do not happen:
 that is cross-talk); its states' seq rise strictly (a foreign or repeated sample would break them).
-Prints one line per vehicle and a last line `cross_talk=C unmatched=U`; with --json FILE also writes them.
+Prints one line per vehicle and a last line `cross_talk=C unmatched=U`; with --json FILE also writes them,
+and each vehicle's misses up to its last state (the controller's loop overruns and state deadline misses,
+from its ControllerStatus, and the plant's failsafe trips after its first command, from ThrusterStatus).
 Optional per-vehicle expectations (the fleet test's scenarios):
   --dead K:T:FROM       vehicle K's thruster T applies 0 N from simulated time FROM on
   --stuck K:T:V:FROM    vehicle K's thruster T applies V N from FROM on
@@ -29,6 +31,22 @@ def rows(path):
 
 def vec(row, prefix, n=8):
     return tuple(float(row[f"{prefix}{i}"]) for i in range(1, n + 1))
+
+
+def vehicle_misses(topics):
+    """The controller's counters when the vehicle's last state came, and the plant's failsafe trips."""
+    states, status = topics["vehicle_state"], topics["controller_status"]
+    t_last = float(states[-1]["t"]) if states else 0.0
+    at = next((r for r in status if float(r["t"]) >= t_last), status[-1] if status else None)
+    trips, commanded, failsafe = 0, False, False
+    for s in topics["thruster_status"]:
+        commanded = commanded or any(vec(s, "commanded"))
+        now = s["failsafe"] not in ("0", "false")
+        if commanded and now and not failsafe:
+            trips += 1
+        failsafe = now
+    return {"loop_overruns": int(at["loop_overruns"]) if at else 0,
+            "deadline_misses": int(at["deadline_misses"]) if at else 0, "failsafe_trips": trips}
 
 
 def main():
@@ -96,9 +114,10 @@ def main():
                 failures.append(f"vehicle {k}: mean position error {err:.3f} m over its last 2 s (limit {a.tracking} m)")
         elif a.tracking is not None:
             failures.append(f"vehicle {k}: no timeseries.csv")
+        misses = vehicle_misses(topics)
         counts = {t: len(rs) for t, rs in topics.items()}
         report.append({"vehicle": k, "samples": counts, "state_seq_gaps": gaps, "applied": applied,
-                       "own": mine, "others": others, "unmatched": lost, "mean_position_error_m": err})
+                       "own": mine, "others": others, "unmatched": lost, "mean_position_error_m": err, **misses})
         print(f"vehicle {k}: " + ", ".join(f"{n} {t}" for t, n in counts.items()) +
               f"; state seq gaps {gaps}; applied {applied}: own {mine}, other vehicles' {others}, unmatched {lost}" +
               (f"; mean position error (last 2 s) {err:.4f} m" if err is not None else ""))
