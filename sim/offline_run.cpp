@@ -24,7 +24,7 @@
 namespace auv::sim {
 namespace {
 
-/// Rows in flight between the loop and the writer thread (a row and its step: about 5 MB).
+/// Steps in flight between the loop and the writer thread (about 3 MB).
 constexpr std::size_t kRingRows = 4096;
 /// Steps per recording flush (one MCAP chunk each, about 10 s of simulated time).
 constexpr std::size_t kStepsPerFlush = 1000;
@@ -86,6 +86,30 @@ class OfflineRecording {
 
 }  // namespace
 
+struct RunFilesWriter::Impl {
+  Impl(const io::RunConfig& rc, const std::string& out_dir, bool with_recording)
+      : csv((std::filesystem::path(out_dir) / "timeseries.csv").string()) {
+    if (with_recording) recording.emplace(rc, (std::filesystem::path(out_dir) / record::kRunMcapFile).string());
+  }
+  io::TimeseriesWriter csv;
+  std::optional<OfflineRecording> recording;
+};
+
+RunFilesWriter::RunFilesWriter(const io::RunConfig& rc, const std::string& out_dir, bool with_recording)
+    : impl_(std::make_unique<Impl>(rc, out_dir, with_recording)) {}
+
+RunFilesWriter::~RunFilesWriter() = default;
+
+void RunFilesWriter::write(const StepRecord& rec, std::size_t k) {
+  impl_->csv.write(io::to_row(rec));
+  if (impl_->recording) impl_->recording->write(rec, k);
+}
+
+void RunFilesWriter::close() {
+  impl_->csv.close();
+  if (impl_->recording) impl_->recording->close();
+}
+
 
 io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, bool progress, bool with_recording) {
   namespace fs = std::filesystem;
@@ -95,16 +119,13 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
   io::write_run_config(out_dir, rc);
 
   const ScenarioConfig& c = rc.scenario;
-  io::TimeseriesWriter csv((fs::path(out_dir) / "timeseries.csv").string());
-  std::optional<OfflineRecording> recording;
-  if (with_recording) recording.emplace(rc, (fs::path(out_dir) / record::kRunMcapFile).string());
+  RunFilesWriter files(rc, out_dir, with_recording);
 
   // The CSV and the recording are written on the second core while the loop runs. Rows pass through a ring of
   // kRingRows (memory does not grow with the run): each is written once, in order, only after
   // `produced` says it is complete, and its slot is reused only after `consumed` has passed it
   // (release/acquire both ways). The metrics are accumulated on the loop's side.
-  std::vector<io::TimeseriesRow> ring(kRingRows);
-  std::vector<StepRecord> steps(kRingRows);
+  std::vector<StepRecord> ring(kRingRows);
   std::atomic<std::size_t> produced{0}, consumed{0};
   std::atomic<bool> finished{false}, writer_failed{false};
   std::exception_ptr writer_error;
@@ -118,14 +139,10 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
           std::this_thread::yield();
           continue;
         }
-        for (; done < ready; ++done) {
-          csv.write(ring[done % kRingRows]);
-          if (recording) recording->write(steps[done % kRingRows], done);
-        }
+        for (; done < ready; ++done) files.write(ring[done % kRingRows], done);
         consumed.store(done, std::memory_order_release);
       }
-      csv.close();
-      if (recording) recording->close();
+      files.close();
     } catch (...) {
       writer_error = std::current_exception();
       writer_failed.store(true, std::memory_order_release);
@@ -140,14 +157,12 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
   try {
     Simulation sim(c);
     failure = sim.run([&](const StepRecord& rec) {
-      const io::TimeseriesRow row = io::to_row(rec);
-      summary.add(row);
+      summary.add(io::to_row(rec));
       while (k - consumed.load(std::memory_order_acquire) >= kRingRows) {
         if (writer_failed.load(std::memory_order_acquire)) throw std::runtime_error("the CSV writer stopped");
         std::this_thread::yield();
       }
-      ring[k % kRingRows] = row;
-      steps[k % kRingRows] = rec;
+      ring[k % kRingRows] = rec;
       produced.store(++k, std::memory_order_release);
       if (rec.control.status != ControlStatus::kOk) ++bad_steps;
       if (progress && rec.state.t >= next_report) {

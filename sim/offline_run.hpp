@@ -1,6 +1,8 @@
 #pragma once
 /// The offline run and the open-loop replay behind `auv-sim` (files in, files out).
+#include <cstddef>
 #include <iosfwd>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -13,6 +15,23 @@ namespace auv::sim {
 /// Runs a scenario closed loop and writes the run folder (config.yaml, timeseries.csv, metrics.json,
 /// and, with_recording, run.mcap with every topic a stack would publish).
 io::RunSummary run_offline(const io::RunConfig& config, const std::string& out_dir, bool progress, bool with_recording = true);
+
+/// The files a run writes step by step (timeseries.csv and, with_recording, run.mcap), on one thread:
+/// what the offline run's writer thread does, apart so bench_offline can time it alone.
+class RunFilesWriter {
+ public:
+  /// Creates DIR/timeseries.csv and (with_recording) DIR/run.mcap.
+  RunFilesWriter(const io::RunConfig& config, const std::string& out_dir, bool with_recording);
+  ~RunFilesWriter();
+  /// Writes step k (0, 1, …): its CSV row and its recorded topics.
+  void write(const StepRecord& rec, std::size_t k);
+  /// Completes the files.
+  void close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// A replay input that is refused (exit 2): the message names the file, the line and the reason.
 class ReplayInputError : public std::runtime_error {
