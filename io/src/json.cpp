@@ -235,6 +235,13 @@ void append_quoted(std::string& out, std::string_view text) {
   out += '"';
   const auto* p = reinterpret_cast<const unsigned char*>(text.data());
   for (std::size_t i = 0; i < text.size();) {
+    std::size_t plain = i;  // a run of characters that stand as they are (field names: all of them), appended at once
+    while (plain < text.size() && p[plain] >= 0x20 && p[plain] < 0x80 && p[plain] != '"' && p[plain] != '\\') ++plain;
+    if (plain > i) {
+      out.append(text.data() + i, plain - i);
+      i = plain;
+      continue;
+    }
     const unsigned char u = p[i];
     if (u >= 0x80) {  // a whole UTF-8 character, or U+FFFD for a byte that does not start one
       const std::size_t len = utf8_char_length(p + i, text.size() - i);
