@@ -77,7 +77,7 @@ struct LoopCounters {
   std::uint64_t source_rejected = 0;      ///< states refused as another source's or a second live writer's
   std::uint64_t invalid_rejected = 0;     ///< samples the node's validation refused (count_invalid)
   std::uint64_t overruns = 0;             ///< realtime steps whose work lasted longer than a period
-  std::uint64_t dds_deadline_misses = 0;  ///< the state reader's requested-deadline-missed total (DDS)
+  std::uint64_t dds_deadline_misses = 0;  ///< the state reader's requested-deadline misses of this vehicle's instance (DDS)
   bool failsafe = false;                  ///< commanding zero thrust now
   /// Realtime: how far the state writer's clock runs ahead of ours, less the least latency (s);
   /// empty until enough states came from the writer in use.

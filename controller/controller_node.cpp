@@ -38,7 +38,7 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
       command_topic_(participant, dds::kThrusterCommandTopic),
       status_topic_(participant, dds::kControllerStatusTopic),
       // Keep-last 1 on the reader: the controller only ever wants the freshest state.
-      state_reader_(participant, state_topic_, qos_.state),
+      state_reader_(participant, state_topic_, qos_.state, state_deadline_.listener()),
       command_writer_(participant, command_topic_,
                       dds::recorded_writer_qos(qos_.command)),
       status_writer_(participant, status_topic_,
@@ -85,6 +85,7 @@ std::optional<StateInput> ControllerNode::take_state() {
       state_reader_,
       [&](const dds::StateSample& s, const auv_msgs_VehicleState&, const dds_sample_info_t& info) {
         if (s.vehicle_id != config_.stack.vehicle_id) return;
+        state_deadline_.note(own_state_instance_, info.instance_handle);
         // Sequences are per writer: a restarted plant or bridge is a new writer whose seq starts at 1.
         newest = StateInput{info.publication_handle, s.seq, s.source_id, s.stamp_ns, s.state};
       },
@@ -202,7 +203,7 @@ int ControllerNode::run_lockstep() {
     if (telemetry_reader_) update_effectiveness(loop_.last_state_time());
     const LoopResult r = loop_.step(t, s);
     handle(r, s, t.monotonic_ns);
-    loop_.set_dds_deadline_misses(state_reader_.requested_deadline_missed_status().total_count);
+    loop_.set_dds_deadline_misses(state_deadline_.misses(own_state_instance_));
     if (r.action == LoopAction::kCommand) last_state_ns = node::monotonic_ns();
   }
   return 0;
@@ -226,7 +227,7 @@ int ControllerNode::run_realtime() {
     if (s && telemetry_reader_) update_effectiveness(loop_.last_state_time());
     const LoopResult r = loop_.step(t, s);
     handle(r, s, t.monotonic_ns);
-    loop_.set_dds_deadline_misses(state_reader_.requested_deadline_missed_status().total_count);
+    loop_.set_dds_deadline_misses(state_deadline_.misses(own_state_instance_));
     deadline = loop_.finish(t.monotonic_ns, node::monotonic_ns());
   }
   return 0;

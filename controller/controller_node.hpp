@@ -9,6 +9,7 @@
 #include "auv/core/effectiveness_estimator.hpp"
 #include "auv/dds/conversion.hpp"
 #include "auv/dds/dds.hpp"
+#include "auv/dds/instance_deadline.hpp"
 #include "auv/io/config.hpp"
 #include "auv/node/runtime.hpp"
 #include "control_loop.hpp"
@@ -48,6 +49,9 @@ class ControllerNode {
   dds::Topic<auv_msgs_VehicleState> state_topic_;
   dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
   dds::Topic<auv_msgs_ControllerStatus> status_topic_;
+  // The state reader's deadline misses of this vehicle's instance (a fleet shares the topic).
+  dds::InstanceDeadlines state_deadline_;
+  dds::InstanceDeadlines::Own own_state_instance_;  // from the states taken as ours
   dds::DataReader<auv_msgs_VehicleState> state_reader_;
   dds::DataWriter<auv_msgs_ThrusterCommand> command_writer_;
   dds::DataWriter<auv_msgs_ControllerStatus> status_writer_;

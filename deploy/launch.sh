@@ -312,7 +312,9 @@ if [ "$vehicles" -gt 0 ]; then
     declare -a "controller${k}_cmd=()" "plant${k}_cmd=()" "faults${k}_cmd=()"
     declare -n _c="controller${k}_cmd" _p="plant${k}_cmd" _f="faults${k}_cmd"
     _c=("$bin/auv-controller" "${vcommon[@]}" --mode "$mode")
-    _p=("$bin/auv-plant" "${vcommon[@]}" --mode "$mode" --expect-readers 2)
+    # Every controller of the fleet reads the one state topic (keyed by vehicle): a plant that waited
+    # for 2 readers could start before its own controller and the monitor matched (--fleet).
+    _p=("$bin/auv-plant" "${vcommon[@]}" --mode "$mode" --expect-readers 2 --fleet "$vehicles")
     # A fault service only where the scenario has faults: every process is a participant on the domain.
     if [ "${vfaults:-0}" -gt 0 ]; then
       _p+=(--expect-faults)

@@ -38,9 +38,9 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
       fault_topic_(participant, dds::kFaultCommandTopic),
       health_topic_(participant, dds::kHealthStatusTopic),
       // KEEP_ALL readers: the recorder must see every sample, not just the latest.
-      state_reader_(participant, state_topic_, dds::recorder_reader_qos(qos_.state)),
-      command_reader_(participant, command_topic_,
-                      dds::recorder_reader_qos(qos_.command)),
+      state_reader_(participant, state_topic_, dds::recorder_reader_qos(qos_.state), state_deadlines_.listener()),
+      command_reader_(participant, command_topic_, dds::recorder_reader_qos(qos_.command),
+                      command_deadlines_.listener()),
       thruster_reader_(participant, thruster_topic_,
                        dds::recorder_reader_qos(qos_.thruster_status)),
       controller_reader_(participant, controller_topic_,
@@ -76,10 +76,17 @@ MonitorNode::Vehicle* MonitorNode::vehicle(std::int32_t vehicle_id) {
 }
 
 template <class Msg, class F>
-void MonitorNode::take_mine(dds::DataReader<Msg>& reader, F&& on_sample) {
+void MonitorNode::take_mine(dds::DataReader<Msg>& reader, F&& on_sample, const dds::InstanceDeadlines* deadlines,
+                            dds::InstanceDeadlines::Own Vehicle::*own) {
   // Refused samples are counted and raised as an alarm; never recorded.
   dds::take_valid(
-      reader, [&](const auto& s) { if (Vehicle* v = vehicle(s.vehicle_id)) on_sample(*v, s); },
+      reader,
+      [&](const auto& s, const Msg&, const dds_sample_info_t& info) {
+        Vehicle* v = vehicle(s.vehicle_id);
+        if (!v) return;
+        if (deadlines && own) deadlines->note((*v).*own, info.instance_handle);
+        on_sample(*v, s);
+      },
       dds::RejectCounter{rejected_, reject_log_, dds::MsgDesc<Msg>::kName});
 }
 
@@ -97,14 +104,20 @@ void MonitorNode::report_qos_mismatch() {
 void MonitorNode::drain() {
   report_qos_mismatch();
   const std::int64_t now = node::monotonic_ns();
-  take_mine(state_reader_, [&](Vehicle& v, const dds::StateSample& s) {
-    v.recorder.add(s);
-    v.last_plant_ns = now;
-  });
-  take_mine(command_reader_, [&](Vehicle& v, const dds::CommandSample& s) {
-    v.recorder.add(s);
-    v.last_controller_ns = now;
-  });
+  take_mine(
+      state_reader_,
+      [&](Vehicle& v, const dds::StateSample& s) {
+        v.recorder.add(s);
+        v.last_plant_ns = now;
+      },
+      &state_deadlines_, &Vehicle::state_instance);
+  take_mine(
+      command_reader_,
+      [&](Vehicle& v, const dds::CommandSample& s) {
+        v.recorder.add(s);
+        v.last_controller_ns = now;
+      },
+      &command_deadlines_, &Vehicle::command_instance);
   take_mine(thruster_reader_, [&](Vehicle& v, const dds::ThrusterStatusSample& s) {
     v.recorder.add(s);
     v.evaluator.observe(s);
@@ -131,8 +144,6 @@ void MonitorNode::publish_health(bool force) {
   l.controller_alive = commands_alive || controller_status_alive;
   l.plant_alive = state_reader_.liveliness_changed_status().alive_count > 0;
   l.faults_alive = fault_reader_.liveliness_changed_status().alive_count > 0;
-  l.deadline_misses = state_reader_.requested_deadline_missed_status().total_count +
-                      command_reader_.requested_deadline_missed_status().total_count;
   l.rejected = rejected_;
   const bool fleet = vehicles_.size() > 1;
   // A vehicle's own samples within the liveliness lease (and a drain period, their batching) say its process lives.
@@ -142,6 +153,7 @@ void MonitorNode::publish_health(bool force) {
   for (const auto& vp : vehicles_) {
     Vehicle& v = *vp;
     Liveliness lv = l;
+    lv.deadline_misses = state_deadlines_.misses(v.state_instance) + command_deadlines_.misses(v.command_instance);
     if (fleet) {
       lv.controller_alive = l.controller_alive && fresh(v.last_controller_ns);
       lv.plant_alive = l.plant_alive && fresh(v.last_plant_ns);

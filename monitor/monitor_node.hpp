@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "auv/dds/dds.hpp"
+#include "auv/dds/instance_deadline.hpp"
 #include "auv/io/config.hpp"
 #include "auv/node/runtime.hpp"
 #include "health_evaluator.hpp"
@@ -51,6 +52,9 @@ class MonitorNode {
     // in a fleet a reader's liveliness counts every vehicle's writers, so each vehicle is judged alive
     // only while its own samples keep coming within the liveliness lease.
     std::int64_t last_controller_ns = 0, last_plant_ns = 0, last_faults_ns = 0;
+    // This vehicle's instances of the state and command topics (0: none taken yet): the readers'
+    // deadline misses are judged per vehicle, as another vehicle's silence is not this one's miss.
+    dds::InstanceDeadlines::Own state_instance, command_instance;
   };
   /// Completes one vehicle's recording and writes the rest of its run folder; its exit status.
   int finish_vehicle(Vehicle& v);
@@ -62,9 +66,10 @@ class MonitorNode {
   /// Appends the new samples to the recording (and topics files); a failed write is logged, never fatal.
   void stream();
   /// dds::take_valid over reader: valid samples of a monitored vehicle go to on_sample(vehicle, sample),
-  /// refused ones are counted.
+  /// refused ones are counted; with deadlines, the sample's instance is noted as the vehicle's `own`.
   template <class Msg, class F>
-  void take_mine(dds::DataReader<Msg>& reader, F&& on_sample);
+  void take_mine(dds::DataReader<Msg>& reader, F&& on_sample, const dds::InstanceDeadlines* deadlines = nullptr,
+                 dds::InstanceDeadlines::Own Vehicle::*own = nullptr);
   /// Publishes each vehicle's HealthStatus when forced (the fixed rate) or when an alarm bit or a
   /// liveliness flag differs from the last one published.
   void publish_health(bool force);
@@ -79,6 +84,7 @@ class MonitorNode {
   dds::Topic<auv_msgs_ControllerStatus> controller_topic_;
   dds::Topic<auv_msgs_FaultCommand> fault_topic_;
   dds::Topic<auv_msgs_HealthStatus> health_topic_;
+  dds::InstanceDeadlines state_deadlines_, command_deadlines_;  // per vehicle's instance
   dds::DataReader<auv_msgs_VehicleState> state_reader_;
   dds::DataReader<auv_msgs_ThrusterCommand> command_reader_;
   dds::DataReader<auv_msgs_ThrusterStatus> thruster_reader_;

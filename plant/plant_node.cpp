@@ -169,14 +169,16 @@ bool PlantNode::wait_for_peers() {
   // the first period's, or a lockstep run would not be deterministic).
   const auto status_readers = static_cast<std::uint32_t>(
       std::max(0, options_.expect_readers - 1 + (config_.scenario.controller.active_allocation ? 1 : 0)));
+  // In a fleet every vehicle's controller reads the shared (keyed) state topic too.
+  const int state_readers = options_.expect_readers + options_.fleet - 1;
   spdlog::info("waiting for {} state reader(s), {} telemetry reader(s) and a command writer (up to {:.0f} s)",
-               options_.expect_readers, status_readers, options_.startup_timeout_s);
+               state_readers, status_readers, options_.startup_timeout_s);
   // Not the dds layer's wait_for_readers/wait_for_writers: those do not look at the stop flag, so a
   // SIGTERM during the startup wait was ignored for up to --startup-timeout.
   // Peers only: an observer already up (auv-live, auv-tap) never stands in for the monitor or controller.
   const auto readers = [](const auto& writer) { return dds::matched_peers(writer, true); };
   const bool matched =
-      wait_unless_stopped([&] { return readers(state_writer_) >= static_cast<std::uint32_t>(options_.expect_readers); },
+      wait_unless_stopped([&] { return readers(state_writer_) >= static_cast<std::uint32_t>(state_readers); },
                           remaining()) &&
       wait_unless_stopped([&] { return readers(status_writer_) >= status_readers; }, remaining()) &&
       wait_unless_stopped([&] { return dds::matched_peers(command_reader_, false) >= 1; }, remaining());

@@ -23,6 +23,7 @@ enum class TimingMode {
 struct PlantOptions {
   TimingMode mode = TimingMode::kLockstep;  ///< timing mode
   int expect_readers = 2;                   ///< state readers to wait for before starting (controller, monitor)
+  int fleet = 1;                            ///< vehicles on the domain: every controller reads the state topic
   bool expect_faults = false;               ///< wait for a whole fault timeline before starting
   double startup_timeout_s = 30.0;          ///< bound on those waits (s)
   int max_lockstep_timeouts = 3;            ///< consecutive missing commands before giving up (lockstep)

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "auv/dds/conversion.hpp"
+#include "auv/dds/instance_deadline.hpp"
 #include "auv/dds/take_valid.hpp"
 #include "auv/io/config.hpp"
 #include "test_support.hpp"
@@ -290,4 +291,56 @@ TEST_CASE("An observer's reader is matched but never counted as a peer; others a
   DataWriter<auv_msgs_VehicleState> observer_writer(viewer, vt, observer_writer_qos);
   REQUIRE(link.reader.wait_for_writers(2, 10s));
   CHECK(matched_peers(link.reader, false) == 1);
+}
+
+TEST_CASE("InstanceDeadlines counts each instance's deadline misses apart", "[dds]") {
+  // Domain 8 is shared with the setup-failure case, which creates no VehicleState traffic.
+  const auto domain = domain_for(8);
+  DomainParticipant pub(domain);
+  DomainParticipant sub(domain);
+  Topic<auv_msgs_VehicleState> pt(pub, kVehicleStateTopic);
+  Topic<auv_msgs_VehicleState> st(sub, kVehicleStateTopic);
+  const Qos qos = vehicle_state_qos(20ms);
+  InstanceDeadlines deadlines;
+  dds_instance_handle_t own = 0, other = 0;
+  DataReader<auv_msgs_VehicleState> reader(sub, st, qos, deadlines.listener());
+  DataWriter<auv_msgs_VehicleState> writer(pub, pt, qos);
+  REQUIRE(writer.wait_for_readers(1, 10s));
+  // Vehicles 1 (ours) and 2 both publish; then vehicle 2 falls silent while ours keeps its 5 ms period.
+  std::uint64_t seq = 0;
+  writer.write_or_throw(state_msg(2, ++seq));
+  const auto publish_own_until = [&](auto pred, std::chrono::milliseconds timeout) {
+    return wait_until(
+        [&] {
+          writer.write_or_throw(state_msg(1, ++seq));
+          reader.take_each([&](const auv_msgs_VehicleState& m, const dds_sample_info_t& info) {
+            (m.vehicle_id == 1 ? own : other) = info.instance_handle;
+          });
+          std::this_thread::sleep_for(3ms);
+          return pred();
+        },
+        timeout);
+  };
+  // Vehicle 2's silence misses deadlines (the reader's total counts them) ...
+  REQUIRE(publish_own_until([&] { return reader.requested_deadline_missed_status().total_count >= 3; }, 10s));
+  // ... but ours kept coming, so they are not ours (a VM stall longer than 20 ms between two of our
+  // writes would be a real miss of ours, so a few of ours are possible; vehicle 2's never are).
+  const std::uint64_t total = reader.requested_deadline_missed_status().total_count;
+  INFO("reader total " << total << ", own " << deadlines.misses(own) << ", vehicle 2 " << deadlines.misses(other));
+  REQUIRE(own != 0);
+  REQUIRE(other != 0);
+  CHECK(deadlines.misses(own) < total);
+  CHECK(deadlines.misses(other) >= 3);
+  CHECK(deadlines.misses(0) == 0);
+  // Now ours falls silent too: its misses are counted.
+  const std::uint64_t before = deadlines.misses(own);
+  REQUIRE(wait_until([&] { return deadlines.misses(own) >= before + 2; }, 10s));
+  // A vehicle whose instance comes back under a new handle keeps its earlier misses (both instances
+  // are still missing deadlines here, so the counts only grow).
+  InstanceDeadlines::Own vehicle;
+  deadlines.note(vehicle, own);
+  const std::uint64_t first = deadlines.misses(vehicle);
+  CHECK(first >= before + 2);
+  deadlines.note(vehicle, other);
+  CHECK(deadlines.misses(vehicle) >= first + 3);  // vehicle 2's own misses came on top
 }
