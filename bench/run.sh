@@ -209,7 +209,7 @@ if [ -x "$repo/bench/fleet.sh" ]; then
   fleet_help=$("$repo/bench/fleet.sh" --help 2>&1)
   grep -q -- '--domain' <<< "$fleet_help" && fq+=(--domain "$domain")
   grep -q -- '--bin' <<< "$fleet_help" && fq+=(--bin "$bin")
-  [ "$quick" -eq 1 ] && grep -q -- '--vehicles' <<< "$fleet_help" && fq+=(--vehicles "1 4 16")
+  [ "$quick" -eq 1 ] && grep -q -- '--vehicles' <<< "$fleet_help" && fq+=(--vehicles "1 4 8 16")
   [ "$quick" -eq 1 ] && grep -q -- '--duration' <<< "$fleet_help" && fq+=(--duration 10)
   "$repo/bench/fleet.sh" "${fq[@]}" --json "$work/fleet.json" > "$work/fleet.log" 2>&1 \
     || note fleet "bench/fleet.sh failed: $(tail -1 "$work/fleet.log")"
