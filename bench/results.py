@@ -271,12 +271,13 @@ def inclusive(p, pattern, comm=None):
 
 
 def pct(x):
-    return "?" if x is None else f"{x:.0f} %"
+    # The profile lists functions of 1 % inclusive or more: one not listed took less.
+    return "< 1 %" if x is None else f"{x:.0f} %"
 
 
 def offline_summary(p):
     return ("Where the time goes (% of the process's samples, inclusive): the writer thread "
-            f"(`OfflineRecording::write`, run.mcap) {pct(inclusive(p, r'OfflineRecording::write'))}, of which zstd "
+            f"(`RunFilesWriter::write`: timeseries.csv and run.mcap) {pct(inclusive(p, r'RunFilesWriter::write'))}, of which zstd "
             f"{pct(inclusive(p, r'ZSTD_compressCCtx'))} and the JSON encoding of the samples "
             f"{pct(inclusive(p, r'append_json<auv_msgs_ControllerStatus'))} (ControllerStatus) + "
             f"{pct(inclusive(p, r'append_json<auv_msgs_ThrusterStatus'))} (ThrusterStatus); timeseries.csv "
@@ -357,7 +358,7 @@ def markdown(r, a):
     row("rt_1khz_period_error_us_p50", " µs", "—", f"cyclictest p50 {fmt(v['cyclictest_us_p50'], ' µs')}", "the kernel's timer wake-up")
     row("rt_1khz_period_error_us_p99", " µs", "≤ 1.5× cyclictest p99", f"{fmt(rt_p99_ratio, '×')} cyclictest", "the kernel's timer wake-up, VM stalls")
     row("rt_1khz_period_error_us_max", " µs", "—", f"cyclictest max {fmt(v['cyclictest_us_max'], ' µs')}", "VM stalls")
-    row("rt_1khz_misses", "", "0 beyond cyclictest's", "—", "")
+    row("rt_1khz_misses", "", "0 beyond cyclictest's", "—", "VM stalls (cyclictest's own late wake-ups: Real time below)")
     row("rt_1khz_loaded_misses", "", "0 beyond cyclictest's at the same load", "—", "stress-ng on every core")
     fb = e.get("cyclictest", {}).get("fallback")
     cyc_note = fb if fb else f"SCHED_FIFO 80, 1 kHz, {e.get('cyclictest', {}).get('samples', '?')} wake-ups, mlockall"
@@ -369,8 +370,9 @@ def markdown(r, a):
         f"{fmt(per_period_us, ' µs')} per control period vs {fmt(v['ddsperf_rtt_us_median'], ' µs')} ddsperf",
         "see the lockstep profile below")
     row("offline_realtime_factor", "×", "≥ 3 000×", f"plain plant loop {fmt(plant_floor, '×')}", "see the offline profile below")
-    row("max_vehicles_100hz_no_miss", "", "≥ 16", "—", "")
-    row("cpu_percent_per_vehicle_100hz", " %", "(one core = 100 %)", "—", "")
+    row("max_vehicles_100hz_no_miss", "", "≥ 16", "—", "the cores: each vehicle's CPU share times N (A fleet, below)")
+    row("cpu_percent_per_vehicle_100hz", " %", "(one core = 100 %)", "—",
+        "one vehicle alone; in a fleet each controller and plant also receive every other vehicle's samples")
     row("max_rss_mb", " MB", "≤ 20 MB", "—", "per process below")
 
     out += ["", "## Round trip", ""]
@@ -431,6 +433,24 @@ def markdown(r, a):
             out += [summary(parse_profile(text)), "", "```", text.rstrip(), "```"]
         else:
             out.append(f"No profile: {r.notes.get('perf', 'perf report was empty')}.")
+    fl = e.get("fleet") or {}
+    if fl.get("runs"):
+        out += ["", "## A fleet", "",
+                f"bench/fleet.sh: N vehicles at 100 Hz on one domain (launch.sh --vehicles N, healthy, realtime, "
+                f"{fl.get('duration_s', '?')} s each), cyclictest at 100 Hz beside them. A miss is a loop overrun, a "
+                "deadline miss of the vehicle's own states or a failsafe trip. Cross-talk compares the thrust each "
+                "plant applied with every vehicle's recorded commands by value: when a recording lost commands "
+                "(unmatched), vehicles flying the same scenario from the same state have identical ones, so it is an "
+                "upper bound there.", "",
+                "| N | misses | worst vehicle | overruns | deadline misses | failsafe trips | cyclictest late | "
+                "CPU per vehicle | controllers / plants / monitor (% of a core) | cross-talk (unmatched) |",
+                "|---|---|---|---|---|---|---|---|---|---|"]
+        for run in fl["runs"]:
+            g = lambda k: run.get(k, "?")
+            out.append(f"| {g('vehicles')} | {g('misses')} | {g('misses_max_per_vehicle')} | {g('loop_overruns')} | "
+                       f"{g('deadline_misses')} | {g('failsafe_trips')} | {g('cyclictest_late_periods')} | "
+                       f"{g('cpu_percent_per_vehicle')} % | {g('cpu_percent_controllers')} / {g('cpu_percent_plants')} / "
+                       f"{g('cpu_percent_monitor')} | {g('cross_talk')} ({g('unmatched')}) |")
     out += ["", "## Memory", ""]
     per = e.get("rss", {})
     if per:
