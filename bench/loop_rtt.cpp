@@ -57,7 +57,8 @@ int run(const auv::io::RunConfig& rc, int domain, const Options& opt) {
   const dds::StackProfiles qos(rc, true);  // lockstep: the profiles the lockstep plant uses
   dds::Topic<auv_msgs_VehicleState> state_topic(participant, dds::kVehicleStateTopic);
   dds::Topic<auv_msgs_ThrusterCommand> command_topic(participant, dds::kThrusterCommandTopic);
-  dds::DataWriter<auv_msgs_VehicleState> state_writer(participant, state_topic, dds::recorded_writer_qos(qos.state));
+  dds::DataWriter<auv_msgs_VehicleState> state_writer(participant, state_topic,
+                                                      dds::recorded_writer_qos(qos.state, qos.recorder_backpressure));
   dds::DataReader<auv_msgs_ThrusterCommand> command_reader(participant, command_topic, qos.command);
   dds::WaitSet waitset(participant);
   waitset.attach_status(command_reader, DDS_DATA_AVAILABLE_STATUS, kCommandToken);

@@ -40,9 +40,9 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
       // Keep-last 1 on the reader: the controller only ever wants the freshest state.
       state_reader_(participant, state_topic_, qos_.state, state_deadline_.listener()),
       command_writer_(participant, command_topic_,
-                      dds::recorded_writer_qos(qos_.command)),
+                      dds::recorded_writer_qos(qos_.command, qos_.recorder_backpressure)),
       status_writer_(participant, status_topic_,
-                     dds::recorded_writer_qos(qos_.controller_status)),
+                     dds::recorded_writer_qos(qos_.controller_status, qos_.recorder_backpressure)),
       waitset_(participant),
       loop_(config, mode),
       estimator_(estimator_params(config.scenario)) {

@@ -18,7 +18,7 @@ ReplayNode::ReplayNode(const io::RunConfig& config, dds::DomainParticipant& part
       track_(std::move(track)),
       qos_(config, /*lockstep=*/false),
       topic_(participant, dds::kVehicleStateTopic),
-      writer_(participant, topic_, dds::recorded_writer_qos(qos_.state)) {}
+      writer_(participant, topic_, dds::recorded_writer_qos(qos_.state, qos_.recorder_backpressure)) {}
 
 int ReplayNode::run() {
   const std::int64_t give_up = node::monotonic_ns() + static_cast<std::int64_t>(options_.startup_timeout_s * 1e9);

@@ -63,10 +63,19 @@ StackProfiles::StackProfiles(double rate_hz, double deadline_periods, double lea
 
 StackProfiles::StackProfiles(const io::RunConfig& config, bool lockstep)
     : StackProfiles(config.scenario.controller_rate_hz, config.stack.deadline_periods, config.stack.liveliness_lease_s,
-                    control_best_effort(config.stack.control_qos, lockstep)) {}
+                    control_best_effort(config.stack.control_qos, lockstep)) {
+  if (lockstep) recorder_backpressure = from_seconds(config.stack.lockstep_timeout_s);
+}
 
-Qos recorded_writer_qos(Qos profile) {
-  profile.keep_last(kRecorderDepth);
+Qos recorded_writer_qos(Qos profile, std::optional<std::chrono::nanoseconds> backpressure) {
+  if (!backpressure) {
+    profile.keep_last(kRecorderDepth);
+    return profile;
+  }
+  // Lockstep topics are always reliable (control_best_effort); max_blocking bounds the wait. The
+  // plant waits stack.lockstep_timeout_s for a command, so a write blocked as long reads as the same
+  // stall there. One instance per writer (its vehicle_id).
+  profile.reliable(*backpressure).keep_all().resource_limits(kRecorderDepth, DDS_LENGTH_UNLIMITED, kRecorderDepth);
   return profile;
 }
 

@@ -6,6 +6,9 @@
 //                                          publish count VehicleStates (0 = until killed) at hz, then idle
 //   faults <domain> <n>                    publish n FaultCommands (transient-local), then idle
 //   controller <domain> <lease_ms>         publish ThrusterCommands at 50 Hz (MANUAL_BY_PARTICIPANT liveliness)
+//   recorder <domain> <count>              record VehicleStates with the monitor's reader profile; print
+//                                          "MATCHED" once a writer is matched, then once count arrived (or 3 s
+//                                          passed without one) "RECORDED <n> GAPS <g>", g the seqs skipped
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -140,12 +143,44 @@ int run_controller(dds_domainid_t domain, long lease_ms) {
   return 0;
 }
 
+int run_recorder(dds_domainid_t domain, long count) {
+  using Clock = std::chrono::steady_clock;
+  const auto end = Clock::now() + kLifetime;
+  DomainParticipant p(domain);
+  Topic<auv_msgs_VehicleState> st(p, kVehicleStateTopic);
+  const StackProfiles qos(100.0, 5.0, 1.0);
+  DataReader<auv_msgs_VehicleState> reader(p, st, recorder_reader_qos(qos.state));
+  WaitSet ws(p);
+  ws.attach_status(reader, DDS_DATA_AVAILABLE_STATUS, 1);
+  ready();
+  if (!reader.wait_for_writers(1, 10s)) return 2;
+  std::printf("MATCHED\n");
+  std::fflush(stdout);
+  long got = 0;
+  long gaps = 0;
+  std::uint64_t last = 0;
+  auto last_sample = Clock::now();
+  while (got < count && Clock::now() < end && (got == 0 || Clock::now() - last_sample < 3s)) {
+    (void)ws.wait(100ms);
+    reader.take_each([&](const auv_msgs_VehicleState& s, const dds_sample_info_t&) {
+      ++got;
+      if (s.seq > last + 1) gaps += static_cast<long>(s.seq - last - 1);
+      last = s.seq;
+      last_sample = Clock::now();
+    });
+  }
+  std::printf("RECORDED %ld GAPS %ld\n", got, gaps);
+  std::fflush(stdout);
+  idle_until(end);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
     if (argc < 3) {
-      std::fprintf(stderr, "usage: dds_test_peer echo|state|faults|controller <domain> ...\n");
+      std::fprintf(stderr, "usage: dds_test_peer echo|state|faults|controller|recorder <domain> ...\n");
       return 1;
     }
     const std::string mode = argv[1];
@@ -155,6 +190,7 @@ int main(int argc, char** argv) {
       return run_state(domain, std::atol(argv[3]), std::atof(argv[4]), std::atol(argv[5]), std::atol(argv[6]));
     if (mode == "faults" && argc == 4) return run_faults(domain, std::atoi(argv[3]));
     if (mode == "controller" && argc == 4) return run_controller(domain, std::atol(argv[3]));
+    if (mode == "recorder" && argc == 4) return run_recorder(domain, std::atol(argv[3]));
     std::fprintf(stderr, "dds_test_peer: bad arguments\n");
     return 1;
   } catch (const std::exception& e) {

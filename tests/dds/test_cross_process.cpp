@@ -1,7 +1,11 @@
 // Cross-process tests: the other side is dds_test_peer, spawned and always reaped by a ChildProcess guard.
 #include <catch2/catch.hpp>
 
+#include <atomic>
+#include <cstdio>
 #include <map>
+#include <optional>
+#include <thread>
 
 #include "auv/dds/conversion.hpp"
 #include "test_support.hpp"
@@ -34,7 +38,75 @@ std::optional<Clock::duration> time_until_lost(DataReader<T>& reader, WaitSet& w
   return std::nullopt;
 }
 
+/// What a recorder in another process got of `count` states written while it was stopped (SIGSTOP).
+struct StoppedRecorder {
+  long recorded = 0;            ///< samples the recorder took
+  long gaps = 0;                ///< seqs it never saw
+  long write_errors = 0;        ///< dds_write calls that failed (a timeout included)
+  Clock::duration writing{};    ///< how long the writes took
+};
+
+/// Writes count VehicleStates through recorded_writer_qos(profile, backpressure) while a recorder
+/// peer is stopped: for 300 ms when writes may block (they wait for it), else until all are written.
+StoppedRecorder write_past_stopped_recorder(dds_domainid_t domain,
+                                            std::optional<std::chrono::nanoseconds> backpressure, long count) {
+  DomainParticipant p(domain);
+  Topic<auv_msgs_VehicleState> st(p, kVehicleStateTopic);
+  const StackProfiles qos(100.0, 5.0, 1.0);
+  DataWriter<auv_msgs_VehicleState> writer(p, st, recorded_writer_qos(qos.state, backpressure));
+  ChildProcess peer(peer_path(), {"recorder", str(domain), str(count)});
+  REQUIRE(peer.wait_for_line("READY", 10s));
+  REQUIRE(writer.wait_for_readers(1, 10s));
+  REQUIRE(peer.wait_for_line("MATCHED", 10s));
+
+  StoppedRecorder r;
+  std::atomic<bool> done{false};
+  peer.signal(SIGSTOP);
+  const auto t0 = Clock::now();
+  // The stop is the fault itself: 300 ms is well inside the 1 s participant lease (the writer keeps the reader).
+  std::thread resume([&] {
+    while (!done && !(backpressure && Clock::now() - t0 > 300ms)) std::this_thread::sleep_for(1ms);
+    peer.signal(SIGCONT);
+  });
+  for (long k = 1; k <= count; ++k) {
+    auv::VehicleState s;
+    s.t = 0.01 * static_cast<double>(k);
+    if (writer.write(to_msg(s, 7, static_cast<std::uint64_t>(k), 0, 1)) != DDS_RETCODE_OK) ++r.write_errors;
+  }
+  r.writing = Clock::now() - t0;
+  done = true;
+  resume.join();
+  const std::optional<std::string> line = peer.wait_for_prefix("RECORDED ", 30s);
+  REQUIRE(line);
+  REQUIRE(std::sscanf(line->c_str(), "RECORDED %ld GAPS %ld", &r.recorded, &r.gaps) == 2);
+  return r;
+}
+
 }  // namespace
+
+TEST_CASE("A lockstep writer waits for a stopped recorder, which loses nothing, while a realtime writer never waits",
+          "[dds][process]") {
+  constexpr long kCount = 20000;  // ~5 × kRecorderDepth: more than any history or socket buffer holds
+  SECTION("lockstep (backpressure): every sample recorded, the writes waited for the recorder") {
+    // Fixed domains 208 and 209 (domain_for's ten indices are taken): two sections, two domains, so the
+    // first section's killed peer is never a matched reader of the second one's writer.
+    const StoppedRecorder r = write_past_stopped_recorder(208, 2s, kCount);
+    INFO("recorded " << r.recorded << ", gaps " << r.gaps << ", write errors " << r.write_errors << ", writing took "
+                     << std::chrono::duration_cast<std::chrono::milliseconds>(r.writing).count() << " ms");
+    CHECK(r.write_errors == 0);
+    CHECK(r.recorded == kCount);
+    CHECK(r.gaps == 0);
+    CHECK(r.writing >= 250ms);  // it blocked while the recorder was stopped
+  }
+  SECTION("realtime (keep-last): the writes never wait, and the oldest samples are lost (what backpressure fixes)") {
+    const StoppedRecorder r = write_past_stopped_recorder(209, std::nullopt, kCount);
+    INFO("recorded " << r.recorded << ", gaps " << r.gaps << ", write errors " << r.write_errors << ", writing took "
+                     << std::chrono::duration_cast<std::chrono::milliseconds>(r.writing).count() << " ms");
+    CHECK(r.write_errors == 0);
+    CHECK(r.recorded < kCount);
+    CHECK(r.gaps > 0);
+  }
+}
 
 TEST_CASE("VehicleState and ThrusterCommand cross between two processes, content checked", "[dds][process]") {
   const auto domain = domain_for(3);

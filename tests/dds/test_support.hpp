@@ -10,6 +10,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -96,22 +97,27 @@ class ChildProcess {
   }
   /// Reads the child's stdout until a line equal to line arrives (true) or timeout / EOF (false).
   bool wait_for_line(const std::string& line, std::chrono::milliseconds timeout) {
+    const std::optional<std::string> got = wait_for_prefix(line, timeout);
+    return got && *got == line;
+  }
+  /// Reads the child's stdout until a line starting with prefix arrives (that line) or timeout / EOF (empty).
+  std::optional<std::string> wait_for_prefix(const std::string& prefix, std::chrono::milliseconds timeout) {
     const auto until = std::chrono::steady_clock::now() + timeout;
     for (;;) {
       for (std::size_t pos; (pos = buffer_.find('\n')) != std::string::npos;) {
-        const std::string got = buffer_.substr(0, pos);
+        std::string got = buffer_.substr(0, pos);
         buffer_.erase(0, pos + 1);
-        if (got == line) return true;
+        if (got.rfind(prefix, 0) == 0) return got;
       }
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return false;
+      if (left.count() <= 0) return std::nullopt;
       pollfd p{out_fd_, POLLIN, 0};
       const int r = poll(&p, 1, static_cast<int>(left.count()));
       if (r < 0 && errno == EINTR) continue;
-      if (r <= 0) return false;
+      if (r <= 0) return std::nullopt;
       char buf[256];
       const ssize_t n = read(out_fd_, buf, sizeof buf);
-      if (n <= 0) return false;  // the child exited
+      if (n <= 0) return std::nullopt;  // the child exited
       buffer_.append(buf, static_cast<std::size_t>(n));
     }
   }

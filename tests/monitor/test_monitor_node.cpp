@@ -65,10 +65,10 @@ TEST_CASE("Health is published at once when a liveliness flag or an alarm bit ch
   const dds::StackProfiles qos(config.scenario.controller_rate_hz, config.stack.deadline_periods, lease_s);
   dds::Topic<auv_msgs_ThrusterCommand> command_topic(controller_participant, dds::kThrusterCommandTopic);
   dds::DataWriter<auv_msgs_ThrusterCommand> commands(controller_participant, command_topic,
-                                                     dds::recorded_writer_qos(qos.command));
+                                                     dds::recorded_writer_qos(qos.command, qos.recorder_backpressure));
   dds::Topic<auv_msgs_ControllerStatus> status_topic(controller_participant, dds::kControllerStatusTopic);
-  dds::DataWriter<auv_msgs_ControllerStatus> statuses(controller_participant, status_topic,
-                                                      dds::recorded_writer_qos(qos.controller_status));
+  dds::DataWriter<auv_msgs_ControllerStatus> statuses(
+      controller_participant, status_topic, dds::recorded_writer_qos(qos.controller_status, qos.recorder_backpressure));
   dds::Topic<auv_msgs_HealthStatus> health_topic(controller_participant, dds::kHealthStatusTopic);
   dds::DataReader<auv_msgs_HealthStatus> health(controller_participant, health_topic, dds::health_status_qos());
   dds::WaitSet ws(controller_participant);

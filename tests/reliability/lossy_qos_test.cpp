@@ -31,7 +31,7 @@ io::RunConfig with_qos(io::ControlQos q) {
 
 }  // namespace
 
-TEST_CASE("control topics: best-effort only in realtime with sensor_data; lockstep and telemetry stay reliable", "[qos]") {
+TEST_CASE("control topics: best-effort only in realtime with sensor_data, lockstep and telemetry stay reliable", "[qos]") {
   const io::RunConfig sensor = with_qos(io::ControlQos::kSensorData), reliable = with_qos(io::ControlQos::kReliable);
   const dds::StackProfiles realtime(sensor, false), lockstep(sensor, true), realtime_reliable(reliable, false),
       lockstep_reliable(reliable, true);
@@ -53,6 +53,11 @@ TEST_CASE("control topics: best-effort only in realtime with sensor_data; lockst
     CHECK(kind == DDS_LIVELINESS_MANUAL_BY_PARTICIPANT);
     CHECK(lease == DDS_MSECS(200));
   }
+  // Recorded topics' writers wait for a recorder that is behind in lockstep only, as long as the plant waits.
+  CHECK_FALSE(realtime.recorder_backpressure);
+  CHECK_FALSE(realtime_reliable.recorder_backpressure);
+  REQUIRE(lockstep.recorder_backpressure);
+  CHECK(*lockstep.recorder_backpressure == dds::from_seconds(sensor.stack.lockstep_timeout_s));
   // The recorder reads a topic with the profile of the same (config, mode): it has the writer's reliability.
   CHECK(reliability(dds::recorder_reader_qos(realtime.state)) == DDS_RELIABILITY_BEST_EFFORT);
   CHECK(reliability(dds::recorder_reader_qos(lockstep.state)) == DDS_RELIABILITY_RELIABLE);
@@ -66,7 +71,8 @@ TEST_CASE("the recorder of each mode and the tap match the state writer of each 
   const dds::Qos tap = tap::tap_reader_qos(tap::writer_profile(tap::TopicId::kVehicleState));
 
   SECTION("realtime: best-effort writer") {
-    dds::DataWriter<auv_msgs_VehicleState> writer(p, topic, dds::recorded_writer_qos(realtime.state));
+    const dds::Qos recorded = dds::recorded_writer_qos(realtime.state, realtime.recorder_backpressure);
+    dds::DataWriter<auv_msgs_VehicleState> writer(p, topic, recorded);
     dds::DataReader<auv_msgs_VehicleState> recorder(p, topic, dds::recorder_reader_qos(realtime.state));
     dds::DataReader<auv_msgs_VehicleState> controller(p, topic, realtime.state);
     dds::DataReader<auv_msgs_VehicleState> tap_reader(p, topic, tap);
@@ -78,7 +84,8 @@ TEST_CASE("the recorder of each mode and the tap match the state writer of each 
     CHECK_FALSE(wrong.wait_for_writers(1, 500ms));
   }
   SECTION("lockstep: reliable writer, reliable recorder (it loses no sample)") {
-    dds::DataWriter<auv_msgs_VehicleState> writer(p, topic, dds::recorded_writer_qos(lockstep.state));
+    const dds::Qos recorded = dds::recorded_writer_qos(lockstep.state, lockstep.recorder_backpressure);
+    dds::DataWriter<auv_msgs_VehicleState> writer(p, topic, recorded);
     dds::DataReader<auv_msgs_VehicleState> recorder(p, topic, dds::recorder_reader_qos(lockstep.state));
     dds::DataReader<auv_msgs_VehicleState> tap_reader(p, topic, tap);
     CHECK(recorder.wait_for_writers(1, 5s));

@@ -2,6 +2,7 @@
 /// The QoS of every topic of the stack, in one place, with topic names. Readers and writers of a
 /// topic use the same profile, which is always compatible with itself.
 #include <chrono>
+#include <optional>
 
 #include "auv/dds/msg_fields.hpp"
 #include "auv/dds/qos.hpp"
@@ -69,20 +70,29 @@ struct StackProfiles {
   /// control_best_effort makes state and command best-effort (see control_best_effort()).
   StackProfiles(double control_rate_hz, double deadline_periods, double controller_lease_s,
                 bool control_best_effort = false);
-  /// A run's profiles: its configuration's rate, deadline, lease and control QoS, in lockstep or realtime.
+  /// A run's profiles: its configuration's rate, deadline, lease and control QoS, in lockstep or realtime;
+  /// lockstep also sets recorder_backpressure to stack.lockstep_timeout_s.
   StackProfiles(const io::RunConfig& config, bool lockstep);
   Qos state;              ///< vehicle_state_qos
   Qos command;            ///< thruster_command_qos
   Qos thruster_status;    ///< thruster_status_qos
   Qos controller_status;  ///< controller_status_qos
+  /// Lockstep: how long a recorded topic's writer may block on a recorder that is behind (see
+  /// recorded_writer_qos); realtime: empty, a writer never blocks.
+  std::optional<std::chrono::nanoseconds> recorder_backpressure;
 };
 
-/// Writer history kept for the recorder: keep-last still never blocks the writer, but a monitor
-/// that falls behind for up to this many samples (tens of seconds at 100 Hz) loses none of them.
+/// Writer history kept for the recorder, in samples: tens of seconds at 100 Hz.
 inline constexpr std::int32_t kRecorderDepth = 4096;
 
-/// A periodic-topic writer profile with kRecorderDepth history (the same policies otherwise).
-Qos recorded_writer_qos(Qos profile);
+/// A periodic-topic writer profile for a topic the monitor records (the same policies otherwise).
+/// Realtime (no backpressure): KEEP_LAST kRecorderDepth, so a write never blocks the loop and a
+/// recorder behind by up to that many samples still gets them repaired. Lockstep (backpressure =
+/// the longest a write may block): KEEP_ALL, at most kRecorderDepth unacknowledged samples, then
+/// the write blocks until the recorder acknowledges — a starved recorder slows a lockstep run down
+/// instead of losing the oldest samples silently (it lost 174 of 200 001 commands beside two other
+/// stacks on two cores with keep-last).
+Qos recorded_writer_qos(Qos profile, std::optional<std::chrono::nanoseconds> backpressure);
 
 /// The monitor's (recorder's) reader profile on a periodic topic: KEEP_ALL, every sample kept.
 /// History is not part of request/offer matching, so it matches the writer's profile.
