@@ -55,6 +55,12 @@ if(AUV_BUILD_TESTS)
   enable_testing()
   find_package(Catch2 REQUIRED)
   include(Catch)
+  # Every Catch2 binary is discovered through this: one ctest per TEST_CASE, and a test whose filter
+  # matches no test case fails (--warn NoTests) instead of passing with nothing run. CMake splits a
+  # name at ';', so 14 test cases whose names held one had run nothing, silently.
+  function(auv_catch_discover_tests target)
+    catch_discover_tests(${target} EXTRA_ARGS --warn NoTests ${ARGN})
+  endfunction()
   add_subdirectory(tests)
 endif()
 if(AUV_BUILD_BENCH)

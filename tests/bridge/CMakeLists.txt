@@ -5,7 +5,7 @@ add_executable(bridge_tests test_main.cpp test_mavlink.cpp test_calibration.cpp 
 target_link_libraries(bridge_tests PRIVATE auv_bridge_core auv_warnings Catch2::Catch2)
 target_compile_definitions(bridge_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config"
                                                AUV_TEST_FAKE_BOARD="$<TARGET_FILE:fake_thruster_board>")
-catch_discover_tests(bridge_tests PROPERTIES LABELS bridge)
+auv_catch_discover_tests(bridge_tests PROPERTIES LABELS bridge)
 
 add_executable(mavlink_vectors mavlink_vectors.cpp)
 target_link_libraries(mavlink_vectors PRIVATE auv_bridge_core auv_warnings)
@@ -19,7 +19,7 @@ set_tests_properties(bridge_mavlink_peer PROPERTIES LABELS bridge TIMEOUT 400 SK
 add_executable(bridge_device_tests test_main.cpp test_udp_link.cpp test_mavlink_device.cpp)
 target_link_libraries(bridge_device_tests PRIVATE auv_bridge_core auv_warnings Catch2::Catch2)
 target_compile_definitions(bridge_device_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
-catch_discover_tests(bridge_device_tests PROPERTIES LABELS bridge)
+auv_catch_discover_tests(bridge_device_tests PROPERTIES LABELS bridge)
 
 # The MAVLink device against node-mavlink playing the autopilot over UDP (tests/bridge/peer/).
 add_executable(mavlink_autopilot_driver mavlink_autopilot_driver.cpp)
@@ -38,17 +38,17 @@ target_link_libraries(fake_thruster_board PRIVATE auv_bridge_core auv_io util au
 add_dependencies(bridge_tests fake_thruster_board)
 add_executable(bridge_board_alloc_tests test_main.cpp test_board_alloc.cpp)
 target_link_libraries(bridge_board_alloc_tests PRIVATE auv_bridge_core auv_warnings Catch2::Catch2)
-catch_discover_tests(bridge_board_alloc_tests PROPERTIES LABELS bridge)
+auv_catch_discover_tests(bridge_board_alloc_tests PROPERTIES LABELS bridge)
 
 # The auv-bridge process's DDS-free parts: its lifecycle, its configuration and the mock device.
 add_executable(bridge_node_tests test_main.cpp test_lifecycle.cpp test_bridge_config.cpp)
 target_link_libraries(bridge_node_tests PRIVATE auv_bridge_config auv_warnings Catch2::Catch2)
 target_compile_definitions(bridge_node_tests PRIVATE AUV_TEST_BRIDGE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/bridge/config")
-catch_discover_tests(bridge_node_tests PROPERTIES LABELS bridge)
+auv_catch_discover_tests(bridge_node_tests PROPERTIES LABELS bridge)
 if(TARGET auv_nav_replay)
   add_executable(nav_track_tests test_main.cpp test_nav_track.cpp)
   target_link_libraries(nav_track_tests PRIVATE auv_nav_replay auv_warnings Catch2::Catch2)
-  catch_discover_tests(nav_track_tests PROPERTIES LABELS bridge)
+  auv_catch_discover_tests(nav_track_tests PROPERTIES LABELS bridge)
 endif()
 
 # The same controller binary in front of the bridge: an emulator stack run, then launch.sh --plant

@@ -87,7 +87,7 @@ TEST_CASE("bridge config: a calibration file that cannot be read is named under 
   CHECK_THAT(e.reason(), Contains(path + "x"));
 }
 
-TEST_CASE("mock device: reports what it was sent, alive; silent when told, and after its scripted delay") {
+TEST_CASE("mock device: reports what it was sent, alive, silent when told, and after its scripted delay") {
   std::array<double, auv::kThrusters> neutral;
   neutral.fill(1500.0);
   auv::bridge::MockDevice m({}, neutral);

@@ -62,7 +62,7 @@ TEST_CASE("lifecycle: unconfigured sends neutral, refuses to arm, configure lead
   CHECK_FALSE(l.configure(3 * kMs));  // once
 }
 
-TEST_CASE("lifecycle: commands never arm; disarmed stays neutral whatever arrives") {
+TEST_CASE("lifecycle: commands never arm, disarmed stays neutral whatever arrives") {
   Lifecycle l = configured();
   for (int k = 1; k <= 100; ++k) {
     l.command(some_thrust(), k * 10 * kMs);
@@ -72,7 +72,7 @@ TEST_CASE("lifecycle: commands never arm; disarmed stays neutral whatever arrive
   }
 }
 
-TEST_CASE("lifecycle: armed waits, neutral, for a fresh command and a live device; then running with calibrated widths") {
+TEST_CASE("lifecycle: armed waits, neutral, for a fresh command and a live device, then running with calibrated widths") {
   Lifecycle l = configured();
   // A command from before the arm request does not count: only one received after it does.
   l.command(some_thrust(), 5 * kMs);
@@ -175,7 +175,7 @@ TEST_CASE("lifecycle: a silent device → failsafe, and running again only when 
   CHECK(l.counters().failsafe_trips == 1);
 }
 
-TEST_CASE("lifecycle: disarm from armed, running and failsafe leads to disarmed and neutral; re-arm needs new commands") {
+TEST_CASE("lifecycle: disarm from armed, running and failsafe leads to disarmed and neutral, re-arm needs new commands") {
   for (const LifecycleState from : {LifecycleState::kArmed, LifecycleState::kRunning, LifecycleState::kFailsafe}) {
     Lifecycle l = configured();
     l.arm(0, "ops");

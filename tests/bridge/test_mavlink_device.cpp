@@ -170,7 +170,7 @@ TEST_CASE("actuator_target: SET_ACTUATOR_CONTROL_TARGET, group 0, controls throu
   CHECK(act->controls[4] == 0.0f);   // thruster 4 at neutral
 }
 
-TEST_CASE("HEARTBEAT at 1 Hz of the caller's clock, as an onboard controller; sequence numbers wrap",
+TEST_CASE("HEARTBEAT at 1 Hz of the caller's clock, as an onboard controller, sequence numbers wrap",
           "[bridge][mavlink_device]") {
   Autopilot ap;
   auto dev = device_for(ap);
@@ -230,7 +230,7 @@ TEST_CASE("No autopilot HEARTBEAT for timeout_s: the device is not alive", "[bri
   }
 }
 
-TEST_CASE("SERVO_OUTPUT_RAW: output_us per thruster's output; a lasting difference is a mismatch",
+TEST_CASE("SERVO_OUTPUT_RAW: output_us per thruster's output, a lasting difference is a mismatch",
           "[bridge][mavlink_device]") {
   MavlinkDeviceConfig cfg;
   cfg.servo = {1, 2, 3, 4, 5, 6, 7, 20};  // thruster 8 on output 20: port 1's fourth
@@ -370,7 +370,7 @@ class StreamLink final : public auv::bridge::ByteLink {
 
 }  // namespace
 
-TEST_CASE("Over a byte stream, frames split across reads are reassembled; a dead link is reported",
+TEST_CASE("Over a byte stream, frames split across reads are reassembled, a dead link is reported",
           "[bridge][mavlink_device]") {
   auto owned = std::make_unique<StreamLink>();
   StreamLink& link = *owned;

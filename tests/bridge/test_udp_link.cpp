@@ -29,7 +29,7 @@ auv::io::ConfigError udp_error(const std::string& local, const std::string& remo
 
 }  // namespace
 
-TEST_CASE("UDP link: datagrams both ways; udpin learns its remote from the first sender", "[bridge][udp]") {
+TEST_CASE("UDP link: datagrams both ways, udpin learns its remote from the first sender", "[bridge][udp]") {
   UdpLink in(UdpLinkConfig{"127.0.0.1:0", ""});  // udpin: no remote yet
   REQUIRE(in.local().port != 0);
   CHECK_FALSE(in.remote());

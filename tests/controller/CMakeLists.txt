@@ -2,7 +2,7 @@
 # restarted-plant case across processes (label stack).
 add_executable(controller_tests test_main.cpp test_control_loop.cpp test_realtime.cpp)
 target_link_libraries(controller_tests PRIVATE auv_control_loop auv_dds Catch2::Catch2 auv_warnings)
-catch_discover_tests(controller_tests PROPERTIES LABELS controller)
+auv_catch_discover_tests(controller_tests PROPERTIES LABELS controller)
 
 # A realtime controller and a plant that is killed (-9) and started again (DDS domain 218).
 add_test(NAME controller_plant_restart

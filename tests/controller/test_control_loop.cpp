@@ -129,7 +129,7 @@ TEST_CASE("realtime: a state writer whose clock is 0.5 s behind ours keeps contr
   CHECK(r.state_age_s == Approx(0.002).margin(1e-9));
 }
 
-TEST_CASE("realtime: a writer clock ahead of ours is skew too; clocks in step are not", "[control_loop][clock_skew]") {
+TEST_CASE("realtime: a writer clock ahead of ours is skew too, clocks in step are not", "[control_loop][clock_skew]") {
   for (const std::int64_t skew_ns : {std::int64_t{-500 * kMs}, std::int64_t{15 * kMs}}) {
     ControlLoop loop(config(), TimingMode::kRealtime);
     FakeClock clock;

@@ -33,7 +33,7 @@ io::ConfigError realtime_error(const std::string& yaml, const std::string& key) 
 
 }  // namespace
 
-TEST_CASE("stack.realtime: defaults other, 0, false, -1; fifo with priority, memory and CPU on request",
+TEST_CASE("stack.realtime: defaults other, 0, false, -1, fifo with priority, memory and CPU on request",
           "[realtime][config]") {
   const io::RealtimeParams d = io::load_run_config("fault1").stack.realtime;
   CHECK(d.policy == io::RealtimePolicy::kOther);

@@ -16,9 +16,9 @@ add_executable(core_tests
   test_thruster_response.cpp
 )
 target_link_libraries(core_tests PRIVATE auv_core Catch2::Catch2)
-catch_discover_tests(core_tests PROPERTIES LABELS core)
+auv_catch_discover_tests(core_tests PROPERTIES LABELS core)
 
 # Slow closed-loop runs in their own executable so ctest -j runs them beside the unit tests.
 add_executable(scenario_tests test_scenarios.cpp test_scenario_thruster_response.cpp)
 target_link_libraries(scenario_tests PRIVATE auv_core auv_io Catch2::Catch2)
-catch_discover_tests(scenario_tests PROPERTIES LABELS scenario)
+auv_catch_discover_tests(scenario_tests PROPERTIES LABELS scenario)

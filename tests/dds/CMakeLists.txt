@@ -17,4 +17,4 @@ target_compile_definitions(dds_tests PRIVATE
   AUV_DDS_TEST_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml"
 )
 add_dependencies(dds_tests dds_test_peer)
-catch_discover_tests(dds_tests PROPERTIES LABELS dds TIMEOUT 60)
+auv_catch_discover_tests(dds_tests PROPERTIES LABELS dds TIMEOUT 60)

@@ -244,7 +244,7 @@ TEST_CASE("ThrusterStatus from a bridge carries measurements and no ground truth
   CHECK_FALSE(from_msg(m));
 }
 
-TEST_CASE("BridgeRequest round trip; an unknown request kind is refused", "[dds][conversion]") {
+TEST_CASE("BridgeRequest round trip, an unknown request kind is refused", "[dds][conversion]") {
   BridgeRequestSample r;
   r.vehicle_id = 2;
   r.seq = 5;

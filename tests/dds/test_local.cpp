@@ -274,7 +274,7 @@ TEST_CASE("take_valid hands on valid samples, counts and refuses the rest", "[dd
   CHECK(last_reason == "VehicleState: nu is not finite");
 }
 
-TEST_CASE("An observer's reader is matched but never counted as a peer; others are", "[dds][observer]") {
+TEST_CASE("An observer's reader is matched but never counted as a peer, others are", "[dds][observer]") {
   StateLink link(domain_for(9), vehicle_state_qos(1s));  // one ordinary reader, matched both ways
   DomainParticipant viewer(domain_for(9));
   Topic<auv_msgs_VehicleState> vt(viewer, kVehicleStateTopic);

@@ -6,7 +6,7 @@ target_compile_definitions(io_tests PRIVATE
   AUV_TEST_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/deploy/scenarios"
   AUV_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp"
   AUV_TEST_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
-catch_discover_tests(io_tests PROPERTIES LABELS io)
+auv_catch_discover_tests(io_tests PROPERTIES LABELS io)
 # The memory test runs the auv-sim executable itself (its peak RSS, without the test's own).
 target_compile_definitions(io_tests PRIVATE AUV_SIM_EXE="$<TARGET_FILE:auv-sim>")
 add_dependencies(io_tests auv-sim)

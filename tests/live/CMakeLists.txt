@@ -5,7 +5,7 @@ add_executable(live_tests test_main.cpp test_protocol.cpp test_server.cpp)
 target_include_directories(live_tests PRIVATE ${PROJECT_SOURCE_DIR}/live/src)
 target_link_libraries(live_tests PRIVATE auv_live auv_io auv_warnings Catch2::Catch2)
 target_compile_definitions(live_tests PRIVATE AUV_TEST_LIVE_WWW="${CMAKE_CURRENT_SOURCE_DIR}/www")
-catch_discover_tests(live_tests PROPERTIES LABELS live)
+auv_catch_discover_tests(live_tests PROPERTIES LABELS live)
 
 # The reference client: live_test_server (three channels, a static folder) against
 # @foxglove/ws-protocol 0.8.0 + ws 8.23.2 (tests/live/peer/). Skipped (77) without node/npm.

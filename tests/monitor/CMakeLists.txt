@@ -11,7 +11,7 @@ add_executable(monitor_tests
 )
 target_link_libraries(monitor_tests PRIVATE auv_monitor_lib auv_tap Catch2::Catch2 auv_warnings)
 target_compile_definitions(monitor_tests PRIVATE AUV_DDS_TEST_CONFIG="${PROJECT_SOURCE_DIR}/deploy/cyclonedds-loopback.xml")
-catch_discover_tests(monitor_tests PROPERTIES LABELS monitor TIMEOUT 60)
+auv_catch_discover_tests(monitor_tests PROPERTIES LABELS monitor TIMEOUT 60)
 
 add_test(NAME tap_echo_timeout
          COMMAND ${CMAKE_COMMAND} -DTAP=$<TARGET_FILE:auv-tap>

@@ -2,7 +2,7 @@
 add_executable(record_tests test_main.cpp test_mcap.cpp)
 target_link_libraries(record_tests PRIVATE auv_record auv_warnings Catch2::Catch2)
 target_compile_definitions(record_tests PRIVATE AUV_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-catch_discover_tests(record_tests PROPERTIES LABELS recording)
+auv_catch_discover_tests(record_tests PROPERTIES LABELS recording)
 
 # Our files read by an independent implementation: the @mcap TypeScript packages (tests/record/peer/).
 add_executable(write_sample_mcap write_sample_mcap.cpp)
@@ -16,7 +16,7 @@ set_tests_properties(record_mcap_peer PROPERTIES LABELS recording TIMEOUT 400 SK
 add_executable(record_alloc_tests test_main.cpp test_mcap_alloc.cpp)
 target_link_libraries(record_alloc_tests PRIVATE auv_record auv_warnings Catch2::Catch2)
 target_compile_definitions(record_alloc_tests PRIVATE AUV_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-catch_discover_tests(record_alloc_tests PROPERTIES LABELS recording)
+auv_catch_discover_tests(record_alloc_tests PROPERTIES LABELS recording)
 
 # The committed fuzz seeds (fuzz/corpus/fuzz_mcap, besides the regress_* inputs the fuzzer found)
 # are what write_sample_mcap --seeds writes today.
