@@ -63,6 +63,9 @@ CONTROLLER_NOTES = {
              "τ5 = −M̄K3⁻¹Ks·s (not in the paper; spec §3).",
     "apism-paper": "`apism-paper`: the paper's APISM-FTC law exactly as written (spec §3), "
                    "without the project's reaching term.",
+    "apism-no-rbf": "`apism-no-rbf` [baseline]: the paper's law without its RBF network (τ4 = 0).",
+    "smc": "`smc` [baseline]: classic sliding mode with a fixed gain and a boundary layer.",
+    "pid": "`pid` [baseline]: PID on the pose error with anti-windup and restoring compensation.",
 }
 
 FAULT_COLOR = "tab:red"
@@ -103,6 +106,8 @@ def controller_label(ctrl):
         return "apism (paper law + project reaching term)"
     if ctrl == "apism-paper":
         return "apism-paper (paper law as written)"
+    if ctrl in ("apism-no-rbf", "smc", "pid"):
+        return ctrl + " (baseline)"
     return str(ctrl)
 
 

@@ -84,7 +84,31 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
     out.status = ControlStatus::kSingularAttitude;
     return out;
   }
-  const bool paper = params_.mode == ControllerMode::kApismPaper;
+  if (params_.mode == ControllerMode::kPid) {
+    pid_law(x, ref, out);
+    if (!allocate(out)) return out;  // the integral frozen as well
+    // Conditional integration: while a thruster is clipped the vehicle cannot follow the integral, so it only
+    // integrates an error that shrinks it; and its acceleration stays within max_integral_accel.
+    bool clipped = false;
+    for (bool c : out.clipped) clipped = clipped || c;
+    const PidParams& pid = params_.pid;
+    for (int i = 0; i < 6; ++i) {
+      if (!clipped || out.eta_err(i) * eta_err_int_(i) < 0.0) eta_err_int_(i) += dt * out.eta_err(i);
+      const double w3 = pid.omega(i) * pid.omega(i) * pid.omega(i);
+      const double bound = pid.max_integral_accel(i) / w3;
+      eta_err_int_(i) = std::clamp(eta_err_int_(i), -bound, bound);
+    }
+    return out;
+  }
+  if (params_.mode == ControllerMode::kSmc) {
+    smc_law(x, ref, out);
+    (void)allocate(out);  // no state to advance
+    return out;
+  }
+
+  // APISM-FTC and its variants.
+  const bool paper = params_.mode == ControllerMode::kApismPaper || params_.mode == ControllerMode::kApismNoRbf;
+  const bool rbf_on = params_.mode != ControllerMode::kApismNoRbf;
   const Vec6& k1 = params_.k1;
   const Vec6& k2 = params_.k2;
   const Vec6& k3 = params_.k3;
@@ -110,28 +134,22 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
                   restoring_force(nominal_, trig);  // τ1
   out.tau_pi = -m_k3_inv_ * out.nu_err;            // τ2
   out.tau_switch = -xi_dir * beta_hat_;            // τ3
-  out.tau_nn = -weights_.w * rbf.phi;              // τ4 = −f̂
+  out.tau_nn = rbf_on ? Vec6(-weights_.w * rbf.phi) : Vec6::Zero();  // τ4 = −f̂
   out.tau_reach = paper ? Vec6::Zero() : Vec6(-m_k3_inv_ * params_.ks.cwiseProduct(out.s));  // τ5
   out.tau = out.tau_model + out.tau_pi + out.tau_switch + out.tau_nn + out.tau_reach;        // (20)
 
-  out.u_raw = allocator_.allocate(out.tau);
-  out.u = saturate(out.u_raw, params_.umax_n);
-  out.clipped = saturated_flags(out.u_raw, params_.umax_n);
-  if (!out.u_raw.allFinite()) {
-    out.status = ControlStatus::kNonFiniteOutput;
-    out.u.setZero();
-    out.u_raw.setZero();
-    return out;  // adaptation frozen: no update from a diverged step
-  }
+  if (!allocate(out)) return out;  // adaptation frozen: no update from a diverged step
 
   // Adaptive laws (25)–(26), forward Euler at the controller rate.
-  const Eigen::Matrix<double, 1, kRbfNodes> xi_w = xi.transpose() * weights_.w;  // Ξ Ŵ
   const auto& a = params_.alpha;
-  weights_.w += dt * a[0] * xi * rbf.phi.transpose();
-  weights_.h += dt * a[1] * xi_w.transpose().cwiseProduct(rbf.phi_z) * out.s.transpose();
-  weights_.c += dt * a[2] * xi_w.transpose().cwiseProduct(rbf.phi_c);
-  weights_.b += dt * a[3] * xi_w.transpose().cwiseProduct(rbf.phi_b);
-  weights_.b = weights_.b.cwiseMax(params_.min_width);  // projection keeps b̂j ≥ b_min
+  if (rbf_on) {
+    const Eigen::Matrix<double, 1, kRbfNodes> xi_w = xi.transpose() * weights_.w;  // Ξ Ŵ
+    weights_.w += dt * a[0] * xi * rbf.phi.transpose();
+    weights_.h += dt * a[1] * xi_w.transpose().cwiseProduct(rbf.phi_z) * out.s.transpose();
+    weights_.c += dt * a[2] * xi_w.transpose().cwiseProduct(rbf.phi_c);
+    weights_.b += dt * a[3] * xi_w.transpose().cwiseProduct(rbf.phi_b);
+    weights_.b = weights_.b.cwiseMax(params_.min_width);  // projection keeps b̂j ≥ b_min
+  }
   const double sigma = paper ? 0.0 : params_.leakage;
   beta_hat_ += dt * a[4] * (xi_norm - sigma * beta_hat_);
   if (beta_hat_ < 0.0) beta_hat_ = 0.0;
@@ -140,6 +158,54 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
   eta_err_int_ += dt * out.eta_err;
   nu_err_int_ += dt * out.nu_err;
   return out;
+}
+
+bool ApismController::allocate(ControlOutput& out) {
+  out.u_raw = allocator_.allocate(out.tau);
+  out.u = saturate(out.u_raw, params_.umax_n);
+  out.clipped = saturated_flags(out.u_raw, params_.umax_n);
+  if (out.u_raw.allFinite()) return true;
+  out.status = ControlStatus::kNonFiniteOutput;
+  out.u.setZero();
+  out.u_raw.setZero();
+  return false;
+}
+
+void ApismController::pid_law(const VehicleState& x, const ReferenceSample& ref, ControlOutput& out) const {
+  out.eta_err = pose_error(x.eta, ref.eta);
+  const EulerTrig trig(x.eta);
+  const Vec6 eta_err_dot = kinematics_matrix(trig) * x.nu - ref.eta_dot;  // dη̃/dt = Jν − η̇d
+  const Vec6& w = params_.pid.omega;
+  const Vec6 w2 = w.cwiseProduct(w);
+  const Vec6 w3 = w2.cwiseProduct(w);
+  // (s + ω)³ = s³ + 3ωs² + 3ω²s + ω³: Kd = 3ω, Kp = 3ω², Ki = ω³ per axis, scaled by M̄J⁻¹ into body forces.
+  const Vec6 feedback =
+      -3.0 * w.cwiseProduct(eta_err_dot) - 3.0 * w2.cwiseProduct(out.eta_err) - w3.cwiseProduct(eta_err_int_);
+  // Computed torque on the nominal model (APISM's τ1 model): without C̄ν and D̄ν the PID would fight the
+  // damping that dominates ODIN's rotations (d2 = 230 N·m·s against I ≈ 4.6 kg·m²) with its gains alone.
+  const Mat6 m_j_inv = m_ * kinematics_matrix_inverse(trig);
+  out.tau_model = m_j_inv * (ref.eta_ddot - kinematics_matrix_derivative(trig, x.nu) * x.nu) +
+                  coriolis_force(nominal_, x.nu) + damping_force(nominal_, x.nu) + restoring_force(nominal_, trig);
+  out.tau_pi = m_j_inv * feedback;
+  out.tau = out.tau_model + out.tau_pi;
+}
+
+void ApismController::smc_law(const VehicleState& x, const ReferenceSample& ref, ControlOutput& out) const {
+  const SmcParams& smc = params_.smc;
+  out.eta_err = pose_error(x.eta, ref.eta);
+  const EulerTrig trig(x.eta);
+  // ν_r = J⁻¹(η̇d − Λη̃) is the APISM virtual velocity (12) with K1 = Λ and K2 = 0.
+  const VirtualVelocity vr = virtual_velocity_and_rate(trig, x.nu, ref, out.eta_err, Vec6::Zero(), smc.lambda,
+                                                       Vec6::Zero());
+  out.nu_c = vr.nu_c;
+  out.nu_c_dot = vr.nu_c_dot;
+  out.nu_err = x.nu - vr.nu_c;
+  out.s = out.nu_err;
+  out.tau_model = m_ * vr.nu_c_dot + coriolis_force(nominal_, x.nu) + damping_force(nominal_, x.nu) +
+                  restoring_force(nominal_, trig);
+  const Vec6 layer = out.s.cwiseQuotient(smc.boundary).cwiseMax(-1.0).cwiseMin(1.0);  // sat(s/φ)
+  out.tau_switch = -m_ * smc.gain.cwiseProduct(layer);
+  out.tau = out.tau_model + out.tau_switch;
 }
 
 }  // namespace auv

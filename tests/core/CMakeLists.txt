@@ -8,6 +8,7 @@ add_executable(core_tests
   test_plant.cpp
   test_rbf.cpp
   test_controller.cpp
+  test_baselines.cpp
   test_allocation.cpp
   test_metrics.cpp
   test_limits.cpp

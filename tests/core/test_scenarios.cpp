@@ -10,6 +10,7 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "auv/core/simulation.hpp"
@@ -127,6 +128,29 @@ TEST_CASE("apism-paper runs fault1 and fault2 to the end (figures reported, not 
     CHECK(std::isfinite(value_of(s.metrics.rms_position_error_m)));
     CHECK(std::isfinite(value_of(s.metrics.rms_attitude_error_rad)));
     WARN("[paper-faithful mode apism-paper] " << describe(s));
+  }
+}
+
+TEST_CASE("the baselines track the healthy helix and fly fault1 to the end (fault figures reported)",
+          "[scenario][baseline]") {
+  // Healthy RMS position error, measured: pid 5.5 mm, smc 21.6 mm, apism-no-rbf 157 mm (the trim error the
+  // network learns is left to β̂ alone) against apism's 3.1 mm. The bounds are about twice the measured.
+  const std::vector<std::pair<ControllerMode, double>> laws{
+      {ControllerMode::kPid, 0.01}, {ControllerMode::kSmc, 0.05}, {ControllerMode::kApismNoRbf, 0.3}};
+  for (const auto& [mode, bound] : laws) {
+    for (const char* name : {"healthy", "fault1"}) {
+      io::RunConfig rc = io::load_run_config(name);
+      rc.scenario.controller.mode = mode;
+      rc.scenario.duration_s = 150.0;
+      const auto rows = run_rows(rc.scenario);
+      REQUIRE(rows.size() == 15001);
+      CHECK(all_finite(rows));
+      const io::RunSummary s = io::summarize_run(rows, rc.scenario);
+      CHECK(s.controller == to_string(mode));
+      INFO(name << " " << describe(s));
+      if (std::string(name) == "healthy") CHECK(value_of(s.metrics.rms_position_error_m) < bound);
+      else WARN("[baseline " << s.controller << "] " << describe(s));
+    }
   }
 }
 

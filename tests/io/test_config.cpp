@@ -196,7 +196,7 @@ TEST_CASE("rejections name the file, the key and a reason", "[config]") {
   }
   SECTION("wrong types") {
     expect_error("duration_s: ten\n", "duration_s");
-    expect_error("controller:\n  mode: pid\n", "controller.mode");
+    expect_error("controller:\n  mode: lqr\n", "controller.mode");
     expect_error("controller: 3\n", "controller");
   }
 }

@@ -206,8 +206,9 @@ TEST_CASE("enum names are written once and parse back", "[config]") {
   }
   CHECK_THROWS_AS(io::parse_fault_kind("stuk", "f", "k"), io::ConfigError);
   CHECK(enum_value<AllocationStrategy>("minmax") == AllocationStrategy::kMinMax);
-  CHECK_FALSE(enum_value<ControllerMode>("pid").has_value());
-  CHECK(enum_name_list<ControllerMode>() == std::vector<std::string>{"apism", "apism-paper"});
+  CHECK_FALSE(enum_value<ControllerMode>("lqr").has_value());
+  CHECK(enum_name_list<ControllerMode>() ==
+        std::vector<std::string>{"apism", "apism-paper", "apism-no-rbf", "smc", "pid"});
 }
 
 TEST_CASE("docs/configuration.md is generated from the field lists", "[config]") {

@@ -15,6 +15,7 @@ auv_add_script_cases(stack ${CMAKE_CURRENT_SOURCE_DIR}/stack_test.sh stack CASES
   "lockstep_fault2 212 300"
   "lockstep_active_dead 216 300"
   "lockstep_fault1_lag 192 300"
+  "lockstep_baselines 210 300"
   "realtime_healthy 213 180"
   "bad_config 214 60"
   "stop 215 120"

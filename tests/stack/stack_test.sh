@@ -93,6 +93,16 @@ case "$case_name" in
       "$work/offline/calibration.yaml"
     check "its config.yaml names that copy" grep -q "calibration: calibration.yaml" "$work/stack/config.yaml"
     ;;
+  lockstep_baselines)
+    # [baseline] each baseline law through the same controller binary, configuration and topics: the
+    # lockstep stack still equals offline byte for byte, and the run folder names the law that ran.
+    for law in pid smc apism-no-rbf; do
+      rm -rf "$work/stack" "$work/offline" "$work/offline_named" "$work/export" "$work/from_mcap"
+      lockstep_vs_offline fault1 30 2 --controller "$law"
+      check "$law: metrics.json names the law" grep -q "\"controller\": \"$law\"" "$work/stack/metrics.json"
+      check "$law: the recorded commands name the law" grep -q ",$law," "$work/stack/topics/thruster_command.csv"
+    done
+    ;;
   lockstep_fault1)
     lockstep_vs_offline fault1 150 2
     check "fault1 recovered within 15 s" /usr/bin/python3 -c \

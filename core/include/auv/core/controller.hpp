@@ -12,10 +12,33 @@
 
 namespace auv {
 
-/// Which law runs.
+/// Which law runs. The last three are baselines to compare APISM-FTC against (issue 12): the same
+/// interface, configuration, allocation and saturation, so each runs offline and over DDS unchanged.
 enum class ControllerMode : std::uint8_t {
   kApismPaper,  ///< the paper's law exactly (20): τ1+τ2+τ3+τ4, no project switches
   kApism,       ///< [project] the paper's law plus the reaching term τ5 = −M̄K3⁻¹Ks s (default)
+  kApismNoRbf,  ///< [baseline] the paper's law without its RBF network: τ1+τ2+τ3 (τ4 = 0, Ŵ, Ĥ, ĉ, b̂ frozen)
+  kSmc,         ///< [baseline] classic sliding mode with a fixed gain and a boundary layer (SmcParams)
+  kPid,         ///< [baseline] PID on the pose error with anti-windup and restoring compensation (PidParams)
+};
+
+/// [baseline] PID on the earth-frame pose error η̃ with computed torque on the nominal model:
+/// a = η̈d − 3ω(Jν − η̇d) − 3ω²η̃ − ω³∫η̃ (each axis's error with a triple pole at −ω),
+/// τ = M̄J⁻¹(a − J̇ν) + C̄(ν)ν + D̄(ν)ν + ḡ(η). Anti-windup: ∫η̃ integrates only while no thruster is clipped or
+/// while that axis's error shrinks it, and ω³|∫η̃| never exceeds max_integral_accel (the trim it may hold).
+struct PidParams {
+  Vec6 omega = (Vec6() << 1.0, 1.0, 1.0, 2.0, 2.0, 2.0).finished();  ///< ω, bandwidth per axis (rad/s)
+  /// Bound of ω³|∫η̃| (m/s², rad/s²): ODIN's 125 N trim error needs 0.67 m/s² in heave.
+  Vec6 max_integral_accel = (Vec6() << 1.0, 1.0, 1.0, 5.0, 5.0, 5.0).finished();
+};
+
+/// [baseline] classic sliding mode (Slotine): ν_r = J⁻¹(η̇d − Λη̃), s = ν − ν_r,
+/// τ = M̄ν̇_r + C̄(ν)ν + D̄(ν)ν + ḡ(η) − M̄K sat(s/φ), sat clipping each axis to [−1, 1] (the boundary layer).
+struct SmcParams {
+  Vec6 lambda = (Vec6() << 1, 1, 1, 3, 3, 3).finished();                  ///< Λ (1/s)
+  /// K, switching acceleration (m/s², rad/s²): above ODIN's 125 N trim error (0.67 m/s² in heave) and the model's.
+  Vec6 gain = (Vec6() << 1.5, 1.5, 1.5, 5.0, 5.0, 5.0).finished();
+  Vec6 boundary = (Vec6() << 0.05, 0.05, 0.05, 0.05, 0.05, 0.05).finished();  ///< φ, layer half width of s (m/s, rad/s)
 };
 
 /// Gains and switches of the controller (Table 1 defaults).
@@ -34,6 +57,8 @@ struct ApismParams {
   double umax_n = kDefaultUmaxN;   ///< the controller clips its own command at ±umax (N); controller_params() sets it from thrusters.umax_n
   bool active_allocation = false;  ///< [project] allocate with (BÊ)⁺ from thruster telemetry (off: passive, paper)
   double estimator_time_constant_s = 0.2;  ///< [project] Ê filter time constant (s)
+  PidParams pid;  ///< mode pid only
+  SmcParams smc;  ///< mode smc only
 };
 
 /// Why a step produced no usable command.
@@ -66,7 +91,8 @@ struct ControlOutput {
   double xi_norm = 0.0;           ///< ‖Ξ‖
 };
 
-/// The controller: state = integrals, RBF weights, β̂. step() never allocates nor throws.
+/// The controller: state = integrals, RBF weights, β̂. step() never allocates nor throws. It runs the law of
+/// params.mode: APISM-FTC and its variants, or a baseline (the PID's ∫η̃ is the integral kept here).
 class ApismController {
  public:
   /// Builds the controller on the nominal model and the thruster matrix B.
@@ -89,6 +115,13 @@ class ApismController {
   Allocator& allocator() { return allocator_; }
 
  private:
+  /// τ of the PID baseline into out (tau_model: feedforward and ḡ, tau_pi: the feedback).
+  void pid_law(const VehicleState& x, const ReferenceSample& ref, ControlOutput& out) const;
+  /// τ of the sliding-mode baseline into out (tau_model: τ1 on ν_r, tau_switch: −M̄K sat(s/φ)).
+  void smc_law(const VehicleState& x, const ReferenceSample& ref, ControlOutput& out) const;
+  /// Allocates out.tau, clips, and flags a non-finite result (kNonFiniteOutput, zero thrust): false then.
+  bool allocate(ControlOutput& out);
+
   RigidBodyParams nominal_;
   ApismParams params_;
   Mat6 m_;          // M̄

@@ -70,8 +70,11 @@ struct EnumName {
 };
 
 /// Controller modes by name (the first is the default).
-inline constexpr std::array<EnumName<ControllerMode>, 2> kControllerModeNames{
-    {{ControllerMode::kApism, "apism"}, {ControllerMode::kApismPaper, "apism-paper"}}};
+inline constexpr std::array<EnumName<ControllerMode>, 5> kControllerModeNames{{{ControllerMode::kApism, "apism"},
+                                                                              {ControllerMode::kApismPaper, "apism-paper"},
+                                                                              {ControllerMode::kApismNoRbf, "apism-no-rbf"},
+                                                                              {ControllerMode::kSmc, "smc"},
+                                                                              {ControllerMode::kPid, "pid"}}};
 /// Allocation strategies by name.
 inline constexpr std::array<EnumName<AllocationStrategy>, 2> kAllocationNames{
     {{AllocationStrategy::kPseudoInverse, "pseudo_inverse"}, {AllocationStrategy::kMinMax, "minmax"}}};

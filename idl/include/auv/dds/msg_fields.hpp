@@ -143,7 +143,7 @@ struct EnumNames;
 /// ControllerMode: the configuration's names (core to_string).
 template <>
 struct EnumNames<ControllerMode> {
-  static constexpr int kCount = 2;  ///< enumerators
+  static constexpr int kCount = static_cast<int>(kControllerModeNames.size());  ///< enumerators
   /// The name of m.
   static const char* name(ControllerMode m) { return to_string(m); }
 };
@@ -181,7 +181,7 @@ struct EnumNames<BridgeRequestKind> {
 };
 static_assert(auv_msgs_DEVICE_FAILSAFE + 1 == EnumNames<DeviceState>::kCount, "IDL DeviceState and core differ");
 static_assert(auv_msgs_REQUEST_DISARM + 1 == EnumNames<BridgeRequestKind>::kCount, "IDL BridgeRequestKind and core differ");
-static_assert(auv_msgs_APISM + 1 == EnumNames<ControllerMode>::kCount, "IDL ControllerMode and core differ");
+static_assert(auv_msgs_PID + 1 == EnumNames<ControllerMode>::kCount, "IDL ControllerMode and core differ");
 static_assert(auv_msgs_STATUS_NO_FRESH_STATE + 1 == EnumNames<ControlStatus>::kCount, "IDL ControlStatus and core differ");
 static_assert(auv_msgs_INTERMITTENT + 1 == EnumNames<FaultKind>::kCount, "IDL FaultKind and core differ");
 static_assert(static_cast<int>(ControlStatus::kNoFreshState) + 1 == EnumNames<ControlStatus>::kCount, "core ControlStatus grew");

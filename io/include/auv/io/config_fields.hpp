@@ -219,6 +219,16 @@ void visit_fields(V& v, ScenarioConfig& c) {
             p.active_allocation);
     v.field({"estimator_time_constant_s", "s", positive(kMaxTimeoutS), "[project] Ê filter time constant"},
             p.estimator_time_constant_s);
+    v.section("pid", "[baseline] mode pid: a = η̈d − 3ωη̃̇ − 3ω²η̃ − ω³∫η̃, τ = M̄J⁻¹a + ḡ", [&] {
+      v.field({"omega", "rad/s", positive(), "ω, bandwidth per axis (the error's triple pole at −ω)"}, p.pid.omega);
+      v.field({"max_integral_accel", "m/s², rad/s²", non_negative(), "anti-windup bound of ω³|∫η̃|"},
+              p.pid.max_integral_accel);
+    });
+    v.section("smc", "[baseline] mode smc: s = ν − J⁻¹(η̇d − Λη̃), τ = M̄ν̇_r + C̄ν + D̄ν + ḡ − M̄K sat(s/φ)", [&] {
+      v.field({"lambda", "1/s", positive(), "Λ"}, p.smc.lambda);
+      v.field({"gain", "m/s², rad/s²", non_negative(), "K, switching acceleration"}, p.smc.gain);
+      v.field({"boundary", "m/s, rad/s", positive(), "φ, boundary layer half width of s"}, p.smc.boundary);
+    });
   });
   v.section("reference", "ηd(t)", [&] {
     v.field({"kind", "", any_number(), "which trajectory"}, c.reference.kind);

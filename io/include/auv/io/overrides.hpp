@@ -32,7 +32,7 @@ struct RunOverrides {
   /// Adds the options in `set` to app.
   void add_to(CLI::App& app, unsigned set) {
     if (set & kOverrideLaw) {
-      app.add_option("--controller", controller, "apism (default, with the project's reaching term) | apism-paper")
+      app.add_option("--controller", controller, "apism (default, with the project's reaching term) | apism-paper | baselines: apism-no-rbf, smc, pid")
           ->check(CLI::IsMember(enum_name_list<ControllerMode>()));
       app.add_option("--allocation", allocation, "pseudo_inverse (the paper's B⁺) | minmax (project)")
           ->check(CLI::IsMember(enum_name_list<AllocationStrategy>()));
