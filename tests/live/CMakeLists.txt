@@ -35,10 +35,10 @@ if(TARGET auv-live)
     add_test(NAME ${name}
              COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_stack.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/work_${name}
                      ${domain} ${v})
-    # Not beside each other: two lockstep stacks and Chromium on two cores starved the monitor (nice 10)
-    # past its writers' 4096-sample history, and live_stack's recording missed 174 of 200 001 commands.
-    set_tests_properties(${name} PROPERTIES LABELS "${label}" TIMEOUT 600 SKIP_RETURN_CODE 77
-                                            RESOURCE_LOCK live_lockstep_stack)
+    # They may run beside each other: two lockstep stacks and Chromium on two cores once starved the
+    # monitor past its writers' keep-last history (174 of 200 001 commands lost); lockstep writers now
+    # wait for the recorder instead (dds::recorded_writer_qos), and both passed side by side so.
+    set_tests_properties(${name} PROPERTIES LABELS "${label}" TIMEOUT 600 SKIP_RETURN_CODE 77)
   endforeach()
   # The same client case under DDS Security (both stacks and auv-live secured; label security).
   add_test(NAME live_secured
