@@ -4,7 +4,7 @@
 # run folder behind: run.mcap (every topic), config.yaml, timeseries.csv, metrics.json, logs/.
 #
 #   deploy/launch.sh [run] --scenario NAME|FILE --mode lockstep|realtime --out DIR [--duration S] [--domain N]
-#                    [--controller apism|apism-paper|apism-no-rbf|smc|pid] [--allocation pseudo_inverse|minmax] [--active] [--bin DIR]
+#                    [--controller apism|apism-paper|apism-no-rbf|smc|pid] [--allocation pseudo_inverse|minmax|scaled|prioritized] [--active] [--bin DIR]
 #                    [--progress S] [--quiet] [--respawn NAMES] [--respawn-delay S] [--respawn-max N]
 #                    [--plant emulator|bridge] [--bridge-config F] [--nav-replay FILE] [--arm] [--csv-topics]
 #                    [--secure DIR] [--vehicles N]

@@ -165,10 +165,64 @@ bool Allocator::set_effectiveness(const std::optional<Vec8>& e_hat) {
   return true;
 }
 
+Vec8 Allocator::minmax(const Vec6& tau) const {
+  return separable_.valid() ? separable_.solve(pinv_ * tau) : minmax_allocate(pinv_, null_, tau);
+}
+
 Vec8 Allocator::allocate(const Vec6& tau) const {
-  if (strategy_ == AllocationStrategy::kMinMax)
-    return separable_.valid() ? separable_.solve(pinv_ * tau) : minmax_allocate(pinv_, null_, tau);
+  switch (strategy_) {
+    case AllocationStrategy::kPseudoInverse:
+      return pinv_ * tau;
+    case AllocationStrategy::kMinMax:
+      return minmax(tau);
+    case AllocationStrategy::kScaled: {
+      // Min-max has the least peak for Bu = τ, and the peak is linear in τ's scale: umax/peak is the largest
+      // share of τ, in its own direction, that any u within ±umax delivers.
+      const Vec8 u = minmax(tau);
+      const double peak = u.cwiseAbs().maxCoeff();
+      return peak > umax_ ? Vec8(u * (umax_ / peak)) : u;
+    }
+    case AllocationStrategy::kPrioritized:
+      return prioritized(tau);
+  }
   return pinv_ * tau;
+}
+
+Vec8 Allocator::prioritized(const Vec6& tau) const {
+  const Vec8 u_all = minmax(tau);
+  if (u_all.cwiseAbs().maxCoeff() <= umax_) return u_all;
+  // Level by level, most important first, each level gets the largest share s ∈ [0, 1] of its demand that fits
+  // beside what the levels before it kept. The least peak of Bu = kept + s·part is convex in s (an LP's value in
+  // its right-hand side) and fits at s = 0, so the s that fit form [0, s*], and bisection finds s* to 2⁻²⁴.
+  // A level cut short does not stop the next: on ODIN the horizontal four may have room the vertical four lack.
+  constexpr int kBisections = 24;
+  Vec6 kept = Vec6::Zero();
+  Vec8 best = Vec8::Zero();
+  for (const auto& level : kPriorityLevels) {
+    Vec6 part = Vec6::Zero();
+    for (int i = 0; i < kDof; ++i)
+      if (level[static_cast<std::size_t>(i)]) part(i) = tau(i);
+    if (part.isZero()) continue;
+    const Vec8 u_full = minmax(kept + part);
+    if (u_full.cwiseAbs().maxCoeff() <= umax_) {
+      kept += part;
+      best = u_full;
+      continue;
+    }
+    double fits = 0.0, exceeds = 1.0;
+    for (int k = 0; k < kBisections; ++k) {
+      const double share = 0.5 * (fits + exceeds);
+      const Vec8 u = minmax(kept + share * part);
+      if (u.cwiseAbs().maxCoeff() <= umax_) {
+        fits = share;
+        best = u;
+      } else {
+        exceeds = share;
+      }
+    }
+    kept += fits * part;
+  }
+  return best;
 }
 
 }  // namespace auv

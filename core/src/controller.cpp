@@ -55,6 +55,7 @@ Vec6 virtual_velocity_rate(const Vec6& eta, const Vec6& nu, const ReferenceSampl
 
 ApismController::ApismController(const RigidBodyParams& nominal, const Mat68& b, const ApismParams& params)
     : nominal_(nominal), params_(params), allocator_(b) {
+  allocator_.set_limit(params_.umax_n);
   m_ = mass_matrix(nominal_);
   m_inv_ = m_.inverse();
   m_k3_inv_ = m_ * params_.k3.cwiseInverse().asDiagonal();

@@ -21,7 +21,7 @@ std::optional<double> thrust_need(const Mat68& b, const Vec8& e, const Vec6& tau
   const Mat68 be = b * e.asDiagonal();
   const Eigen::FullPivLU<Mat6> lu(be * be.transpose());
   if (lu.rank() < kDof) return std::nullopt;
-  if (strategy == AllocationStrategy::kMinMax) {
+  if (uses_minmax(strategy)) {
     const Vec8 u = minmax_allocate(pseudo_inverse(be), null_space_basis(be), tau);
     return u.cwiseAbs().maxCoeff();
   }
@@ -53,7 +53,7 @@ class NeedEvaluator {
     const double e0 = e(0);
     if (e0 > 0.0 && (e.array() == e0).all()) {
       // Uniform loss: B(eI)u = τ ⇔ Bu = τ/e for either allocation.
-      const Vec8 u = strategy_ == AllocationStrategy::kMinMax ? minmax(healthy_sep_, healthy_pinv_, healthy_null_, tau)
+      const Vec8 u = uses_minmax(strategy_) ? minmax(healthy_sep_, healthy_pinv_, healthy_null_, tau)
                                                               : Vec8(healthy_pinv_ * tau);
       return u.cwiseAbs().maxCoeff() / e0;
     }
@@ -64,7 +64,7 @@ class NeedEvaluator {
       const Eigen::FullPivLU<Mat6> lu(be * be.transpose());
       rank_ok_ = lu.rank() == kDof;
       if (rank_ok_) {
-        if (strategy_ == AllocationStrategy::kMinMax) {
+        if (uses_minmax(strategy_)) {
           pinv_ = pseudo_inverse(be);
           null_ = null_space_basis(be);
           sep_ = SeparableMinMax(be, null_);
@@ -76,7 +76,7 @@ class NeedEvaluator {
       }
     }
     if (!rank_ok_) return std::nullopt;
-    const Vec8 u = strategy_ == AllocationStrategy::kMinMax ? minmax(sep_, pinv_, null_, tau) : Vec8(pinv_ * tau);
+    const Vec8 u = uses_minmax(strategy_) ? minmax(sep_, pinv_, null_, tau) : Vec8(pinv_ * tau);
     return u.cwiseAbs().maxCoeff();
   }
 

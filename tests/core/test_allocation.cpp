@@ -162,3 +162,80 @@ TEST_CASE("SeparableMinMax refuses a B that does not split", "[allocation]") {
   CHECK(u.cwiseAbs().maxCoeff() ==
         Approx(minmax_allocate(pseudo_inverse(dense), null_space_basis(dense), tau).cwiseAbs().maxCoeff()).margin(1e-9));
 }
+
+TEST_CASE("saturation-aware allocations: min-max when the demand fits, within the limit when it does not",
+          "[allocation][saturation]") {
+  const Mat68 b = odin_b();
+  constexpr double kUmax = 150.0;
+  std::mt19937_64 g(12);
+  for (const AllocationStrategy s : {AllocationStrategy::kScaled, AllocationStrategy::kPrioritized}) {
+    Allocator a(b, s);
+    a.set_limit(kUmax);
+    Allocator minmax(b, AllocationStrategy::kMinMax);
+    for (int trial = 0; trial < 40; ++trial) {
+      const Vec6 tau = random_vec<6>(g, -150.0, 150.0);
+      const Vec8 m = minmax.allocate(tau);
+      const Vec8 u = a.allocate(tau);
+      INFO("strategy " << static_cast<int>(s) << ", tau = " << tau.transpose());
+      if (m.cwiseAbs().maxCoeff() <= kUmax) CHECK(max_abs_diff(u, m) < 1e-12);
+      CHECK(u.cwiseAbs().maxCoeff() <= kUmax + 1e-9);
+    }
+  }
+}
+
+TEST_CASE("scaled: beyond the limit B u is the largest multiple of tau any command within the limit gives",
+          "[allocation][saturation]") {
+  const Mat68 b = odin_b();
+  constexpr double kUmax = 150.0;
+  Allocator a(b, AllocationStrategy::kScaled);
+  a.set_limit(kUmax);
+  const Allocator minmax(b, AllocationStrategy::kMinMax);
+  std::mt19937_64 g(13);
+  for (int trial = 0; trial < 40; ++trial) {
+    const Vec6 tau = random_vec<6>(g, -2000.0, 2000.0);
+    const double peak = minmax.allocate(tau).cwiseAbs().maxCoeff();
+    REQUIRE(peak > kUmax);
+    const Vec8 u = a.allocate(tau);
+    CHECK(u.cwiseAbs().maxCoeff() == Approx(kUmax).epsilon(1e-12));
+    // min-max's peak is the least for B u = tau, and linear in tau: kUmax / peak is the best share.
+    CHECK(max_abs_diff(Vec6(b * u), Vec6(tau * (kUmax / peak))) < 1e-9);
+  }
+}
+
+TEST_CASE("prioritized: depth first, then roll and pitch, then yaw, then surge and sway", "[allocation][saturation]") {
+  const Mat68 b = odin_b();
+  constexpr double kUmax = 150.0;
+  Allocator a(b, AllocationStrategy::kPrioritized);
+  a.set_limit(kUmax);
+  const Allocator minmax(b, AllocationStrategy::kMinMax);
+  SECTION("heave alone beyond the limit: only heave, at the largest share that fits") {
+    Vec6 tau;
+    tau << 100, -80, 2000, 30, -20, 40;
+    const Vec8 u = a.allocate(tau);
+    const Vec6 w = b * u;
+    Vec6 heave = Vec6::Zero();
+    heave(2) = tau(2);
+    const double share = kUmax / minmax.allocate(heave).cwiseAbs().maxCoeff();
+    CHECK(w(2) == Approx(share * tau(2)).epsilon(1e-6));
+    CHECK(w(3) == Approx(0.0).margin(1e-3));  // the vertical four have nothing left for roll and pitch
+    CHECK(w(4) == Approx(0.0).margin(1e-3));
+    // The horizontal four are not needed for heave: yaw, surge and sway are delivered whole.
+    CHECK(w(5) == Approx(tau(5)).epsilon(1e-9));
+    CHECK(w(0) == Approx(tau(0)).epsilon(1e-9));
+    CHECK(w(1) == Approx(tau(1)).epsilon(1e-9));
+    CHECK(u.cwiseAbs().maxCoeff() <= kUmax + 1e-9);
+  }
+  SECTION("heave, roll, pitch and yaw fit, surge and sway do not: they are the ones cut") {
+    Vec6 tau;
+    tau << 1500, 900, 200, 10, -10, 20;
+    REQUIRE(minmax.allocate(tau).cwiseAbs().maxCoeff() > kUmax);
+    const Vec8 u = a.allocate(tau);
+    const Vec6 w = b * u;
+    for (int i : {2, 3, 4, 5}) CHECK(w(i) == Approx(tau(i)).margin(1e-6));
+    const double share = w(0) / tau(0);
+    CHECK(share < 1.0);
+    CHECK(share > 0.0);
+    CHECK(w(1) == Approx(share * tau(1)).epsilon(1e-9));  // surge and sway are one level: cut together
+    CHECK(u.cwiseAbs().maxCoeff() == Approx(kUmax).epsilon(1e-5));
+  }
+}

@@ -154,6 +154,26 @@ TEST_CASE("the baselines track the healthy helix and fly fault1 to the end (faul
   }
 }
 
+TEST_CASE("fault2 beyond the physical limit: the prioritized allocation keeps the depth longest", "[scenario][saturation]") {
+  // Past 428 s no allocation can give what the helix needs (spec §4). Measured on fault2 to 600 s, the first time
+  // |z̃| > 0.1 m after the initial transient: pseudo_inverse 447.2 s, minmax 450.1 s, scaled 444.6 s, prioritized
+  // (depth first) 508.3 s; the pose band itself is held to 387.7 / 434.1 / 432.5 / 433.7 s.
+  auto depth_lost_at = [](AllocationStrategy a) {
+    io::RunConfig rc = io::load_run_config("fault2");
+    rc.scenario.duration_s = 600.0;
+    rc.scenario.allocation = a;
+    for (const io::TimeseriesRow& r : run_rows(rc.scenario))
+      if (r.t > 30.0 && std::abs(r.eta_err(2)) > 0.1) return r.t;
+    return 600.0;
+  };
+  const double pinv = depth_lost_at(AllocationStrategy::kPseudoInverse);
+  const double minmax = depth_lost_at(AllocationStrategy::kMinMax);
+  const double prioritized = depth_lost_at(AllocationStrategy::kPrioritized);
+  INFO("depth lost at: pseudo_inverse " << pinv << " s, minmax " << minmax << " s, prioritized " << prioritized << " s");
+  CHECK(prioritized > minmax + 30.0);
+  CHECK(prioritized > pinv + 30.0);
+}
+
 TEST_CASE("the same configuration run twice gives bit-identical results", "[scenario]") {
   io::RunConfig rc = io::load_run_config("fault1");
   rc.scenario.duration_s = 40.0;

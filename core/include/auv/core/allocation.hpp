@@ -1,6 +1,8 @@
 #pragma once
-/// Control allocation τu → u (spec §2): the paper's B⁺ and the [project] min-max (ℓ∞) allocation.
+/// Control allocation τu → u (spec §2): the paper's B⁺, the [project] min-max (ℓ∞) allocation, and two
+/// [project] saturation-aware allocations for a demand beyond what the thrusters can give.
 #include <array>
+#include <limits>
 #include <optional>
 
 #include "auv/core/types.hpp"
@@ -11,7 +13,20 @@ namespace auv {
 enum class AllocationStrategy : std::uint8_t {
   kPseudoInverse,  ///< u = B⁺τ, minimum ‖u‖₂ (the paper's passive FTC)
   kMinMax,         ///< [project] u minimising max|uᵢ| subject to Bu = τ: lasts longest under uniform loss
+  kScaled,         ///< [project] min-max, scaled down to ±umax when it exceeds it: Bu = sτ, τ's direction kept
+  kPrioritized,    ///< [project] kPriorityLevels in turn: each gets the largest share of its demand that still
+                   ///< fits within ±umax beside the levels before it
 };
+
+/// kPrioritized's levels, most important first: depth (heave), then roll and pitch (upright), then yaw, then
+/// surge and sway (progress along the path). true: the axis (x, y, z, φ, θ, ψ) belongs to the level.
+inline constexpr std::array<std::array<bool, kDof>, 4> kPriorityLevels{{{false, false, true, false, false, false},
+                                                                         {false, false, false, true, true, false},
+                                                                         {false, false, false, false, false, true},
+                                                                         {true, true, false, false, false, false}}};
+
+/// Whether a strategy solves min-max when the demand fits (kMinMax and the saturation-aware two).
+constexpr bool uses_minmax(AllocationStrategy s) { return s != AllocationStrategy::kPseudoInverse; }
 
 /// Null-space basis of a full-row-rank B (8×2 for ODIN's 6×8 B).
 using Mat82 = Eigen::Matrix<double, kThrusters, 2>;
@@ -52,11 +67,14 @@ class Allocator {
   void set_strategy(AllocationStrategy s) { strategy_ = s; }
   /// The strategy in use.
   AllocationStrategy strategy() const { return strategy_; }
+  /// The command limit the saturation-aware strategies keep within (N); unlimited until set.
+  void set_limit(double umax_n) { umax_ = umax_n; }
   /// Allocates with B Ê in place of B; returns false (and keeps plain B) when BÊ loses rank.
   bool set_effectiveness(const std::optional<Vec8>& e_hat);
   /// True when an effectiveness estimate is in use.
   bool weighted() const { return weighted_; }
-  /// u such that (B Ê) u = τ (N).
+  /// u such that (B Ê) u = τ (N); the saturation-aware strategies give up part of τ (see AllocationStrategy)
+  /// rather than exceed the limit.
   Vec8 allocate(const Vec6& tau) const;
   /// B.
   const Mat68& b() const { return b_; }
@@ -65,6 +83,10 @@ class Allocator {
 
  private:
   void rebuild(const Mat68& b_eff);
+  /// The min-max u with (BÊ)u = τ.
+  Vec8 minmax(const Vec6& tau) const;
+  /// kPrioritized.
+  Vec8 prioritized(const Vec6& tau) const;
   Mat68 b_;
   Mat86 pinv_;
   Mat82 null_;
@@ -72,6 +94,7 @@ class Allocator {
   AllocationStrategy strategy_;
   bool weighted_ = false;
   Vec8 last_e_ = Vec8::Ones();  // Ê of the last rebuild: tiny changes do not refactor B
+  double umax_ = std::numeric_limits<double>::infinity();
 };
 
 /// An orthonormal basis of the null space of B (8×2); B must have rank 6.

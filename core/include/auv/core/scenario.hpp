@@ -76,8 +76,11 @@ inline constexpr std::array<EnumName<ControllerMode>, 5> kControllerModeNames{{{
                                                                               {ControllerMode::kSmc, "smc"},
                                                                               {ControllerMode::kPid, "pid"}}};
 /// Allocation strategies by name.
-inline constexpr std::array<EnumName<AllocationStrategy>, 2> kAllocationNames{
-    {{AllocationStrategy::kPseudoInverse, "pseudo_inverse"}, {AllocationStrategy::kMinMax, "minmax"}}};
+inline constexpr std::array<EnumName<AllocationStrategy>, 4> kAllocationNames{
+    {{AllocationStrategy::kPseudoInverse, "pseudo_inverse"},
+     {AllocationStrategy::kMinMax, "minmax"},
+     {AllocationStrategy::kScaled, "scaled"},
+     {AllocationStrategy::kPrioritized, "prioritized"}}};
 /// Fault kinds by name.
 inline constexpr std::array<EnumName<FaultKind>, 5> kFaultKindNames{{{FaultKind::kEffectiveness, "effectiveness"},
                                                                      {FaultKind::kBias, "bias"},

@@ -34,7 +34,7 @@ struct RunOverrides {
     if (set & kOverrideLaw) {
       app.add_option("--controller", controller, "apism (default, with the project's reaching term) | apism-paper | baselines: apism-no-rbf, smc, pid")
           ->check(CLI::IsMember(enum_name_list<ControllerMode>()));
-      app.add_option("--allocation", allocation, "pseudo_inverse (the paper's B⁺) | minmax (project)")
+      app.add_option("--allocation", allocation, "pseudo_inverse (the paper's B⁺) | minmax (project) | saturation-aware (project): scaled, prioritized")
           ->check(CLI::IsMember(enum_name_list<AllocationStrategy>()));
     }
     if (set & kOverrideDuration)
