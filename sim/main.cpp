@@ -1,7 +1,10 @@
 // auv-sim: the offline closed-loop simulation of the paper's experiment, and an open-loop replay
 // of the true plant for cross-checking the model against other implementations.
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -11,6 +14,7 @@
 #include "auv/io/overrides.hpp"
 #include "auv/io/run_checked.hpp"
 #include "offline_run.hpp"
+#include "sweep.hpp"
 
 namespace {
 
@@ -63,12 +67,79 @@ int main(int argc, char** argv) {
   check_overrides.add_to(*check, auv::io::kOverrideAll);
   check->add_option("--write", check_write, "write the resolved configuration to this file");
 
+  auto* sweep = app.add_subcommand(
+      "sweep", "A grid of offline runs on all cores: DIR/sweep.csv (a row per run) and DIR/sweep.md (median and "
+               "spread over the seeds, the paper's figure beside)");
+  auv::sim::SweepGrid grid;
+  std::vector<std::string> sweep_controllers, sweep_allocations{"pseudo_inverse"}, sweep_ftc{"passive"};
+  std::string sweep_out;
+  double sweep_duration = 0.0;
+  int sweep_jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  sweep->add_option("--out", sweep_out, "folder for sweep.csv and sweep.md")->required();
+  sweep->add_option("--scenarios", grid.scenarios, "comma-separated names or FILE.yaml")->delimiter(',')->capture_default_str();
+  sweep->add_option("--controllers", sweep_controllers, "comma-separated modes (default: all)")
+      ->delimiter(',')
+      ->check(CLI::IsMember(auv::enum_name_list<auv::ControllerMode>()));
+  sweep->add_option("--allocations", sweep_allocations, "comma-separated strategies")
+      ->delimiter(',')
+      ->check(CLI::IsMember(auv::enum_name_list<auv::AllocationStrategy>()))
+      ->capture_default_str();
+  sweep->add_option("--ftc", sweep_ftc, "passive, active (allocation from thruster telemetry), or both")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"passive", "active"}))
+      ->capture_default_str();
+  sweep->add_option("--lags", grid.lags_s, "comma-separated plant thrust lags (s)")
+      ->delimiter(',')
+      ->check(auv::io::cli::range(0.0, 5.0))
+      ->capture_default_str();
+  sweep->add_option("--seeds", grid.seeds, "comma-separated seeds of the RBF initial weights")
+      ->delimiter(',')
+      ->capture_default_str();
+  sweep->add_option("--duration", sweep_duration, "simulated seconds of every run (default: each scenario's)")
+      ->check(auv::io::cli::range(1.0, 86400.0));
+  sweep->add_option("--jobs", sweep_jobs, "runs at once")->check(CLI::Range(1, 256))->capture_default_str();
+
   if (const auto status = auv::io::cli::parse(app, argc, argv)) return *status;
   // Logs go to stderr: stdout carries only results ("run folder: …", check's summary line).
   spdlog::set_default_logger(spdlog::stderr_color_mt("auv-sim"));
   spdlog::set_level(spdlog::level::from_str(log_level));
 
   return auv::io::run_checked([&] {
+    if (*sweep) {
+      grid.controllers.clear();
+      for (const std::string& c : sweep_controllers) grid.controllers.push_back(*auv::enum_value<auv::ControllerMode>(c));
+      grid.allocations.clear();
+      for (const std::string& a : sweep_allocations)
+        grid.allocations.push_back(*auv::enum_value<auv::AllocationStrategy>(a));
+      grid.active.clear();
+      for (const std::string& f : sweep_ftc) grid.active.push_back(f == "active");
+      if (sweep_duration > 0.0) grid.duration_s = sweep_duration;
+      // Every scenario is loaded (and so validated) before the first run: a bad name stops it at once (exit 2).
+      for (const std::string& s : grid.scenarios) (void)auv::io::load_run_config(s);
+      const std::size_t n = auv::sim::expand(grid).size();
+      spdlog::info("sweep: {} runs on {} threads", n, sweep_jobs);
+      std::size_t next_report = 0;
+      const auto results = auv::sim::run_sweep(grid, sweep_jobs, [&](std::size_t done, std::size_t total) {
+        if (done * 10 >= next_report * total) {
+          spdlog::info("progress: {} / {} runs", done, total);
+          next_report = done * 10 / total + 1;
+        }
+      });
+      std::size_t skipped = 0;
+      for (const auto& r : results)
+        if (!r.summary) {
+          ++skipped;
+          spdlog::warn("skipped {} {} {}: {}", r.run.scenario, auv::to_string(r.run.controller),
+                       r.run.active ? "active" : "passive", r.skipped);
+        }
+      std::filesystem::create_directories(sweep_out);
+      auv::io::write_text_file((std::filesystem::path(sweep_out) / "sweep.csv").string(), auv::sim::sweep_csv(results));
+      auv::io::write_text_file((std::filesystem::path(sweep_out) / "sweep.md").string(),
+                               auv::sim::sweep_markdown(results));
+      std::printf("sweep: %zu runs, %zu skipped: %s/sweep.csv, %s/sweep.md\n", results.size() - skipped, skipped,
+                  sweep_out.c_str(), sweep_out.c_str());
+      return 0;
+    }
     if (*check) {
       auv::io::RunConfig rc = auv::io::load_run_config(check_scenario);
       check_overrides.apply(rc);

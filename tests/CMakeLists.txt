@@ -29,6 +29,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(sim)
 add_subdirectory(record)
 add_subdirectory(report)
 add_subdirectory(bridge)

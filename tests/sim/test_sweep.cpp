@@ -1,0 +1,114 @@
+// auv-sim sweep (issue 12, item 6): the grid, each run against the same configuration run directly,
+// the same results on any number of threads, refused combinations reported, and the tables.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "auv/core/simulation.hpp"
+#include "sweep.hpp"
+
+using namespace auv;
+using namespace auv::sim;
+
+namespace {
+
+/// Everything of sweep.csv but the wall-time column (the last numeric one).
+std::string without_wall_time(const std::string& csv) {
+  std::string out;
+  std::size_t start = 0;
+  while (start < csv.size()) {
+    const std::size_t end = csv.find('\n', start);
+    std::string line = csv.substr(start, end - start);
+    const std::size_t last = line.rfind(',');
+    const std::size_t wall = line.rfind(',', last - 1);
+    out += line.substr(0, wall) + line.substr(last) + '\n';
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("expand: every combination, the seed fastest, every mode when none is named", "[sim][sweep]") {
+  SweepGrid g;
+  g.scenarios = {"healthy", "fault1"};
+  g.allocations = {AllocationStrategy::kPseudoInverse, AllocationStrategy::kMinMax};
+  g.lags_s = {0.0, 0.2};
+  g.seeds = {4, 5, 6};
+  const auto cases = expand(g);
+  CHECK(cases.size() == 2u * 5u * 2u * 1u * 2u * 3u);
+  CHECK(cases[0].seed == 4);
+  CHECK(cases[1].seed == 5);
+  CHECK(cases[2].seed == 6);
+  CHECK(cases[3].lag_s == 0.2);
+  CHECK(cases.back().scenario == "fault1");
+  CHECK(cases.back().controller == ControllerMode::kPid);
+}
+
+TEST_CASE("a sweep run is the same configuration run directly, on any number of threads", "[sim][sweep]") {
+  SweepGrid g;
+  g.scenarios = {"fault1"};
+  g.controllers = {ControllerMode::kApism, ControllerMode::kPid};
+  g.lags_s = {0.0, 0.3};
+  g.seeds = {1, 2};
+  g.duration_s = 30.0;
+  const auto one = run_sweep(g, 1);
+  const auto two = run_sweep(g, 2);
+  REQUIRE(one.size() == 8);
+  CHECK(without_wall_time(sweep_csv(one)) == without_wall_time(sweep_csv(two)));
+  for (const SweepResult& r : one) {
+    REQUIRE(r.summary);
+    const io::RunConfig rc = case_config(r.run, g.duration_s);
+    CHECK(rc.scenario.plant.thruster_response.lag_s == r.run.lag_s);
+    CHECK(rc.scenario.controller.seed == r.run.seed);
+    std::vector<io::TimeseriesRow> rows;
+    Simulation sim(rc.scenario);
+    (void)sim.run([&](const StepRecord& rec) { rows.push_back(io::to_row(rec)); });
+    CHECK(io::to_json(io::summarize_run(rows, rc.scenario)) == io::to_json(*r.summary));
+  }
+  // The lag is really in the plant: 0.3 s of it costs the apism run accuracy.
+  CHECK(*one[2].summary->metrics.rms_position_error_m > *one[0].summary->metrics.rms_position_error_m);
+  // The seed is really the RBF's: two seeds, two different runs.
+  CHECK(io::to_json(*one[0].summary) != io::to_json(*one[1].summary));
+}
+
+TEST_CASE("a combination the configuration refuses is skipped with the reason, the rest runs", "[sim][sweep]") {
+  SweepGrid g;
+  g.scenarios = {"healthy"};
+  g.controllers = {ControllerMode::kApismPaper, ControllerMode::kApism};
+  g.active = {true};
+  g.seeds = {1};
+  g.duration_s = 5.0;
+  const auto r = run_sweep(g, 2);
+  REQUIRE(r.size() == 2);
+  CHECK_FALSE(r[0].summary);
+  CHECK(r[0].skipped.find("controller.active_allocation") != std::string::npos);
+  REQUIRE(r[1].summary);
+  const std::string csv = sweep_csv(r);
+  CHECK(csv.find("healthy,apism-paper,pseudo_inverse,active,0,1,0,null") != std::string::npos);
+  CHECK(sweep_markdown(r).find("1 runs (1 combinations the configuration refuses skipped)") != std::string::npos);
+}
+
+TEST_CASE("sweep.md: median and [min, max] over the seeds, and how many never got there", "[sim][sweep]") {
+  auto result = [](std::uint64_t seed, std::optional<double> recovery, double rms) {
+    SweepResult r;
+    r.run = SweepCase{"fault1", ControllerMode::kSmc, AllocationStrategy::kMinMax, false, 0.15, seed};
+    io::RunSummary s;
+    s.fault_onset_s = 20.0;
+    s.metrics.recovery_time_s = recovery;
+    s.metrics.hold_until_s = 150.0;
+    s.metrics.rms_position_error_m = rms;
+    s.metrics.rms_attitude_error_rad = 0.001;
+    r.summary = s;
+    return r;
+  };
+  const std::vector<SweepResult> rs{result(1, 8.0, 0.002), result(2, std::nullopt, 0.004), result(3, 12.0, 0.003)};
+  const std::string md = sweep_markdown(rs);
+  INFO(md);
+  CHECK(md.find("| fault1 | smc | minmax | passive | 0.15 s | 10 s [8, 12], never 1/3 | 150 s [150, 150] | "
+                "3 mm [2, 4] | 1 mrad [1, 1] | 0/3 | recovery ≤ 15 s |") != std::string::npos);
+  CHECK(median({}) == std::nullopt);
+  CHECK(median({3.0, 1.0, 2.0}) == 2.0);
+  CHECK(median({4.0, 1.0, 2.0, 3.0}) == 2.5);
+}
