@@ -88,10 +88,9 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::IsMember({"passive", "active"}))
       ->capture_default_str();
-  sweep->add_option("--lags", grid.lags_s, "comma-separated plant thrust lags (s)")
+  sweep->add_option("--lags", grid.lags_s, "comma-separated plant thrust lags (s; default: each scenario's own)")
       ->delimiter(',')
-      ->check(auv::io::cli::range(0.0, 5.0))
-      ->capture_default_str();
+      ->check(auv::io::cli::range(0.0, 5.0));
   sweep->add_option("--seeds", grid.seeds, "comma-separated seeds of the RBF initial weights")
       ->delimiter(',')
       ->capture_default_str();

@@ -23,8 +23,12 @@ std::vector<SweepCase> expand(const SweepGrid& grid) {
     for (ControllerMode m : controllers)
       for (AllocationStrategy a : grid.allocations)
         for (bool active : grid.active)
-          for (double lag : grid.lags_s)
-            for (std::uint64_t seed : grid.seeds) out.push_back({sc, m, a, active, lag, seed});
+          for (std::size_t l = 0; l < std::max<std::size_t>(1, grid.lags_s.size()); ++l)
+            for (std::uint64_t seed : grid.seeds) {
+              std::optional<double> lag;
+              if (!grid.lags_s.empty()) lag = grid.lags_s[l];
+              out.push_back({sc, m, a, active, lag, seed});
+            }
   return out;
 }
 
@@ -36,8 +40,10 @@ io::RunConfig case_config(const SweepCase& c, const std::optional<double>& durat
   s.controller.active_allocation = c.active;
   s.controller.seed = c.seed;
   // The case's lag replaces the scenario's; a lag turns the emulated response on (its other effects as configured).
-  s.plant.thruster_response.lag_s = c.lag_s;
-  if (c.lag_s > 0.0) s.plant.thruster_response.enabled = true;
+  if (c.lag_s) {
+    s.plant.thruster_response.lag_s = *c.lag_s;
+    if (*c.lag_s > 0.0) s.plant.thruster_response.enabled = true;
+  }
   if (duration_s) s.duration_s = *duration_s;
   io::validate(rc, c.scenario + " (sweep case)");
   return rc;
@@ -56,6 +62,8 @@ SweepResult run_case(const SweepCase& c, const std::optional<double>& duration_s
     r.skipped = e.what();
     return r;
   }
+  const ThrusterResponseParams& response = rc.scenario.plant.thruster_response;
+  r.lag_s = response.enabled ? response.lag_s : 0.0;
   io::RunSummaryBuilder summary(rc.scenario);
   Simulation sim(rc.scenario);
   (void)sim.run([&](const StepRecord& rec) { summary.add(io::to_row(rec)); });
@@ -134,8 +142,8 @@ std::string sweep_csv(const std::vector<SweepResult>& results) {
       "rms_position_error_m,rms_attitude_error_rad,saturation_fraction,wall_s,skipped\n";
   for (const SweepResult& r : results) {
     const SweepCase& c = r.run;
-    out += fmt::format("{},{},{},{},{:g},{},", c.scenario, to_string(c.controller), to_string(c.allocation),
-                       c.active ? "active" : "passive", c.lag_s, c.seed);
+    out += fmt::format("{},{},{},{},{},{},", c.scenario, to_string(c.controller), to_string(c.allocation),
+                       c.active ? "active" : "passive", r.summary ? fmt::format("{:g}", r.lag_s) : num(c.lag_s), c.seed);
     if (r.summary) {
       const RunMetrics& m = r.summary->metrics;
       out += fmt::format("{},{},{},{},{},{},{},{:.3f},\n", r.summary->failure ? 0 : 1, num(m.settle_time_s),
@@ -164,7 +172,7 @@ std::string sweep_markdown(const std::vector<SweepResult>& results) {
     ++runs;
     const SweepCase& c = r.run;
     const Key k{c.scenario, to_string(c.controller), to_string(c.allocation), c.active ? "active" : "passive",
-                c.lag_s};
+                r.lag_s};
     if (groups.find(k) == groups.end()) order.push_back(k);
     groups[k].push_back(&r);
   }

@@ -18,7 +18,7 @@ struct SweepCase {
   ControllerMode controller = ControllerMode::kApism;            ///< the law
   AllocationStrategy allocation = AllocationStrategy::kPseudoInverse;  ///< τ → u
   bool active = false;                                           ///< active allocation from thruster telemetry
-  double lag_s = 0.0;                                            ///< first-order thrust lag of the plant (s)
+  std::optional<double> lag_s;  ///< first-order thrust lag of the plant (s); empty: the scenario's own
   std::uint64_t seed = 1;                                        ///< seed of the RBF initial weights
 };
 
@@ -28,7 +28,7 @@ struct SweepGrid {
   std::vector<ControllerMode> controllers;         ///< empty: every mode
   std::vector<AllocationStrategy> allocations{AllocationStrategy::kPseudoInverse};  ///< strategies
   std::vector<bool> active{false};                 ///< passive (false), active (true)
-  std::vector<double> lags_s{0.0};                 ///< plant thrust lags (s)
+  std::vector<double> lags_s;                      ///< plant thrust lags (s); empty: each scenario's own
   std::vector<std::uint64_t> seeds{1, 2, 3};       ///< RBF initial-weight seeds
   std::optional<double> duration_s;                ///< empty: each scenario's own
 };
@@ -38,6 +38,7 @@ struct SweepResult {
   SweepCase run;                           ///< the case
   std::optional<io::RunSummary> summary;   ///< empty when skipped
   std::string skipped;                     ///< the configuration's reason (file, key, why) when skipped
+  double lag_s = 0.0;                      ///< the plant's thrust lag in the run (s; 0: none)
   double wall_s = 0.0;                     ///< the run's wall time (s)
 };
 

@@ -42,6 +42,10 @@ TEST_CASE("expand: every combination, the seed fastest, every mode when none is 
   CHECK(cases[1].seed == 5);
   CHECK(cases[2].seed == 6);
   CHECK(cases[3].lag_s == 0.2);
+  g.lags_s.clear();  // each scenario's own lag
+  const auto own = expand(g);
+  CHECK(own.size() == cases.size() / 2);
+  CHECK_FALSE(own[0].lag_s);
   CHECK(cases.back().scenario == "fault1");
   CHECK(cases.back().controller == ControllerMode::kPid);
 }
@@ -60,7 +64,8 @@ TEST_CASE("a sweep run is the same configuration run directly, on any number of 
   for (const SweepResult& r : one) {
     REQUIRE(r.summary);
     const io::RunConfig rc = case_config(r.run, g.duration_s);
-    CHECK(rc.scenario.plant.thruster_response.lag_s == r.run.lag_s);
+    CHECK(rc.scenario.plant.thruster_response.lag_s == *r.run.lag_s);
+    CHECK(r.lag_s == *r.run.lag_s);
     CHECK(rc.scenario.controller.seed == r.run.seed);
     std::vector<io::TimeseriesRow> rows;
     Simulation sim(rc.scenario);
@@ -86,7 +91,7 @@ TEST_CASE("a combination the configuration refuses is skipped with the reason, t
   CHECK(r[0].skipped.find("controller.active_allocation") != std::string::npos);
   REQUIRE(r[1].summary);
   const std::string csv = sweep_csv(r);
-  CHECK(csv.find("healthy,apism-paper,pseudo_inverse,active,0,1,0,null") != std::string::npos);
+  CHECK(csv.find("healthy,apism-paper,pseudo_inverse,active,null,1,0,null") != std::string::npos);
   CHECK(sweep_markdown(r).find("1 runs (1 combinations the configuration refuses skipped)") != std::string::npos);
 }
 
@@ -94,6 +99,7 @@ TEST_CASE("sweep.md: median and [min, max] over the seeds, and how many never go
   auto result = [](std::uint64_t seed, std::optional<double> recovery, double rms) {
     SweepResult r;
     r.run = SweepCase{"fault1", ControllerMode::kSmc, AllocationStrategy::kMinMax, false, 0.15, seed};
+    r.lag_s = 0.15;
     io::RunSummary s;
     s.fault_onset_s = 20.0;
     s.metrics.recovery_time_s = recovery;
@@ -111,4 +117,18 @@ TEST_CASE("sweep.md: median and [min, max] over the seeds, and how many never go
   CHECK(median({}) == std::nullopt);
   CHECK(median({3.0, 1.0, 2.0}) == 2.0);
   CHECK(median({4.0, 1.0, 2.0, 3.0}) == 2.5);
+}
+
+TEST_CASE("without --lags a scenario keeps its own thrust lag, and the tables say which it ran", "[sim][sweep]") {
+  SweepGrid g;
+  g.scenarios = {"fault1-lag", "fault1"};
+  g.controllers = {ControllerMode::kApism};
+  g.seeds = {1};
+  g.duration_s = 5.0;
+  const auto r = run_sweep(g, 2);
+  REQUIRE(r.size() == 2);
+  CHECK(r[0].lag_s == 0.15);
+  CHECK(r[1].lag_s == 0.0);
+  CHECK(sweep_csv(r).find("fault1-lag,apism,pseudo_inverse,passive,0.15,1,1") != std::string::npos);
+  CHECK(sweep_markdown(r).find("| fault1-lag | apism | pseudo_inverse | passive | 0.15 s |") != std::string::npos);
 }
