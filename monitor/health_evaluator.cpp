@@ -17,6 +17,7 @@ void HealthEvaluator::observe(const dds::ControllerStatusSample& s) {
   controller_failsafe_ = s.timing.zero_thrust_failsafe;
   clock_skew_ = s.timing.clock_skew;
   clock_offset_s_ = s.timing.state_clock_offset_s.value_or(0.0);
+  unreachable_axes_ = s.unreachable_axes;
 }
 
 void HealthEvaluator::observe(const dds::ThrusterStatusSample& s) {
@@ -66,6 +67,13 @@ dds::HealthSample HealthEvaluator::evaluate(const Liveliness& l) {
   if (controller_failsafe_ || plant_failsafe_) raise(dds::kAlarmFailsafe, "zero-thrust failsafe");
   if (clock_skew_)
     raise(dds::kAlarmClockSkew, fmt::format("clock skew {:+.3f} s plant vs controller: sync with chrony or PTP", clock_offset_s_));
+  if (unreachable_axes_ != 0) {
+    static constexpr const char* kAxes[kDof] = {"x", "y", "z", "roll", "pitch", "yaw"};
+    std::string axes;
+    for (int i = 0; i < kDof; ++i)
+      if (unreachable_axes_ & (1u << i)) axes += (axes.empty() ? "" : "+") + std::string(kAxes[i]);
+    raise(dds::kAlarmUnreachable, "reference unreachable: " + axes + " given up");
+  }
   h.message = msg.empty() ? "ok" : msg;
   if (last_telemetry_t_ >= 0.0) h.effectiveness_estimate = estimator_.estimate();
   return h;

@@ -136,9 +136,12 @@ Vec8 SeparableMinMax::solve(const Vec8& u0) const {
 Allocator::Allocator(const Mat68& b, AllocationStrategy strategy)
     : b_(b), separable_(b, null_space_basis(b)), strategy_(strategy) {
   rebuild(b);
+  min_singular_ = Eigen::JacobiSVD<Mat68>(b).singularValues().minCoeff();
 }
 
 void Allocator::rebuild(const Mat68& b_eff) {
+  unreachable_axes_ = 0;
+  reachable_.setIdentity();
   pinv_ = pseudo_inverse(b_eff);
   null_ = null_space_basis(b_eff);
   separable_ = SeparableMinMax(b_eff, null_);
@@ -151,18 +154,37 @@ bool Allocator::set_effectiveness(const std::optional<Vec8>& e_hat) {
     return true;
   }
   // An estimate that moved by less than 1e-4 changes nothing worth a refactorisation.
-  if (weighted_ && e_hat->allFinite() && (*e_hat - last_e_).cwiseAbs().maxCoeff() < 1e-4) return true;
-  const Mat68 b_eff = b_ * e_hat->asDiagonal();
-  const Eigen::FullPivLU<Mat6> lu(b_eff * b_eff.transpose());
-  if (!e_hat->allFinite() || lu.rank() < kDof || std::abs(lu.determinant()) < 1e-9) {
+  if (weighted_ && e_hat->allFinite() && (*e_hat - last_e_).cwiseAbs().maxCoeff() < 1e-4)
+    return unreachable_axes_ == 0;
+  if (!e_hat->allFinite()) {
     weighted_ = false;
     rebuild(b_);
     return false;
   }
   weighted_ = true;
   last_e_ = *e_hat;
-  rebuild(b_eff);
-  return true;
+  const Mat68 b_eff = b_ * e_hat->asDiagonal();
+  const Eigen::JacobiSVD<Mat68> svd(b_eff, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const auto& sigma = svd.singularValues();
+  if (sigma.minCoeff() >= kMinAuthority * min_singular_) {
+    rebuild(b_eff);
+    return true;
+  }
+  // The rank guard: keep the directions the thrusters can still push along, give the others up.
+  pinv_.setZero();
+  reachable_.setZero();
+  unreachable_axes_ = 0;
+  for (int k = 0; k < kDof; ++k) {
+    const Vec6 u = svd.matrixU().col(k);
+    if (sigma(k) >= kMinAuthority * min_singular_) {
+      pinv_ += svd.matrixV().col(k) * u.transpose() / sigma(k);
+      reachable_ += u * u.transpose();
+    } else {
+      for (int i = 0; i < kDof; ++i)
+        if (std::abs(u(i)) >= kUnreachableAxisComponent) unreachable_axes_ |= static_cast<std::uint8_t>(1u << i);
+    }
+  }
+  return false;
 }
 
 Vec8 Allocator::minmax(const Vec6& tau) const {
@@ -170,6 +192,8 @@ Vec8 Allocator::minmax(const Vec6& tau) const {
 }
 
 Vec8 Allocator::allocate(const Vec6& tau) const {
+  // Given-up directions: the least-squares command on the rest (min-max needs the full rank's null space).
+  if (unreachable_axes_ != 0) return pinv_ * tau;
   switch (strategy_) {
     case AllocationStrategy::kPseudoInverse:
       return pinv_ * tau;

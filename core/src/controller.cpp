@@ -122,8 +122,10 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
   out.nu_err = x.nu - out.nu_c;                                                         // (13)
   out.s = nu_err_int_ + k3.cwiseProduct(out.nu_err);                                    // (14)
 
-  // Ξᵀ = (sᵀK3M̄⁻¹)ᵀ = M̄⁻¹K3 s (M̄ symmetric, K3 diagonal)
-  const Vec6 xi = m_inv_ * k3.cwiseProduct(out.s);
+  // Ξᵀ = (sᵀK3M̄⁻¹)ᵀ = M̄⁻¹K3 s (M̄ symmetric, K3 diagonal). Directions the rank guard gave up are taken out
+  // of Ξ: the switching gain and the network would otherwise grow without end on an error nothing can correct.
+  const Vec6 xi_full = m_inv_ * k3.cwiseProduct(out.s);
+  const Vec6 xi = allocator_.unreachable_axes() != 0 ? Vec6(allocator_.reachable() * xi_full) : xi_full;
   const double xi_norm = xi.norm();
   out.xi_norm = xi_norm;
   const double delta = paper ? 0.0 : params_.boundary_layer;
@@ -162,6 +164,7 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
 }
 
 bool ApismController::allocate(ControlOutput& out) {
+  out.unreachable_axes = allocator_.unreachable_axes();
   out.u_raw = allocator_.allocate(out.tau);
   out.u = saturate(out.u_raw, params_.umax_n);
   out.clipped = saturated_flags(out.u_raw, params_.umax_n);

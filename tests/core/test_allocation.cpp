@@ -4,6 +4,7 @@
 #include <random>
 
 #include <catch2/catch.hpp>
+#include <Eigen/SVD>
 
 #include "auv/core/allocation.hpp"
 #include "auv/core/thrusters.hpp"
@@ -72,7 +73,7 @@ TEST_CASE("minmax on a pure vertical force spreads it evenly", "[allocation]") {
   CHECK(u.head<4>().cwiseAbs().maxCoeff() < 1e-9);
 }
 
-TEST_CASE("Allocator: strategies, weighted allocation with E-hat and fallback on rank loss", "[allocation]") {
+TEST_CASE("Allocator: strategies, weighted allocation with E-hat, and the rank guard on rank loss", "[allocation]") {
   const Mat68 b = odin_b();
   Allocator a(b);
   CHECK(a.strategy() == AllocationStrategy::kPseudoInverse);
@@ -96,13 +97,17 @@ TEST_CASE("Allocator: strategies, weighted allocation with E-hat and fallback on
   CHECK(um.cwiseAbs().maxCoeff() <= Vec8(pseudo_inverse(be) * tau).cwiseAbs().maxCoeff() + 1e-12);
   a.set_strategy(AllocationStrategy::kPseudoInverse);
 
-  // Rank lost: every vertical thruster dead → false, back to plain B⁺.
+  // Rank lost: every vertical thruster dead → false; the rank guard gives up heave, roll and pitch (the vertical
+  // four's axes) and still delivers surge, sway and yaw through the horizontal four, none to the dead.
   Vec8 lost;
   lost << 1, 1, 1, 1, 0, 0, 0, 0;
   CHECK_FALSE(a.set_effectiveness(lost));
-  CHECK_FALSE(a.weighted());
-  CHECK(max_abs_diff(a.inverse(), pseudo_inverse(b)) < 1e-15);
-  CHECK(max_abs_diff(Vec6(b * a.allocate(tau)), tau) < 1e-10);
+  CHECK(a.weighted());
+  CHECK(a.unreachable_axes() == 0b011100);
+  const Vec8 u_lost = a.allocate(tau);
+  CHECK(u_lost.tail<4>().cwiseAbs().maxCoeff() < 1e-12);
+  const Vec6 w_lost = b * u_lost;
+  for (int i : {0, 1, 5}) CHECK(w_lost(i) == Approx(tau(i)).margin(1e-9));
   // T1 and T3 dead: T2 and T4 are antiparallel, x/y/yaw keep only two directions → rank 5.
   Vec8 lost2;
   lost2 << 0, 1, 0, 1, 1, 1, 1, 1;
@@ -238,4 +243,40 @@ TEST_CASE("prioritized: depth first, then roll and pitch, then yaw, then surge a
     CHECK(w(1) == Approx(share * tau(1)).epsilon(1e-9));  // surge and sway are one level: cut together
     CHECK(u.cwiseAbs().maxCoeff() == Approx(kUmax).epsilon(1e-5));
   }
+}
+
+TEST_CASE("rank guard: T1 and T2 dead, the lost wrench direction is given up and the rest delivered exactly",
+          "[allocation][rank]") {
+  const Mat68 b = odin_b();
+  Allocator a(b);
+  Vec8 e = Vec8::Ones();
+  e(0) = 0.0;
+  e(1) = 0.0;
+  CHECK_FALSE(a.set_effectiveness(e));
+  const std::uint8_t lost = a.unreachable_axes();
+  // T3 and T4 alone span two of (x, y, yaw): the lost direction is T3 × T4 ∝ (−2aLz, 0, 2a²), x and yaw.
+  CHECK(lost == 0b100001);
+  const Mat6& p = a.reachable();
+  CHECK(max_abs_diff(Mat6(p * p), p) < 1e-12);  // a projector
+  CHECK(p.trace() == Approx(5.0));               // one direction lost
+  const Mat68 be = b * e.asDiagonal();
+  std::mt19937_64 g(21);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vec6 tau = random_vec<6>(g, -100.0, 100.0);
+    const Vec8 u = a.allocate(tau);
+    CHECK(std::abs(u(0)) < 1e-12);  // nothing for the dead
+    CHECK(std::abs(u(1)) < 1e-12);
+    CHECK(max_abs_diff(Vec6(be * u), Vec6(p * tau)) < 1e-9);  // the reachable part, exactly
+    CHECK(u.norm() <= tau.norm() / (kMinAuthority * Eigen::JacobiSVD<Mat68>(b).singularValues().minCoeff()));
+  }
+  // Healthy again: full rank, nothing given up.
+  CHECK(a.set_effectiveness(Vec8::Ones()));
+  CHECK(a.unreachable_axes() == 0);
+  CHECK(a.reachable() == Mat6::Identity());
+  // A thruster at 2 % is authority too small to count on: given up as well.
+  Vec8 weak = Vec8::Ones();
+  weak(0) = 0.02;
+  weak(1) = 0.02;
+  CHECK_FALSE(a.set_effectiveness(weak));
+  CHECK(a.unreachable_axes() != 0);
 }

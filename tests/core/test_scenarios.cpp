@@ -174,6 +174,46 @@ TEST_CASE("fault2 beyond the physical limit: the prioritized allocation keeps th
   CHECK(prioritized > pinv + 30.0);
 }
 
+TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw unreachable within 1 s and stops "
+          "commanding the dead", "[scenario][rank]") {
+  // Measured on dead-pair (60 s): declared 0.62 s after the deaths; after it, T1 and T2 get at most 5.0 N
+  // (passive: 150 N for the rest of the run) and 1.6 % of all commands saturate (passive: 25 %).
+  auto run = [](bool active) {
+    io::RunConfig rc = io::load_run_config("dead-pair");
+    rc.scenario.controller.active_allocation = active;
+    Simulation sim(rc.scenario);
+    std::optional<double> declared;
+    double dead_max = 0.0, dead_max_after = 0.0;
+    std::size_t saturated = 0, commands = 0;
+    (void)sim.run([&](const StepRecord& r) {
+      if (r.state.t < 20.0) return;
+      if (r.control.unreachable_axes != 0 && !declared) declared = r.state.t;
+      const double dead = std::max(std::abs(r.control.u(0)), std::abs(r.control.u(1)));
+      dead_max = std::max(dead_max, dead);
+      if (declared && r.state.t > *declared) dead_max_after = std::max(dead_max_after, dead);
+      for (int i = 0; i < kThrusters; ++i) saturated += r.control.clipped[static_cast<std::size_t>(i)] ? 1 : 0;
+      commands += kThrusters;
+    });
+    struct Out {
+      std::optional<double> declared;
+      double dead_max, dead_max_after, saturated_share;
+    };
+    return Out{declared, dead_max, dead_max_after, static_cast<double>(saturated) / static_cast<double>(commands)};
+  };
+  const auto passive = run(false);
+  const auto active = run(true);
+  INFO("active: declared at " << (active.declared ? *active.declared : -1.0) << " s, dead thrusters' command max "
+                              << active.dead_max_after << " N after it, saturated share " << active.saturated_share
+                              << "; passive: dead max " << passive.dead_max << " N, saturated share "
+                              << passive.saturated_share);
+  CHECK_FALSE(passive.declared);  // passive FTC does not know: it keeps commanding the dead thrusters
+  CHECK(passive.dead_max >= 149.0);
+  REQUIRE(active.declared);
+  CHECK(*active.declared - 20.0 <= 1.0);
+  CHECK(active.dead_max_after < 10.0);
+  CHECK(active.saturated_share < passive.saturated_share / 4.0);
+}
+
 TEST_CASE("the same configuration run twice gives bit-identical results", "[scenario]") {
   io::RunConfig rc = io::load_run_config("fault1");
   rc.scenario.duration_s = 40.0;

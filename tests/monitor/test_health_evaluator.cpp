@@ -185,3 +185,18 @@ TEST_CASE("Ê is estimated from the device's reported thrust, never from emulato
   });
   CHECK_FALSE(e.evaluate(all_alive()).effectiveness_estimate);
 }
+
+TEST_CASE("Unreachable alarm from the controller's rank guard, naming the axes given up", "[monitor][health]") {
+  Fixture f;
+  auto e = f.make();
+  auto s = position_error(0.0);
+  s.unreachable_axes = (1u << 1) | (1u << 5);  // sway and yaw
+  e.observe(s);
+  const auto h = e.evaluate(all_alive());
+  CHECK(h.alarms == dds::kAlarmUnreachable);
+  CHECK(h.message == "reference unreachable: y+yaw given up");
+  CHECK(dds::alarm_names(h.alarms) == "unreachable");
+  s.unreachable_axes = 0;
+  e.observe(s);
+  CHECK(e.evaluate(all_alive()).alarms == 0u);
+}

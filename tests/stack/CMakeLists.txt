@@ -16,11 +16,14 @@ auv_add_script_cases(stack ${CMAKE_CURRENT_SOURCE_DIR}/stack_test.sh stack CASES
   "lockstep_active_dead 216 300"
   "lockstep_fault1_lag 192 300"
   "lockstep_baselines 210 300"
+  "lockstep_dead_pair 199 300"
   "realtime_healthy 213 180"
   "bad_config 214 60"
   "stop 215 120"
   "rejects_nonfinite 217 120"
   "plant_sigterm 222 240")
+# lockstep_dead_pair shares domain 199 with multihost's clock-skew case, which runs alone (RUN_SERIAL): every id of
+# 191-232 is taken.
 # A realtime run measures the loop against the wall clock: give it the machine to itself.
 set_tests_properties(stack_realtime_healthy stack_stop stack_rejects_nonfinite PROPERTIES RUN_SERIAL TRUE)
 

@@ -103,6 +103,16 @@ case "$case_name" in
       check "$law: the recorded commands name the law" grep -q ",$law," "$work/stack/topics/thruster_command.csv"
     done
     ;;
+  lockstep_dead_pair)
+    # [project] the rank guard over DDS: T1 and T2 die together; the active controller declares the reference
+    # unreachable on ControllerStatus and the monitor raises its alarm; lockstep still equals offline.
+    lockstep_vs_offline dead-pair 30 2 --active
+    check "ControllerStatus declares x and yaw unreachable (unreachable_axes 33)" /usr/bin/python3 -c \
+      "import csv,sys; sys.exit(0 if any(r['unreachable_axes'] == '33' for r in csv.DictReader(open(sys.argv[1]))) else 1)" \
+      "$work/stack/topics/controller_status.csv"
+    check "the monitor raised the unreachable alarm, naming the axes" grep -q "reference unreachable: x+yaw given up" \
+      "$work/stack/topics/health_status.csv"
+    ;;
   lockstep_fault1)
     lockstep_vs_offline fault1 150 2
     check "fault1 recovered within 15 s" /usr/bin/python3 -c \

@@ -28,6 +28,13 @@ inline constexpr std::array<std::array<bool, kDof>, 4> kPriorityLevels{{{false, 
 /// Whether a strategy solves min-max when the demand fits (kMinMax and the saturation-aware two).
 constexpr bool uses_minmax(AllocationStrategy s) { return s != AllocationStrategy::kPseudoInverse; }
 
+/// The rank guard's threshold: a singular value of BÊ below this share of B's least one is authority the
+/// thrusters no longer have (T1 and T2 dead: exactly none), and its wrench direction is given up.
+inline constexpr double kMinAuthority = 0.1;
+/// A given-up wrench direction marks axis i unreachable when its component i is at least this (the direction is a
+/// unit vector, so one of its six components is always at least 1/√6 ≈ 0.41).
+inline constexpr double kUnreachableAxisComponent = 0.3;
+
 /// Null-space basis of a full-row-rank B (8×2 for ODIN's 6×8 B).
 using Mat82 = Eigen::Matrix<double, kThrusters, 2>;
 
@@ -69,8 +76,16 @@ class Allocator {
   AllocationStrategy strategy() const { return strategy_; }
   /// The command limit the saturation-aware strategies keep within (N); unlimited until set.
   void set_limit(double umax_n) { umax_ = umax_n; }
-  /// Allocates with B Ê in place of B; returns false (and keeps plain B) when BÊ loses rank.
+  /// Allocates with B Ê in place of B. When Ê leaves a wrench direction without authority (a singular value of BÊ
+  /// below kMinAuthority of B's least: T1 and T2 dead together, say), the rank guard allocates with BÊ's truncated
+  /// pseudo-inverse instead: that direction is given up (unreachable_axes(), reachable()), every other one is still
+  /// delivered exactly, and no command grows without bound toward what cannot be done. Returns false then, and
+  /// for a non-finite Ê (which keeps plain B).
   bool set_effectiveness(const std::optional<Vec8>& e_hat);
+  /// The axes (bit i: x, y, z, φ, θ, ψ) of the wrench directions the rank guard gave up; 0 when none.
+  std::uint8_t unreachable_axes() const { return unreachable_axes_; }
+  /// The projector onto the wrench directions still reachable (the identity unless the rank guard gave some up).
+  const Mat6& reachable() const { return reachable_; }
   /// True when an effectiveness estimate is in use.
   bool weighted() const { return weighted_; }
   /// u such that (B Ê) u = τ (N); the saturation-aware strategies give up part of τ (see AllocationStrategy)
@@ -95,6 +110,9 @@ class Allocator {
   bool weighted_ = false;
   Vec8 last_e_ = Vec8::Ones();  // Ê of the last rebuild: tiny changes do not refactor B
   double umax_ = std::numeric_limits<double>::infinity();
+  double min_singular_ = 0.0;            // B's least singular value
+  std::uint8_t unreachable_axes_ = 0;    // the rank guard's verdict (0: full rank, pinv_ is (BÊ)⁺)
+  Mat6 reachable_ = Mat6::Identity();
 };
 
 /// An orthonormal basis of the null space of B (8×2); B must have rank 6.

@@ -89,6 +89,9 @@ struct ControlOutput {
   std::array<bool, kThrusters> clipped{};  ///< thrusters whose command was clipped
   double beta_hat = 0.0;          ///< β̂ after this step
   double xi_norm = 0.0;           ///< ‖Ξ‖
+  /// Axes (bit i: x, y, z, φ, θ, ψ) the rank guard gave up: with Ê the thrusters cannot push along them, so the
+  /// reference is unreachable there (Allocator::set_effectiveness); 0 when every axis is reachable.
+  std::uint8_t unreachable_axes = 0;
 };
 
 /// The controller: state = integrals, RBF weights, β̂. step() never allocates nor throws. It runs the law of

@@ -23,13 +23,14 @@ enum HealthAlarm : std::uint32_t {
   kAlarmNonFinite = 1u << 6,       ///< non-finite data was rejected somewhere
   kAlarmFailsafe = 1u << 7,        ///< zero-thrust failsafe engaged
   kAlarmClockSkew = 1u << 8,       ///< the controller's and the state writer's clocks differ
+  kAlarmUnreachable = 1u << 9,     ///< the thrusters left can no longer push along some axis: reference unreachable
 };
 /// Number of HealthAlarm bits.
-inline constexpr int kAlarmCount = 9;
+inline constexpr int kAlarmCount = 10;
 /// The name of HealthAlarm bit i (1u << i), as logs and auv-tap show it.
 inline constexpr const char* kAlarmNames[kAlarmCount] = {"controller-lost", "plant-lost", "faults-lost", "deadline",
                                                          "tracking",        "saturation", "rejected-data", "failsafe",
-                                                         "clock-skew"};
+                                                         "clock-skew",      "unreachable"};
 /// "plant-lost,deadline" for the set bits of alarms; "" for none.
 std::string alarm_names(std::uint32_t alarms);
 

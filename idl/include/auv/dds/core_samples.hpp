@@ -55,6 +55,7 @@ inline ControllerStatusSample controller_status_sample(const ControlOutput& out,
   s.tau_switch = out.tau_switch;
   s.tau_nn = out.tau_nn;
   s.tau_reach = out.tau_reach;
+  s.unreachable_axes = out.unreachable_axes;
   s.timing = timing;
   return s;
 }

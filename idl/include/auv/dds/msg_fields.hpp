@@ -98,6 +98,7 @@ struct ControllerStatusSample {
   Vec6 eta_err = Vec6::Zero();  ///< η̃
   Vec6 nu_err = Vec6::Zero();   ///< ν̃
   Vec6 s = Vec6::Zero();        ///< sliding variable
+  std::uint32_t unreachable_axes = 0;  ///< bit i: axis i (x, y, z, φ, θ, ψ) the controller's rank guard gave up
   double beta_hat = 0.0;        ///< β̂
   Vec6 tau_model = Vec6::Zero();   ///< τ1
   Vec6 tau_pi = Vec6::Zero();      ///< τ2
@@ -418,7 +419,8 @@ AUV_DESCRIBE(ControllerStatus, ControllerStatusSample, "controller_status.csv") 
             .u("s")
             .finite()
             .when(&Msg::state_clock_offset_valid),
-        field("clock_skew", &Msg::clock_skew, AUV_CORE(s.timing.clock_skew)));
+        field("clock_skew", &Msg::clock_skew, AUV_CORE(s.timing.clock_skew)),
+        field("unreachable_axes", &Msg::unreachable_axes, AUV_CORE(s.unreachable_axes)));
   }
 };
 
