@@ -93,8 +93,9 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
     bool clipped = false;
     for (bool c : out.clipped) clipped = clipped || c;
     const PidParams& pid = params_.pid;
+    const Vec6 e = out.eta_err.cwiseProduct(law_mask());
     for (int i = 0; i < 6; ++i) {
-      if (!clipped || out.eta_err(i) * eta_err_int_(i) < 0.0) eta_err_int_(i) += dt * out.eta_err(i);
+      if (!clipped || e(i) * eta_err_int_(i) < 0.0) eta_err_int_(i) += dt * e(i);
       const double w3 = pid.omega(i) * pid.omega(i) * pid.omega(i);
       const double bound = pid.max_integral_accel(i) / w3;
       eta_err_int_(i) = std::clamp(eta_err_int_(i), -bound, bound);
@@ -116,11 +117,16 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
 
   out.eta_err = pose_error(x.eta, ref.eta);
   const EulerTrig trig(x.eta);
-  const VirtualVelocity vc = virtual_velocity_and_rate(trig, x.nu, ref, out.eta_err, eta_err_int_, k1, k2);
+  // Axes the rank guard gave up are taken out of the errors the law corrects (all ones otherwise: exact).
+  const Vec6 mask = law_mask();
+  const Vec6 eta_err = out.eta_err.cwiseProduct(mask);
+  const VirtualVelocity vc =
+      virtual_velocity_and_rate(trig, x.nu, ref, eta_err, eta_err_int_.cwiseProduct(mask), k1, k2);
   out.nu_c = vc.nu_c;  // (12)
   out.nu_c_dot = vc.nu_c_dot;
   out.nu_err = x.nu - out.nu_c;                                                         // (13)
-  out.s = nu_err_int_ + k3.cwiseProduct(out.nu_err);                                    // (14)
+  const Vec6 nu_err = out.nu_err.cwiseProduct(mask);
+  out.s = nu_err_int_.cwiseProduct(mask) + k3.cwiseProduct(nu_err);                    // (14)
 
   // Ξᵀ = (sᵀK3M̄⁻¹)ᵀ = M̄⁻¹K3 s (M̄ symmetric, K3 diagonal). Directions the rank guard gave up are taken out
   // of Ξ: the switching gain and the network would otherwise grow without end on an error nothing can correct.
@@ -135,7 +141,7 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
   const RbfEvaluation rbf = evaluate_rbf(weights_, out.s);
   out.tau_model = m_ * out.nu_c_dot + coriolis_force(nominal_, x.nu) + damping_force(nominal_, x.nu) +
                   restoring_force(nominal_, trig);  // τ1
-  out.tau_pi = -m_k3_inv_ * out.nu_err;            // τ2
+  out.tau_pi = -m_k3_inv_ * nu_err;                // τ2
   out.tau_switch = -xi_dir * beta_hat_;            // τ3
   out.tau_nn = rbf_on ? Vec6(-weights_.w * rbf.phi) : Vec6::Zero();  // τ4 = −f̂
   out.tau_reach = paper ? Vec6::Zero() : Vec6(-m_k3_inv_ * params_.ks.cwiseProduct(out.s));  // τ5
@@ -158,9 +164,17 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
   if (beta_hat_ < 0.0) beta_hat_ = 0.0;
   out.beta_hat = beta_hat_;
 
-  eta_err_int_ += dt * out.eta_err;
-  nu_err_int_ += dt * out.nu_err;
+  eta_err_int_ += dt * eta_err;
+  nu_err_int_ += dt * nu_err;
   return out;
+}
+
+Vec6 ApismController::law_mask() const {
+  Vec6 m = Vec6::Ones();
+  const std::uint8_t lost = allocator_.unreachable_axes();
+  for (int i = 0; i < kDof; ++i)
+    if ((lost & (1u << i)) != 0) m(i) = 0.0;
+  return m;
 }
 
 bool ApismController::allocate(ControlOutput& out) {
@@ -178,13 +192,15 @@ bool ApismController::allocate(ControlOutput& out) {
 void ApismController::pid_law(const VehicleState& x, const ReferenceSample& ref, ControlOutput& out) const {
   out.eta_err = pose_error(x.eta, ref.eta);
   const EulerTrig trig(x.eta);
-  const Vec6 eta_err_dot = kinematics_matrix(trig) * x.nu - ref.eta_dot;  // dη̃/dt = Jν − η̇d
+  const Vec6 mask = law_mask();
+  const Vec6 eta_err = out.eta_err.cwiseProduct(mask);
+  const Vec6 eta_err_dot = (kinematics_matrix(trig) * x.nu - ref.eta_dot).cwiseProduct(mask);  // dη̃/dt = Jν − η̇d
   const Vec6& w = params_.pid.omega;
   const Vec6 w2 = w.cwiseProduct(w);
   const Vec6 w3 = w2.cwiseProduct(w);
   // (s + ω)³ = s³ + 3ωs² + 3ω²s + ω³: Kd = 3ω, Kp = 3ω², Ki = ω³ per axis, scaled by M̄J⁻¹ into body forces.
-  const Vec6 feedback =
-      -3.0 * w.cwiseProduct(eta_err_dot) - 3.0 * w2.cwiseProduct(out.eta_err) - w3.cwiseProduct(eta_err_int_);
+  const Vec6 feedback = -3.0 * w.cwiseProduct(eta_err_dot) - 3.0 * w2.cwiseProduct(eta_err) -
+                        w3.cwiseProduct(eta_err_int_.cwiseProduct(mask));
   // Computed torque on the nominal model (APISM's τ1 model): without C̄ν and D̄ν the PID would fight the
   // damping that dominates ODIN's rotations (d2 = 230 N·m·s against I ≈ 4.6 kg·m²) with its gains alone.
   const Mat6 m_j_inv = m_ * kinematics_matrix_inverse(trig);
@@ -199,12 +215,13 @@ void ApismController::smc_law(const VehicleState& x, const ReferenceSample& ref,
   out.eta_err = pose_error(x.eta, ref.eta);
   const EulerTrig trig(x.eta);
   // ν_r = J⁻¹(η̇d − Λη̃) is the APISM virtual velocity (12) with K1 = Λ and K2 = 0.
-  const VirtualVelocity vr = virtual_velocity_and_rate(trig, x.nu, ref, out.eta_err, Vec6::Zero(), smc.lambda,
-                                                       Vec6::Zero());
+  const Vec6 mask = law_mask();
+  const VirtualVelocity vr = virtual_velocity_and_rate(trig, x.nu, ref, out.eta_err.cwiseProduct(mask), Vec6::Zero(),
+                                                       smc.lambda, Vec6::Zero());
   out.nu_c = vr.nu_c;
   out.nu_c_dot = vr.nu_c_dot;
   out.nu_err = x.nu - vr.nu_c;
-  out.s = out.nu_err;
+  out.s = out.nu_err.cwiseProduct(mask);
   out.tau_model = m_ * vr.nu_c_dot + coriolis_force(nominal_, x.nu) + damping_force(nominal_, x.nu) +
                   restoring_force(nominal_, trig);
   const Vec6 layer = out.s.cwiseQuotient(smc.boundary).cwiseMax(-1.0).cwiseMin(1.0);  // sat(s/φ)

@@ -176,15 +176,16 @@ TEST_CASE("fault2 beyond the physical limit: the prioritized allocation keeps th
 
 TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw unreachable within 1 s and stops "
           "commanding the dead", "[scenario][rank]") {
-  // Measured on dead-pair (60 s): declared 0.62 s after the deaths; after it, T1 and T2 get at most 5.0 N
-  // (passive: 150 N for the rest of the run) and 1.6 % of all commands saturate (passive: 25 %).
+  // Measured on dead-pair (60 s): declared 0.62 s after the deaths; after it, T1 and T2 get at most 0.54 N
+  // (passive: 150 N for the rest of the run) and 0.13 % of all commands saturate (passive: 25 %); from 30 s roll and
+  // pitch stay at RMS 4.1 and 0.7 mrad (passive 162 and 149 mrad: the yaw error leaks into them through J⁻¹).
   auto run = [](bool active) {
     io::RunConfig rc = io::load_run_config("dead-pair");
     rc.scenario.controller.active_allocation = active;
     Simulation sim(rc.scenario);
     std::optional<double> declared;
-    double dead_max = 0.0, dead_max_after = 0.0;
-    std::size_t saturated = 0, commands = 0;
+    double dead_max = 0.0, dead_max_after = 0.0, roll_pitch_sq = 0.0;
+    std::size_t saturated = 0, commands = 0, late = 0;
     (void)sim.run([&](const StepRecord& r) {
       if (r.state.t < 20.0) return;
       if (r.control.unreachable_axes != 0 && !declared) declared = r.state.t;
@@ -193,25 +194,34 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
       if (declared && r.state.t > *declared) dead_max_after = std::max(dead_max_after, dead);
       for (int i = 0; i < kThrusters; ++i) saturated += r.control.clipped[static_cast<std::size_t>(i)] ? 1 : 0;
       commands += kThrusters;
+      if (r.state.t >= 30.0) {
+        roll_pitch_sq += r.control.eta_err.segment<2>(3).squaredNorm();
+        ++late;
+      }
     });
     struct Out {
       std::optional<double> declared;
-      double dead_max, dead_max_after, saturated_share;
+      double dead_max, dead_max_after, saturated_share, roll_pitch_rms;
     };
-    return Out{declared, dead_max, dead_max_after, static_cast<double>(saturated) / static_cast<double>(commands)};
+    return Out{declared, dead_max, dead_max_after, static_cast<double>(saturated) / static_cast<double>(commands),
+               std::sqrt(roll_pitch_sq / static_cast<double>(late))};
   };
   const auto passive = run(false);
   const auto active = run(true);
   INFO("active: declared at " << (active.declared ? *active.declared : -1.0) << " s, dead thrusters' command max "
                               << active.dead_max_after << " N after it, saturated share " << active.saturated_share
-                              << "; passive: dead max " << passive.dead_max << " N, saturated share "
-                              << passive.saturated_share);
+                              << ", roll-pitch RMS " << active.roll_pitch_rms << " rad; passive: dead max "
+                              << passive.dead_max << " N, saturated share " << passive.saturated_share
+                              << ", roll-pitch RMS " << passive.roll_pitch_rms << " rad");
   CHECK_FALSE(passive.declared);  // passive FTC does not know: it keeps commanding the dead thrusters
   CHECK(passive.dead_max >= 149.0);
   REQUIRE(active.declared);
   CHECK(*active.declared - 20.0 <= 1.0);
   CHECK(active.dead_max_after < 10.0);
   CHECK(active.saturated_share < passive.saturated_share / 4.0);
+  // The axes left are kept: the vehicle stays upright.
+  CHECK(active.roll_pitch_rms < 0.01);
+  CHECK(passive.roll_pitch_rms > 0.1);
 }
 
 TEST_CASE("the same configuration run twice gives bit-identical results", "[scenario]") {

@@ -124,6 +124,10 @@ class ApismController {
   void smc_law(const VehicleState& x, const ReferenceSample& ref, ControlOutput& out) const;
   /// Allocates out.tau, clips, and flags a non-finite result (kNonFiniteOutput, zero thrust): false then.
   bool allocate(ControlOutput& out);
+  /// 1 on every axis the allocation can still push along, 0 on those the rank guard gave up: the laws stop
+  /// correcting errors there (through J⁻¹ a yaw error nothing can correct would leak into the roll and pitch
+  /// rates), while out.eta_err and out.nu_err still report them.
+  Vec6 law_mask() const;
 
   RigidBodyParams nominal_;
   ApismParams params_;
