@@ -88,3 +88,6 @@ console.log(JSON.stringify({
   attachments,
   metadata,
 }));
+// Exit now: once, beside a loaded CI, node wrote this whole object and then never exited (the test hit its
+// 400 s timeout); stdout is a file here, so it is already written.
+process.exit(0);

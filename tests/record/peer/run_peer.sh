@@ -14,10 +14,17 @@ status=$?
 [ "$status" -eq 0 ] || exit "$status"
 set -e
 "$writer" "$work/sample.mcap" "$work/expected.json"
-MCAP_PEER_DIR="$work" node "$here/read_mcap.mjs" "$work/sample.mcap" >"$work/peer.json"
+# Each read is bounded: a peer that hangs fails in a minute, named, instead of at the test's timeout.
+MCAP_PEER_DIR="$work" timeout 60 node "$here/read_mcap.mjs" "$work/sample.mcap" >"$work/peer.json" ||
+  { echo "FAIL: the peer did not read sample.mcap within 60 s (exit $?)" >&2; exit 1; }
 python3 "$here/check_peer.py" "$work/expected.json" "$work/peer.json"
 head -c "$(($(stat -c %s "$work/sample.mcap") - 200))" "$work/sample.mcap" >"$work/cut.mcap"
-if MCAP_PEER_DIR="$work" node "$here/read_mcap.mjs" "$work/cut.mcap" >"$work/cut.json" 2>"$work/cut.err"; then
+set +e
+MCAP_PEER_DIR="$work" timeout 60 node "$here/read_mcap.mjs" "$work/cut.mcap" >"$work/cut.json" 2>"$work/cut.err"
+cut_status=$?
+set -e
+[ "$cut_status" -ne 124 ] || { echo "FAIL: the peer hung on the cut file (60 s)" >&2; exit 1; }
+if [ "$cut_status" -eq 0 ]; then
   echo "FAIL: the peer read a file without footer or summary as if it were indexed" >&2
   exit 1
 fi
