@@ -9,6 +9,7 @@ add_library(auv_core STATIC
   src/kinematics.cpp
   src/limits.cpp
   src/metrics.cpp
+  src/motion_fdi.cpp
   src/plant.cpp
   src/rbf.cpp
   src/reference.cpp

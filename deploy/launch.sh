@@ -271,7 +271,7 @@ done
 
 # One configuration for every process: validated and resolved before anything starts.
 resolve_config() {  # scenario file log: auv-sim check --write file; sets summary, dies (no process started) on error
-  local check_args=(check --scenario "$1" --write "$2") r why
+  local check_args=(check --stack --scenario "$1" --write "$2") r why
   [ -n "$duration" ] && check_args+=(--duration "$duration")
   [ -n "$controller" ] && check_args+=(--controller "$controller")
   [ -n "$allocation" ] && check_args+=(--allocation "$allocation")

@@ -54,7 +54,7 @@ Vec6 virtual_velocity_rate(const Vec6& eta, const Vec6& nu, const ReferenceSampl
 }
 
 ApismController::ApismController(const RigidBodyParams& nominal, const Mat68& b, const ApismParams& params)
-    : nominal_(nominal), params_(params), allocator_(b) {
+    : nominal_(nominal), params_(params), allocator_(b), dither_(b, params.dither) {
   allocator_.set_limit(params_.umax_n);
   m_ = mass_matrix(nominal_);
   m_inv_ = m_.inverse();
@@ -76,6 +76,7 @@ void ApismController::set_effectiveness_estimate(const std::optional<Vec8>& e_ha
 ControlOutput ApismController::step(double dt, const VehicleState& x, const ReferenceSample& ref) {
   ControlOutput out;
   out.beta_hat = beta_hat_;
+  t_ = x.t;
   if (!x.eta.allFinite() || !x.nu.allFinite() || !ref.eta.allFinite() || !ref.eta_dot.allFinite() ||
       !ref.eta_ddot.allFinite() || !std::isfinite(dt) || dt <= 0.0) {
     out.status = ControlStatus::kNonFiniteInput;
@@ -179,7 +180,8 @@ Vec6 ApismController::law_mask() const {
 
 bool ApismController::allocate(ControlOutput& out) {
   out.unreachable_axes = allocator_.unreachable_axes();
-  out.u_raw = allocator_.allocate(out.tau);
+  // The dither lies in B's null space: a healthy vehicle feels nothing, a weakened thruster makes it felt.
+  out.u_raw = allocator_.allocate(out.tau) + dither_.at(t_);
   out.u = saturate(out.u_raw, params_.umax_n);
   out.clipped = saturated_flags(out.u_raw, params_.umax_n);
   if (out.u_raw.allFinite()) return true;

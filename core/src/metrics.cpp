@@ -71,6 +71,12 @@ void MetricsAccumulator::add(const MetricsSample& s) {
       if (!from_t_) from_t_ = s.t;
       recovery_window_.add(s);
     }
+    if (!pose) {
+      pose_broken_ = true;
+      pose_from_t_.reset();
+    } else if (!pose_from_t_) {
+      pose_from_t_ = s.t;
+    }
   }
   if (s.t >= p_.rms_fallback_start_s) fallback_window_.add(s);
 
@@ -107,6 +113,10 @@ RunMetrics MetricsAccumulator::result() const {
       m.recovery_time_s = *from_t_ - *onset_;
       after = &recovery_window_;
     }
+    if (seen_onset_ && !pose_broken_)
+      m.pose_recovery_time_s = 0.0;
+    else if (pose_from_t_)
+      m.pose_recovery_time_s = *pose_from_t_ - *onset_;
   } else if (settle_t_) {
     after = &settle_window_;
   }

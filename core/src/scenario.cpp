@@ -8,6 +8,7 @@ namespace auv {
 ApismParams controller_params(const ScenarioConfig& c) {
   ApismParams p = c.controller;
   p.umax_n = c.thrusters.umax_n;
+  p.dither = c.fdi.enabled ? c.fdi.dither : DitherParams{0.0, c.fdi.dither.frequency_hz};
   return p;
 }
 

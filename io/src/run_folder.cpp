@@ -51,12 +51,15 @@ void append_csv_number(std::string& b, double x, bool comma) {
 
 TimeseriesRow to_row(const StepRecord& r) {
   TimeseriesRow row;
-  row.t = r.state.t;
-  row.eta = r.state.eta;
+  // The vehicle as it really moved: with sensor noise the controller's own η̃ and ν̃ hold the noise, and the
+  // bands of spec §5 judge the vehicle. Without noise these equal the controller's bit for bit (same function,
+  // same inputs), so a run folder does not depend on where it was computed.
+  row.t = r.truth.t;
+  row.eta = r.truth.eta;
   row.eta_d = r.reference.eta;
-  row.eta_err = r.control.eta_err;
-  row.nu = r.state.nu;
-  row.nu_err = r.control.nu_err;
+  row.eta_err = pose_error(r.truth.eta, r.reference.eta);
+  row.nu = r.truth.nu;
+  row.nu_err = r.truth.nu - r.control.nu_c;
   row.cmd = r.control.u;
   row.applied = r.applied;
   row.effectiveness = r.effectiveness;
@@ -163,10 +166,6 @@ std::vector<TimeseriesRow> read_timeseries(const std::string& path) {
 
 namespace {
 
-std::optional<double> onset_of(const ScenarioConfig& c) {
-  return c.faults.size() > 0 ? std::optional<double>(c.faults.first_onset_s()) : std::nullopt;
-}
-
 MetricsParams metrics_params(const ScenarioConfig& c) {
   MetricsParams mp = c.metrics;
   mp.umax_n = c.thrusters.umax_n;
@@ -175,8 +174,12 @@ MetricsParams metrics_params(const ScenarioConfig& c) {
 
 }  // namespace
 
+std::optional<double> fault_onset(const ScenarioConfig& c) {
+  return c.faults.size() > 0 ? std::optional<double>(c.faults.first_onset_s()) : std::nullopt;
+}
+
 RunSummaryBuilder::RunSummaryBuilder(const ScenarioConfig& c)
-    : config_(c), metrics_(onset_of(c), metrics_params(c)) {}
+    : config_(c), metrics_(fault_onset(c), metrics_params(c)) {}
 
 bool RunSummaryBuilder::add(const TimeseriesRow& r) {
   if (failure_) return false;
@@ -195,7 +198,7 @@ RunSummary RunSummaryBuilder::finish() const {
   s.allocation = to_string(c.allocation);
   s.epsilon = c.metrics.epsilon;
   s.duration_s = last_t_.value_or(0.0);
-  s.fault_onset_s = onset_of(c);
+  s.fault_onset_s = fault_onset(c);
   s.failure = failure_;
   if (!failure_) s.metrics = metrics_.result();
   if (c.faults.size() > 0) {
@@ -247,6 +250,7 @@ std::string to_json(const RunSummary& s) {
          json_string(fmt::format("fault at {} s is after the end of the run ({} s)", s.fault_onset_s.value_or(0.0),
                                  s.duration_s)) +
          ",\n";
+  o += "  \"pose_recovery_time_s\": " + json_opt(m.pose_recovery_time_s) + ",\n";
   o += "  \"max_abs_eta_error_after_recovery\": " + json_array(m.max_abs_eta_error_after_recovery) + ",\n";
   o += "  \"max_abs_nu_error_after_recovery\": " + json_array(m.max_abs_nu_error_after_recovery) + ",\n";
   o += "  \"rms_position_error_m\": " + json_opt(m.rms_position_error_m) + ",\n";
@@ -255,8 +259,19 @@ std::string to_json(const RunSummary& s) {
   o += "  \"chatter_sign_changes_per_s\": " + num(m.chatter_sign_changes_per_s) + ",\n";
   o += "  \"beta_hat_end\": " + num(m.beta_hat_end) + ",\n";
   o += "  \"physical_limit_s\": {\"pseudo_inverse\": " + json_opt(s.limit_pseudo_inverse_s) +
-       ", \"minmax\": " + json_opt(s.limit_minmax_s) + "}\n";
-  return o + "}\n";
+       ", \"minmax\": " + json_opt(s.limit_minmax_s) + "}";
+  if (s.fdi) {
+    const FdiMetrics& f = *s.fdi;
+    std::string est = "[";
+    for (int i = 0; i < kThrusters; ++i) est += (i ? ", " : "") + json_number(f.final_estimate(i));
+    o += ",\n  \"fdi\": {\"effectiveness_estimate\": " + est + "], \"detection_time_s\": " +
+         json_opt(f.detection_time_s) + ", \"isolation_time_s\": " + json_opt(f.isolation_time_s) +
+         ", \"isolation_tight_time_s\": " + json_opt(f.isolation_tight_time_s) +
+         ", \"false_alarm_s\": " + json_opt(f.false_alarm_s) +
+         ", \"isolation_tolerance\": " + json_number(kIsolationTolerance) +
+         ", \"isolation_tight_tolerance\": " + json_number(kIsolationTightTolerance) + "}";
+  }
+  return o + "\n}\n";
 }
 
 void write_text_file(const std::string& path, const std::string& text) {

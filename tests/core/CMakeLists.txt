@@ -23,3 +23,8 @@ auv_catch_discover_tests(core_tests PROPERTIES LABELS core)
 add_executable(scenario_tests test_scenarios.cpp test_scenario_thruster_response.cpp)
 target_link_libraries(scenario_tests PRIVATE auv_core auv_io Catch2::Catch2)
 auv_catch_discover_tests(scenario_tests PROPERTIES LABELS scenario)
+
+# Fault detection and isolation from motion: its own binary, so the heap-allocation hook covers MotionFdi::update.
+add_executable(fdi_tests test_motion_fdi.cpp)
+target_link_libraries(fdi_tests PRIVATE auv_core auv_io Catch2::Catch2)
+auv_catch_discover_tests(fdi_tests PROPERTIES LABELS core)

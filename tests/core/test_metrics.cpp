@@ -132,6 +132,8 @@ TEST_CASE("recovery time: value, zero if never broke, null if never recovers", "
     const RunMetrics m = compute_metrics(series(27, 29, false), onset);
     REQUIRE(m.recovery_time_s);
     CHECK(*m.recovery_time_s == 10.0);
+    REQUIRE(m.pose_recovery_time_s);
+    CHECK(*m.pose_recovery_time_s == 8.0);  // the pose band alone: from 28 s
     REQUIRE(m.max_abs_eta_error_after_recovery);
     REQUIRE(m.max_abs_nu_error_after_recovery);
     const auto& e = *m.max_abs_eta_error_after_recovery;
@@ -156,9 +158,21 @@ TEST_CASE("recovery time: value, zero if never broke, null if never recovers", "
     CHECK((*m.max_abs_eta_error_after_recovery)[4] == 0.0);  // the pre-onset error is excluded
     CHECK((*m.max_abs_eta_error_after_recovery)[2] == Approx(0.008));
   }
+  SECTION("the velocity band broken to the end: no recovery, but the pose recovery stands") {
+    const RunMetrics m = compute_metrics(series(27, 60, false), onset);
+    CHECK_FALSE(m.recovery_time_s);
+    REQUIRE(m.pose_recovery_time_s);
+    CHECK(*m.pose_recovery_time_s == 8.0);
+  }
+  SECTION("never broke after the onset: pose recovery 0 as well") {
+    const RunMetrics m = compute_metrics(series(0, -1, false), onset);
+    REQUIRE(m.pose_recovery_time_s);
+    CHECK(*m.pose_recovery_time_s == 0.0);
+  }
   SECTION("out of band at the end: null") {
     const RunMetrics m = compute_metrics(series(27, 29, true), onset);
     CHECK_FALSE(m.recovery_time_s);
+    CHECK_FALSE(m.pose_recovery_time_s);
     CHECK_FALSE(m.max_abs_eta_error_after_recovery);
     CHECK_FALSE(m.max_abs_nu_error_after_recovery);
   }

@@ -163,6 +163,13 @@ TEST_CASE("rejections name the file, the key and a reason", "[config]") {
     expect_error("controller:\n  estimator_time_constant_s: 0\n", "controller.estimator_time_constant_s");
     expect_error("controller:\n  active_allocation: maybe\n", "controller.active_allocation");
   }
+  SECTION("fdi: the dither at most 10 N per thruster, the sensor noise non-negative") {
+    const ConfigError e = expect_error("fdi:\n  dither:\n    amplitude_n: 11\n", "fdi.dither.amplitude_n");
+    CHECK(e.reason().find("10") != std::string::npos);
+    expect_error("fdi:\n  enabled: perhaps\n", "fdi.enabled");
+    expect_error("fdi:\n  estimator:\n    learn_window_s: 0\n", "fdi.estimator.learn_window_s");
+    expect_error("plant:\n  sensor_noise:\n    stddev: -0.001\n", "plant.sensor_noise.stddev");
+  }
   SECTION("effectiveness 1.5") {
     const ConfigError e =
         expect_error("faults:\n  - {thruster: 1, kind: effectiveness, value: 1.5, start_s: 20}\n", "faults[0].value");

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "auv/core/allocation.hpp"
+#include "auv/core/motion_fdi.hpp"
 #include "auv/core/rbf.hpp"
 #include "auv/core/reference.hpp"
 #include "auv/core/rigid_body.hpp"
@@ -57,6 +58,7 @@ struct ApismParams {
   double umax_n = kDefaultUmaxN;   ///< the controller clips its own command at ±umax (N); controller_params() sets it from thrusters.umax_n
   bool active_allocation = false;  ///< [project] allocate with (BÊ)⁺ from thruster telemetry (off: passive, paper)
   double estimator_time_constant_s = 0.2;  ///< [project] Ê filter time constant (s)
+  DitherParams dither{};  ///< [project] null-space dither added to every command (off); controller_params() sets it from fdi
   PidParams pid;  ///< mode pid only
   SmcParams smc;  ///< mode smc only
 };
@@ -122,7 +124,7 @@ class ApismController {
   void pid_law(const VehicleState& x, const ReferenceSample& ref, ControlOutput& out) const;
   /// τ of the sliding-mode baseline into out (tau_model: τ1 on ν_r, tau_switch: −M̄K sat(s/φ)).
   void smc_law(const VehicleState& x, const ReferenceSample& ref, ControlOutput& out) const;
-  /// Allocates out.tau, clips, and flags a non-finite result (kNonFiniteOutput, zero thrust): false then.
+  /// Allocates out.tau, adds the null-space dither, clips, and flags a non-finite result (kNonFiniteOutput, zero thrust): false then.
   bool allocate(ControlOutput& out);
   /// 1 on every axis the allocation can still push along, 0 on those the rank guard gave up: the laws stop
   /// correcting errors there (through J⁻¹ a yaw error nothing can correct would leak into the roll and pitch
@@ -135,6 +137,8 @@ class ApismController {
   Mat6 m_inv_;      // M̄⁻¹
   Mat6 m_k3_inv_;   // M̄ K3⁻¹
   Allocator allocator_;
+  NullSpaceDither dither_;
+  double t_ = 0.0;  // time of the step being computed (s): the dither's phase
   Vec6 eta_err_int_ = Vec6::Zero();  // ∫η̃ dt
   Vec6 nu_err_int_ = Vec6::Zero();   // ∫ν̃ dt
   RbfWeights weights_;

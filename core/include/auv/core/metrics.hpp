@@ -40,6 +40,9 @@ struct RunMetrics {
   std::optional<double> settle_time_s;    ///< first time all |η̃ᵢ| ≤ ε, then held ≥ 10 s
   std::optional<double> hold_until_s;     ///< last time the pose band held unbroken from settling
   std::optional<double> recovery_time_s;  ///< s from fault onset until both bands hold to the end
+  /// [project] s from fault onset until the pose band alone holds to the end: under sensor noise the controller's
+  /// jitter breaks the 0.01 rad/s velocity band while the pose stays well inside its own.
+  std::optional<double> pose_recovery_time_s;
   RecoveryNote recovery_note = RecoveryNote::kNone;  ///< why recovery_time_s is null when not "never recovered"
   std::optional<std::array<double, 6>> max_abs_eta_error_after_recovery;  ///< from recovery to the end
   std::optional<std::array<double, 6>> max_abs_nu_error_after_recovery;   ///< from recovery to the end
@@ -93,6 +96,8 @@ class MetricsAccumulator {
   bool broken_ = false;
   std::optional<double> from_t_;
   Window recovery_window_;
+  bool pose_broken_ = false;          // the pose band broke at or after the onset
+  std::optional<double> pose_from_t_;  // the pose band has held since
   Window fallback_window_;  // RMS from rms_fallback_start_s when the run never settles
   // Saturation and chatter.
   std::size_t saturated_ = 0;

@@ -13,9 +13,11 @@
 #include "auv/core/effectiveness_estimator.hpp"
 #include "auv/core/faults.hpp"
 #include "auv/core/metrics.hpp"
+#include "auv/core/motion_fdi.hpp"
 #include "auv/core/plant.hpp"
 #include "auv/core/reference.hpp"
 #include "auv/core/rigid_body.hpp"
+#include "auv/core/sensor_noise.hpp"
 
 namespace auv {
 
@@ -32,6 +34,14 @@ struct PlantParams {
   DisturbanceParams disturbance = default_disturbance();  ///< τd(t)
   VehicleState initial{0.0, (Vec6() << 0.5, -1.0, 0.5, 0.1, 0.2, 0.2).finished(), Vec6::Zero()};  ///< spec §4
   ThrusterResponseParams thruster_response{};  ///< [project] real-thruster effects (off: the paper's ideal thrusters)
+  SensorNoiseParams sensor_noise{};            ///< [project] noise on the sampled state (off: the true state)
+};
+
+/// [project, issue 12] Fault detection and isolation from motion: the estimator and the dither it needs.
+struct FdiConfig {
+  bool enabled = false;      ///< run the motion estimator (and, with active_allocation, allocate with its Ê)
+  DitherParams dither{10.0, 1.3};  ///< the null-space dither, commanded only while enabled
+  MotionFdiParams estimator{};     ///< its tuning
 };
 
 /// One complete run configuration.
@@ -47,6 +57,7 @@ struct ScenarioConfig {
   AllocationStrategy allocation = AllocationStrategy::kPseudoInverse;  ///< τ → u
   ReferenceParams reference{};           ///< ηd(t)
   FaultSchedule faults{};                ///< fault timeline
+  FdiConfig fdi{};                       ///< [project] fault detection and isolation from motion (off)
   MetricsParams metrics{};               ///< bands for spec §5
 };
 

@@ -7,6 +7,7 @@
 #include "auv/core/controller.hpp"
 #include "auv/core/effectiveness_estimator.hpp"
 #include "auv/core/metrics.hpp"
+#include "auv/core/motion_fdi.hpp"
 #include "auv/core/plant.hpp"
 #include "auv/core/scenario.hpp"
 
@@ -14,11 +15,13 @@ namespace auv {
 
 /// One controller step of a run: what the plant was, what the controller did, what was applied.
 struct StepRecord {
-  VehicleState state;          ///< measured state at the step (plant state at t)
+  VehicleState state;          ///< the state the controller measured at t (the plant's, plus the sensor noise if any)
+  VehicleState truth;          ///< the plant's true state at t (what the metrics judge)
   ReferenceSample reference;   ///< ηd and its derivatives at t
   ControlOutput control;       ///< the controller's output
   Vec8 applied = Vec8::Zero();          ///< thrust delivered over the following hold (N)
   Vec8 effectiveness = Vec8::Ones();    ///< E in force over that hold
+  std::optional<FdiEstimate> fdi;       ///< the motion estimator after this step (fdi.enabled only)
 };
 
 /// Closed-loop simulation of a scenario.
@@ -41,7 +44,9 @@ class Simulation {
   ScenarioConfig config_;
   PlantSimulator plant_;
   ApismController controller_;
-  EffectivenessEstimator estimator_;  // active allocation only
+  EffectivenessEstimator estimator_;  // active allocation from telemetry
+  SensorNoise noise_;                 // what the controller measures
+  MotionFdi fdi_;                     // fdi.enabled only
   int substeps_;
   double h_;
   double dt_;

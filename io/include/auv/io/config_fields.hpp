@@ -53,6 +53,8 @@ inline constexpr double kMaxDurationS = 86400.0;
 inline constexpr double kMaxTimeoutS = 3600.0;
 /// Longest emulated thrust lag (s): far beyond any thruster's, and beyond where fault1 is lost.
 inline constexpr double kMaxLagS = 10.0;
+/// Largest null-space dither (N per thruster): issue 12's bound, so the excitation stays small beside umax.
+inline constexpr double kDitherMaxN = 10.0;
 
 template <class V>
 void visit_fields(V& v, OdinHull& h) {
@@ -200,6 +202,11 @@ void visit_fields(V& v, ScenarioConfig& c) {
       v.field({"slew_n_per_s", "N/s", non_negative(), "fastest change of the delivered thrust; 0: no limit"},
               r.slew_n_per_s);
     });
+    v.section("sensor_noise", "[project] Gaussian noise on the state the controller measures (off by default)", [&] {
+      v.field({"stddev", "m, rad, m/s, rad/s", non_negative(1.0), "σ of each component of η and ν; 0: the true state"},
+              c.plant.sensor_noise.stddev);
+      v.field({"seed", "", any_number(), "seed of the noise sequence"}, c.plant.sensor_noise.seed);
+    });
   });
   v.section("controller", "gains and switches (the paper's Table 1)", [&] {
     ApismParams& p = c.controller;
@@ -236,6 +243,33 @@ void visit_fields(V& v, ScenarioConfig& c) {
     v.field({"setpoint", "m, rad", any_number(), "used when kind is setpoint"}, c.reference.setpoint);
   });
   v.events({"faults", "", any_number(), "the fault timeline: a list of events"}, c.faults);
+  v.section("fdi", "[project] fault detection and isolation from motion (docs/fdi.md)", [&] {
+    FdiConfig& f = c.fdi;
+    v.field({"enabled", "", any_number(),
+             "estimate each thruster's effectiveness from the motion; with controller.active_allocation, allocate "
+             "with it instead of telemetry"},
+            f.enabled);
+    v.section("dither", "excitation in B's null space, commanded only while enabled", [&] {
+      v.field({"amplitude_n", "N", non_negative(kDitherMaxN), "peak per thruster; 0: none"}, f.dither.amplitude_n);
+      v.field({"frequency_hz", "Hz", within(0.05, 10.0), "first tone; the second at √2 × it"},
+              f.dither.frequency_hz);
+    });
+    v.section("estimator", "the Kalman filter on [ν, e, d] and its CUSUM detector", [&] {
+      MotionFdiParams& e = f.estimator;
+      v.field({"sensor_noise", "m/s, rad/s", positive(1.0), "σ of the measured ν it assumes"}, e.sensor_noise);
+      v.field({"settle_s", "s", non_negative(kMaxDurationS), "the detector arms this long after the first sample"},
+              e.settle_s);
+      v.field({"disturbance_rate", "N/√s", non_negative(), "random-walk rate of the model error d"},
+              e.disturbance_rate);
+      v.field({"learn_rate", "1/√s", positive(), "random-walk rate of ê while it learns"}, e.learn_rate);
+      v.field({"learn_window_s", "s", positive(kMaxDurationS), "ê learns this long after a detection, d held"},
+              e.learn_window_s);
+      v.field({"onset_variance", "", non_negative(1.0), "added to each ê's variance at a detection"},
+              e.onset_variance);
+      v.field({"cusum_drift", "", non_negative(), "κ: CUSUM of (NIS − 6 − κ)"}, e.cusum_drift);
+      v.field({"cusum_threshold", "", positive(), "h: the alarm level"}, e.cusum_threshold);
+    });
+  });
   v.section("metrics", "bands of spec §5", [&] { visit_fields(v, c.metrics); });
 }
 

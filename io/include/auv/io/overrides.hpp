@@ -18,7 +18,8 @@ enum OverrideSet : unsigned {
   kOverrideDuration = 1u << 1,    ///< --duration
   kOverrideRate = 1u << 2,        ///< --rate
   kOverrideActive = 1u << 3,      ///< --active
-  kOverrideAll = 0xFu,            ///< every one
+  kOverrideFdi = 1u << 4,         ///< --fdi and --sensor-noise
+  kOverrideAll = 0x1Fu,           ///< every one
 };
 
 /// Values given on the command line; empty / 0 / false: keep the configuration's.
@@ -28,6 +29,8 @@ struct RunOverrides {
   double duration_s = 0.0;  ///< simulated seconds
   double rate_hz = 0.0;     ///< controller rate (Hz)
   bool active = false;      ///< active allocation
+  bool fdi = false;         ///< fault detection and isolation from motion
+  double sensor_noise = -1.0;  ///< σ of the plant's sensor noise; negative: the configuration's
 
   /// Adds the options in `set` to app.
   void add_to(CLI::App& app, unsigned set) {
@@ -44,6 +47,13 @@ struct RunOverrides {
           ->check(cli::range(1.0, 1000.0));
     if (set & kOverrideActive)
       app.add_flag("--active", active, "[project] active FTC: allocate with (BÊ)⁺, Ê estimated from thruster telemetry");
+    if (set & kOverrideFdi) {
+      app.add_flag("--fdi", fdi,
+                   "[project] estimate each thruster's effectiveness from the motion (null-space dither on); with "
+                   "--active the allocation uses it instead of telemetry");
+      app.add_option("--sensor-noise", sensor_noise, "[project] σ of the plant's state noise (m, rad, m/s, rad/s)")
+          ->check(cli::range(0.0, 1.0));
+    }
   }
 
   /// Applies the given values to rc and validates the result (ConfigError names the source).
@@ -54,6 +64,8 @@ struct RunOverrides {
     if (duration_s > 0.0) rc.scenario.duration_s = duration_s;
     if (rate_hz > 0.0) rc.scenario.controller_rate_hz = rate_hz;
     if (active) rc.scenario.controller.active_allocation = true;
+    if (fdi) rc.scenario.fdi.enabled = true;
+    if (sensor_noise >= 0.0) rc.scenario.plant.sensor_noise.stddev = sensor_noise;
     validate(rc, rc.source + " (with command-line overrides)");
   }
 };

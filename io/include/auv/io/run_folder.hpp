@@ -69,7 +69,11 @@ struct RunSummary {
   std::optional<double> limit_pseudo_inverse_s;  ///< physical limit with B⁺ (null: none in the run)
   std::optional<double> limit_minmax_s;          ///< physical limit with min-max allocation
   std::optional<Divergence> failure;  ///< the run diverged at this sample: metrics are null, "valid": false
+  std::optional<FdiMetrics> fdi;      ///< [project] the motion estimator's figures (fdi.enabled offline runs only)
 };
+
+/// The first fault's onset of a configuration (s); empty: no fault.
+std::optional<double> fault_onset(const ScenarioConfig& c);
 
 /// Builds the RunSummary of rows fed one at a time, in time order, with bounded memory. The
 /// offline run and the monitor (through summarize_run) share it, so both write the same file.

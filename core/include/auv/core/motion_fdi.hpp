@@ -1,0 +1,134 @@
+#pragma once
+/// [project, issue 12] Fault detection and isolation from the vehicle's motion alone: each thruster's
+/// effectiveness ê_i ∈ [0, 1] from the sampled (noisy) state, the commanded thrust and the nominal model, never
+/// from telemetry, the true parameters or the delivered thrust. Allocation-free; one update per control period.
+///
+/// Why it works where a passive filter drifts. M̄ν̇ + n̄(η, ν) = B diag(u) e + d: with e (8) and the lumped model
+/// error d (6) unknown, one instant gives 6 equations for 14 unknowns, and the controller moves u with d, so
+/// "T1 and T3 at 0.83" and "all four horizontal at 0.915" explain the same motion. Two things separate them:
+/// - a dither u_d in the null space of B (B u_d = 0: a healthy vehicle feels nothing), which a fault turns into a
+///   force B diag(u_d)(e − 1) at the dither's frequencies: that reveals every pattern but the uniform loss of each
+///   thruster group (B diag(n) 1 = B n = 0);
+/// - learning e only after a change is detected (a CUSUM on the Kalman filter's normalised innovation), with d
+///   held while it learns: the jump of the force residual at the onset then tells the uniform part from the
+///   slowly varying d.
+#include <optional>
+
+#include "auv/core/rigid_body.hpp"
+#include "auv/core/types.hpp"
+
+namespace auv {
+
+/// Tuning of the null-space dither (issue 12: at most 10 N per thruster).
+struct DitherParams {
+  double amplitude_n = 0.0;   ///< peak dither per thruster (N); 0: off
+  double frequency_hz = 1.3;  ///< frequency of the first null-space direction (Hz); the second runs at √2 × it
+};
+
+/// u_d(t) = A (n₁ sin 2πf t + n₂ sin 2π√2 f t), n₁, n₂ a basis of null(B) scaled so |u_d,i| ≤ A on every thruster.
+class NullSpaceDither {
+ public:
+  /// The basis from B's singular vectors; B must have nullity 2 (ODIN: one pattern per thruster ring).
+  NullSpaceDither(const Mat68& b, const DitherParams& params);
+  /// The dither at time t (s), in N; zero when the amplitude is 0.
+  Vec8 at(double t) const;
+  /// The two null-space directions (columns), each scaled as used.
+  const Eigen::Matrix<double, kThrusters, 2>& basis() const { return basis_; }
+
+ private:
+  DitherParams params_;
+  Eigen::Matrix<double, kThrusters, 2> basis_;
+};
+
+/// Tuning of the motion estimator.
+struct MotionFdiParams {
+  double sensor_noise = 1e-3;        ///< assumed σ of each measured velocity component (m/s, rad/s)
+  double settle_s = 10.0;            ///< the detector arms this long after the first sample (start-up transient)
+  double disturbance_rate = 0.3;     ///< random-walk rate of d's forces (N/√s): how fast the model error drifts
+  double disturbance_moment_rate = 0.05;  ///< and of its moments (N·m/√s)
+  double learn_rate = 0.003;         ///< random-walk rate of e while learning (1/√s)
+  double learn_window_s = 15.0;      ///< how long e learns after a detection (s)
+  double hold_s = 0.3;               ///< d is held this long after a detection: the residual's jump is e's
+  double onset_variance = 0.01;      ///< added to each ê_i's variance at a detection: (0.1)², how far it may jump
+  double cusum_drift = 4.0;          ///< κ: CUSUM of (NIS − 6 − κ); NIS of a healthy step has mean 6
+  double cusum_threshold = 150.0;    ///< h: alarm when the CUSUM exceeds it
+  double damping_error_sigma = 0.3;  ///< prior σ of θ, the nominal rotational damping's relative error; 0: trust it
+};
+
+/// What the estimator says after an update.
+struct FdiEstimate {
+  Vec8 effectiveness = Vec8::Ones();  ///< ê, each in [0, 1]
+  Vec8 sigma = Vec8::Zero();          ///< its standard deviation (the confidence)
+  bool alarm = false;                 ///< a change is being learnt, or some ê_i is confidently below 0.95
+  std::optional<double> last_detection_s;  ///< time the detector last fired; empty: never yet
+  double cusum = 0.0;                 ///< the detector's statistic now
+  Vec6 damping_error = Vec6::Zero();  ///< θ: the nominal damping's relative error it has learnt, per axis
+  Vec6 model_error = Vec6::Zero();    ///< d: the lumped model error now (N, N·m)
+};
+
+/// Kalman filter on x = [ν; e; d; θ] (26): ν̇ = M̄⁻¹(B diag(u) e + d − C̄(ν)ν − (I + diag θ)D̄(ν)ν − ḡ(η)) over each
+/// period, measuring ν; a CUSUM on its innovation opens a learning window for e. θ, learnt all the time from the
+/// vehicle's own motion, keeps a wrong nominal damping (the true plant's is 20 % higher) from biasing ê.
+class MotionFdi {
+ public:
+  /// x = [ν (6); e (8); d (6); θ (6)], θ_i the relative error of the nominal damping on axis i.
+  static constexpr int kStates = kDof + kThrusters + kDof + kDof;
+  using VecX = Eigen::Matrix<double, kStates, 1>;
+  using MatX = Eigen::Matrix<double, kStates, kStates>;
+
+  /// On the nominal model and B.
+  MotionFdi(const RigidBodyParams& nominal, const Mat68& b, const MotionFdiParams& params);
+  /// Folds in the state measured at t and the command u (N) that will be held until the next update, dt (s) later.
+  /// Non-finite input is skipped (the filter restarts its prediction from the next good sample).
+  void update(const VehicleState& measured, const Vec8& command_n, double dt);
+  /// The estimate now.
+  const FdiEstimate& estimate() const { return out_; }
+
+ private:
+  RigidBodyParams nominal_;
+  Mat68 b_;
+  Mat6 m_inv_;
+  MotionFdiParams params_;
+  VecX x_ = VecX::Zero();
+  MatX p_ = MatX::Zero();
+  bool predicted_ = false;     // x_ holds a prediction for the next measurement
+  std::optional<double> t0_;   // first sample's time
+  double learn_until_ = -1.0;  // e learns while t < this
+  double hold_until_ = -1.0;   // d is held while t < this
+  bool learning_ = false;      // the window was open at the last update
+  FdiEstimate out_;
+};
+
+/// Isolation tolerances of issue 12: all eight within ±0.05 of the truth, then within ±0.03.
+inline constexpr double kIsolationTolerance = 0.05;
+inline constexpr double kIsolationTightTolerance = 0.03;
+
+/// The estimator's figures over a run (metrics.json's "fdi").
+struct FdiMetrics {
+  Vec8 final_estimate = Vec8::Ones();      ///< ê at the last sample
+  std::optional<double> detection_time_s;  ///< first alarm at or after the onset, from the onset (s)
+  std::optional<double> isolation_time_s;  ///< from the onset until every |ê_i − e_i| ≤ 0.05 for good (s)
+  std::optional<double> isolation_tight_time_s;  ///< the same within ±0.03 (s)
+  std::optional<double> false_alarm_s;     ///< time of an alarm before any fault (s); empty: none
+  double max_error_after_isolation = 0.0;  ///< max |ê_i − e_i| from the isolation to the end (≤ 0.05 by definition)
+};
+
+/// Scores an estimator's run against the truth, one sample at a time, in bounded memory.
+class FdiScorer {
+ public:
+  /// onset_s: the first fault's onset; empty: a healthy run (only false alarms are scored).
+  explicit FdiScorer(std::optional<double> onset_s) : onset_(onset_s) {}
+  /// Adds the estimate at time t beside the true effectiveness then.
+  void add(double t, const FdiEstimate& est, const Vec8& truth);
+  /// The figures so far.
+  FdiMetrics finish() const;
+
+ private:
+  std::optional<double> onset_;
+  FdiMetrics m_;
+  std::optional<double> good_since_;        // ±0.05 held since this time (at or after the onset)
+  std::optional<double> tight_good_since_;  // ±0.03 held since
+  double max_error_since_good_ = 0.0;
+};
+
+}  // namespace auv

@@ -1,0 +1,203 @@
+#include "auv/core/motion_fdi.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+
+#include "auv/core/angles.hpp"
+
+namespace auv {
+
+namespace {
+
+constexpr int kNu = 0;                 // ν's rows in x
+constexpr int kE = kDof;               // e's rows
+constexpr int kD = kDof + kThrusters;  // d's rows
+constexpr int kTheta = kD + kDof;      // θ's rows
+constexpr int kN = MotionFdi::kStates;
+constexpr double kHealthyNis = kDof;   // mean of a χ²₆ normalised innovation squared
+constexpr double kSecondFrequencyRatio = 1.41421356237309515;  // √2: the two tones never share a period
+constexpr double kInitialEffectivenessSigma = 0.0;              // a new vehicle's thrusters are known to ±2 %
+constexpr double kInitialForceSigmaN = 200.0;     // d before the first samples: ODIN's 125 N trim error and more
+constexpr double kInitialMomentSigmaNm = 50.0;
+constexpr double kVelocityProcessSigma = 1e-4;    // per step (m/s, rad/s): integration error of the prediction
+constexpr double kAlarmBelow = 0.95;              // ê_i under this keeps the alarm on
+constexpr int kPredictionSubsteps = 10;           // Euler steps per control period in the prediction
+
+}  // namespace
+
+NullSpaceDither::NullSpaceDither(const Mat68& b, const DitherParams& params) : params_(params) {
+  const Eigen::JacobiSVD<Mat68> svd(b, Eigen::ComputeFullV);
+  basis_ = svd.matrixV().rightCols<2>();
+  // Both tones may peak together: scale so the sum of their magnitudes stays within A on every thruster.
+  const double peak = basis_.cwiseAbs().rowwise().sum().maxCoeff();
+  basis_ *= peak > 0.0 ? params_.amplitude_n / peak : 0.0;
+}
+
+Vec8 NullSpaceDither::at(double t) const {
+  if (params_.amplitude_n <= 0.0) return Vec8::Zero();
+  const double w = 2.0 * kPi * params_.frequency_hz;
+  return basis_.col(0) * std::sin(w * t) + basis_.col(1) * std::sin(kSecondFrequencyRatio * w * t);
+}
+
+MotionFdi::MotionFdi(const RigidBodyParams& nominal, const Mat68& b, const MotionFdiParams& params)
+    : nominal_(nominal), b_(b), params_(params) {
+  m_inv_ = mass_matrix(nominal_).inverse();
+  x_.segment<kThrusters>(kE).setOnes();
+}
+
+void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
+  if (!z.eta.allFinite() || !z.nu.allFinite() || !u.allFinite() || !(dt > 0.0) || !std::isfinite(z.t)) {
+    predicted_ = false;
+    return;
+  }
+  const double r = params_.sensor_noise * params_.sensor_noise;
+  if (!t0_) {
+    t0_ = z.t;
+    x_.segment<kDof>(kNu) = z.nu;
+    p_.setZero();
+    p_.block<kDof, kDof>(kNu, kNu).diagonal().setConstant(r);
+    p_.block<kThrusters, kThrusters>(kE, kE).diagonal().setConstant(kInitialEffectivenessSigma *
+                                                                     kInitialEffectivenessSigma);
+    for (int i = 0; i < kDof; ++i) {
+      const double s = i < 3 ? kInitialForceSigmaN : kInitialMomentSigmaNm;
+      p_(kD + i, kD + i) = s * s;
+      // θ on the rotational axes only: there ODIN's damping dominates its inertia, so the response to the dither's
+      // moments is the damping's; a translational θ has nothing to pin it and wanders off (to −1 on a helix).
+      const double th = i < 3 ? 0.0 : params_.damping_error_sigma;
+      p_(kTheta + i, kTheta + i) = th * th;
+    }
+  } else if (!predicted_) {
+    x_.segment<kDof>(kNu) = z.nu;  // after a gap: restart the prediction from the measurement
+  } else {
+    // Correct with the measured ν.
+    const Vec6 innovation = z.nu - x_.segment<kDof>(kNu);
+    Mat6 s = p_.block<kDof, kDof>(kNu, kNu);
+    s.diagonal().array() += r;
+    const Eigen::LLT<Mat6> llt(s);
+    const Eigen::Matrix<double, kN, kDof> k = llt.solve(p_.block<kDof, kN>(kNu, 0)).transpose();
+    x_ += k * innovation;
+    p_ -= k * p_.block<kDof, kN>(kNu, 0);
+    p_ = 0.5 * (p_ + p_.transpose()).eval();
+    const double nis = innovation.dot(llt.solve(innovation));
+
+    // Detection: the CUSUM of the NIS excess arms once the start-up transient has settled.
+    const bool learning = z.t < learn_until_;
+    if (z.t - *t0_ >= params_.settle_s) {
+      out_.cusum = std::max(0.0, out_.cusum + nis - kHealthyNis - params_.cusum_drift);
+      if (out_.cusum > params_.cusum_threshold) {
+        if (!learning) {
+          p_.block<kThrusters, kThrusters>(kE, kE).diagonal().array() += params_.onset_variance;
+          hold_until_ = z.t + params_.hold_s;
+        }
+        out_.last_detection_s = z.t;
+        learn_until_ = z.t + params_.learn_window_s;
+        out_.cusum = 0.0;
+      }
+    }
+  }
+  if (learning_ && !(z.t < learn_until_)) {
+    // The window has closed: ê is taken as known until the next detection. Left correlated with d, it would go on
+    // drifting with the model error a passive filter cannot tell from a uniform loss.
+    p_.block<kThrusters, kN>(kE, 0).setZero();
+    p_.block<kN, kThrusters>(0, kE).setZero();
+  }
+  learning_ = z.t < learn_until_;
+  Vec8 e = x_.segment<kThrusters>(kE).cwiseMax(0.0).cwiseMin(1.0);
+  x_.segment<kThrusters>(kE) = e;
+
+  // Predict to the next sample with the command held over dt, in kPredictionSubsteps Euler steps: ODIN's angular
+  // damping over its inertia (230 / 4.6 ≈ 50 /s) is faster than a 10 ms control period, so one Euler step would
+  // misjudge the response to a moment by a quarter. Along the way: T = ∂ν⁺/∂ν and S = ∂ν⁺/∂(force).
+  const bool learning = z.t < learn_until_;
+  const Mat68 bu = b_ * u.asDiagonal();
+  const Vec6 force = bu * e + x_.segment<kDof>(kD);
+  const double h = dt / kPredictionSubsteps;
+  const Mat6 h_m_inv = h * m_inv_;
+  const Vec6 theta = x_.segment<kDof>(kTheta);
+  Vec6 nu = x_.segment<kDof>(kNu);
+  Mat6 t_nu = Mat6::Identity();
+  Mat6 s_force = Mat6::Zero();
+  Mat6 r_theta = Mat6::Zero();
+  for (int j = 0; j < kPredictionSubsteps; ++j) {
+    // ∂(D̄(ν)ν)/∂ν_i = 2 d_quad |ν_i| + d_lin (C̄'s part is second order at ODIN's speeds).
+    Vec6 dn;
+    for (int i = 0; i < kDof; ++i) {
+      const bool lin = i < 3;
+      const double quad = lin ? nominal_.lin_quad_damping : nominal_.ang_quad_damping;
+      dn(i) = (1.0 + theta(i)) * (2.0 * quad * std::abs(nu(i)) + (lin ? nominal_.lin_damping : nominal_.ang_damping));
+    }
+    const Mat6 g = Mat6::Identity() - h_m_inv * dn.asDiagonal();
+    const Vec6 damping = damping_force(nominal_, nu);
+    const Vec6 n = coriolis_force(nominal_, nu) + damping + theta.cwiseProduct(damping) +
+                   restoring_force(nominal_, z.eta);
+    nu += h_m_inv * (force - n);
+    t_nu = g * t_nu;
+    s_force = g * s_force + h_m_inv;
+    r_theta = g * r_theta - h_m_inv * damping.asDiagonal();
+  }
+  x_.segment<kDof>(kNu) = nu;
+  MatX f = MatX::Identity();
+  f.block<kDof, kDof>(kNu, kNu) = t_nu;
+  f.block<kDof, kThrusters>(kNu, kE) = s_force * bu;
+  f.block<kDof, kDof>(kNu, kD) = s_force;
+  f.block<kDof, kDof>(kNu, kTheta) = r_theta;
+  p_ = f * p_ * f.transpose();
+  p_.block<kDof, kDof>(kNu, kNu).diagonal().array() += kVelocityProcessSigma * kVelocityProcessSigma;
+  // Outside a window ê does not move at all: a filter that learns all the time drifts with the model error
+  // (measured: a healthy run's ê sank to 0.93 in 100 s with a walk of 0.003/√s).
+  if (learning) p_.block<kThrusters, kThrusters>(kE, kE).diagonal().array() += params_.learn_rate * params_.learn_rate * dt;
+  if (z.t >= hold_until_) {
+    const double qf = params_.disturbance_rate * params_.disturbance_rate * dt;
+    const double qm = params_.disturbance_moment_rate * params_.disturbance_moment_rate * dt;
+    p_.block<kDof, kDof>(kD, kD).diagonal() += (Vec6() << qf, qf, qf, qm, qm, qm).finished();
+  }
+  predicted_ = true;
+
+  out_.effectiveness = e;
+  out_.damping_error = x_.segment<kDof>(kTheta);
+  out_.model_error = x_.segment<kDof>(kD);
+  out_.sigma = p_.block<kThrusters, kThrusters>(kE, kE).diagonal().cwiseMax(0.0).cwiseSqrt();
+  out_.alarm = learning || (e.array() < kAlarmBelow).any();
+}
+
+void FdiScorer::add(double t, const FdiEstimate& est, const Vec8& truth) {
+  m_.final_estimate = est.effectiveness;
+  if (est.last_detection_s) {
+    const double a = *est.last_detection_s;
+    if (onset_ && a >= *onset_) {
+      if (!m_.detection_time_s) m_.detection_time_s = a - *onset_;
+    } else if (!m_.false_alarm_s) {
+      m_.false_alarm_s = a;
+    }
+  }
+  if (!onset_ || t < *onset_) return;
+  const double err = (est.effectiveness - truth).cwiseAbs().maxCoeff();
+  if (err > kIsolationTolerance) {
+    good_since_.reset();
+  } else if (!good_since_) {
+    good_since_ = t;
+    max_error_since_good_ = 0.0;
+  }
+  if (good_since_) max_error_since_good_ = std::max(max_error_since_good_, err);
+  if (err > kIsolationTightTolerance) {
+    tight_good_since_.reset();
+  } else if (!tight_good_since_) {
+    tight_good_since_ = t;
+  }
+}
+
+FdiMetrics FdiScorer::finish() const {
+  FdiMetrics m = m_;
+  if (onset_ && good_since_) {
+    m.isolation_time_s = *good_since_ - *onset_;
+    m.max_error_after_isolation = max_error_since_good_;
+  }
+  if (onset_ && tight_good_since_) m.isolation_tight_time_s = *tight_good_since_ - *onset_;
+  return m;
+}
+
+}  // namespace auv

@@ -1,0 +1,245 @@
+// Fault detection and isolation from motion (issue 12, item 1): the null-space dither, the estimator's
+// figures on the closed loop with 1e-3 sensor noise, its positive controls (no dither, no damping error, a
+// filter that never detects), and the scorer that turns a run into metrics.json's "fdi".
+#define CATCH_CONFIG_MAIN
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "../support/allocation_counter.hpp"
+#include "auv/core/motion_fdi.hpp"
+#include "auv/core/sensor_noise.hpp"
+#include "auv/core/simulation.hpp"
+#include "auv/io/config.hpp"
+#include "auv/io/run_folder.hpp"
+
+using namespace auv;
+
+namespace {
+
+constexpr double kNoise = 1e-3;  // issue 12: about 1e-3 in each state unit
+
+/// A shipped scenario with the plant's sensor noise and the estimator on.
+ScenarioConfig with_fdi(const std::string& scenario, double duration_s, bool active = false) {
+  io::RunConfig rc = io::load_run_config(scenario);
+  ScenarioConfig c = rc.scenario;
+  c.duration_s = duration_s;
+  c.plant.sensor_noise.stddev = kNoise;
+  c.fdi.enabled = true;
+  c.controller.active_allocation = active;
+  return c;
+}
+
+struct FdiRun {
+  FdiMetrics fdi;
+  RunMetrics metrics;
+  bool any_alarm = false;
+};
+
+FdiRun run(const ScenarioConfig& c) {
+  FdiScorer scorer(io::fault_onset(c));
+  io::RunSummaryBuilder summary(c);
+  FdiRun out;
+  Simulation sim(c);
+  (void)sim.run([&](const StepRecord& r) {
+    REQUIRE(r.fdi);
+    scorer.add(r.state.t, *r.fdi, r.effectiveness);
+    out.any_alarm = out.any_alarm || r.fdi->alarm;
+    summary.add(io::to_row(r));
+  });
+  out.fdi = scorer.finish();
+  out.metrics = summary.finish().metrics;
+  return out;
+}
+
+FaultEvent dead(int thruster, double at) {
+  FaultEvent e;
+  e.thruster = thruster;
+  e.kind = FaultKind::kDead;
+  e.start_s = at;
+  e.announced = false;
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("The null-space dither pushes no healthy vehicle and stays within its amplitude on every thruster") {
+  const ScenarioConfig c;
+  const Mat68 b = thruster_matrix(c);
+  const NullSpaceDither dither(b, DitherParams{10.0, 1.3});
+  double peak = 0.0;
+  for (double t = 0.0; t < 20.0; t += 0.001) {
+    const Vec8 u = dither.at(t);
+    CHECK((b * u).norm() < 1e-9);
+    peak = std::max(peak, u.cwiseAbs().maxCoeff());
+  }
+  CHECK(peak <= 10.0 + 1e-12);
+  CHECK(peak > 9.0);  // the two tones do reach the bound
+  CHECK(NullSpaceDither(b, DitherParams{0.0, 1.3}).at(1.234).isZero());
+}
+
+TEST_CASE("The controller adds the dither only when fdi is enabled") {
+  ScenarioConfig c;
+  CHECK(controller_params(c).dither.amplitude_n == 0.0);
+  c.fdi.enabled = true;
+  CHECK(controller_params(c).dither.amplitude_n == c.fdi.dither.amplitude_n);
+}
+
+TEST_CASE("The scorer: detection from the onset, isolation once every estimate holds the tolerance to the end") {
+  FdiScorer s(20.0);
+  FdiEstimate e;
+  const Vec8 truth = (Vec8() << 0.83, 1, 0.83, 1, 1, 1, 1, 1).finished();
+  const Vec8 healthy = Vec8::Ones();
+  s.add(19.0, e, healthy);
+  e.last_detection_s = 20.05;
+  e.effectiveness = Vec8::Ones();
+  s.add(21.0, e, truth);  // 0.17 off
+  e.effectiveness = truth;
+  e.effectiveness(0) = 0.87;  // 0.04 off: within ±0.05, not ±0.03
+  s.add(23.0, e, truth);
+  e.effectiveness(0) = 0.90;  // breaks again
+  s.add(24.0, e, truth);
+  e.effectiveness(0) = 0.85;
+  s.add(26.0, e, truth);
+  e.effectiveness(0) = 0.835;
+  s.add(30.0, e, truth);
+  const FdiMetrics m = s.finish();
+  REQUIRE(m.detection_time_s);
+  CHECK(*m.detection_time_s == Approx(0.05));
+  REQUIRE(m.isolation_time_s);
+  CHECK(*m.isolation_time_s == Approx(6.0));  // from 26 s: the break at 24 s restarted it
+  REQUIRE(m.isolation_tight_time_s);
+  CHECK(*m.isolation_tight_time_s == Approx(6.0));
+  CHECK(!m.false_alarm_s);
+  CHECK(m.final_estimate(0) == Approx(0.835));
+
+  FdiScorer healthy_run(std::nullopt);
+  e.last_detection_s = 40.0;
+  healthy_run.add(41.0, e, healthy);
+  const FdiMetrics h = healthy_run.finish();
+  REQUIRE(h.false_alarm_s);
+  CHECK(*h.false_alarm_s == 40.0);
+  CHECK(!h.detection_time_s);
+  CHECK(!h.isolation_time_s);
+}
+
+TEST_CASE("The motion estimator skips non-finite input and allocates nothing in an update") {
+  const ScenarioConfig c;
+  MotionFdi fdi(nominal_model(c), thruster_matrix(c), MotionFdiParams{});
+  VehicleState x;
+  const Vec8 u = Vec8::Constant(10.0);
+  fdi.update(x, u, 0.01);
+  const std::size_t before = g_allocations.load();
+  for (int k = 1; k < 200; ++k) {
+    x.t = 0.01 * k;
+    fdi.update(x, u, 0.01);
+  }
+  if (AUV_COUNT_ALLOCATIONS) CHECK(g_allocations.load() == before);
+  const Vec8 e = fdi.estimate().effectiveness;
+  x.nu(2) = std::numeric_limits<double>::quiet_NaN();
+  fdi.update(x, u, 0.01);
+  CHECK(fdi.estimate().effectiveness == e);
+  CHECK(fdi.estimate().effectiveness.allFinite());
+}
+
+TEST_CASE("Sensor noise: σ as configured, reproducible from its seed, the true state when off") {
+  VehicleState x;
+  x.eta << 1, 2, 3, 0.1, 0.2, 0.3;
+  CHECK(SensorNoise(SensorNoiseParams{0.0, 7}).measure(x).eta == x.eta);
+  SensorNoise a(SensorNoiseParams{1e-3, 7}), b(SensorNoiseParams{1e-3, 7}), other(SensorNoiseParams{1e-3, 8});
+  double sum_sq = 0.0;
+  int n = 0;
+  bool differs = false;
+  for (int k = 0; k < 5000; ++k) {
+    const VehicleState ma = a.measure(x), mb = b.measure(x), mo = other.measure(x);
+    CHECK(ma.nu == mb.nu);
+    differs = differs || mo.nu != ma.nu;
+    sum_sq += (ma.eta - x.eta).squaredNorm() + ma.nu.squaredNorm();
+    n += 12;
+  }
+  CHECK(differs);
+  CHECK(std::sqrt(sum_sq / n) == Approx(1e-3).epsilon(0.03));
+}
+
+TEST_CASE("With sensor noise the controller sees the noisy state and the run folder the true one") {
+  ScenarioConfig c = with_fdi("healthy", 2.0);
+  c.fdi.enabled = false;
+  Simulation sim(c);
+  int steps = 0;
+  (void)sim.run([&](const StepRecord& r) {
+    CHECK(r.state.t == r.truth.t);
+    CHECK((r.state.nu - r.truth.nu).cwiseAbs().maxCoeff() > 0.0);
+    const io::TimeseriesRow row = io::to_row(r);
+    CHECK(row.eta == r.truth.eta);
+    CHECK(row.nu == r.truth.nu);
+    CHECK(row.eta_err == pose_error(r.truth.eta, r.reference.eta));
+    ++steps;
+  });
+  CHECK(steps == 201);
+}
+
+TEST_CASE("Healthy, 300 s with 1e-3 sensor noise: no alarm, and every estimate stays at 1") {
+  const FdiRun r = run(with_fdi("healthy", 300.0));
+  CHECK(!r.fdi.false_alarm_s);
+  CHECK(!r.any_alarm);
+  CHECK(r.fdi.final_estimate.isApprox(Vec8::Ones(), 1e-12));
+}
+
+TEST_CASE("fault1 from motion alone: detected within 0.5 s, all eight within ±0.05 in 5 s and ±0.03 in 15 s") {
+  const FdiRun r = run(with_fdi("fault1", 60.0));
+  INFO("detection " << r.fdi.detection_time_s.value_or(-1) << " s, isolation " << r.fdi.isolation_time_s.value_or(-1)
+                    << " s, tight " << r.fdi.isolation_tight_time_s.value_or(-1) << " s, estimate "
+                    << r.fdi.final_estimate.transpose());
+  REQUIRE(r.fdi.detection_time_s);
+  CHECK(*r.fdi.detection_time_s < 0.5);
+  REQUIRE(r.fdi.isolation_time_s);
+  CHECK(*r.fdi.isolation_time_s <= 5.0);
+  REQUIRE(r.fdi.isolation_tight_time_s);
+  CHECK(*r.fdi.isolation_tight_time_s <= 15.0);
+  CHECK(!r.fdi.false_alarm_s);
+}
+
+TEST_CASE("Positive controls: without the dither, or trusting the nominal damping, fault1 is not isolated") {
+  ScenarioConfig no_dither = with_fdi("fault1", 60.0);
+  no_dither.fdi.dither.amplitude_n = 0.0;
+  const FdiRun a = run(no_dither);
+  CHECK(a.fdi.detection_time_s);  // the onset's jump is still seen
+  CHECK(!a.fdi.isolation_time_s);
+
+  ScenarioConfig nominal_damping = with_fdi("fault1", 60.0);
+  nominal_damping.fdi.estimator.damping_error_sigma = 0.0;  // the true plant's damping is 20 % higher
+  const FdiRun b = run(nominal_damping);
+  CHECK(!b.fdi.isolation_time_s);
+}
+
+TEST_CASE("T1 dead at 20 s: isolated from motion, and --active --fdi keeps the pose band with telemetry unused") {
+  ScenarioConfig c = with_fdi("healthy", 60.0);
+  c.name = "dead-t1";
+  c.faults.clear();
+  REQUIRE(c.faults.add(dead(1, 20.0)));
+  // Passive: T1 keeps being commanded, so the estimator keeps seeing it.
+  const FdiRun p = run(c);
+  REQUIRE(p.fdi.detection_time_s);
+  CHECK(*p.fdi.detection_time_s < 0.5);
+  REQUIRE(p.fdi.isolation_time_s);
+  CHECK(*p.fdi.isolation_time_s <= 10.0);
+  CHECK(!p.metrics.pose_recovery_time_s);  // the positive control: passive FTC never gets back into the band
+
+  // Active on the motion estimate (issue 12 item 2: recovered within 10 s, peak |η̃| ≤ 0.05). Under 1e-3 noise the
+  // controller's jitter breaks the 0.01 rad/s velocity band whatever the allocation, so the pose alone is judged.
+  // Once T1 is allocated nothing, its ê can no longer be seen and stays where it was (0.06 here).
+  c.controller.active_allocation = true;
+  const FdiRun a = run(c);
+  REQUIRE(a.fdi.detection_time_s);
+  REQUIRE(a.metrics.pose_recovery_time_s);
+  CHECK(*a.metrics.pose_recovery_time_s == 0.0);  // measured: the pose band is never broken (target: back in 10 s)
+  CHECK(a.fdi.final_estimate(0) < 0.1);
+}
+
+TEST_CASE("fault1 with --active --fdi: back in the pose band within 6 s under 1e-3 sensor noise") {
+  const FdiRun r = run(with_fdi("fault1", 60.0, /*active=*/true));
+  REQUIRE(r.metrics.pose_recovery_time_s);
+  CHECK(*r.metrics.pose_recovery_time_s <= 6.0);
+}
