@@ -38,7 +38,10 @@ int main(int argc, char** argv) {
   std::string scenario = "fault1", out_dir;
   auv::io::RunOverrides run_overrides;
   bool quiet = false;
-  run->add_option("--scenario", scenario, "healthy | fault1 | fault2 | stuck | dead | bias | intermittent | FILE.yaml")
+  std::string scenario_list;
+  for (const std::string& n : auv::io::scenario_names()) scenario_list += (scenario_list.empty() ? "" : " | ") + n;
+  run->add_option("--scenario", scenario, "a name from " + auv::io::scenario_directory() + " (" + scenario_list +
+                                              ") or FILE.yaml")
       ->capture_default_str();
   run->add_option("--out", out_dir, "run folder to write")->required();
   run_overrides.add_to(*run, auv::io::kOverrideAll);
@@ -86,14 +89,19 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(CLI::IsMember(auv::enum_name_list<auv::AllocationStrategy>()))
       ->capture_default_str();
-  sweep->add_option("--ftc", sweep_ftc, "passive, active (allocation from thruster telemetry), or both")
+  sweep->add_option("--ftc", sweep_ftc,
+                    "comma-separated: passive, active (allocation with Ê from thruster telemetry), fdi (with Ê from "
+                    "the motion alone)")
       ->delimiter(',')
-      ->check(CLI::IsMember({"passive", "active"}))
+      ->check(CLI::IsMember(auv::enum_name_list<auv::sim::Ftc>()))
       ->capture_default_str();
+  double sweep_noise = -1.0;
+  sweep->add_option("--sensor-noise", sweep_noise, "σ of every run's sensor noise (default: each scenario's own)")
+      ->check(auv::io::cli::range(0.0, 1.0));
   sweep->add_option("--lags", grid.lags_s, "comma-separated plant thrust lags (s; default: each scenario's own)")
       ->delimiter(',')
       ->check(auv::io::cli::range(0.0, 5.0));
-  sweep->add_option("--seeds", grid.seeds, "comma-separated seeds of the RBF initial weights")
+  sweep->add_option("--seeds", grid.seeds, "comma-separated seeds of the RBF initial weights and the sensor noise")
       ->delimiter(',')
       ->capture_default_str();
   sweep->add_option("--duration", sweep_duration, "simulated seconds of every run (default: each scenario's)")
@@ -112,8 +120,9 @@ int main(int argc, char** argv) {
       grid.allocations.clear();
       for (const std::string& a : sweep_allocations)
         grid.allocations.push_back(*auv::enum_value<auv::AllocationStrategy>(a));
-      grid.active.clear();
-      for (const std::string& f : sweep_ftc) grid.active.push_back(f == "active");
+      grid.ftc.clear();
+      for (const std::string& f : sweep_ftc) grid.ftc.push_back(*auv::enum_value<auv::sim::Ftc>(f));
+      if (sweep_noise >= 0.0) grid.sensor_noise = sweep_noise;
       if (sweep_duration > 0.0) grid.duration_s = sweep_duration;
       // Every scenario is loaded (and so validated) before the first run: a bad name stops it at once (exit 2).
       for (const std::string& s : grid.scenarios) (void)auv::io::load_run_config(s);
@@ -131,7 +140,7 @@ int main(int argc, char** argv) {
         if (!r.summary) {
           ++skipped;
           spdlog::warn("skipped {} {} {}: {}", r.run.scenario, auv::to_string(r.run.controller),
-                       r.run.active ? "active" : "passive", r.skipped);
+                       auv::enum_name(r.run.ftc), r.skipped);
         }
       std::filesystem::create_directories(sweep_out);
       auv::io::write_text_file((std::filesystem::path(sweep_out) / "sweep.csv").string(), auv::sim::sweep_csv(results));

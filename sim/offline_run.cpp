@@ -149,8 +149,7 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
     }
   });
 
-  io::RunSummaryBuilder summary(c);
-  FdiScorer fdi_score(io::fault_onset(c));
+  io::StepSummaryBuilder summary(c);
   double next_report = c.duration_s / 4.0;
   std::size_t bad_steps = 0;
   std::size_t k = 0;
@@ -158,8 +157,7 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
   try {
     Simulation sim(c);
     failure = sim.run([&](const StepRecord& rec) {
-      summary.add(io::to_row(rec));
-      if (rec.fdi) fdi_score.add(rec.state.t, *rec.fdi, rec.effectiveness);
+      summary.add(rec);
       while (k - consumed.load(std::memory_order_acquire) >= kRingRows) {
         if (writer_failed.load(std::memory_order_acquire)) throw std::runtime_error("the CSV writer stopped");
         std::this_thread::yield();
@@ -180,8 +178,7 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
     throw;
   }
   finished.store(true, std::memory_order_release);
-  io::RunSummary result = summary.finish();
-  if (c.fdi.enabled) result.fdi = fdi_score.finish();
+  const io::RunSummary result = summary.finish();
   writer.join();
   if (writer_error) std::rethrow_exception(writer_error);
   if (bad_steps > 0) spdlog::warn("{} controller steps commanded zero thrust (non-finite or singular state)", bad_steps);

@@ -22,12 +22,12 @@ std::vector<SweepCase> expand(const SweepGrid& grid) {
   for (const std::string& sc : grid.scenarios)
     for (ControllerMode m : controllers)
       for (AllocationStrategy a : grid.allocations)
-        for (bool active : grid.active)
+        for (Ftc ftc : grid.ftc)
           for (std::size_t l = 0; l < std::max<std::size_t>(1, grid.lags_s.size()); ++l)
             for (std::uint64_t seed : grid.seeds) {
               std::optional<double> lag;
               if (!grid.lags_s.empty()) lag = grid.lags_s[l];
-              out.push_back({sc, m, a, active, lag, seed});
+              out.push_back({sc, m, a, ftc, lag, seed, grid.sensor_noise});
             }
   return out;
 }
@@ -37,8 +37,11 @@ io::RunConfig case_config(const SweepCase& c, const std::optional<double>& durat
   ScenarioConfig& s = rc.scenario;
   s.controller.mode = c.controller;
   s.allocation = c.allocation;
-  s.controller.active_allocation = c.active;
+  s.controller.active_allocation = c.ftc != Ftc::kPassive;
+  s.fdi.enabled = c.ftc == Ftc::kMotion;
   s.controller.seed = c.seed;
+  s.plant.sensor_noise.seed = c.seed;
+  if (c.sensor_noise) s.plant.sensor_noise.stddev = *c.sensor_noise;
   // The case's lag replaces the scenario's; a lag turns the emulated response on (its other effects as configured).
   if (c.lag_s) {
     s.plant.thruster_response.lag_s = *c.lag_s;
@@ -64,9 +67,10 @@ SweepResult run_case(const SweepCase& c, const std::optional<double>& duration_s
   }
   const ThrusterResponseParams& response = rc.scenario.plant.thruster_response;
   r.lag_s = response.enabled ? response.lag_s : 0.0;
-  io::RunSummaryBuilder summary(rc.scenario);
+  r.sensor_noise = rc.scenario.plant.sensor_noise.stddev;
+  io::StepSummaryBuilder summary(rc.scenario);
   Simulation sim(rc.scenario);
-  (void)sim.run([&](const StepRecord& rec) { summary.add(io::to_row(rec)); });
+  (void)sim.run([&](const StepRecord& rec) { summary.add(rec); });
   r.summary = summary.finish();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
@@ -138,29 +142,35 @@ std::vector<SweepResult> run_sweep(const SweepGrid& grid, int jobs,
 
 std::string sweep_csv(const std::vector<SweepResult>& results) {
   std::string out =
-      "scenario,controller,allocation,active,lag_s,seed,valid,settle_time_s,hold_until_s,recovery_time_s,"
-      "rms_position_error_m,rms_attitude_error_rad,saturation_fraction,wall_s,skipped\n";
+      "scenario,controller,allocation,ftc,lag_s,sensor_noise,seed,valid,settle_time_s,hold_until_s,recovery_time_s,"
+      "pose_recovery_time_s,rms_position_error_m,rms_attitude_error_rad,saturation_fraction,fdi_detection_time_s,"
+      "fdi_isolation_time_s,fdi_isolation_tight_time_s,wall_s,skipped\n";
   for (const SweepResult& r : results) {
     const SweepCase& c = r.run;
-    out += fmt::format("{},{},{},{},{},{},", c.scenario, to_string(c.controller), to_string(c.allocation),
-                       c.active ? "active" : "passive", r.summary ? fmt::format("{:g}", r.lag_s) : num(c.lag_s), c.seed);
+    out += fmt::format("{},{},{},{},{},{},{},", c.scenario, to_string(c.controller), to_string(c.allocation),
+                       enum_name(c.ftc), r.summary ? fmt::format("{:g}", r.lag_s) : num(c.lag_s),
+                       r.summary ? fmt::format("{:g}", r.sensor_noise) : num(c.sensor_noise), c.seed);
     if (r.summary) {
       const RunMetrics& m = r.summary->metrics;
-      out += fmt::format("{},{},{},{},{},{},{},{:.3f},\n", r.summary->failure ? 0 : 1, num(m.settle_time_s),
-                         num(m.hold_until_s), num(m.recovery_time_s), num(m.rms_position_error_m),
-                         num(m.rms_attitude_error_rad), num(m.saturation_fraction), r.wall_s);
+      const std::optional<FdiMetrics>& f = r.summary->fdi;
+      out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{:.3f},\n", r.summary->failure ? 0 : 1,
+                         num(m.settle_time_s), num(m.hold_until_s), num(m.recovery_time_s),
+                         num(m.pose_recovery_time_s), num(m.rms_position_error_m), num(m.rms_attitude_error_rad),
+                         num(m.saturation_fraction), num(f ? f->detection_time_s : std::nullopt),
+                         num(f ? f->isolation_time_s : std::nullopt), num(f ? f->isolation_tight_time_s : std::nullopt),
+                         r.wall_s);
     } else {
       std::string why = r.skipped;
       std::replace(why.begin(), why.end(), ',', ';');
       std::replace(why.begin(), why.end(), '\n', ' ');
-      out += "0,null,null,null,null,null,null,0," + why + "\n";
+      out += "0,null,null,null,null,null,null,null,null,null,null,0," + why + "\n";
     }
   }
   return out;
 }
 
 std::string sweep_markdown(const std::vector<SweepResult>& results) {
-  using Key = std::tuple<std::string, std::string, std::string, std::string, double>;
+  using Key = std::tuple<std::string, std::string, std::string, std::string, double, double>;
   std::vector<Key> order;
   std::map<Key, std::vector<const SweepResult*>> groups;
   std::size_t skipped = 0, runs = 0;
@@ -171,35 +181,42 @@ std::string sweep_markdown(const std::vector<SweepResult>& results) {
     }
     ++runs;
     const SweepCase& c = r.run;
-    const Key k{c.scenario, to_string(c.controller), to_string(c.allocation), c.active ? "active" : "passive",
-                r.lag_s};
+    const Key k{c.scenario, to_string(c.controller), to_string(c.allocation), enum_name(c.ftc), r.lag_s,
+                r.sensor_noise};
     if (groups.find(k) == groups.end()) order.push_back(k);
     groups[k].push_back(&r);
   }
   std::string out = fmt::format(
       "# Sweep: {} runs ({} combinations the configuration refuses skipped)\n\n"
-      "Median [min, max] over the seeds (RBF initial weights); \"never k/n\": k of the n seeds never reached it. "
-      "Recovery and the pose band as spec §5 (ε = 0.01).\n\n"
-      "| scenario | controller | allocation | FTC | thrust lag | recovery after fault | band held until | "
-      "RMS position | RMS attitude | diverged | paper |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+      "Median [min, max] over the seeds (RBF initial weights and sensor noise); \"never k/n\": k of the n seeds "
+      "never reached it. Recovery and the pose band as spec §5 (ε = 0.01); pose recovery: the pose band alone "
+      "(under sensor noise the velocity band breaks). FTC: passive, active (Ê from telemetry) or fdi (Ê from "
+      "motion, with its isolation time: all eight within ±0.05).\n\n"
+      "| scenario | controller | allocation | FTC | thrust lag | sensor noise | recovery after fault | pose recovery | "
+      "band held until | RMS position | RMS attitude | FDI isolation | diverged | paper |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
       runs, skipped);
   for (const Key& k : order) {
-    std::vector<std::optional<double>> rec, hold, pos, att;
+    std::vector<std::optional<double>> rec, pose_rec, hold, pos, att, iso;
     std::size_t diverged = 0;
     for (const SweepResult* r : groups[k]) {
       const RunMetrics& m = r->summary->metrics;
       rec.push_back(m.recovery_time_s);
+      pose_rec.push_back(m.pose_recovery_time_s);
+      if (r->summary->fdi) iso.push_back(r->summary->fdi->isolation_time_s);
       hold.push_back(m.hold_until_s);
       pos.push_back(m.rms_position_error_m);
       att.push_back(m.rms_attitude_error_rad);
       if (r->summary->failure) ++diverged;
     }
     const bool faulted = groups[k].front()->summary->fault_onset_s.has_value();
-    out += fmt::format("| {} | {} | {} | {} | {:g} s | {} | {} | {} | {} | {}/{} | {} |\n", std::get<0>(k),
-                       std::get<1>(k), std::get<2>(k), std::get<3>(k), std::get<4>(k),
-                       faulted ? spread(rec, 1.0, " s") : std::string("—"), spread(hold, 1.0, " s"),
-                       spread(pos, 1e3, " mm"), spread(att, 1e3, " mrad"), diverged, groups[k].size(),
-                       paper_figure(std::get<0>(k)));
+    out += fmt::format("| {} | {} | {} | {} | {:g} s | {:g} | {} | {} | {} | {} | {} | {} | {}/{} | {} |\n",
+                       std::get<0>(k), std::get<1>(k), std::get<2>(k), std::get<3>(k), std::get<4>(k), std::get<5>(k),
+                       faulted ? spread(rec, 1.0, " s") : std::string("—"),
+                       faulted ? spread(pose_rec, 1.0, " s") : std::string("—"), spread(hold, 1.0, " s"),
+                       spread(pos, 1e3, " mm"), spread(att, 1e3, " mrad"),
+                       faulted && !iso.empty() ? spread(iso, 1.0, " s") : std::string("—"), diverged,
+                       groups[k].size(), paper_figure(std::get<0>(k)));
   }
   return out;
 }

@@ -1,5 +1,6 @@
 #include "auv/io/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -670,6 +671,16 @@ FaultEvent parse_fault_event(const YAML::Node& node, const std::string& file, co
 std::string scenario_directory() {
   if (const char* env = std::getenv("AUV_SCENARIO_DIR"); env && *env) return env;
   return AUV_SCENARIO_DIR;
+}
+
+std::vector<std::string> scenario_names() {
+  namespace fs = std::filesystem;
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (fs::directory_iterator it(scenario_directory(), ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".yaml") names.push_back(it->path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 std::string resolve_scenario_path(const std::string& name) {

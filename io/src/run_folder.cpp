@@ -210,6 +210,20 @@ RunSummary RunSummaryBuilder::finish() const {
   return s;
 }
 
+StepSummaryBuilder::StepSummaryBuilder(const ScenarioConfig& c)
+    : rows_(c), fdi_(fault_onset(c)), fdi_enabled_(c.fdi.enabled) {}
+
+void StepSummaryBuilder::add(const StepRecord& rec) {
+  rows_.add(to_row(rec));
+  if (rec.fdi) fdi_.add(rec.truth.t, *rec.fdi, rec.effectiveness);
+}
+
+RunSummary StepSummaryBuilder::finish() const {
+  RunSummary s = rows_.finish();
+  if (fdi_enabled_) s.fdi = fdi_.finish();
+  return s;
+}
+
 RunSummary summarize_run(const std::vector<TimeseriesRow>& rows, const ScenarioConfig& c) {
   RunSummaryBuilder b(c);
   for (const auto& r : rows)

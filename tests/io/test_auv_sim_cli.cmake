@@ -21,6 +21,11 @@ execute_process(COMMAND "${AUV_SIM}" --help RESULT_VARIABLE rc OUTPUT_VARIABLE o
 check("--help exits 0 (got ${rc})" rc EQUAL 0)
 string(FIND "${out}" "replay" pos)
 check("--help mentions replay" NOT pos EQUAL -1)
+execute_process(COMMAND "${AUV_SIM}" run --help RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+foreach(name healthy fault1 dead-pair fault1-lag dead-t1)
+  string(FIND "${out}" "${name}" pos)
+  check("run --help lists the scenario ${name} from the scenario directory" NOT pos EQUAL -1)
+endforeach()
 
 # 2. A bad configuration: exit 2, the key named on stderr, no run folder written.
 file(WRITE "${WORK_DIR}/bad.yaml" "scenario: bad\ncontroller:\n  k9: [1, 1, 1, 3, 3, 3]\n")

@@ -15,6 +15,12 @@ check "sweep.csv has a header and 16 rows" test "$(wc -l < "$work/grid/sweep.csv
 check "sweep.md has one row per combination (8) under its header" \
   test "$(grep -c '^| \(healthy\|fault1\) |' "$work/grid/sweep.md")" -eq 8
 check "progress is logged" grep -q "progress: 16 / 16 runs" "$work/err.txt"
+"$sim" sweep --out "$work/fdi" --scenarios fault1 --controllers apism --ftc passive,active,fdi --sensor-noise 1e-3 \
+  --seeds 1 --duration 30 --jobs 2 > "$work/fdi.txt" 2>&1
+check "a sweep over the three FTC modes with sensor noise exits 0" test $? -eq 0
+check "sweep.csv has one row per FTC mode" test "$(grep -c '^fault1,apism,pseudo_inverse,\(passive\|active\|fdi\),0,0.001,1,1,' "$work/fdi/sweep.csv")" -eq 3
+"$sim" sweep --out "$work/bad3" --ftc telepathy > /dev/null 2>&1
+check "an unknown FTC mode exits 2" test $? -eq 2
 "$sim" sweep --out "$work/bad" --scenarios healthy,nosuch > /dev/null 2> "$work/bad.txt"
 check "an unknown scenario exits 2" test $? -eq 2
 check "and names it" grep -q "nosuch" "$work/bad.txt"

@@ -82,7 +82,7 @@ TEST_CASE("a combination the configuration refuses is skipped with the reason, t
   SweepGrid g;
   g.scenarios = {"healthy"};
   g.controllers = {ControllerMode::kApismPaper, ControllerMode::kApism};
-  g.active = {true};
+  g.ftc = {Ftc::kTelemetry};
   g.seeds = {1};
   g.duration_s = 5.0;
   const auto r = run_sweep(g, 2);
@@ -91,18 +91,19 @@ TEST_CASE("a combination the configuration refuses is skipped with the reason, t
   CHECK(r[0].skipped.find("controller.active_allocation") != std::string::npos);
   REQUIRE(r[1].summary);
   const std::string csv = sweep_csv(r);
-  CHECK(csv.find("healthy,apism-paper,pseudo_inverse,active,null,1,0,null") != std::string::npos);
+  CHECK(csv.find("healthy,apism-paper,pseudo_inverse,active,null,null,1,0,null") != std::string::npos);
   CHECK(sweep_markdown(r).find("1 runs (1 combinations the configuration refuses skipped)") != std::string::npos);
 }
 
 TEST_CASE("sweep.md: median and [min, max] over the seeds, and how many never got there", "[sim][sweep]") {
   auto result = [](std::uint64_t seed, std::optional<double> recovery, double rms) {
     SweepResult r;
-    r.run = SweepCase{"fault1", ControllerMode::kSmc, AllocationStrategy::kMinMax, false, 0.15, seed};
+    r.run = SweepCase{"fault1", ControllerMode::kSmc, AllocationStrategy::kMinMax, Ftc::kPassive, 0.15, seed, {}};
     r.lag_s = 0.15;
     io::RunSummary s;
     s.fault_onset_s = 20.0;
     s.metrics.recovery_time_s = recovery;
+    s.metrics.pose_recovery_time_s = recovery ? std::optional<double>(*recovery - 1.0) : std::nullopt;
     s.metrics.hold_until_s = 150.0;
     s.metrics.rms_position_error_m = rms;
     s.metrics.rms_attitude_error_rad = 0.001;
@@ -112,8 +113,8 @@ TEST_CASE("sweep.md: median and [min, max] over the seeds, and how many never go
   const std::vector<SweepResult> rs{result(1, 8.0, 0.002), result(2, std::nullopt, 0.004), result(3, 12.0, 0.003)};
   const std::string md = sweep_markdown(rs);
   INFO(md);
-  CHECK(md.find("| fault1 | smc | minmax | passive | 0.15 s | 10 s [8, 12], never 1/3 | 150 s [150, 150] | "
-                "3 mm [2, 4] | 1 mrad [1, 1] | 0/3 | recovery ≤ 15 s |") != std::string::npos);
+  CHECK(md.find("| fault1 | smc | minmax | passive | 0.15 s | 0 | 10 s [8, 12], never 1/3 | 9 s [7, 11], never 1/3 | "
+                "150 s [150, 150] | 3 mm [2, 4] | 1 mrad [1, 1] | — | 0/3 | recovery ≤ 15 s |") != std::string::npos);
   CHECK(median({}) == std::nullopt);
   CHECK(median({3.0, 1.0, 2.0}) == 2.0);
   CHECK(median({4.0, 1.0, 2.0, 3.0}) == 2.5);
@@ -129,6 +130,40 @@ TEST_CASE("without --lags a scenario keeps its own thrust lag, and the tables sa
   REQUIRE(r.size() == 2);
   CHECK(r[0].lag_s == 0.15);
   CHECK(r[1].lag_s == 0.0);
-  CHECK(sweep_csv(r).find("fault1-lag,apism,pseudo_inverse,passive,0.15,1,1") != std::string::npos);
+  CHECK(sweep_csv(r).find("fault1-lag,apism,pseudo_inverse,passive,0.15,0,1,1") != std::string::npos);
   CHECK(sweep_markdown(r).find("| fault1-lag | apism | pseudo_inverse | passive | 0.15 s |") != std::string::npos);
+}
+
+TEST_CASE("The fdi FTC mode with sensor noise: each run is its configuration run directly, the seed drives the noise",
+          "[sim][sweep]") {
+  SweepGrid g;
+  g.scenarios = {"fault1"};
+  g.controllers = {ControllerMode::kApism};
+  g.ftc = {Ftc::kPassive, Ftc::kMotion};
+  g.seeds = {1, 2};
+  g.sensor_noise = 1e-3;
+  g.duration_s = 40.0;
+  const auto r = run_sweep(g, 2);
+  REQUIRE(r.size() == 4);
+  for (const SweepResult& x : r) {
+    REQUIRE(x.summary);
+    CHECK(x.sensor_noise == 1e-3);
+    const io::RunConfig rc = case_config(x.run, g.duration_s);
+    CHECK(rc.scenario.plant.sensor_noise.seed == x.run.seed);
+    CHECK(rc.scenario.fdi.enabled == (x.run.ftc == Ftc::kMotion));
+    CHECK(rc.scenario.controller.active_allocation == (x.run.ftc != Ftc::kPassive));
+    io::StepSummaryBuilder direct(rc.scenario);
+    Simulation sim(rc.scenario);
+    (void)sim.run([&](const StepRecord& rec) { direct.add(rec); });
+    CHECK(io::to_json(direct.finish()) == io::to_json(*x.summary));
+  }
+  CHECK_FALSE(r[0].summary->fdi);
+  REQUIRE(r[2].summary->fdi);
+  REQUIRE(r[2].summary->fdi->isolation_time_s);  // fault1 isolated from the motion
+  CHECK(*r[2].summary->fdi->isolation_time_s < 10.0);
+  CHECK(io::to_json(*r[2].summary) != io::to_json(*r[3].summary));  // another seed, another noise
+  const std::string md = sweep_markdown(r);
+  INFO(md);
+  CHECK(md.find("| fault1 | apism | pseudo_inverse | fdi | 0 s | 0.001 |") != std::string::npos);
+  CHECK(sweep_csv(r).find("fault1,apism,pseudo_inverse,fdi,0,0.001,1,1,") != std::string::npos);
 }

@@ -108,6 +108,9 @@ struct RunConfig {
 /// Directory that holds the shipped scenarios (deploy/scenarios), overridable with AUV_SCENARIO_DIR.
 std::string scenario_directory();
 
+/// The scenario names there (each FILE.yaml's stem), sorted; empty when the directory cannot be read.
+std::vector<std::string> scenario_names();
+
 /// A scenario name ("fault1") or a path ("my.yaml") → the YAML file to load.
 std::string resolve_scenario_path(const std::string& name_or_path);
 

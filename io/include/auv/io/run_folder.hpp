@@ -93,6 +93,22 @@ class RunSummaryBuilder {
   std::optional<double> last_t_;
 };
 
+/// The RunSummary of an offline run fed its steps one at a time: the metrics of the vehicle's true state and,
+/// when fdi is enabled, the motion estimator's score. auv-sim run, sweep and the tests share it.
+class StepSummaryBuilder {
+ public:
+  explicit StepSummaryBuilder(const ScenarioConfig& config);
+  /// Adds the next step (after the run has diverged its rows are ignored, as RunSummaryBuilder does).
+  void add(const StepRecord& rec);
+  /// The summary so far.
+  RunSummary finish() const;
+
+ private:
+  RunSummaryBuilder rows_;
+  FdiScorer fdi_;
+  bool fdi_enabled_;
+};
+
 /// Metrics of recorded rows under a configuration (a RunSummaryBuilder fed every row).
 RunSummary summarize_run(const std::vector<TimeseriesRow>& rows, const ScenarioConfig& config);
 
