@@ -52,14 +52,15 @@ void append_csv_number(std::string& b, double x, bool comma) {
 TimeseriesRow to_row(const StepRecord& r) {
   TimeseriesRow row;
   // The vehicle as it really moved: with sensor noise the controller's own η̃ and ν̃ hold the noise, and the
-  // bands of spec §5 judge the vehicle. Without noise these equal the controller's bit for bit (same function,
-  // same inputs), so a run folder does not depend on where it was computed.
+  // bands of spec §5 judge the vehicle. Without noise the row holds the controller's own errors, as a stack's
+  // monitor records them (a baseline without ν_c reports ν̃ = 0, a zero-thrust step zero errors).
+  const bool measured_exactly = r.truth.eta == r.state.eta && r.truth.nu == r.state.nu;
   row.t = r.truth.t;
   row.eta = r.truth.eta;
   row.eta_d = r.reference.eta;
-  row.eta_err = pose_error(r.truth.eta, r.reference.eta);
+  row.eta_err = measured_exactly ? r.control.eta_err : pose_error(r.truth.eta, r.reference.eta);
   row.nu = r.truth.nu;
-  row.nu_err = r.truth.nu - r.control.nu_c;
+  row.nu_err = measured_exactly ? r.control.nu_err : Vec6(r.control.nu_err + (r.truth.nu - r.state.nu));
   row.cmd = r.control.u;
   row.applied = r.applied;
   row.effectiveness = r.effectiveness;

@@ -113,7 +113,7 @@ if [ "$viewer" = client ]; then
   # The stack's recording read by the independent @mcap reader: every sample the plant published.
   published=$(sed -n 's/.*plant done at .* steps, \([0-9]*\) states,.*/\1/p' "$work/run1/logs/plant.log")
   if "$repo/tests/record/peer/install.sh" "$work/mcap" > "$work/mcap-install.log" 2>&1 &&
-     MCAP_PEER_DIR="$work/mcap" node "$repo/tests/record/peer/read_mcap.mjs" "$work/run1/run.mcap" > "$work/peer.json"; then
+     MCAP_PEER_DIR="$work/mcap" node --single-threaded "$repo/tests/record/peer/read_mcap.mjs" "$work/run1/run.mcap" > "$work/peer.json"; then
     check "@mcap/core reads the stack's run.mcap: $published states published, all recorded, fields equal the export's" \
       python3 "$repo/tests/record/check_run_peer.py" "$work/peer.json" "$work/export" --published "$published"
   else

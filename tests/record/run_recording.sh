@@ -39,7 +39,7 @@ check "--no-recording: the same timeseries.csv" cmp "$work/run/timeseries.csv" "
 # The independent reader: indexed, CRCs checked, fields equal to the export's.
 if command -v node > /dev/null && command -v npm > /dev/null; then
   if "$here/peer/install.sh" "$work/peer" > "$work/install.log" 2>&1; then
-    MCAP_PEER_DIR="$work/peer" node "$here/peer/read_mcap.mjs" "$work/run/run.mcap" > "$work/peer.json"
+    MCAP_PEER_DIR="$work/peer" node --single-threaded "$here/peer/read_mcap.mjs" "$work/run/run.mcap" > "$work/peer.json"
     check "@mcap/core reads auv-sim's run.mcap indexed" test $? -eq 0
     check "@mcap/core: channels, schemas, counts, monotonic times, first and last fields equal the CSV export" \
       python3 "$here/check_run_peer.py" "$work/peer.json" "$work/csv" --published 4001

@@ -88,6 +88,6 @@ console.log(JSON.stringify({
   attachments,
   metadata,
 }));
-// Exit now: once, beside a loaded CI, node wrote this whole object and then never exited (the test hit its
-// 400 s timeout); stdout is a file here, so it is already written.
+// Exit now (stdout is a file here, so the object is already written). The hang node 20 showed after this point is
+// its exit deadlock, which run_peer.sh's --single-threaded avoids.
 process.exit(0);

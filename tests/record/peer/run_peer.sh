@@ -15,12 +15,16 @@ status=$?
 set -e
 "$writer" "$work/sample.mcap" "$work/expected.json"
 # Each read is bounded: a peer that hangs fails in a minute, named, instead of at the test's timeout.
-MCAP_PEER_DIR="$work" timeout 60 node "$here/read_mcap.mjs" "$work/sample.mcap" >"$work/peer.json" ||
+# --single-threaded: node 20 can deadlock in process.exit while a background TurboFan job waits for a GC
+# (gdb: the main thread in NodePlatform::Shutdown joining a worker in CollectionBarrier::AwaitCollectionBackground).
+# Beside a loaded CI that hung 1 read in 6 to 20 after the whole answer was written; with the flag 0 in 60.
+node=(node --single-threaded)
+MCAP_PEER_DIR="$work" timeout 60 "${node[@]}" "$here/read_mcap.mjs" "$work/sample.mcap" >"$work/peer.json" ||
   { echo "FAIL: the peer did not read sample.mcap within 60 s (exit $?)" >&2; exit 1; }
 python3 "$here/check_peer.py" "$work/expected.json" "$work/peer.json"
 head -c "$(($(stat -c %s "$work/sample.mcap") - 200))" "$work/sample.mcap" >"$work/cut.mcap"
 set +e
-MCAP_PEER_DIR="$work" timeout 60 node "$here/read_mcap.mjs" "$work/cut.mcap" >"$work/cut.json" 2>"$work/cut.err"
+MCAP_PEER_DIR="$work" timeout 60 "${node[@]}" "$here/read_mcap.mjs" "$work/cut.mcap" >"$work/cut.json" 2>"$work/cut.err"
 cut_status=$?
 set -e
 [ "$cut_status" -ne 124 ] || { echo "FAIL: the peer hung on the cut file (60 s)" >&2; exit 1; }
