@@ -57,6 +57,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   const double r = params_.sensor_noise * params_.sensor_noise;
   if (!t0_) {
     t0_ = z.t;
+    thrust_ = u;
     x_.segment<kDof>(kNu) = z.nu;
     p_.setZero();
     p_.block<kDof, kDof>(kNu, kNu).diagonal().setConstant(r);
@@ -113,16 +114,20 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   // damping over its inertia (230 / 4.6 ≈ 50 /s) is faster than a 10 ms control period, so one Euler step would
   // misjudge the response to a moment by a quarter. Along the way: T = ∂ν⁺/∂ν and S = ∂ν⁺/∂(force).
   const bool learning = z.t < learn_until_;
-  const Mat68 bu = b_ * u.asDiagonal();
-  const Vec6 force = bu * e + x_.segment<kDof>(kD);
+  const Vec6 d = x_.segment<kDof>(kD);
   const double h = dt / kPredictionSubsteps;
+  // The thrust each thruster delivers follows its command with the thrusters' known first-order lag (none: at once).
+  const double lag_gain = params_.thrust_lag_s > 0.0 ? 1.0 - std::exp(-h / params_.thrust_lag_s) : 1.0;
   const Mat6 h_m_inv = h * m_inv_;
   const Vec6 theta = x_.segment<kDof>(kTheta);
   Vec6 nu = x_.segment<kDof>(kNu);
   Mat6 t_nu = Mat6::Identity();
   Mat6 s_force = Mat6::Zero();
   Mat6 r_theta = Mat6::Zero();
+  Mat68 s_e = Mat68::Zero();  // ∂ν⁺/∂e
   for (int j = 0; j < kPredictionSubsteps; ++j) {
+    thrust_ += lag_gain * (u - thrust_);
+    const Mat68 bu = b_ * thrust_.asDiagonal();
     // ∂(D̄(ν)ν)/∂ν_i = 2 d_quad |ν_i| + d_lin (C̄'s part is second order at ODIN's speeds).
     Vec6 dn;
     for (int i = 0; i < kDof; ++i) {
@@ -134,15 +139,16 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     const Vec6 damping = damping_force(nominal_, nu);
     const Vec6 n = coriolis_force(nominal_, nu) + damping + theta.cwiseProduct(damping) +
                    restoring_force(nominal_, z.eta);
-    nu += h_m_inv * (force - n);
+    nu += h_m_inv * (bu * e + d - n);
     t_nu = g * t_nu;
     s_force = g * s_force + h_m_inv;
+    s_e = g * s_e + h_m_inv * bu;
     r_theta = g * r_theta - h_m_inv * damping.asDiagonal();
   }
   x_.segment<kDof>(kNu) = nu;
   MatX f = MatX::Identity();
   f.block<kDof, kDof>(kNu, kNu) = t_nu;
-  f.block<kDof, kThrusters>(kNu, kE) = s_force * bu;
+  f.block<kDof, kThrusters>(kNu, kE) = s_e;
   f.block<kDof, kDof>(kNu, kD) = s_force;
   f.block<kDof, kDof>(kNu, kTheta) = r_theta;
   p_ = f * p_ * f.transpose();

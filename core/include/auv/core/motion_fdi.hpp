@@ -52,6 +52,7 @@ struct MotionFdiParams {
   double onset_variance = 0.01;      ///< added to each ê_i's variance at a detection: (0.1)², how far it may jump
   double cusum_drift = 4.0;          ///< κ: CUSUM of (NIS − 6 − κ); NIS of a healthy step has mean 6
   double cusum_threshold = 150.0;    ///< h: alarm when the CUSUM exceeds it
+  double thrust_lag_s = 0.0;         ///< the thrusters' first-order lag the prediction assumes (s); 0: thrust at once
   double damping_error_sigma = 0.3;  ///< prior σ of θ, the nominal rotational damping's relative error; 0: trust it
 };
 
@@ -96,6 +97,7 @@ class MotionFdi {
   double learn_until_ = -1.0;  // e learns while t < this
   double hold_until_ = -1.0;   // d is held while t < this
   bool learning_ = false;      // the window was open at the last update
+  Vec8 thrust_ = Vec8::Zero(); // the thrust the prediction takes as delivered (N): the command through the lag
   FdiEstimate out_;
 };
 

@@ -268,6 +268,12 @@ void visit_fields(V& v, ScenarioConfig& c) {
               e.onset_variance);
       v.field({"cusum_drift", "", non_negative(), "κ: CUSUM of (NIS − 6 − κ)"}, e.cusum_drift);
       v.field({"cusum_threshold", "", positive(), "h: the alarm level"}, e.cusum_threshold);
+      v.field({"thrust_lag_s", "s", non_negative(kMaxLagS),
+               "the thrusters' first-order lag the prediction assumes (the controller's knowledge); 0: none"},
+              e.thrust_lag_s);
+      v.field({"damping_error_sigma", "", non_negative(1.0),
+               "prior σ of θ, the nominal rotational damping's relative error; 0: trust the nominal"},
+              e.damping_error_sigma);
     });
   });
   v.section("metrics", "bands of spec §5", [&] { visit_fields(v, c.metrics); });
