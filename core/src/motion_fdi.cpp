@@ -113,7 +113,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   // Predict to the next sample with the command held over dt, in kPredictionSubsteps Euler steps: ODIN's angular
   // damping over its inertia (230 / 4.6 ≈ 50 /s) is faster than a 10 ms control period, so one Euler step would
   // misjudge the response to a moment by a quarter. Along the way: T = ∂ν⁺/∂ν and S = ∂ν⁺/∂(force).
-  const bool learning = z.t < learn_until_;
+  const bool learning = learning_;
   const Vec6 d = x_.segment<kDof>(kD);
   const double h = dt / kPredictionSubsteps;
   // The thrust each thruster delivers follows its command with the thrusters' known first-order lag (none: at once).

@@ -39,18 +39,18 @@ struct FdiRun {
 };
 
 FdiRun run(const ScenarioConfig& c) {
-  FdiScorer scorer(io::fault_onset(c));
-  io::RunSummaryBuilder summary(c);
+  io::StepSummaryBuilder summary(c);
   FdiRun out;
   Simulation sim(c);
   (void)sim.run([&](const StepRecord& r) {
     REQUIRE(r.fdi);
-    scorer.add(r.state.t, *r.fdi, r.effectiveness);
     out.any_alarm = out.any_alarm || r.fdi->alarm;
-    summary.add(io::to_row(r));
+    summary.add(r);
   });
-  out.fdi = scorer.finish();
-  out.metrics = summary.finish().metrics;
+  const io::RunSummary s = summary.finish();
+  REQUIRE(s.fdi);
+  out.fdi = *s.fdi;
+  out.metrics = s.metrics;
   return out;
 }
 
