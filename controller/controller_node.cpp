@@ -46,7 +46,10 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
       waitset_(participant),
       loop_(config, mode),
       estimator_(estimator_params(config.scenario)) {
-  if (config.scenario.controller.active_allocation) {
+  if (allocates_from_motion(config.scenario)) {
+    // Ê from what the vehicle does (issue 12): the state and this controller's own command, as offline.
+    motion_fdi_.emplace(nominal_model(config.scenario), thruster_matrix(config.scenario), config.scenario.fdi.estimator);
+  } else if (allocates_from_telemetry(config.scenario)) {
     // Thruster telemetry (the plant's, or a hardware bridge's) feeds Ê; every sample, in order.
     telemetry_topic_.emplace(participant, dds::kThrusterStatusTopic);
     telemetry_reader_.emplace(participant, *telemetry_topic_,
@@ -135,6 +138,12 @@ void ControllerNode::handle(const LoopResult& r, const std::optional<StateInput>
       // From the state's publication (its judged age at the step) to the command's.
       loop_.record_answer(static_cast<std::int64_t>(r.state_age_s * 1e9) + (node::monotonic_ns() - start),
                           compute_time_ns_);
+      if (motion_fdi_ && s) {
+        // This period's state and command inform the next step's allocation, as offline (Simulation::advance),
+        // after the command is out: its 20 µs never delay one.
+        motion_fdi_->update(s->state, r.output.u, loop_.period_s());
+        loop_.set_effectiveness_estimate(motion_fdi_->estimate().effectiveness);
+      }
       break;
     case LoopAction::kFailsafe:
       if (r.failsafe_started)

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "auv/core/effectiveness_estimator.hpp"
+#include "auv/core/motion_fdi.hpp"
 #include "auv/dds/conversion.hpp"
 #include "auv/dds/dds.hpp"
 #include "auv/dds/instance_deadline.hpp"
@@ -61,6 +62,7 @@ class ControllerNode {
   std::optional<dds::DataReader<auv_msgs_ThrusterStatus>> telemetry_reader_;
   EffectivenessEstimator estimator_;
   double last_telemetry_t_ = -1.0;
+  std::optional<MotionFdi> motion_fdi_;  // active allocation with fdi.enabled: Ê from the motion, not telemetry
   std::uint64_t command_seq_ = 0;
   std::uint64_t status_seq_ = 0;
   std::int64_t compute_time_ns_ = 0;  // the last law step's, from its start to its output

@@ -4,7 +4,7 @@
 # run folder behind: run.mcap (every topic), config.yaml, timeseries.csv, metrics.json, logs/.
 #
 #   deploy/launch.sh [run] --scenario NAME|FILE --mode lockstep|realtime --out DIR [--duration S] [--domain N]
-#                    [--controller apism|apism-paper|apism-no-rbf|smc|pid] [--allocation pseudo_inverse|minmax|scaled|prioritized] [--active] [--bin DIR]
+#                    [--controller apism|apism-paper|apism-no-rbf|smc|pid] [--allocation pseudo_inverse|minmax|scaled|prioritized] [--active] [--fdi] [--bin DIR]
 #                    [--progress S] [--quiet] [--respawn NAMES] [--respawn-delay S] [--respawn-max N]
 #                    [--plant emulator|bridge] [--bridge-config F] [--nav-replay FILE] [--arm] [--csv-topics]
 #                    [--secure DIR] [--vehicles N]
@@ -17,6 +17,11 @@
 # process's id (printed at the start). The DDS configuration is the one every process and tool of
 # the project finds by itself (deploy/cyclonedds-loopback.xml unless CYCLONEDDS_URI says otherwise).
 # status and stop act only on processes that are still the ones started (pid and start time).
+#
+# --active allocates with Ê from the thruster telemetry. --fdi turns the motion estimator on
+# (fdi.enabled): the controller adds the null-space dither, the monitor publishes ê and the
+# thruster-fault alarm on HealthStatus and scores it in metrics.json; with --active the controller
+# allocates with its own motion estimate instead of telemetry.
 #
 # --respawn controller,faults,monitor (any of those and plant) restarts a process that fails (a
 # crash, a kill, a non-zero exit), like ROS 2 launch's respawn or systemd's Restart=on-failure,
@@ -78,7 +83,7 @@ case "${1:-}" in
   -h|--help) usage; exit 0 ;;
 esac
 
-scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation="" active=0
+scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation="" active=0 fdi=0
 plant=emulator bridge_config="" nav_replay="" arm=0 csv_topics=0 secure="" vehicles=0
 progress_s=5
 respawn="" respawn_delay=0.5 respawn_max=10
@@ -88,13 +93,14 @@ while [ $# -gt 0 ]; do
   case "$opt" in
     -h|--help) usage; exit 0 ;;
     --out) ;;
-    --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--quiet|\
+    --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--fdi|--quiet|\
     --respawn|--respawn-delay|--respawn-max|--plant|--bridge-config|--nav-replay|--arm|--csv-topics|--secure|--vehicles)
       [ "$cmd" = run ] || usage_error "$cmd takes only --out, not '$opt'" ;;
     *) usage_error "unknown argument '$opt'" ;;
   esac
   case "$opt" in
     --active) active=1; shift; continue ;;
+    --fdi) fdi=1; shift; continue ;;
     --quiet) quiet=1; shift; continue ;;
     --arm) arm=1; shift; continue ;;
     --csv-topics) csv_topics=1; shift; continue ;;
@@ -276,6 +282,7 @@ resolve_config() {  # scenario file log: auv-sim check --write file; sets summar
   [ -n "$controller" ] && check_args+=(--controller "$controller")
   [ -n "$allocation" ] && check_args+=(--allocation "$allocation")
   [ "$active" -eq 1 ] && check_args+=(--active)
+  [ "$fdi" -eq 1 ] && check_args+=(--fdi)
   summary=$("$bin/auv-sim" "${check_args[@]}" 2> "$3"); r=$?
   if [ "$r" -ne 0 ]; then
     # auv-sim says what is wrong in one line (file, key, reason; or the usage error): pass it on.

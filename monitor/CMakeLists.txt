@@ -1,5 +1,6 @@
 # auv-monitor (health monitor + recorder) and auv-tap (topic tool).
-add_library(auv_monitor_lib STATIC recorder.cpp run_results.cpp segment.cpp health_evaluator.cpp monitor_node.cpp)
+add_library(auv_monitor_lib STATIC recorder.cpp run_results.cpp segment.cpp health_evaluator.cpp fdi_tracker.cpp
+            monitor_node.cpp)
 target_include_directories(auv_monitor_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(auv_monitor_lib PUBLIC auv_dds auv_io auv_node auv_run_recording PRIVATE auv_warnings)
 

@@ -10,7 +10,17 @@ HealthEvaluator::HealthEvaluator(const io::StackParams& p, const ScenarioConfig&
     : params_(p),
       umax_(scenario.thrusters.umax_n),
       estimator_(estimator_params(scenario)),
-      period_s_(1.0 / scenario.controller_rate_hz) {}
+      period_s_(1.0 / scenario.controller_rate_hz) {
+  if (scenario.fdi.enabled) fdi_.emplace(scenario);
+}
+
+void HealthEvaluator::observe(const dds::StateSample& s) {
+  if (fdi_) (void)fdi_->observe(s);
+}
+
+void HealthEvaluator::observe(const dds::CommandSample& c) {
+  if (fdi_) (void)fdi_->observe(c);
+}
 
 void HealthEvaluator::observe(const dds::ControllerStatusSample& s) {
   position_error_m_ = s.eta_err.head<3>().norm();
@@ -73,6 +83,19 @@ dds::HealthSample HealthEvaluator::evaluate(const Liveliness& l) {
     for (int i = 0; i < kDof; ++i)
       if (unreachable_axes_ & (1u << i)) axes += (axes.empty() ? "" : "+") + std::string(kAxes[i]);
     raise(dds::kAlarmUnreachable, "reference unreachable: " + axes + " given up");
+  }
+  if (fdi_ && fdi_->estimate()) {
+    const FdiEstimate& est = *fdi_->estimate();
+    h.motion_effectiveness = est.effectiveness;
+    h.motion_effectiveness_sigma = est.sigma;
+    if (est.alarm) {
+      std::string weak;
+      for (int i = 0; i < kThrusters; ++i)
+        if (est.effectiveness(i) < 1.0 - kIsolationTolerance)
+          weak += fmt::format("{}T{} {:.2f}±{:.2f}", weak.empty() ? "" : ", ", i + 1, est.effectiveness(i), est.sigma(i));
+      raise(dds::kAlarmThrusterFault, weak.empty() ? std::string("thruster fault: learning a change of the motion")
+                                                   : "thruster fault: " + weak);
+    }
   }
   h.message = msg.empty() ? "ok" : msg;
   if (last_telemetry_t_ >= 0.0) h.effectiveness_estimate = estimator_.estimate();

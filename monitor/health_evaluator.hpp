@@ -3,11 +3,13 @@
 /// Pure logic (no DDS), so its thresholds can be tested without processes.
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <string>
 
 #include "auv/core/effectiveness_estimator.hpp"
 #include "auv/dds/conversion.hpp"
 #include "auv/io/config.hpp"
+#include "fdi_tracker.hpp"
 
 namespace auv::monitor {
 
@@ -29,6 +31,9 @@ class HealthEvaluator {
   void observe(const dds::ControllerStatusSample& s);
   /// Saturation over a sliding 1 s of simulated time; plant failsafe; Ê from delivered vs commanded.
   void observe(const dds::ThrusterStatusSample& s);
+  /// A state and a command: with fdi.enabled, the motion estimate (ê on HealthStatus, the thruster-fault alarm).
+  void observe(const dds::StateSample& s);
+  void observe(const dds::CommandSample& c);  ///< see observe(StateSample)
   /// The verdict now; seq and stamp are the caller's.
   dds::HealthSample evaluate(const Liveliness& l);
   /// Share of thruster samples at ±umax over the last second of simulated time.
@@ -45,6 +50,7 @@ class HealthEvaluator {
   bool plant_failsafe_ = false;
   EffectivenessEstimator estimator_;           // Ê from the thruster telemetry
   double last_telemetry_t_ = -1.0;
+  std::optional<FdiTracker> fdi_;              // ê from the motion, with fdi.enabled
   double period_s_;
   std::deque<std::pair<double, int>> window_;  // (sim time, thrusters at the limit)
   int window_saturated_ = 0;

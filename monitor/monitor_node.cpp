@@ -108,6 +108,7 @@ void MonitorNode::drain() {
       state_reader_,
       [&](Vehicle& v, const dds::StateSample& s) {
         v.recorder.add(s);
+        v.evaluator.observe(s);
         v.last_plant_ns = now;
       },
       &state_deadlines_, &Vehicle::state_instance);
@@ -115,6 +116,7 @@ void MonitorNode::drain() {
       command_reader_,
       [&](Vehicle& v, const dds::CommandSample& s) {
         v.recorder.add(s);
+        v.evaluator.observe(s);
         v.last_controller_ns = now;
       },
       &command_deadlines_, &Vehicle::command_instance);

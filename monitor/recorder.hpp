@@ -54,6 +54,10 @@ class Recorder {
   std::int64_t recording_ns() const { return recording_ns_; }
   /// Wall time spent so far writing topics/*.csv, ns.
   std::int64_t csv_ns() const { return csv_ns_; }
+  /// The state samples kept, in arrival order.
+  const std::vector<dds::StateSample>& states() const { return states_; }
+  /// The command samples kept, in arrival order.
+  const std::vector<dds::CommandSample>& commands() const { return commands_; }
   /// Samples received per topic, for the log.
   std::string summary() const;
 

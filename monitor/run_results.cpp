@@ -1,6 +1,7 @@
 #include "run_results.hpp"
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <vector>
 
@@ -8,8 +9,39 @@
 #include <spdlog/spdlog.h>
 
 #include "auv/io/run_folder.hpp"
+#include "fdi_tracker.hpp"
 
 namespace auv::monitor {
+namespace {
+
+/// The motion estimator's figures (metrics.json "fdi"): the recorded commands in the order they came, each
+/// with the state it answers, through the estimator the monitor ran live, scored against the plant's true
+/// effectiveness in the rows (a bridge reports none: then only the final estimate counts).
+FdiMetrics score_fdi(const Recorder& recorder, const std::vector<io::TimeseriesRow>& rows, const ScenarioConfig& c) {
+  std::map<std::uint64_t, const dds::StateSample*> state_by_seq;  // the newest of each seq (a restarted plant)
+  for (const dds::StateSample& s : recorder.states()) state_by_seq[s.seq] = &s;
+  std::map<std::int64_t, const io::TimeseriesRow*> row_at;
+  for (const io::TimeseriesRow& r : rows) row_at.emplace(time_key(r.t), &r);
+  FdiTracker tracker(c);
+  FdiScorer scorer(io::fault_onset(c));
+  bool scored = false;
+  for (const dds::CommandSample& cmd : recorder.commands()) {
+    const auto s = state_by_seq.find(cmd.state_seq);
+    if (s == state_by_seq.end()) continue;
+    (void)tracker.observe(*s->second);
+    const std::optional<double> t = tracker.observe(cmd);
+    if (!t) continue;
+    const auto row = row_at.find(time_key(*t));
+    if (row == row_at.end() || !row->second->effectiveness.allFinite()) continue;
+    scorer.add(*t, *tracker.estimate(), row->second->effectiveness);
+    scored = true;
+  }
+  FdiMetrics m = scorer.finish();
+  if (!scored && tracker.estimate()) m.final_estimate = tracker.estimate()->effectiveness;
+  return m;
+}
+
+}  // namespace
 
 int write_run_results(const Recorder& recorder, const io::RunConfig& config, const std::string& dir) {
   namespace fs = std::filesystem;
@@ -31,7 +63,8 @@ int write_run_results(const Recorder& recorder, const io::RunConfig& config, con
       for (const auto& r : rows) csv.write(r);
       csv.close();
     }
-    const io::RunSummary summary = io::summarize_run(rows, recorded.scenario);
+    io::RunSummary summary = io::summarize_run(rows, recorded.scenario);
+    if (recorded.scenario.fdi.enabled) summary.fdi = score_fdi(recorder, rows, recorded.scenario);
     io::write_text_file((fs::path(dir) / "metrics.json").string(), io::to_json(summary));
     const auto& m = summary.metrics;
     auto opt = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("null"); };

@@ -165,10 +165,10 @@ bool PlantNode::wait_for_peers() {
     return std::max(nanoseconds(0), timeout - std::chrono::duration_cast<nanoseconds>(
                                                   std::chrono::steady_clock::now() - start));
   };
-  // Telemetry goes to the monitor, and to an active-allocation controller (which must not miss
+  // Telemetry goes to the monitor, and to a controller allocating from it (which must not miss
   // the first period's, or a lockstep run would not be deterministic).
   const auto status_readers = static_cast<std::uint32_t>(
-      std::max(0, options_.expect_readers - 1 + (config_.scenario.controller.active_allocation ? 1 : 0)));
+      std::max(0, options_.expect_readers - 1 + (allocates_from_telemetry(config_.scenario) ? 1 : 0)));
   // In a fleet every vehicle's controller reads the shared (keyed) state topic too.
   const int state_readers = options_.expect_readers + options_.fleet - 1;
   spdlog::info("waiting for {} state reader(s), {} telemetry reader(s) and a command writer (up to {:.0f} s)",

@@ -30,8 +30,8 @@ void Simulation::advance(StepRecord& rec) {
     fdi_.update(rec.state, rec.control.u, dt_);
     rec.fdi = fdi_.estimate();
     // From motion alone: the estimate of this period informs the next step's allocation.
-    if (config_.controller.active_allocation) controller_.set_effectiveness_estimate(fdi_.estimate().effectiveness);
-  } else if (config_.controller.active_allocation) {
+    if (allocates_from_motion(config_)) controller_.set_effectiveness_estimate(fdi_.estimate().effectiveness);
+  } else if (allocates_from_telemetry(config_)) {
     // The telemetry of this period informs the next step's allocation, as over DDS.
     estimator_.update(rec.control.u, rec.applied, dt_);
     controller_.set_effectiveness_estimate(estimator_.estimate());

@@ -737,8 +737,6 @@ void validate(const RunConfig& rc, const std::string& f) {
 }
 
 void validate_for_stack(const RunConfig& rc, const std::string& f) {
-  require(!rc.scenario.fdi.enabled, f, "fdi.enabled",
-          "the motion estimator runs offline only (auv-sim run --fdi): the stack does not run it yet");
   require(!(rc.scenario.plant.sensor_noise.stddev > 0.0), f, "plant.sensor_noise.stddev",
           "sensor noise runs offline only: the stack's recording holds the measured state alone, and its metrics "
           "must judge the true one");

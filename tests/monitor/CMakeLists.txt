@@ -5,6 +5,7 @@
 add_executable(monitor_tests
   ${CMAKE_CURRENT_SOURCE_DIR}/../dds/test_main.cpp  # the DDS tests' main: loopback configuration
   test_health_evaluator.cpp
+  test_fdi_tracker.cpp
   test_recorder.cpp
   test_monitor_node.cpp
   test_tap.cpp

@@ -105,6 +105,8 @@ TEST_CASE("Recorder writes every topic with the described columns and values", "
   h.message = "position error 0.2 m, rising\nfast";
   r.add(h);
   h.effectiveness_estimate = Vec8::Constant(0.5);
+  h.motion_effectiveness = Vec8::Constant(0.25);
+  h.motion_effectiveness_sigma = Vec8::Constant(0.125);
   r.add(h);
 
   CHECK(r.summary() == "2 states, 1 commands, 1 thruster status, 1 controller status, 1 fault events, 2 health");
@@ -154,10 +156,14 @@ TEST_CASE("Recorder writes every topic with the described columns and values", "
   const auto hs = lines(dir / "health_status.csv");
   REQUIRE(hs.size() == 3);
   CHECK(hs[0] == "vehicle_id,seq,stamp_ns,controller_alive,plant_alive,faults_alive,deadline_misses,alarms,message,"
-                 "e_hat1,e_hat2,e_hat3,e_hat4,e_hat5,e_hat6,e_hat7,e_hat8");
+                 "e_hat1,e_hat2,e_hat3,e_hat4,e_hat5,e_hat6,e_hat7,e_hat8,"
+                 "e_motion1,e_motion2,e_motion3,e_motion4,e_motion5,e_motion6,e_motion7,e_motion8,"
+                 "e_motion_sigma1,e_motion_sigma2,e_motion_sigma3,e_motion_sigma4,e_motion_sigma5,e_motion_sigma6,"
+                 "e_motion_sigma7,e_motion_sigma8");
   // Commas and newlines in the message stay inside one cell; no Ê yet is empty, never a made-up 1.
-  CHECK(hs[1] == "1,9,0,0,0,0,0,16,position error 0.2 m; rising;fast,,,,,,,,");
-  CHECK(hs[2] == "1,9,0,0,0,0,0,16,position error 0.2 m; rising;fast,0.5,0.5,0.5,0.5,0.5,0.5,0.5,0.5");
+  CHECK(hs[1] == "1,9,0,0,0,0,0,16,position error 0.2 m; rising;fast,,,,,,,,,,,,,,,,,,,,,,,,");
+  CHECK(hs[2] == "1,9,0,0,0,0,0,16,position error 0.2 m; rising;fast,0.5,0.5,0.5,0.5,0.5,0.5,0.5,0.5,"
+                 "0.25,0.25,0.25,0.25,0.25,0.25,0.25,0.25,0.125,0.125,0.125,0.125,0.125,0.125,0.125,0.125");
   std::filesystem::remove_all(dir);
 
   const FaultSchedule sched = r.fault_schedule();

@@ -113,6 +113,29 @@ case "$case_name" in
     check "the monitor raised the unreachable alarm, naming the axes" grep -q "reference unreachable: x+yaw given up" \
       "$work/stack/topics/health_status.csv"
     ;;
+  lockstep_fdi)
+    # [project, issue 12] the motion estimator over DDS: the controller adds the null-space dither, the monitor runs
+    # the estimator on the state and command topics and publishes ê and the thruster-fault alarm on HealthStatus;
+    # with --active the controller allocates with its own estimate. Lockstep still equals offline byte for byte,
+    # metrics.json's fdi included (and auv-tap export rebuilds it from run.mcap alone).
+    lockstep_vs_offline fault1 40 2 --fdi
+    check "metrics.json: fault1 detected within 0.5 s, isolated within 5 s, no false alarm" /usr/bin/python3 -c \
+      "import json,sys; f=json.load(open(sys.argv[1]))['fdi']; print('  ', f); sys.exit(0 if f['detection_time_s'] is not None and f['detection_time_s'] < 0.5 and f['isolation_time_s'] is not None and f['isolation_time_s'] <= 5 and f['false_alarm_s'] is None else 1)" \
+      "$work/stack/metrics.json"
+    check "HealthStatus: the last motion estimate has T1 and T3 below 0.9, the others above 0.95" /usr/bin/python3 -c \
+      "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if x['e_motion1']][-1]; e=[float(r['e_motion%d' % i]) for i in range(1, 9)]; print('  ', e); sys.exit(0 if e[0] < 0.9 and e[2] < 0.9 and all(e[i] > 0.95 for i in (1, 3, 4, 5, 6, 7)) else 1)" \
+      "$work/stack/topics/health_status.csv"
+    check "HealthStatus raised the thruster-fault alarm naming T1 and T3" /usr/bin/python3 -c \
+      "import csv,sys; sys.exit(0 if any(int(x['alarms']) & 1024 and 'T1 ' in x['message'] and 'T3 ' in x['message'] for x in csv.DictReader(open(sys.argv[1]))) else 1)" \
+      "$work/stack/topics/health_status.csv"
+    rm -rf "$work/stack" "$work/offline" "$work/offline_named" "$work/export" "$work/from_mcap"
+    lockstep_vs_offline fault1 40 2 --active --fdi
+    check "--active --fdi: back in the pose band (0.01) within 6 s of the fault" /usr/bin/python3 -c \
+      "import json,sys; m=json.load(open(sys.argv[1])); print('   pose recovery', m['pose_recovery_time_s']); sys.exit(0 if m['pose_recovery_time_s'] is not None and m['pose_recovery_time_s'] <= 6 else 1)" \
+      "$work/stack/metrics.json"
+    check "--active --fdi: the controller read no thruster telemetry (the plant waited for the monitor's reader only)" \
+      grep -q "1 telemetry reader(s)" "$work/stack/logs/plant.log"
+    ;;
   lockstep_fault1)
     lockstep_vs_offline fault1 150 2
     check "fault1 recovered within 15 s" /usr/bin/python3 -c \

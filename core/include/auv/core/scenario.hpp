@@ -63,6 +63,11 @@ struct ScenarioConfig {
 
 /// The law's parameters with the scenario's saturation: thrusters.umax_n is the one limit.
 ApismParams controller_params(const ScenarioConfig& c);
+/// Where the active allocation's Ê comes from: telemetry (the thrusters' reports) unless fdi.enabled makes it the
+/// motion estimate. False for the passive allocation.
+inline bool allocates_from_telemetry(const ScenarioConfig& c) { return c.controller.active_allocation && !c.fdi.enabled; }
+/// Whether the active allocation uses the motion estimate (fdi.enabled).
+inline bool allocates_from_motion(const ScenarioConfig& c) { return c.controller.active_allocation && c.fdi.enabled; }
 /// The telemetry estimator's tuning from a scenario (time constant, saturation; the rest default).
 EstimatorParams estimator_params(const ScenarioConfig& c);
 

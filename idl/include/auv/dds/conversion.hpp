@@ -24,13 +24,14 @@ enum HealthAlarm : std::uint32_t {
   kAlarmFailsafe = 1u << 7,        ///< zero-thrust failsafe engaged
   kAlarmClockSkew = 1u << 8,       ///< the controller's and the state writer's clocks differ
   kAlarmUnreachable = 1u << 9,     ///< the thrusters left can no longer push along some axis: reference unreachable
+  kAlarmThrusterFault = 1u << 10,  ///< the motion estimator (fdi.enabled) is learning a change or finds a weak thruster
 };
 /// Number of HealthAlarm bits.
-inline constexpr int kAlarmCount = 10;
+inline constexpr int kAlarmCount = 11;
 /// The name of HealthAlarm bit i (1u << i), as logs and auv-tap show it.
 inline constexpr const char* kAlarmNames[kAlarmCount] = {"controller-lost", "plant-lost", "faults-lost", "deadline",
                                                          "tracking",        "saturation", "rejected-data", "failsafe",
-                                                         "clock-skew",      "unreachable"};
+                                                         "clock-skew",      "unreachable", "thruster-fault"};
 /// "plant-lost,deadline" for the set bits of alarms; "" for none.
 std::string alarm_names(std::uint32_t alarms);
 

@@ -120,6 +120,8 @@ struct HealthSample {
   std::uint32_t alarms = 0;            ///< HealthAlarm bits
   std::string message;                 ///< human-readable, truncated to 128 chars on the wire
   std::optional<Vec8> effectiveness_estimate;  ///< Ê when the monitor has one
+  std::optional<Vec8> motion_effectiveness;        ///< ê from the motion (fdi.enabled) once it has been updated
+  std::optional<Vec8> motion_effectiveness_sigma;  ///< its standard deviations (the confidence)
 };
 
 /// A BridgeRequest sample: arm or disarm a hardware bridge.
@@ -440,7 +442,16 @@ AUV_DESCRIBE(HealthStatus, HealthSample, "health_status.csv") {
             .unit_interval()
             .when(&Msg::effectiveness_valid)
             .col("e_hat")
-            .label("E"));
+            .label("E"),
+        field("motion_effectiveness", &Msg::motion_effectiveness, AUV_CORE(s.motion_effectiveness))
+            .unit_interval()
+            .when(&Msg::motion_valid)
+            .col("e_motion")
+            .label("E(motion)"),
+        field("motion_effectiveness_sigma", &Msg::motion_effectiveness_sigma, AUV_CORE(s.motion_effectiveness_sigma))
+            .finite()
+            .when(&Msg::motion_sigma_valid)
+            .col("e_motion_sigma"));
   }
 };
 
