@@ -48,7 +48,8 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
       estimator_(estimator_params(config.scenario)) {
   if (allocates_from_motion(config.scenario)) {
     // Ê from what the vehicle does (issue 12): the state and this controller's own command, as offline.
-    motion_fdi_.emplace(nominal_model(config.scenario), thruster_matrix(config.scenario), config.scenario.fdi.estimator);
+    motion_fdi_.emplace(nominal_model(config.scenario), thruster_matrix(config.scenario),
+                        motion_fdi_params(config.scenario));
   } else if (allocates_from_telemetry(config.scenario)) {
     // Thruster telemetry (the plant's, or a hardware bridge's) feeds Ê; every sample, in order.
     telemetry_topic_.emplace(participant, dds::kThrusterStatusTopic);

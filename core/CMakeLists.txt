@@ -10,6 +10,7 @@ add_library(auv_core STATIC
   src/limits.cpp
   src/metrics.cpp
   src/motion_fdi.cpp
+  src/lag_compensator.cpp
   src/plant.cpp
   src/rbf.cpp
   src/reference.cpp

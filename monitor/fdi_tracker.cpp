@@ -12,7 +12,7 @@ void trim(Map& m) {
 }  // namespace
 
 FdiTracker::FdiTracker(const ScenarioConfig& c)
-    : fdi_(nominal_model(c), thruster_matrix(c), c.fdi.estimator), period_s_(1.0 / c.controller_rate_hz) {}
+    : fdi_(nominal_model(c), thruster_matrix(c), motion_fdi_params(c)), period_s_(1.0 / c.controller_rate_hz) {}
 
 std::optional<double> FdiTracker::observe(const dds::StateSample& s) {
   if (const auto it = commands_.find(s.seq); it != commands_.end()) {

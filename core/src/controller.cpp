@@ -54,7 +54,12 @@ Vec6 virtual_velocity_rate(const Vec6& eta, const Vec6& nu, const ReferenceSampl
 }
 
 ApismController::ApismController(const RigidBodyParams& nominal, const Mat68& b, const ApismParams& params)
-    : nominal_(nominal), params_(params), allocator_(b), dither_(b, params.dither) {
+    : nominal_(nominal),
+      params_(params),
+      allocator_(b),
+      dither_(b, params.dither),
+      lag_compensator_(params.lag_compensation.enabled ? params.thrust_lag_s : 0.0,
+                       params.lag_compensation.lead_ratio) {
   allocator_.set_limit(params_.umax_n);
   m_ = mass_matrix(nominal_);
   m_inv_ = m_.inverse();
@@ -67,6 +72,7 @@ void ApismController::reset() {
   nu_err_int_.setZero();
   weights_ = initial_rbf_weights(params_.seed, params_.initial_weight_max);
   beta_hat_ = 0.0;
+  lag_compensator_.reset();
 }
 
 void ApismController::set_effectiveness_estimate(const std::optional<Vec8>& e_hat) {
@@ -77,6 +83,7 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
   ControlOutput out;
   out.beta_hat = beta_hat_;
   t_ = x.t;
+  dt_ = dt;
   if (!x.eta.allFinite() || !x.nu.allFinite() || !ref.eta.allFinite() || !ref.eta_dot.allFinite() ||
       !ref.eta_ddot.allFinite() || !std::isfinite(dt) || dt <= 0.0) {
     out.status = ControlStatus::kNonFiniteInput;
@@ -181,7 +188,8 @@ Vec6 ApismController::law_mask() const {
 bool ApismController::allocate(ControlOutput& out) {
   out.unreachable_axes = allocator_.unreachable_axes();
   // The dither lies in B's null space: a healthy vehicle feels nothing, a weakened thruster makes it felt.
-  out.u_raw = allocator_.allocate(out.tau) + dither_.at(t_);
+  // The lead-lag undoes most of the thrusters' lag (issue 12 item 4), on the dither too: it is felt as commanded.
+  out.u_raw = lag_compensator_.apply(allocator_.allocate(out.tau) + dither_.at(t_), dt_, params_.umax_n);
   out.u = saturate(out.u_raw, params_.umax_n);
   out.clipped = saturated_flags(out.u_raw, params_.umax_n);
   if (out.u_raw.allFinite()) return true;

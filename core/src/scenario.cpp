@@ -9,6 +9,13 @@ ApismParams controller_params(const ScenarioConfig& c) {
   ApismParams p = c.controller;
   p.umax_n = c.thrusters.umax_n;
   p.dither = c.fdi.enabled ? c.fdi.dither : DitherParams{0.0, c.fdi.dither.frequency_hz};
+  p.thrust_lag_s = c.thrusters.lag_s;
+  return p;
+}
+
+MotionFdiParams motion_fdi_params(const ScenarioConfig& c) {
+  MotionFdiParams p = c.fdi.estimator;
+  p.thrust_lag_s = c.thrusters.lag_s;
   return p;
 }
 

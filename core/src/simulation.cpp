@@ -10,7 +10,7 @@ Simulation::Simulation(const ScenarioConfig& c)
       controller_(nominal_model(c), thruster_matrix(c), controller_params(c)),
       estimator_(estimator_params(c)),
       noise_(c.plant.sensor_noise),
-      fdi_(nominal_model(c), thruster_matrix(c), c.fdi.estimator),
+      fdi_(nominal_model(c), thruster_matrix(c), motion_fdi_params(c)),
       substeps_(static_cast<int>(std::lround(c.plant_rate_hz / c.controller_rate_hz))),
       h_(1.0 / c.plant_rate_hz),
       dt_(1.0 / c.controller_rate_hz) {

@@ -728,6 +728,8 @@ void validate(const RunConfig& rc, const std::string& f) {
             "k1² − 4·k2 must be >= 0 (got k1=" + fmt_double(p.k1(i)) + ", k2=" + fmt_double(p.k2(i)) + ")");
   require(!(p.active_allocation && p.mode == ControllerMode::kApismPaper), f, "controller.active_allocation",
           "the paper's law is passive FTC: use mode apism for the active allocation");
+  require(!(p.lag_compensation.enabled && !(c.thrusters.lag_s > 0.0)), f, "controller.lag_compensation.enabled",
+          "there is no lag to compensate: set thrusters.lag_s to the thrusters' calibrated lag (s)");
   require(std::abs(std::cos(c.reference.helix.pitch_rad)) >= 1e-3, f, "reference.helix.pitch_rad",
           "pitch at ±π/2 makes the kinematics singular");
   require(rc.stack.state_rate_hz <= c.plant_rate_hz, f, "stack.state_rate_hz", "must be <= rates.plant_hz");

@@ -15,6 +15,7 @@ add_executable(core_tests
   test_clock_offset.cpp
   test_effectiveness_estimator.cpp
   test_thruster_response.cpp
+  test_lag_compensator.cpp
 )
 target_link_libraries(core_tests PRIVATE auv_core Catch2::Catch2)
 auv_catch_discover_tests(core_tests PROPERTIES LABELS core)

@@ -248,14 +248,14 @@ TEST_CASE("A lagging thruster must be known to the estimator: with 0.2 s of lag 
   ScenarioConfig c = with_fdi("fault1-lag", 150.0, /*active=*/true);
   c.plant.sensor_noise.stddev = 0.0;
   c.plant.thruster_response.lag_s = 0.2;
-  c.fdi.estimator.thrust_lag_s = 0.2;
+  c.thrusters.lag_s = 0.2;  // the calibrated lag the estimator is told
   const FdiRun known = run(c);
   REQUIRE(known.metrics.rms_position_error_m);
   CHECK(*known.metrics.rms_position_error_m < 0.01);
   CHECK(known.fdi.final_estimate.minCoeff() > 0.7);
   // The positive control, and the hazard it documents: an estimator that takes the thrust as immediate charges the
   // lag to the thrusters, drives every ê towards 0, and the active allocation loses the vehicle.
-  c.fdi.estimator.thrust_lag_s = 0.0;
+  c.thrusters.lag_s = 0.0;
   const FdiRun unknown = run(c);
   REQUIRE(unknown.metrics.rms_position_error_m);
   CHECK(*unknown.metrics.rms_position_error_m > 0.1);

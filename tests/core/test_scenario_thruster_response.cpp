@@ -94,3 +94,59 @@ TEST_CASE("fault1 with the lag alone: meets the paper's figure at 0.15 s, misses
   CHECK((!at_02.summary.metrics.recovery_time_s || *at_02.summary.metrics.recovery_time_s > 20.0));
   CHECK(at_02.max_pose_error_from_40s < 0.05);  // late, not lost: it settles at 49.5 s
 }
+
+namespace {
+
+/// fault1-lag with the plant's lag raised to lag_s (its 5 N dead band and ODIN's curve kept).
+ScenarioConfig fault1_lag(double lag_s) {
+  ScenarioConfig c = io::load_run_config("fault1-lag").scenario;
+  c.plant.thruster_response.lag_s = lag_s;
+  return c;
+}
+
+/// The robust mode: the thrusters' calibrated lag compensated (controller.lag_compensation) and the null-space dither
+/// on (fdi.enabled), which keeps the thrusters out of the dead band.
+ScenarioConfig robust(ScenarioConfig c, bool compensate, bool dither) {
+  c.thrusters.lag_s = c.plant.thruster_response.lag_s;  // the calibration's figure, as the controller knows it
+  c.controller.lag_compensation.enabled = compensate;
+  c.fdi.enabled = dither;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("[issue 12 item 4] 0.3 s lag and a 5 N dead band: the robust mode meets the paper's fault1 figure",
+          "[scenario][thruster_response]") {
+  // Reported (docs/hardware-emulation.md): recovery 8.53 s, RMS 2.8 mm; uncompensated, the vehicle is lost (RMS
+  // 453 mm); compensated without the dither, the dead band's limit cycle breaks the velocity band until 129.9 s.
+  const Figures f = run(robust(fault1_lag(0.3), true, true));
+  REQUIRE(f.finite);
+  const RunMetrics& m = f.summary.metrics;
+  std::cout << "[fault1 0.3 s lag, robust] recovery " << m.recovery_time_s.value_or(NAN) << " s, rms "
+            << m.rms_position_error_m.value_or(NAN) << " m\n";
+  CHECK(meets_paper_fault1(m));
+  REQUIRE(m.recovery_time_s);
+  CHECK(*m.recovery_time_s < 10.0);
+  // The positive controls: each half alone fails.
+  const RunMetrics none = run(robust(fault1_lag(0.3), false, false)).summary.metrics;
+  CHECK_FALSE(meets_paper_fault1(none));
+  REQUIRE(none.rms_position_error_m);
+  CHECK(*none.rms_position_error_m > 0.1);
+  const RunMetrics no_dither = run(robust(fault1_lag(0.3), true, false)).summary.metrics;
+  CHECK_FALSE(meets_paper_fault1(no_dither));
+  REQUIRE(no_dither.pose_recovery_time_s);
+  CHECK(*no_dither.pose_recovery_time_s < 10.0);  // the pose is held: the lag is undone, the dead band is not
+}
+
+TEST_CASE("The robust mode holds fault1 from 0.15 s to 0.5 s of lag, its compensation set to the lag",
+          "[scenario][thruster_response]") {
+  for (const double lag : {0.15, 0.2, 0.25, 0.4, 0.5}) {
+    const Figures f = run(robust(fault1_lag(lag), true, true));
+    INFO("lag " << lag << " s");
+    REQUIRE(f.finite);
+    const RunMetrics& m = f.summary.metrics;
+    REQUIRE(m.recovery_time_s);
+    CHECK(*m.recovery_time_s < 11.0);
+    CHECK(meets_paper_fault1(m));
+  }
+}

@@ -185,6 +185,15 @@ foreach(stack "" --stack)
   check("check ${stack} --fdi --active is a valid configuration (the stack runs the estimator) (got ${rc})" rc EQUAL 0)
 endforeach()
 
+execute_process(COMMAND "${AUV_SIM}" run --scenario fault1 --duration 1 --lag-compensation 0.25 --out "${WORK_DIR}/lagc"
+                        --quiet RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+check("run --lag-compensation 0.25 exits 0 (got ${rc}: ${err})" rc EQUAL 0)
+file(READ "${WORK_DIR}/lagc/config.yaml" yaml)
+string(REGEX MATCH "lag_s: 0.25" lag "${yaml}")
+check("--lag-compensation writes thrusters.lag_s into config.yaml" lag)
+string(REGEX MATCH "lag_compensation:[^\n]*\n[ ]*enabled: true" enabled "${yaml}")
+check("--lag-compensation enables controller.lag_compensation in config.yaml" enabled)
+
 if(failures GREATER 0)
   message(FATAL_ERROR "${failures} auv-sim CLI check(s) failed")
 endif()

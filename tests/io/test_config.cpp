@@ -170,6 +170,15 @@ TEST_CASE("rejections name the file, the key and a reason", "[config]") {
     expect_error("fdi:\n  estimator:\n    learn_window_s: 0\n", "fdi.estimator.learn_window_s");
     expect_error("plant:\n  sensor_noise:\n    stddev: -0.001\n", "plant.sensor_noise.stddev");
   }
+  SECTION("lag compensation: needs the thrusters' calibrated lag, its lead ratio in (0, 1)") {
+    const ConfigError e =
+        expect_error("controller:\n  lag_compensation:\n    enabled: true\n", "controller.lag_compensation.enabled");
+    CHECK(e.reason().find("thrusters.lag_s") != std::string::npos);
+    expect_error("controller:\n  lag_compensation:\n    lead_ratio: 1\n", "controller.lag_compensation.lead_ratio");
+    expect_error("controller:\n  lag_compensation:\n    lead_ratio: 0\n", "controller.lag_compensation.lead_ratio");
+    expect_error("thrusters:\n  lag_s: -0.1\n", "thrusters.lag_s");
+    expect_error("fdi:\n  estimator:\n    thrust_lag_s: 0.2\n", "fdi.estimator.thrust_lag_s");  // now thrusters.lag_s
+  }
   SECTION("effectiveness 1.5") {
     const ConfigError e =
         expect_error("faults:\n  - {thruster: 1, kind: effectiveness, value: 1.5, start_s: 20}\n", "faults[0].value");

@@ -123,6 +123,7 @@ io::RunConfig rich_config() {
       "rich", "faults[1]");
   REQUIRE(rc.scenario.faults.add(e));
   REQUIRE(rc.scenario.faults.size() == 2);
+  rc.scenario.thrusters.lag_s = 0.1;  // a calibrated lag, so controller.lag_compensation.enabled may be switched on
   io::validate(rc, "rich");
   return rc;
 }

@@ -92,6 +92,13 @@ case "$case_name" in
     check "the run folder has the calibration the plant emulated" cmp "$work/stack/calibration.yaml" \
       "$work/offline/calibration.yaml"
     check "its config.yaml names that copy" grep -q "calibration: calibration.yaml" "$work/stack/config.yaml"
+    # [issue 12 item 4] the robust mode against a 0.3 s lag: lag compensation and the dither run in the controller
+    # process as offline, byte for byte, and the vehicle is back in both bands within the paper's 15 s.
+    rm -rf "$work/stack" "$work/offline" "$work/offline_named" "$work/export" "$work/from_mcap"
+    lockstep_vs_offline fault1-robust 40 2
+    check "fault1-robust recovered within 15 s over DDS" /usr/bin/python3 -c \
+      "import json,sys; m=json.load(open(sys.argv[1])); print('   recovery', m['recovery_time_s']); sys.exit(0 if m['recovery_time_s'] is not None and m['recovery_time_s'] <= 15 else 1)" \
+      "$work/stack/metrics.json"
     ;;
   lockstep_baselines)
     # [baseline] each baseline law through the same controller binary, configuration and topics: the

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "auv/core/allocation.hpp"
+#include "auv/core/lag_compensator.hpp"
 #include "auv/core/motion_fdi.hpp"
 #include "auv/core/rbf.hpp"
 #include "auv/core/reference.hpp"
@@ -59,6 +60,8 @@ struct ApismParams {
   bool active_allocation = false;  ///< [project] allocate with (BÊ)⁺ from thruster telemetry (off: passive, paper)
   double estimator_time_constant_s = 0.2;  ///< [project] Ê filter time constant (s)
   DitherParams dither{};  ///< [project] null-space dither added to every command (off); controller_params() sets it from fdi
+  LagCompensationParams lag_compensation{};  ///< [project] lead-lag on each command against the thrusters' lag (off)
+  double thrust_lag_s = 0.0;  ///< the thrusters' lag it compensates (s); controller_params() sets it from thrusters.lag_s
   PidParams pid;  ///< mode pid only
   SmcParams smc;  ///< mode smc only
 };
@@ -138,6 +141,8 @@ class ApismController {
   Mat6 m_k3_inv_;   // M̄ K3⁻¹
   Allocator allocator_;
   NullSpaceDither dither_;
+  LagCompensator lag_compensator_;  // identity unless lag_compensation.enabled
+  double dt_ = 0.0;  // period of the step being computed (s)
   double t_ = 0.0;  // time of the step being computed (s): the dither's phase
   Vec6 eta_err_int_ = Vec6::Zero();  // ∫η̃ dt
   Vec6 nu_err_int_ = Vec6::Zero();   // ∫ν̃ dt

@@ -26,6 +26,7 @@ struct ThrusterParams {
   double umax_n = kDefaultUmaxN;       ///< saturation (N): the one limit the law, plant and metrics use
   double vertical_radius_m = 0.381;    ///< L, vertical thrusters' distance from the centre (m)
   double horizontal_radius_m = 0.508;  ///< Lz, horizontal thrusters' radial distance (m)
+  double lag_s = 0.0;  ///< [project] their first-order lag as calibrated (s): the controller's knowledge; 0: none
 };
 
 /// The [project] true plant: nominal hull scaled, a disturbance and the initial state.
@@ -68,6 +69,8 @@ ApismParams controller_params(const ScenarioConfig& c);
 inline bool allocates_from_telemetry(const ScenarioConfig& c) { return c.controller.active_allocation && !c.fdi.enabled; }
 /// Whether the active allocation uses the motion estimate (fdi.enabled).
 inline bool allocates_from_motion(const ScenarioConfig& c) { return c.controller.active_allocation && c.fdi.enabled; }
+/// The motion estimator's tuning: fdi.estimator with the thrusters' calibrated lag (thrusters.lag_s).
+MotionFdiParams motion_fdi_params(const ScenarioConfig& c);
 /// The telemetry estimator's tuning from a scenario (time constant, saturation; the rest default).
 EstimatorParams estimator_params(const ScenarioConfig& c);
 

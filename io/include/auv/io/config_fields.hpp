@@ -77,6 +77,10 @@ void visit_fields(V& v, ThrusterParams& t) {
           t.vertical_radius_m);
   v.field({"horizontal_radius_m", "m", positive(), "Lz, horizontal thrusters' radial distance"},
           t.horizontal_radius_m);
+  v.field({"lag_s", "s", non_negative(kMaxLagS),
+           "[project] their first-order lag as calibrated (the controller's knowledge: lag compensation, the motion "
+           "estimator's prediction); 0: none"},
+          t.lag_s);
 }
 
 template <class V>
@@ -226,6 +230,13 @@ void visit_fields(V& v, ScenarioConfig& c) {
             p.active_allocation);
     v.field({"estimator_time_constant_s", "s", positive(kMaxTimeoutS), "[project] Ê filter time constant"},
             p.estimator_time_constant_s);
+    v.section("lag_compensation", "[project] lead-lag (τs + 1)/(ατs + 1) on each command, τ = thrusters.lag_s", [&] {
+      v.field({"enabled", "", any_number(), "compensate the thrusters' lag (needs thrusters.lag_s > 0)"},
+              p.lag_compensation.enabled);
+      v.field({"lead_ratio", "", {0.0, 1.0, true, true}, "α: the lag left, as a fraction of τ (1/α: the command's gain "
+               "at high frequency)"},
+              p.lag_compensation.lead_ratio);
+    });
     v.section("pid", "[baseline] mode pid: a = η̈d − 3ωη̃̇ − 3ω²η̃ − ω³∫η̃, τ = M̄J⁻¹a + ḡ", [&] {
       v.field({"omega", "rad/s", positive(), "ω, bandwidth per axis (the error's triple pole at −ω)"}, p.pid.omega);
       v.field({"max_integral_accel", "m/s², rad/s²", non_negative(), "anti-windup bound of ω³|∫η̃|"},
@@ -268,9 +279,6 @@ void visit_fields(V& v, ScenarioConfig& c) {
               e.onset_variance);
       v.field({"cusum_drift", "", non_negative(), "κ: CUSUM of (NIS − 6 − κ)"}, e.cusum_drift);
       v.field({"cusum_threshold", "", positive(), "h: the alarm level"}, e.cusum_threshold);
-      v.field({"thrust_lag_s", "s", non_negative(kMaxLagS),
-               "the thrusters' first-order lag the prediction assumes (the controller's knowledge); 0: none"},
-              e.thrust_lag_s);
       v.field({"damping_error_sigma", "", non_negative(1.0),
                "prior σ of θ, the nominal rotational damping's relative error; 0: trust the nominal"},
               e.damping_error_sigma);

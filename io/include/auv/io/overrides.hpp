@@ -19,7 +19,8 @@ enum OverrideSet : unsigned {
   kOverrideRate = 1u << 2,        ///< --rate
   kOverrideActive = 1u << 3,      ///< --active
   kOverrideFdi = 1u << 4,         ///< --fdi and --sensor-noise
-  kOverrideAll = 0x1Fu,           ///< every one
+  kOverrideLag = 1u << 5,         ///< --lag-compensation
+  kOverrideAll = 0x3Fu,           ///< every one
 };
 
 /// Values given on the command line; empty / 0 / false: keep the configuration's.
@@ -31,6 +32,7 @@ struct RunOverrides {
   bool active = false;      ///< active allocation
   bool fdi = false;         ///< fault detection and isolation from motion
   double sensor_noise = -1.0;  ///< σ of the plant's sensor noise; negative: the configuration's
+  double lag_compensation_s = 0.0;  ///< the thrusters' calibrated lag to compensate (s); 0: the configuration's
 
   /// Adds the options in `set` to app.
   void add_to(CLI::App& app, unsigned set) {
@@ -54,6 +56,11 @@ struct RunOverrides {
       app.add_option("--sensor-noise", sensor_noise, "[project] σ of the plant's state noise (m, rad, m/s, rad/s)")
           ->check(cli::range(0.0, 1.0));
     }
+    if (set & kOverrideLag)
+      app.add_option("--lag-compensation", lag_compensation_s,
+                     "[project] the thrusters' calibrated lag (s): sets thrusters.lag_s and compensates it "
+                     "(controller.lag_compensation)")
+          ->check(cli::positive());
   }
 
   /// Applies the given values to rc and validates the result (ConfigError names the source).
@@ -66,6 +73,10 @@ struct RunOverrides {
     if (active) rc.scenario.controller.active_allocation = true;
     if (fdi) rc.scenario.fdi.enabled = true;
     if (sensor_noise >= 0.0) rc.scenario.plant.sensor_noise.stddev = sensor_noise;
+    if (lag_compensation_s > 0.0) {
+      rc.scenario.thrusters.lag_s = lag_compensation_s;
+      rc.scenario.controller.lag_compensation.enabled = true;
+    }
     validate(rc, rc.source + " (with command-line overrides)");
   }
 };
