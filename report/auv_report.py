@@ -3,14 +3,17 @@
 
 Reads the run-folder contract of docs/run-folder.md (timeseries.csv + metrics.json), writes
 the equivalents of the paper's Figures 4-11 as PNGs and a report.md into each run folder, and,
-given several folders, one comparison table (scenarios x controller modes).
+given several folders, one comparison table (scenarios x controller modes). With --sweep DIR it
+reports on the grid of `auv-sim sweep --out DIR` instead (sweep.csv + sweep.md).
 """
 
 import argparse
+import csv
 import json
 import math
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 
@@ -755,6 +758,506 @@ def write_comparison(runs, out_path):
     return text
 
 
+# ----------------------------------------------------------------------------- sweep
+
+SWEEP_KEY = ["scenario", "controller", "allocation", "ftc", "lag_s", "sensor_noise"]
+SWEEP_NUMERIC = ["valid", "settle_time_s", "hold_until_s", "recovery_time_s", "pose_recovery_time_s",
+                 "rms_position_error_m", "rms_attitude_error_rad", "saturation_fraction", "fdi_detection_time_s",
+                 "fdi_isolation_time_s", "fdi_isolation_tight_time_s", "wall_s"]
+SWEEP_COLUMNS = SWEEP_KEY + ["seed"] + SWEEP_NUMERIC + ["skipped"]
+# sweep.md's table columns the report relies on: the combination key and the fault flag ("—" when no fault).
+SWEEP_MD_COLUMNS = ["scenario", "controller", "allocation", "FTC", "thrust lag", "sensor noise", "pose recovery"]
+SWEEP_FIGURES = [
+    ("sweep_recovery.png", "Pose recovery after the fault, per combination"),
+    ("sweep_rms.png", "RMS position error, per combination"),
+    ("sweep_fdi.png", "FDI isolation time (ftc = fdi), per combination"),
+]
+SWEEP_FIGURE_FILES = [f[0] for f in SWEEP_FIGURES]
+FTC_COLORS = {"passive": "tab:blue", "active": "tab:orange", "fdi": "tab:green"}
+CONTROLLER_COLORS = {"apism": "tab:blue", "apism-paper": "tab:cyan", "apism-no-rbf": "tab:olive",
+                     "smc": "tab:purple", "pid": "tab:brown"}
+NEVER_COLOR = "tab:red"
+ROW_IN = 0.3  # figure height per combination (inches): 40 rows stay readable at fontsize 8
+
+
+class SweepCombo:
+    """One combination of the grid (sweep.md's row): its runs over the seeds, in sweep.csv's order."""
+
+    def __init__(self, key, order):
+        self.key = key
+        self.scenario, self.controller, self.allocation, self.ftc, self.lag, self.noise = key
+        self.order = order
+        self.rows = []
+        self.faulted = False  # from sweep.md: its pose-recovery cell is "—" when the scenario has no fault
+
+    def values(self, col):
+        return [r[col] for r in self.rows]
+
+    def label(self, dims):
+        parts = {"controller": self.controller, "allocation": self.allocation, "ftc": self.ftc,
+                 "lag_s": "lag %s s" % self.lag, "sensor_noise": "noise %s" % self.noise}
+        return " / ".join(parts[d] for d in dims)
+
+
+class Spread:
+    """sweep.md's cell: median [min, max] of the present values, and how many seeds never got there."""
+
+    def __init__(self, values):
+        present = [v for v in values if v is not None]
+        self.n = len(values)
+        self.never = self.n - len(present)
+        self.median = statistics.median(present) if present else None
+        self.lo = min(present) if present else None
+        self.hi = max(present) if present else None
+        # Ranking median: a seed that never got there counts as +inf, so a combination that most seeds
+        # never bring back cannot win on the few that did.
+        self.rank = statistics.median([math.inf if v is None else v for v in values]) if values else math.inf
+
+
+def _sweep_number(path, line, col, text):
+    if text == "null":
+        return None
+    try:
+        v = float(text)
+    except ValueError:
+        raise ReportError("%s: line %d: column %s is %r, not a number or null" % (path, line, col, text)) from None
+    if not math.isfinite(v):
+        raise ReportError("%s: line %d: column %s is %r, not a finite number" % (path, line, col, text))
+    return v
+
+
+def load_sweep_csv(path):
+    """Rows of sweep.csv as dicts (numbers parsed, "null" as None); a skipped row keeps only its key."""
+    if not os.path.isfile(path):
+        raise ReportError("%s: missing (auv-sim sweep --out DIR writes it)" % path)
+    try:
+        with open(path, encoding="utf-8", newline="") as f:
+            reader = csv.reader(f)
+            header = next(reader, None)
+            if not header:
+                raise ReportError("%s: empty file (no header line)" % path)
+            header = [h.strip() for h in header]
+            missing = [c for c in SWEEP_COLUMNS if c not in header]
+            if missing:
+                raise ReportError("%s: header lacks column(s) %s" % (path, ", ".join(missing)))
+            rows = []
+            for cells in reader:
+                line = reader.line_num
+                if not cells:
+                    continue
+                if len(cells) != len(header):
+                    raise ReportError("%s: line %d has %d fields, the header %d"
+                                      % (path, line, len(cells), len(header)))
+                raw = dict(zip(header, (c.strip() for c in cells)))
+                r = {c: raw[c] for c in SWEEP_KEY + ["seed", "skipped"]}
+                for c in SWEEP_KEY:
+                    if not r[c]:
+                        raise ReportError("%s: line %d: column %s is empty" % (path, line, c))
+                if not r["seed"].isdigit():
+                    raise ReportError("%s: line %d: column seed is %r, not an unsigned integer"
+                                      % (path, line, r["seed"]))
+                if r["skipped"]:
+                    rows.append(r)  # a refused combination: no metrics to read
+                    continue
+                for c in SWEEP_NUMERIC:
+                    r[c] = _sweep_number(path, line, c, raw[c])
+                for c in ("lag_s", "sensor_noise"):
+                    if _sweep_number(path, line, c, r[c]) is None:
+                        raise ReportError("%s: line %d: column %s is null in a run that was not skipped"
+                                          % (path, line, c))
+                rows.append(r)
+    except csv.Error as e:
+        raise ReportError("%s: garbled CSV (%s)" % (path, e)) from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ReportError("%s: cannot be read (%s)" % (path, e)) from None
+    if not rows:
+        raise ReportError("%s: no rows (the header alone)" % path)
+    return rows
+
+
+def load_sweep_md(path):
+    """sweep.md: its lines (embedded verbatim) and its table's data rows as {column: cell}."""
+    if not os.path.isfile(path):
+        raise ReportError("%s: missing (auv-sim sweep --out DIR writes it beside sweep.csv)" % path)
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except (OSError, UnicodeDecodeError) as e:
+        raise ReportError("%s: cannot be read (%s)" % (path, e)) from None
+    lines = text.splitlines()
+
+    def cells(line):
+        return [c.strip() for c in line.strip().strip("|").split("|")]
+
+    start = next((i for i in range(len(lines) - 1) if lines[i].startswith("|")
+                  and set(lines[i + 1].replace("|", "").strip()) <= set("-: ") and "-" in lines[i + 1]), None)
+    if start is None:
+        raise ReportError("%s: no Markdown table (header and |---| line) found" % path)
+    end = start + 2
+    while end < len(lines) and lines[end].startswith("|"):
+        end += 1
+    header = cells(lines[start])
+    missing = [c for c in SWEEP_MD_COLUMNS if c not in header]
+    if missing:
+        raise ReportError("%s: the table lacks column(s) %s" % (path, ", ".join(missing)))
+    data = []
+    for i in range(start + 2, end):
+        c = cells(lines[i])
+        if len(c) != len(header):
+            raise ReportError("%s: line %d has %d cells, the table header %d" % (path, i + 1, len(c), len(header)))
+        data.append(dict(zip(header, c)))
+    return {"lines": lines, "rows": data}
+
+
+def _num_key(text, unit=""):
+    """A lag or noise as a float, for matching sweep.md's "0.2 s" with sweep.csv's "0.2"."""
+    t = text[:-len(unit)] if unit and text.endswith(unit) else text
+    try:
+        return float(t)
+    except ValueError:
+        return t
+
+
+class Sweep:
+    """A sweep folder: sweep.csv's rows grouped into sweep.md's combinations, the two checked against each other."""
+
+    def __init__(self, folder):
+        if not os.path.isdir(folder):
+            raise ReportError("%s: no such sweep folder" % folder)
+        self.folder = os.path.abspath(folder)
+        self.csv_path = os.path.join(self.folder, "sweep.csv")
+        self.md_path = os.path.join(self.folder, "sweep.md")
+        self.rows = load_sweep_csv(self.csv_path)
+        self.md = load_sweep_md(self.md_path)
+        self.skipped = [r for r in self.rows if r["skipped"]]
+        self.runs = [r for r in self.rows if not r["skipped"]]
+        self.combos = []
+        by_key = {}
+        for r in self.runs:
+            key = tuple(r[c] for c in SWEEP_KEY)
+            if key not in by_key:
+                by_key[key] = SweepCombo(key, len(self.combos))
+                self.combos.append(by_key[key])
+            by_key[key].rows.append(r)
+        self._match_md()
+        self.scenarios = _distinct(r["scenario"] for r in self.rows)
+
+    def _match_md(self):
+        """sweep.md must be the table of this sweep.csv: the same combinations, in the same order."""
+        def key(parts):  # lag and noise as numbers: sweep.md writes the lag as "0.2 s"
+            return tuple(parts[:4]) + (_num_key(parts[4], " s"), _num_key(parts[5]))
+
+        md_raw = [[r["scenario"], r["controller"], r["allocation"], r["FTC"], r["thrust lag"], r["sensor noise"]]
+                  for r in self.md["rows"]]
+        csv_raw = [list(c.key[:4]) + ["%s s" % c.lag, c.noise] for c in self.combos]
+        md_keys, csv_keys = [key(k) for k in md_raw], [key(k) for k in csv_raw]
+        if md_keys != csv_keys:
+            only_md = [" / ".join(r) for r, k in zip(md_raw, md_keys) if k not in csv_keys]
+            only_csv = [" / ".join(r) for r, k in zip(csv_raw, csv_keys) if k not in md_keys]
+            if only_md or only_csv:
+                what = "combination %s is in %s only" % ((only_md or only_csv)[0],
+                                                        "sweep.md" if only_md else "sweep.csv")
+            elif len(md_keys) != len(csv_keys):
+                what = "%d table rows for %d combinations in sweep.csv" % (len(md_keys), len(csv_keys))
+            else:
+                what = "its rows are in another order than sweep.csv's combinations"
+            raise ReportError("%s: not the table of %s (%s); rerun auv-sim sweep"
+                              % (self.md_path, self.csv_path, what))
+        for c, r in zip(self.combos, self.md["rows"]):
+            c.faulted = r["pose recovery"] != "—"
+            # "diverged k/n": n is the combination's number of runs, a check that no row went missing.
+            n = r.get("diverged", "").rpartition("/")[2]
+            if n.isdigit() and int(n) != len(c.rows):
+                raise ReportError("%s: not the table of %s (%s has %s runs there, %d in sweep.csv); rerun "
+                                  "auv-sim sweep" % (self.md_path, self.csv_path, " / ".join(
+                                      list(c.key[:4]) + ["%s s" % c.lag, c.noise]), n, len(c.rows)))
+
+    def in_scenario(self, sc, ftc=None):
+        return [c for c in self.combos if c.scenario == sc and (ftc is None or c.ftc == ftc)]
+
+    def faulted(self, sc):
+        return any(c.faulted for c in self.in_scenario(sc))
+
+    def varying_dims(self, combos):
+        """The key columns that differ among these combinations (the others go into the title)."""
+        dims = [d for d in SWEEP_KEY[1:] if len(_distinct(getattr(c, _ATTR[d]) for c in combos)) > 1]
+        return dims or ["controller"]
+
+
+_ATTR = {"controller": "controller", "allocation": "allocation", "ftc": "ftc", "lag_s": "lag",
+         "sensor_noise": "noise"}
+
+
+def _distinct(values):
+    out = []
+    for v in values:
+        if v not in out:
+            out.append(v)
+    return out
+
+
+def _fmt_list(values, unit=""):
+    return ", ".join("%s%s" % (v, unit) for v in values)
+
+
+def _const_note(combos, dims):
+    """What every combination of a figure shares, for its title."""
+    names = {"controller": "controller %s", "allocation": "allocation %s", "ftc": "FTC %s",
+             "lag_s": "thrust lag %s s", "sensor_noise": "sensor noise %s"}
+    parts = [names[d] % getattr(combos[0], _ATTR[d]) for d in SWEEP_KEY[1:] if d not in dims]
+    return ("all runs: " + ", ".join(parts)) if parts else ""
+
+
+def _legend_patches(fig, colors, extra):
+    from matplotlib.patches import Patch
+    handles = [Patch(facecolor=c, label=k) for k, c in colors] + extra
+    fig.legend(handles=handles, loc="lower center", ncol=min(len(handles), 6), fontsize=9, frameon=True)
+
+
+def _never_patch(label):
+    from matplotlib.patches import Patch
+    return Patch(facecolor="mistyrose", edgecolor=NEVER_COLOR, hatch="///", label=label)
+
+
+def _spread(combo, col, scale=1.0):
+    return Spread([None if v is None else v * scale for v in combo.values(col)])
+
+
+def _axis_range(combos, col, scale, log):
+    """(left, top) of the x axis for these combinations: room right of the largest whisker for its label."""
+    stats = [_spread(c, col, scale) for c in combos]
+    his = [s.hi for s in stats if s.hi is not None]
+    los = [s.lo for s in stats if s.lo is not None and s.lo > 0]
+    if not his:
+        return None
+    if log:
+        return (10 ** math.floor(math.log10(min(los))) if los else 1e-3), 3.0 * max(his)
+    return 0.0, (1.3 * max(his) if max(his) > 0 else 1.0)
+
+
+def _hbars(ax, combos, labels, col, scale, unit, colour, log, never_word, fig_range, shared):
+    """One horizontal bar per combination: the median over its seeds, whiskers min-max. A combination
+    with a seed that never got there is a hatched bar to the axis end, labelled "never k/n" (with the
+    whisker of the seeds that did). The x axis is the panel's own unless shared; a panel where no seed
+    got there takes the figure's (fig_range)."""
+    stats = [_spread(c, col, scale) for c in combos]
+    left, top = fig_range if shared else (_axis_range(combos, col, scale, log) or fig_range)
+    for i, (c, s) in enumerate(zip(combos, stats)):
+        color = colour(c)
+        if s.never:
+            ax.barh(i, top - left, left=left, height=0.7, facecolor="mistyrose", edgecolor=NEVER_COLOR,
+                    hatch="///", lw=0.8)
+        elif s.median is not None:
+            ax.barh(i, max(s.median, left) - left, left=left, height=0.7, color=color)
+        if s.median is not None:
+            ax.errorbar([max(s.median, left)], [i], xerr=[[s.median - max(s.lo, left)], [s.hi - s.median]],
+                        fmt="o" if s.never else "|", color=color if s.never else "black", ecolor="black",
+                        capsize=3, ms=5 if s.never else 8, lw=1.0, zorder=4)
+        text = "" if s.median is None else fmt_num(s.median) + unit
+        if s.never:
+            text = "%s %d/%d" % (never_word, s.never, s.n) + ("" if s.median is None else
+                                                              " (the others: median %s)" % text)
+            x = left * (top / left) ** 0.98 if log else top * 0.98
+            ax.text(x, i, text, ha="right", va="center", fontsize=8, color=NEVER_COLOR,
+                    bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85), zorder=5)
+        else:
+            x = max(s.hi, left) * (1.15 if log else 1.0) + (0.0 if log else 0.01 * top)
+            ax.text(x, i, text, ha="left", va="center", fontsize=8, zorder=5)
+    ax.set_xscale("log" if log else "linear")
+    ax.set_xlim(left, top)
+    ax.set_ylim(len(combos) - 0.5, -0.5)  # first combination on top, as in sweep.md
+    ax.set_yticks(range(len(combos)))
+    ax.set_yticklabels(labels, fontsize=8)
+    ax.grid(True, axis="x", alpha=0.3, which="both" if log else "major")
+
+
+def _sweep_figure(sweep, panels, col, unit, xlabel, title, out, colour, legend, never_word, never_legend,
+                  scale=1.0, log=False, sharex=False):
+    """A stack of panels (scenario, combinations), each as tall as its number of combinations."""
+    every = [c for _, combos in panels for c in combos]
+    dims = sweep.varying_dims(every)
+    rows = [len(combos) for _, combos in panels]
+    height = sum(ROW_IN * n + 0.9 for n in rows) + 1.3
+    fig_range = _axis_range(every, col, scale, log) or ((1e-3, 1.0) if log else (0.0, 1.0))
+    fig, axes = plt.subplots(len(panels), 1, figsize=(12, height), squeeze=False, sharex=sharex,
+                             gridspec_kw={"height_ratios": [n + 3 for n in rows]})
+    for ax, (sc, combos) in zip(axes[:, 0], panels):
+        _hbars(ax, combos, [c.label(dims) for c in combos], col, scale, unit, colour, log, never_word,
+               fig_range, sharex)
+        ax.set_title("scenario %s" % sc, fontsize=10, loc="left")
+        ax.set_xlabel(xlabel, fontsize=9)
+    note = _const_note(every, dims)
+    fig.suptitle("%s — %s\nmedian over the seeds, whiskers min–max%s" % (
+        os.path.basename(sweep.folder), title, "; " + note if note else ""), fontsize=11,
+        y=1 - 0.08 / height, va="top")  # a fixed distance from the top whatever the figure's height
+    # The hatched entry only where a hatched bar is drawn: otherwise it reads as a claim about the sweep.
+    hatched = any(_spread(c, col).never for c in every)
+    _legend_patches(fig, legend, [_never_patch(never_legend)] if hatched else [])
+    fig.tight_layout(rect=(0, 0.45 / height, 1, 1))
+    fig.savefig(out, dpi=DPI)
+    plt.close(fig)
+
+
+def write_sweep_figures(sweep):
+    """The sweep's PNGs that apply; returns [(file name, caption)] of those written."""
+    written = []
+    fault_sc = [sc for sc in sweep.scenarios if sweep.in_scenario(sc) and sweep.faulted(sc)]
+    ftcs = _distinct(c.ftc for c in sweep.combos)
+    ftc_legend = [(f, FTC_COLORS.get(f, "tab:gray")) for f in ftcs]
+    by_ftc = lambda c: FTC_COLORS.get(c.ftc, "tab:gray")  # noqa: E731
+    if fault_sc:
+        _sweep_figure(sweep, [(sc, sweep.in_scenario(sc)) for sc in fault_sc], "pose_recovery_time_s", " s",
+                      "pose recovery after the fault (s; 0: the pose band never broke)",
+                      "pose recovery time after the fault", os.path.join(sweep.folder, "sweep_recovery.png"),
+                      by_ftc, ftc_legend, "never", "some seed never recovered: \"never k/n\"")
+        written.append(SWEEP_FIGURES[0])
+    panels = [(sc, sweep.in_scenario(sc)) for sc in sweep.scenarios if sweep.in_scenario(sc)]
+    if panels:
+        # RMS position is null only for a run that diverged (metrics.json holds nulls then).
+        _sweep_figure(sweep, panels, "rms_position_error_m", " mm", "RMS position error (mm, log scale)",
+                      "RMS position error", os.path.join(sweep.folder, "sweep_rms.png"), by_ftc, ftc_legend,
+                      "diverged", "some seed diverged (RMS null): \"diverged k/n\"", scale=1e3, log=True,
+                      sharex=True)
+        written.append(SWEEP_FIGURES[1])
+    fdi_panels = [(sc, sweep.in_scenario(sc, "fdi")) for sc in fault_sc if sweep.in_scenario(sc, "fdi")]
+    fdi_path = os.path.join(sweep.folder, "sweep_fdi.png")
+    if fdi_panels:
+        ctrls = _distinct(c.controller for _, combos in fdi_panels for c in combos)
+        _sweep_figure(sweep, fdi_panels, "fdi_isolation_time_s", " s",
+                      "FDI isolation time after the fault (s; all eight |ê_i − e_i| ≤ 0.05 to the end)",
+                      "FDI isolation time (ftc = fdi)", fdi_path,
+                      lambda c: CONTROLLER_COLORS.get(c.controller, "tab:gray"),
+                      [(k, CONTROLLER_COLORS.get(k, "tab:gray")) for k in ctrls], "never",
+                      "some seed never isolated: \"never k/n\"")
+        written.append(SWEEP_FIGURES[2])
+    elif os.path.exists(fdi_path):
+        os.remove(fdi_path)  # an earlier sweep's figure in this folder; it would not match this sweep.csv
+    return written
+
+
+def _rms_rank(combo):
+    """Median RMS position over all seeds, a diverged one (RMS null) counting as +inf, as for recovery."""
+    return _spread(combo, "rms_position_error_m").rank
+
+
+def best_per_scenario(sweep):
+    """[(scenario, faulted, combination, recovery Spread or None, rms Spread)], one per scenario with runs.
+
+    Fault scenarios: the lowest ranking median of pose recovery (a seed that never recovered counts as
+    +inf), ties by the median RMS position (a diverged seed: +inf), then the first in sweep.csv. Others: the
+    lowest median RMS position."""
+    out = []
+    for sc in sweep.scenarios:
+        combos = sweep.in_scenario(sc)
+        if not combos:
+            continue
+        faulted = sweep.faulted(sc)
+        if faulted:
+            best = min(combos, key=lambda c: (_spread(c, "pose_recovery_time_s").rank, _rms_rank(c), c.order))
+        else:
+            best = min(combos, key=lambda c: (_rms_rank(c), c.order))
+        out.append((sc, faulted, best, Spread(best.values("pose_recovery_time_s")) if faulted else None,
+                    Spread(best.values("rms_position_error_m"))))
+    return out
+
+
+def _mm(v):
+    return "diverged" if math.isinf(v) else fmt_num(v * 1e3) + " mm"
+
+
+def best_line(sc, faulted, combo, rec, rms):
+    """One "per scenario" line (the tests rebuild it from sweep.csv)."""
+    name = "`%s / %s / %s / lag %s s`" % (combo.controller, combo.allocation, combo.ftc, combo.lag)
+    if faulted:
+        med = "never" if math.isinf(rec.rank) else fmt_num(rec.rank) + " s"
+        return ("- **%s**: best pose recovery %s — median %s, never recovered %d/%d seeds "
+                "(median RMS position %s)" % (sc, name, med, rec.never, rec.n, _mm(rms.rank)))
+    return "- **%s** (no fault): best RMS position %s — median %s over %d seeds" % (
+        sc, name, _mm(rms.rank), rms.n)
+
+
+def write_sweep_report(sweep, figures, no_figures):
+    rows, runs = sweep.rows, sweep.runs
+    diverged = sum(1 for r in runs if r["valid"] == 0)
+    L = ["# Sweep report — `%s`" % os.path.basename(sweep.folder), ""]
+    L.append("Sweep folder: `%s` (`sweep.csv`, `sweep.md` written by `auv-sim sweep`)." % sweep.folder)
+    L.append("")
+    notes = [CONTROLLER_NOTES[c] for c in _distinct(r["controller"] for r in rows) if c in CONTROLLER_NOTES]
+    if notes:
+        L.append("> Controller modes: " + " ".join(notes))
+        L.append("")
+    L.append("## Grid")
+    L.append("")
+    L.append("- rows in sweep.csv: %d — runs: %d (%d diverged), skipped: %d (combinations the configuration "
+             "refuses)" % (len(rows), len(runs), diverged, len(sweep.skipped)))
+    L.append("- combinations run: %d (each a row of the table below, over its seeds)" % len(sweep.combos))
+    for title, col, unit in (("scenarios", "scenario", ""), ("controllers", "controller", ""),
+                             ("allocations", "allocation", ""), ("FTC modes", "ftc", ""),
+                             ("seeds", "seed", ""), ("thrust lags", "lag_s", " s"),
+                             ("sensor noise σ", "sensor_noise", "")):
+        # A skipped row's lag and noise are "null" when the scenario's own were asked for: not a value.
+        vals = _distinct(r[col] for r in rows if r[col] != "null")
+        L.append("- %s (%d): %s" % (title, len(vals), _fmt_list(vals, unit)))
+    reasons = {}
+    for r in sweep.skipped:
+        reasons[r["skipped"]] = reasons.get(r["skipped"], 0) + 1
+    for why, n in reasons.items():
+        L.append("- skipped %d: %s" % (n, why))
+    L.append("")
+    L.append("## Per scenario")
+    L.append("")
+    L.append("Fault scenarios: the combination (controller / allocation / FTC / lag) with the lowest median "
+             "pose recovery over all its seeds, a seed that never recovered counting as infinitely late (so its "
+             "median may differ from the table's, which is over the seeds that recovered); ties by the median RMS "
+             "position, then the first in sweep.csv. Scenarios without a fault: the lowest median RMS "
+             "position. In both medians a seed that diverged (RMS null) counts as infinitely far.")
+    L.append("")
+    for best in best_per_scenario(sweep):
+        L.append(best_line(*best))
+    for sc in sweep.scenarios:
+        if not sweep.in_scenario(sc):
+            L.append("- **%s**: every combination skipped" % sc)
+    L.append("")
+    L.append("## Figures")
+    L.append("")
+    if no_figures:
+        L.append("Not written (`--no-figures`).")
+        L.append("")
+    else:
+        L.append("Median over the seeds, whiskers min–max; a hatched bar to the axis end: some seed never "
+                 "got there (\"never k/n\", with the whisker of the seeds that did); colours: FTC mode "
+                 "(FDI figure: controller).")
+        L.append("")
+        for fname, what in figures:
+            L.append("### %s" % what)
+            L.append("")
+            L.append("![%s](%s)" % (what, fname))
+            L.append("")
+        if not any(f[0] == "sweep_fdi.png" for f in figures):
+            L.append("No FDI figure: no fault scenario ran with ftc = fdi.")
+            L.append("")
+    L.append("## Table (sweep.md, verbatim)")
+    L.append("")
+    # Everything after sweep.md's own title: its legend paragraph defines "never k/n" for the table.
+    body = sweep.md["lines"]
+    first = 1 if body and body[0].startswith("# ") else 0
+    L.extend(body[first:])
+    text = "\n".join(L).rstrip("\n") + "\n"
+    path = os.path.join(sweep.folder, "sweep_report.md")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(text)
+    return path
+
+
+def report_sweep(folder, no_figures):
+    """--sweep DIR: the written paths (figures, then sweep_report.md)."""
+    sweep = Sweep(folder)
+    figures = [] if no_figures else write_sweep_figures(sweep)
+    paths = [os.path.join(sweep.folder, f[0]) for f in figures]
+    paths.append(write_sweep_report(sweep, figures, no_figures))
+    return paths
+
+
 # ----------------------------------------------------------------------------- main
 
 def pick_healthy(run, healthy_explicit, healthy_runs):
@@ -777,13 +1280,15 @@ def build_parser():
         epilog="Figures written into each run folder: " + ", ".join(FIGURE_FILES) +
                ", and report.md. Paths of the written reports are printed, one per line. "
                "With several run folders, a folder whose metrics.json says scenario 'healthy' "
-               "is overlaid on the fault runs (same controller preferred). Exit status: 0 on "
+               "is overlaid on the fault runs (same controller preferred). With --sweep DIR: "
+               "the paths of the sweep's figures and sweep_report.md. Exit status: 0 on "
                "success, 1 on a missing or garbled input (the message names the file), "
                "2 on a usage error.")
-    p.add_argument("dirs", nargs="+", metavar="DIR",
+    # nargs="*": the folders are optional with --sweep only; main() makes them required otherwise.
+    p.add_argument("dirs", nargs="*", metavar="DIR",
                    help="run folder(s) to report on, or a run's recording (FILE.mcap): its run folder "
                         "(timeseries.csv, metrics.json, config.yaml) is first computed from the file alone "
-                        "into FILE_report/ beside it (auv-tap export --run-folder)")
+                        "into FILE_report/ beside it (auv-tap export --run-folder); required unless --sweep")
     p.add_argument("--healthy", metavar="DIR",
                    help="healthy run folder to overlay on every fault run (overrides the "
                         "auto-detection among DIRs)")
@@ -792,7 +1297,14 @@ def build_parser():
                         "are given, or whenever this option is given; default: comparison.md "
                         "in the parent folder of the first DIR); it is also printed to stdout")
     p.add_argument("--no-figures", action="store_true",
-                   help="write report.md (and the comparison) only, no PNGs")
+                   help="write report.md (and the comparison; with --sweep, sweep_report.md) only, no PNGs")
+    p.add_argument("--sweep", metavar="DIR",
+                   help="instead of run folders, report on the grid of `auv-sim sweep --out DIR`: reads "
+                        "DIR/sweep.csv and DIR/sweep.md, writes DIR/sweep_report.md (grid size, best "
+                        "combination per scenario, sweep.md's table verbatim) and the PNGs " +
+                        SWEEP_FIGURE_FILES[0] + " (when a scenario has a fault), " + SWEEP_FIGURE_FILES[1] +
+                        " and " + SWEEP_FIGURE_FILES[2] + " (when a fault scenario ran ftc=fdi); exclusive "
+                        "with DIR, --healthy and --compare-out")
     return p
 
 
@@ -811,7 +1323,22 @@ def folder_from_recording(path):
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.sweep is not None:
+        clash = [n for n, v in (("DIR", args.dirs), ("--healthy", args.healthy),
+                                ("--compare-out", args.compare_out)) if v]
+        if clash:
+            parser.error("--sweep is exclusive with %s" % ", ".join(clash))  # exits with status 2
+        try:
+            for path in report_sweep(args.sweep, args.no_figures):
+                print(path, flush=True)
+        except (ReportError, OSError) as e:
+            print("auv-report: error: %s" % e, file=sys.stderr)
+            return 1
+        return 0
+    if not args.dirs:
+        parser.error("the following arguments are required: DIR (or --sweep DIR)")
     try:
         runs = []
         seen = {}

@@ -16,5 +16,8 @@ add_test(NAME report_from_short_run
                  ReportFromShortRun SeveralRuns)
 add_test(NAME report_errors
          COMMAND ${AUV_REPORT_PYTHON} -B ${_report_driver} ${_report_args} Errors)
-set_tests_properties(report_from_short_run report_errors PROPERTIES
+# auv-report --sweep: a real small auv-sim sweep (skipped without the auv-sim target) and synthetic ones.
+add_test(NAME report_sweep
+         COMMAND ${AUV_REPORT_PYTHON} -B ${_report_driver} ${_report_args} SweepReport)
+set_tests_properties(report_from_short_run report_errors report_sweep PROPERTIES
                      LABELS report TIMEOUT 300 ENVIRONMENT "MPLBACKEND=Agg")

@@ -5,14 +5,17 @@ Run: /usr/bin/python3 -B test_report.py --auv-report BUILD/bin/auv-report [--sim
      [--workdir DIR] [unittest args, e.g. a test class name]
 
 With --sim (the auv-sim executable) the run folder is a real 25 s fault1 run; otherwise a
-synthetic one written by make_synthetic_run() to the contract of docs/run-folder.md.
+synthetic one written by make_synthetic_run() to the contract of docs/run-folder.md. SweepReport's
+real sweep (auv-sim sweep) needs --sim and is skipped without it; its synthetic cases always run.
 """
 
 import argparse
+import csv
 import json
 import math
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -115,6 +118,94 @@ def make_run(folder, scenario="fault1", controller="apism", duration=25.0):
                                                                 p.stderr))
         return folder
     return make_synthetic_run(folder, scenario, controller, duration)
+
+
+# ----------------------------------------------------------------------------- sweeps
+
+SWEEP_KEY = ("scenario", "controller", "allocation", "ftc", "lag_s", "sensor_noise")
+SWEEP_HEADER = ("scenario,controller,allocation,ftc,lag_s,sensor_noise,seed,valid,settle_time_s,hold_until_s,"
+                "recovery_time_s,pose_recovery_time_s,rms_position_error_m,rms_attitude_error_rad,"
+                "saturation_fraction,fdi_detection_time_s,fdi_isolation_time_s,fdi_isolation_tight_time_s,"
+                "wall_s,skipped")
+SWEEP_MD_HEADER = ("| scenario | controller | allocation | FTC | thrust lag | sensor noise | recovery after fault | "
+                   "pose recovery | band held until | RMS position | RMS attitude | FDI isolation | diverged | "
+                   "paper |")
+
+
+def make_synthetic_sweep(folder, runs, skipped=()):
+    """sweep.csv and sweep.md as auv-sim sweep writes them, for chosen numbers.
+
+    runs: (scenario, controller, ftc, seed, pose recovery or None, rms position or None, fdi isolation or
+    None), in the order of sweep.csv; a run whose rms is None diverged (valid 0, every metric null).
+    skipped: (scenario, controller, ftc, seed, reason). The table's cells other than the combination, the
+    pose-recovery "—" of a scenario without a fault and "diverged k/n" are not read by auv-report: filler.
+    """
+    os.makedirs(folder, exist_ok=True)
+
+    def num(v):
+        return "null" if v is None else repr(float(v))
+
+    lines, combos = [SWEEP_HEADER], {}
+    for sc, ctrl, ftc, seed, rec, rms, iso in runs:
+        valid = 0 if rms is None else 1
+        lines.append(",".join([sc, ctrl, "pseudo_inverse", ftc, "0", "0.001", str(seed), str(valid),
+                               "null" if rms is None else "10", "null" if rms is None else "30", num(rec),
+                               num(rec), num(rms), num(rms), num(0.01 if valid else None), "null", num(iso),
+                               "null", "0.020", ""]))
+        combos.setdefault((sc, ctrl, ftc), []).append(valid)
+    for sc, ctrl, ftc, seed, why in skipped:
+        lines.append(",".join([sc, ctrl, "pseudo_inverse", ftc, "null", "null", str(seed), "0"]
+                              + ["null"] * 10 + ["0", why]))
+    with open(os.path.join(folder, "sweep.csv"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    md = ["# Sweep: %d runs (%d combinations the configuration refuses skipped)" % (len(runs), len(skipped)), "",
+          "Median [min, max] over the seeds.", "", SWEEP_MD_HEADER, "|" + "---|" * 14]
+    for (sc, ctrl, ftc), valid in combos.items():
+        fault = "—" if sc == "healthy" else "x"
+        md.append("| %s | %s | pseudo_inverse | %s | 0 s | 0.001 | %s | %s | x | x | x | x | %d/%d | — |"
+                  % (sc, ctrl, ftc, fault, fault, valid.count(0), len(valid)))
+    with open(os.path.join(folder, "sweep.md"), "w") as f:
+        f.write("\n".join(md) + "\n")
+    return folder
+
+
+def expected_best_lines(csv_path, fault_scenarios):
+    """sweep_report.md's "per scenario" lines, computed here from sweep.csv alone: fault scenarios by the
+    median pose recovery over all seeds (never = inf), ties by median RMS position (diverged = inf), then
+    sweep.csv's order; the others by median RMS position."""
+    with open(csv_path, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if not r["skipped"]]
+    combos = {}
+    for r in rows:
+        combos.setdefault(tuple(r[k] for k in SWEEP_KEY), []).append(r)
+
+    def num(v):
+        return None if v == "null" else float(v)
+
+    fmt = auv_report.fmt_num
+    out = []
+    for sc in dict.fromkeys(r["scenario"] for r in rows):
+        cands = []
+        for order, (key, rs) in enumerate(combos.items()):
+            if key[0] != sc:
+                continue
+            rms = [num(r["rms_position_error_m"]) for r in rs]
+            rms_med = statistics.median([math.inf if v is None else v for v in rms])
+            rec = [num(r["pose_recovery_time_s"]) for r in rs]
+            rec_med = statistics.median([math.inf if v is None else v for v in rec])
+            rank = (rec_med, rms_med, order) if sc in fault_scenarios else (rms_med, order)
+            cands.append((rank, key, rec_med, rec.count(None), len(rs), rms_med))
+        _, key, rec_med, never, n, rms_med = min(cands)
+        name = "`%s / %s / %s / lag %s s`" % (key[1], key[2], key[3], key[4])
+        rms_text = "diverged" if math.isinf(rms_med) else fmt(rms_med * 1e3) + " mm"
+        if sc in fault_scenarios:
+            out.append("- **%s**: best pose recovery %s — median %s, never recovered %d/%d seeds (median RMS "
+                       "position %s)" % (sc, name, "never" if math.isinf(rec_med) else fmt(rec_med) + " s",
+                                        never, n, rms_text))
+        else:
+            out.append("- **%s** (no fault): best RMS position %s — median %s over %d seeds"
+                       % (sc, name, rms_text, n))
+    return out
 
 
 def run_report(*args):
@@ -284,6 +375,160 @@ class Errors(WorkDir):
         self.assertEqual(p.returncode, 0)
         self.assertIn("--compare-out", p.stdout)
         self.assertIn("--healthy", p.stdout)
+
+
+class SweepReport(WorkDir):
+    """auv-report --sweep: a real small sweep (needs --sim), synthetic sweeps for the ranking and the errors."""
+
+    FIGS = ("sweep_recovery.png", "sweep_rms.png", "sweep_fdi.png")
+
+    def _read(self, path):
+        with open(path, encoding="utf-8") as f:
+            return f.read()
+
+    def _check_report(self, d, fault_scenarios):
+        """sweep_report.md embeds sweep.md's table row for row and its best lines are ours; returns its lines."""
+        lines = self._read(os.path.join(d, "sweep_report.md")).splitlines()
+        table = [l for l in self._read(os.path.join(d, "sweep.md")).splitlines() if l.startswith("|")]
+        self.assertGreater(len(table), 2, "sweep.md has no table")
+        for row in table:
+            self.assertIn(row, lines, "sweep.md's table row not embedded verbatim: " + row)
+        self.assertEqual(sum(1 for l in lines if l.startswith("|---")), 1, "more than the one table")
+        for want in expected_best_lines(os.path.join(d, "sweep.csv"), fault_scenarios):
+            self.assertIn(want, lines, "per-scenario line missing or different; the report's:\n"
+                          + "\n".join(l for l in lines if l.startswith("- **")))
+        return lines
+
+    def test_real_sweep(self):
+        if not OPTS.sim:
+            self.skipTest("no --sim (auv-sim) given: no real sweep")
+        d = os.path.join(self.work, "sweep")
+        cmd = [OPTS.sim, "sweep", "--out", d, "--scenarios", "healthy,fault1", "--controllers", "apism,pid",
+               "--ftc", "passive,fdi", "--sensor-noise", "1e-3", "--seeds", "1,2", "--duration", "30"]
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        self.assertEqual(p.returncode, 0, "auv-sim sweep failed: %s\n%s" % (" ".join(cmd), p.stderr))
+
+        p = run_report("--sweep", d, "--no-figures")
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertEqual(p.stdout.split(), [os.path.join(d, "sweep_report.md")])
+        for name in self.FIGS:
+            self.assertFalse(os.path.exists(os.path.join(d, name)), name + " written with --no-figures")
+        self._check_report(d, {"fault1"})
+
+        p = run_report("--sweep", d)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertEqual(p.stdout.split(), [os.path.join(d, n) for n in self.FIGS + ("sweep_report.md",)])
+        for name in self.FIGS:
+            with open(os.path.join(d, name), "rb") as f:
+                data = f.read()
+            self.assertEqual(data[:8], PNG_SIG, name + " is not a PNG")
+            self.assertGreater(len(data), MIN_PNG_BYTES, name + " suspiciously small")
+            self.assertIn(b"IEND", data[-12:], name + " truncated")
+        lines = self._check_report(d, {"fault1"})
+        for name in self.FIGS:
+            self.assertIn("](%s)" % name, "\n".join(lines), "figure %s not linked" % name)
+        with open(os.path.join(d, "sweep.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+        self.assertIn("- rows in sweep.csv: %d — runs: %d (0 diverged), skipped: 0 (combinations the "
+                      "configuration refuses)" % (len(rows), len(rows)), lines)
+        self.assertIn("- seeds (2): 1, 2", lines)
+        self.assertIn("- FTC modes (2): passive, fdi", lines)
+
+    def test_ranking(self):
+        """Never-recovered seeds count as infinitely late, ties go to the lower RMS, then to the first."""
+        d = make_synthetic_sweep(os.path.join(self.work, "syn"), [
+            # healthy: equal medians (the first wins); pid/fdi's one seed with an RMS (1 mm) does not win,
+            # its other seed diverged
+            ("healthy", "apism", "passive", 1, None, 0.004, None), ("healthy", "apism", "passive", 2, None, 0.006,
+                                                                     None),
+            ("healthy", "apism", "fdi", 1, None, 0.005, None), ("healthy", "apism", "fdi", 2, None, 0.005, None),
+            ("healthy", "pid", "fdi", 1, None, 0.001, None), ("healthy", "pid", "fdi", 2, None, None, None),
+            # fault1: apism/passive's median of the seeds that recovered (3 s) would win; over all seeds it
+            # is 4 s, a tie with pid/passive, whose RMS is lower. apism/fdi: 1 of 3 recovered, at 1 s.
+            ("fault1", "apism", "passive", 1, 2.0, 0.004, None), ("fault1", "apism", "passive", 2, 4.0, 0.004, None),
+            ("fault1", "apism", "passive", 3, None, 0.004, None),
+            ("fault1", "apism", "fdi", 1, 1.0, 0.002, 3.5), ("fault1", "apism", "fdi", 2, None, 0.002, None),
+            ("fault1", "apism", "fdi", 3, None, 0.002, 1.25),
+            ("fault1", "pid", "passive", 1, 4.0, 0.003, None), ("fault1", "pid", "passive", 2, 4.0, 0.003, None),
+            ("fault1", "pid", "passive", 3, 5.0, 0.003, None),
+            # dead-t1: nothing recovers; the lower RMS is named, with "never"
+            ("dead-t1", "apism", "passive", 1, None, 0.07, None), ("dead-t1", "pid", "passive", 1, None, 0.2, None),
+        ], skipped=[("fault1", "apism-paper", "active", 1, "fault1 (sweep case): refused")])
+        p = run_report("--sweep", d)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        lines = self._check_report(d, {"fault1", "dead-t1"})
+        # The computation above and the script's agree; these pin what both must say.
+        self.assertIn("- **healthy** (no fault): best RMS position `apism / pseudo_inverse / passive / lag 0 s` — "
+                      "median 5 mm over 2 seeds", lines)
+        self.assertIn("- **fault1**: best pose recovery `pid / pseudo_inverse / passive / lag 0 s` — median 4 s, "
+                      "never recovered 0/3 seeds (median RMS position 3 mm)", lines)
+        self.assertIn("- **dead-t1**: best pose recovery `apism / pseudo_inverse / passive / lag 0 s` — median "
+                      "never, never recovered 1/1 seeds (median RMS position 70 mm)", lines)
+        self.assertIn("- rows in sweep.csv: 18 — runs: 17 (1 diverged), skipped: 1 (combinations the "
+                      "configuration refuses)", lines)
+        self.assertIn("- skipped 1: fault1 (sweep case): refused", lines)
+        self.assertIn("- controllers (3): apism, pid, apism-paper", lines)
+        for name in self.FIGS:
+            self.assertTrue(os.path.isfile(os.path.join(d, name)), name + " missing")
+
+    def test_no_fdi_figure_without_fdi_runs(self):
+        d = make_synthetic_sweep(os.path.join(self.work, "syn"), [
+            ("fault1", "apism", "passive", 1, 2.0, 0.004, None), ("fault1", "pid", "active", 1, 0.0, 0.005, None)])
+        with open(os.path.join(d, "sweep_fdi.png"), "wb") as f:
+            f.write(PNG_SIG)  # an earlier sweep's, to be removed: it does not belong to this sweep.csv
+        p = run_report("--sweep", d)
+        self.assertEqual(p.returncode, 0, p.stderr)
+        self.assertEqual(p.stdout.split(), [os.path.join(d, n) for n in
+                                            ("sweep_recovery.png", "sweep_rms.png", "sweep_report.md")])
+        self.assertFalse(os.path.exists(os.path.join(d, "sweep_fdi.png")))
+        self.assertIn("No FDI figure: no fault scenario ran with ftc = fdi.",
+                      self._read(os.path.join(d, "sweep_report.md")))
+
+    def _expect_error(self, args, needle, status=1):
+        p = run_report(*args)
+        self.assertEqual(p.returncode, status, "expected exit %d, got %d:\n%s%s"
+                         % (status, p.returncode, p.stdout, p.stderr))
+        self.assertIn(needle, p.stderr)
+        self.assertNotIn("Traceback", p.stderr)
+        return p
+
+    def test_errors(self):
+        empty = os.path.join(self.work, "empty")
+        os.makedirs(empty)
+        p = self._expect_error(["--sweep", empty], os.path.join(empty, "sweep.csv"))
+        self.assertIn("missing", p.stderr)
+        self.assertFalse(os.path.exists(os.path.join(empty, "sweep_report.md")))
+        self._expect_error(["--sweep", os.path.join(self.work, "nope")], "no such sweep folder")
+        d = make_synthetic_sweep(os.path.join(self.work, "syn"), [
+            ("fault1", "apism", "passive", 1, 2.0, 0.004, None), ("fault1", "apism", "passive", 2, 3.0, 0.004, None)])
+        # usage errors (exit 2): --sweep with a run folder, with --healthy; neither --sweep nor a folder
+        p = self._expect_error(["--sweep", d, d], "exclusive", status=2)
+        self.assertIn("usage:", p.stderr)
+        self._expect_error(["--sweep", d, "--healthy", d], "--healthy", status=2)
+        self._expect_error([], "required", status=2)
+        # sweep.md without sweep.csv's combinations, a garbled number, a row gone from sweep.csv
+        csv_path, md_path = os.path.join(d, "sweep.csv"), os.path.join(d, "sweep.md")
+        good_csv, good_md = self._read(csv_path), self._read(md_path)
+        with open(md_path, "w") as f:
+            f.write(good_md.replace("| apism |", "| smc |"))
+        self._expect_error(["--sweep", d], md_path)
+        with open(md_path, "w") as f:
+            f.write(good_md)
+        with open(csv_path, "w") as f:
+            f.write(good_csv.replace("0.004", "abc", 1))
+        p = self._expect_error(["--sweep", d], csv_path + ": line 2: column rms_position_error_m")
+        with open(csv_path, "w") as f:
+            f.write(good_csv.rstrip("\n").rsplit("\n", 1)[0] + "\n")
+        self._expect_error(["--sweep", d], "1 in sweep.csv")
+        os.remove(md_path)
+        with open(csv_path, "w") as f:
+            f.write(good_csv)
+        self._expect_error(["--sweep", d], md_path)
+
+    def test_help(self):
+        p = run_report("--help")
+        self.assertEqual(p.returncode, 0)
+        self.assertIn("--sweep DIR", p.stdout)
 
 
 def main():
