@@ -143,7 +143,7 @@ void ControllerNode::handle(const LoopResult& r, const std::optional<StateInput>
         // This period's state and command inform the next step's allocation, as offline (Simulation::advance),
         // after the command is out: its 20 µs never delay one.
         motion_fdi_->update(s->state, r.output.u, loop_.period_s());
-        loop_.set_effectiveness_estimate(motion_fdi_->estimate().effectiveness);
+        loop_.set_effectiveness_estimate(motion_allocation_estimate(motion_fdi_->estimate()));
       }
       break;
     case LoopAction::kFailsafe:

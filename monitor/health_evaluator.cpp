@@ -88,7 +88,10 @@ dds::HealthSample HealthEvaluator::evaluate(const Liveliness& l) {
     const FdiEstimate& est = *fdi_->estimate();
     h.motion_effectiveness = est.effectiveness;
     h.motion_effectiveness_sigma = est.sigma;
-    if (est.alarm) {
+    if (!est.consistent) {
+      raise(dds::kAlarmThrusterFault, fmt::format("motion estimate inconsistent (detector firing on {:.0f}% of steps): "
+                                                  "not acted on", 100.0 * est.fire_rate));
+    } else if (est.alarm) {
       std::string weak;
       for (int i = 0; i < kThrusters; ++i)
         if (est.effectiveness(i) < 1.0 - kIsolationTolerance)

@@ -55,6 +55,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     return;
   }
   const double r = params_.sensor_noise * params_.sensor_noise;
+  bool fired = false;  // the detector fired at this sample
   if (!t0_) {
     t0_ = z.t;
     thrust_ = u;
@@ -90,6 +91,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     if (z.t - *t0_ >= params_.settle_s) {
       out_.cusum = std::max(0.0, out_.cusum + nis - kHealthyNis - params_.cusum_drift);
       if (out_.cusum > params_.cusum_threshold) {
+        fired = true;
         if (!learning) {
           p_.block<kThrusters, kThrusters>(kE, kE).diagonal().array() += params_.onset_variance;
           hold_until_ = z.t + params_.hold_s;
@@ -168,10 +170,16 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   out_.model_error = x_.segment<kDof>(kD);
   out_.sigma = p_.block<kThrusters, kThrusters>(kE, kE).diagonal().cwiseMax(0.0).cwiseSqrt();
   out_.alarm = learning || (e.array() < kAlarmBelow).any();
+  // The consistency guard: a detector that keeps firing says the model cannot explain the motion, whatever ê. It
+  // latches: released, the allocation would act on ê again, break the motion and trip it again (measured: with an
+  // unknown 0.2 s lag it flipped five times in 150 s and ended at 0.2 m of error).
+  out_.fire_rate += ((fired ? 1.0 : 0.0) - out_.fire_rate) * (1.0 - std::exp(-dt / kFireRateTimeConstantS));
+  if (out_.fire_rate > params_.inconsistent_fire_share) out_.consistent = false;
 }
 
 void FdiScorer::add(double t, const FdiEstimate& est, const Vec8& truth) {
   m_.final_estimate = est.effectiveness;
+  if (!est.consistent && !m_.inconsistent_s) m_.inconsistent_s = t;
   if (est.last_detection_s) {
     const double a = *est.last_detection_s;
     if (onset_ && a >= *onset_) {

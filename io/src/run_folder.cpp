@@ -283,6 +283,7 @@ std::string to_json(const RunSummary& s) {
          json_opt(f.detection_time_s) + ", \"isolation_time_s\": " + json_opt(f.isolation_time_s) +
          ", \"isolation_tight_time_s\": " + json_opt(f.isolation_tight_time_s) +
          ", \"false_alarm_s\": " + json_opt(f.false_alarm_s) +
+         ", \"inconsistent_s\": " + json_opt(f.inconsistent_s) +
          ", \"isolation_tolerance\": " + json_number(kIsolationTolerance) +
          ", \"isolation_tight_tolerance\": " + json_number(kIsolationTightTolerance) + "}";
   }

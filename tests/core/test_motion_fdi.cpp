@@ -185,6 +185,7 @@ TEST_CASE("Healthy, 300 s with 1e-3 sensor noise: no alarm, and every estimate s
   CHECK(!r.fdi.false_alarm_s);
   CHECK(!r.any_alarm);
   CHECK(r.fdi.final_estimate.isApprox(Vec8::Ones(), 1e-12));
+  CHECK(!r.fdi.inconsistent_s);
 }
 
 TEST_CASE("fault1 from motion alone: detected within 0.5 s, all eight within ±0.05 in 5 s and ±0.03 in 15 s") {
@@ -199,6 +200,7 @@ TEST_CASE("fault1 from motion alone: detected within 0.5 s, all eight within ±0
   REQUIRE(r.fdi.isolation_tight_time_s);
   CHECK(*r.fdi.isolation_tight_time_s <= 15.0);
   CHECK(!r.fdi.false_alarm_s);
+  CHECK(!r.fdi.inconsistent_s);  // the consistency guard leaves a model that explains the motion alone
 }
 
 TEST_CASE("Positive controls: without the dither, or trusting the nominal damping, fault1 is not isolated") {
@@ -236,15 +238,18 @@ TEST_CASE("T1 dead at 20 s: isolated from motion, and --active --fdi keeps the p
   REQUIRE(a.metrics.pose_recovery_time_s);
   CHECK(*a.metrics.pose_recovery_time_s == 0.0);  // measured: the pose band is never broken (target: back in 10 s)
   CHECK(a.fdi.final_estimate(0) < 0.1);
+  CHECK(!p.fdi.inconsistent_s);
+  CHECK(!a.fdi.inconsistent_s);
 }
 
 TEST_CASE("fault1 with --active --fdi: back in the pose band within 6 s under 1e-3 sensor noise") {
   const FdiRun r = run(with_fdi("fault1", 60.0, /*active=*/true));
   REQUIRE(r.metrics.pose_recovery_time_s);
   CHECK(*r.metrics.pose_recovery_time_s <= 6.0);
+  CHECK(!r.fdi.inconsistent_s);
 }
 
-TEST_CASE("A lagging thruster must be known to the estimator: with 0.2 s of lag --active --fdi holds only then") {
+TEST_CASE("A lagging thruster must be known to the estimator, and the consistency guard catches it when it is not") {
   ScenarioConfig c = with_fdi("fault1-lag", 150.0, /*active=*/true);
   c.plant.sensor_noise.stddev = 0.0;
   c.plant.thruster_response.lag_s = 0.2;
@@ -253,11 +258,22 @@ TEST_CASE("A lagging thruster must be known to the estimator: with 0.2 s of lag 
   REQUIRE(known.metrics.rms_position_error_m);
   CHECK(*known.metrics.rms_position_error_m < 0.01);
   CHECK(known.fdi.final_estimate.minCoeff() > 0.7);
-  // The positive control, and the hazard it documents: an estimator that takes the thrust as immediate charges the
-  // lag to the thrusters, drives every ê towards 0, and the active allocation loses the vehicle.
+  CHECK(!known.fdi.inconsistent_s);
+  // Told nothing, the estimator takes the thrust as immediate, charges the lag to the thrusters and drives ê towards
+  // 0; its detector then fires on nearly every step. The guard refuses the estimate (measured at 13.54 s, 3.5 s
+  // after the detector armed) and the allocation falls back to B⁺: the vehicle holds (measured 2.9 mm RMS).
   c.thrusters.lag_s = 0.0;
   const FdiRun unknown = run(c);
+  REQUIRE(unknown.fdi.inconsistent_s);
+  CHECK(*unknown.fdi.inconsistent_s < 20.0);
   REQUIRE(unknown.metrics.rms_position_error_m);
-  CHECK(*unknown.metrics.rms_position_error_m > 0.1);
-  CHECK(unknown.fdi.final_estimate.maxCoeff() < 0.2);
+  CHECK(*unknown.metrics.rms_position_error_m < 0.01);
+  // The positive control, and the hazard the guard stops: without it the active allocation acts on ê ≈ 0 and loses
+  // the vehicle.
+  c.fdi.estimator.inconsistent_fire_share = 1.0;
+  const FdiRun unguarded = run(c);
+  CHECK(!unguarded.fdi.inconsistent_s);
+  REQUIRE(unguarded.metrics.rms_position_error_m);
+  CHECK(*unguarded.metrics.rms_position_error_m > 0.1);
+  CHECK(unguarded.fdi.final_estimate.maxCoeff() < 0.2);
 }

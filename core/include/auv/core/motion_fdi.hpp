@@ -54,7 +54,14 @@ struct MotionFdiParams {
   double cusum_threshold = 150.0;    ///< h: alarm when the CUSUM exceeds it
   double thrust_lag_s = 0.0;         ///< the thrusters' lag the prediction assumes (s); motion_fdi_params() sets it from thrusters.lag_s
   double damping_error_sigma = 0.3;  ///< prior σ of θ, the nominal rotational damping's relative error; 0: trust it
+  /// The consistency guard: the estimate is declared inconsistent while the detector fires on more than this share
+  /// of the steps (averaged over kFireRateTimeConstantS); 1: never. A model that explains the motion fires for a
+  /// second or two after an onset; one that cannot (an unknown lag, a dead band) fires on nearly every step.
+  double inconsistent_fire_share = 0.5;
 };
+
+/// Time constant of the detector's firing rate the consistency guard averages (s).
+inline constexpr double kFireRateTimeConstantS = 5.0;
 
 /// What the estimator says after an update.
 struct FdiEstimate {
@@ -63,6 +70,10 @@ struct FdiEstimate {
   bool alarm = false;                 ///< a change is being learnt, or some ê_i is confidently below 0.95
   std::optional<double> last_detection_s;  ///< time the detector last fired; empty: never yet
   double cusum = 0.0;                 ///< the detector's statistic now
+  double fire_rate = 0.0;             ///< share of recent steps on which the detector fired (over ~5 s)
+  /// False once the detector has kept firing (fire_rate above MotionFdiParams::inconsistent_fire_share), for the rest
+  /// of the estimator's life: the model does not explain the motion and ê is not to be acted on.
+  bool consistent = true;
   Vec6 damping_error = Vec6::Zero();  ///< θ: the nominal damping's relative error it has learnt, per axis
   Vec6 model_error = Vec6::Zero();    ///< d: the lumped model error now (N, N·m)
 };
@@ -101,6 +112,12 @@ class MotionFdi {
   FdiEstimate out_;
 };
 
+/// What the active allocation takes from the motion estimate: ê while it is consistent; otherwise nothing: the
+/// allocation is the passive B⁺ from then on.
+inline std::optional<Vec8> motion_allocation_estimate(const FdiEstimate& e) {
+  return e.consistent ? std::optional<Vec8>(e.effectiveness) : std::nullopt;
+}
+
 /// Isolation tolerances of issue 12: all eight within ±0.05 of the truth, then within ±0.03.
 inline constexpr double kIsolationTolerance = 0.05;
 inline constexpr double kIsolationTightTolerance = 0.03;
@@ -112,6 +129,7 @@ struct FdiMetrics {
   std::optional<double> isolation_time_s;  ///< from the onset until every |ê_i − e_i| ≤ 0.05 for good (s)
   std::optional<double> isolation_tight_time_s;  ///< the same within ±0.03 (s)
   std::optional<double> false_alarm_s;     ///< time of an alarm before any fault (s); empty: none
+  std::optional<double> inconsistent_s;    ///< first time the consistency guard refused the estimate (s); empty: never
   double max_error_after_isolation = 0.0;  ///< max |ê_i − e_i| from the isolation to the end (≤ 0.05 by definition)
 };
 

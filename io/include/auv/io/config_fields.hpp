@@ -282,6 +282,10 @@ void visit_fields(V& v, ScenarioConfig& c) {
       v.field({"damping_error_sigma", "", non_negative(1.0),
                "prior σ of θ, the nominal rotational damping's relative error; 0: trust the nominal"},
               e.damping_error_sigma);
+      v.field({"inconsistent_fire_share", "", {0.0, 1.0, true, false},
+               "the estimate is no longer acted on once the detector fires on more than this share of the steps (over "
+               "~5 s): the model does not explain the motion; 1: never"},
+              e.inconsistent_fire_share);
     });
   });
   v.section("metrics", "bands of spec §5", [&] { visit_fields(v, c.metrics); });
