@@ -48,7 +48,8 @@ def run(mode, lag, robust):
         sys.exit("auv-sim failed on %s: %s" % (path, r.stderr.strip().splitlines()[-1:]))
     m = json.load(open(os.path.join(d, "metrics.json")))
     return {"mode": mode, "robust": robust, "lag_s": lag, "recovery_time_s": m.get("recovery_time_s"),
-            "pose_recovery_time_s": m.get("pose_recovery_time_s"), "rms_position_error_m": m.get("rms_position_error_m"),
+            "pose_recovery_time_s": m.get("pose_recovery_time_s"),
+            "rms_position_error_m": m.get("rms_position_error_m"),
             "valid": m.get("valid", True) is not False}
 
 

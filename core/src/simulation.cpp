@@ -30,7 +30,8 @@ void Simulation::advance(StepRecord& rec) {
     fdi_.update(rec.state, rec.control.u, dt_);
     rec.fdi = fdi_.estimate();
     // From motion alone: the estimate of this period informs the next step's allocation.
-    if (allocates_from_motion(config_)) controller_.set_effectiveness_estimate(motion_allocation_estimate(fdi_.estimate()));
+    if (allocates_from_motion(config_))
+      controller_.set_effectiveness_estimate(motion_allocation_estimate(fdi_.estimate()));
   } else if (allocates_from_telemetry(config_)) {
     // The telemetry of this period informs the next step's allocation, as over DDS.
     estimator_.update(rec.control.u, rec.applied, dt_);

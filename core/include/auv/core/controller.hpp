@@ -61,7 +61,8 @@ struct ApismParams {
   double estimator_time_constant_s = 0.2;  ///< [project] Ê filter time constant (s)
   DitherParams dither{};  ///< [project] null-space dither added to every command (off); controller_params() sets it from fdi
   LagCompensationParams lag_compensation{};  ///< [project] lead-lag on each command against the thrusters' lag (off)
-  double thrust_lag_s = 0.0;  ///< the thrusters' lag it compensates (s); controller_params() sets it from thrusters.lag_s
+  /// The thrusters' lag it compensates (s); controller_params() sets it from thrusters.lag_s.
+  double thrust_lag_s = 0.0;
   PidParams pid;  ///< mode pid only
   SmcParams smc;  ///< mode smc only
 };

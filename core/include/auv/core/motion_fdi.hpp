@@ -52,7 +52,8 @@ struct MotionFdiParams {
   double onset_variance = 0.01;      ///< added to each ê_i's variance at a detection: (0.1)², how far it may jump
   double cusum_drift = 4.0;          ///< κ: CUSUM of (NIS − 6 − κ); NIS of a healthy step has mean 6
   double cusum_threshold = 150.0;    ///< h: alarm when the CUSUM exceeds it
-  double thrust_lag_s = 0.0;         ///< the thrusters' lag the prediction assumes (s); motion_fdi_params() sets it from thrusters.lag_s
+  /// The thrusters' lag the prediction assumes (s); motion_fdi_params() sets it from thrusters.lag_s.
+  double thrust_lag_s = 0.0;
   double damping_error_sigma = 0.3;  ///< prior σ of θ, the nominal rotational damping's relative error; 0: trust it
   /// The consistency guard: the estimate is declared inconsistent while the detector fires on more than this share
   /// of the steps (averaged over kFireRateTimeConstantS); 1: never. A model that explains the motion fires for a

@@ -66,7 +66,9 @@ struct ScenarioConfig {
 ApismParams controller_params(const ScenarioConfig& c);
 /// Where the active allocation's Ê comes from: telemetry (the thrusters' reports) unless fdi.enabled makes it the
 /// motion estimate. False for the passive allocation.
-inline bool allocates_from_telemetry(const ScenarioConfig& c) { return c.controller.active_allocation && !c.fdi.enabled; }
+inline bool allocates_from_telemetry(const ScenarioConfig& c) {
+  return c.controller.active_allocation && !c.fdi.enabled;
+}
 /// Whether the active allocation uses the motion estimate (fdi.enabled).
 inline bool allocates_from_motion(const ScenarioConfig& c) { return c.controller.active_allocation && c.fdi.enabled; }
 /// The motion estimator's tuning: fdi.estimator with the thrusters' calibrated lag (thrusters.lag_s).
