@@ -62,6 +62,10 @@
 # Exit status: 0 when every process ended well, 2 for a usage error or a configuration that did not
 # validate (no process is started then), 1 when any process failed, 130 when stopped early.
 set -uo pipefail
+# Bash reads a script as it runs it, so an edit of this file (a git pull) under a running stack would change
+# what the running launcher does next. The rest of the file is one compound command, read whole before any
+# of it runs.
+{
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/.." && pwd)
@@ -596,3 +600,4 @@ else
 fi
 echo "run folder: $out"
 exit $status
+}

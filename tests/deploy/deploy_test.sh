@@ -144,6 +144,20 @@ EOF
       --out "$work/quiet" --domain "$domain" --bin "$bin" --quiet > "$work/quiet.out" 2> "$work/quiet.err"
     check "--quiet prints nothing on stderr" test ! -s "$work/quiet.err"
     check "--quiet still prints the run folder" grep -qx "run folder: $work/quiet" "$work/quiet.out"
+    # An edit of launch.sh under a running stack (a git pull) changes nothing the running launcher does: a copy
+    # is overwritten with "exit 7" lines once its stack is up (bash reading on would hit one and exit 7).
+    mkdir -p "$work/edit/deploy"
+    cp "$launch" "$work/edit/deploy/launch.sh"
+    ln -s "$repo/deploy/cyclonedds-loopback.xml" "$repo/deploy/security" "$work/edit/deploy/"
+    "$work/edit/deploy/launch.sh" --scenario fault1 --mode lockstep --out "$work/edited" --domain "$domain" \
+      --bin "$bin" > "$work/edited.out" 2> "$work/edited.err" &
+    lp=$!
+    wait_for_state
+    yes "exit 7" | head -n "$(wc -c < "$launch")" > "$work/edit/deploy/launch.sh"
+    wait "$lp"; r=$?
+    check "a launcher whose script was overwritten under it still ends its run and exits 0 (got $r)" test "$r" -eq 0
+    check "... having written the run folder" grep -qx "run folder: $work/edited" "$work/edited.out"
+    check "... and its metrics" test -s "$work/edited/metrics.json"
     ;;
   readme)
     # Every command of README.md's "Using it" block, in order, in a scratch copy of the layout
