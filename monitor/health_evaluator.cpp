@@ -28,6 +28,7 @@ void HealthEvaluator::observe(const dds::ControllerStatusSample& s) {
   clock_skew_ = s.timing.clock_skew;
   clock_offset_s_ = s.timing.state_clock_offset_s.value_or(0.0);
   unreachable_axes_ = s.unreachable_axes;
+  short_axes_ = s.short_axes;
 }
 
 void HealthEvaluator::observe(const dds::ThrusterStatusSample& s) {
@@ -77,12 +78,19 @@ dds::HealthSample HealthEvaluator::evaluate(const Liveliness& l) {
   if (controller_failsafe_ || plant_failsafe_) raise(dds::kAlarmFailsafe, "zero-thrust failsafe");
   if (clock_skew_)
     raise(dds::kAlarmClockSkew, fmt::format("clock skew {:+.3f} s plant vs controller: sync with chrony or PTP", clock_offset_s_));
-  if (unreachable_axes_ != 0) {
-    static constexpr const char* kAxes[kDof] = {"x", "y", "z", "roll", "pitch", "yaw"};
-    std::string axes;
-    for (int i = 0; i < kDof; ++i)
-      if (unreachable_axes_ & (1u << i)) axes += (axes.empty() ? "" : "+") + std::string(kAxes[i]);
-    raise(dds::kAlarmUnreachable, "reference unreachable: " + axes + " given up");
+  if (unreachable_axes_ != 0 || short_axes_ != 0) {
+    const auto names = [](std::uint32_t bits) {
+      static constexpr const char* kAxes[kDof] = {"x", "y", "z", "roll", "pitch", "yaw"};
+      std::string axes;
+      for (int i = 0; i < kDof; ++i)
+        if (bits & (1u << i)) axes += (axes.empty() ? "" : "+") + std::string(kAxes[i]);
+      return axes;
+    };
+    std::string what = "reference unreachable: ";
+    if (unreachable_axes_ != 0) what += names(unreachable_axes_) + " given up";
+    if (short_axes_ != 0)
+      what += (unreachable_axes_ != 0 ? ", " : "") + ("too little authority on " + names(short_axes_));
+    raise(dds::kAlarmUnreachable, what);
   }
   if (fdi_ && fdi_->estimate()) {
     const FdiEstimate& est = *fdi_->estimate();

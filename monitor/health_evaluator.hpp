@@ -46,6 +46,7 @@ class HealthEvaluator {
   bool controller_failsafe_ = false;
   bool clock_skew_ = false;        // the controller finds the state writer's clock off its own
   std::uint32_t unreachable_axes_ = 0;  // the axes the controller's rank guard gave up
+  std::uint32_t short_axes_ = 0;        // the axes its authority check declared short
   double clock_offset_s_ = 0.0;    // its estimate of how far (s)
   bool plant_failsafe_ = false;
   EffectivenessEstimator estimator_;           // Ê from the thruster telemetry

@@ -212,7 +212,14 @@ Vec8 Allocator::allocate(const Vec6& tau) const {
   return pinv_ * tau;
 }
 
-Vec8 Allocator::prioritized(const Vec6& tau) const {
+std::uint8_t Allocator::short_axes(const Vec6& tau) const {
+  if (unreachable_axes_ != 0 || !std::isfinite(umax_) || !tau.allFinite()) return 0;
+  std::uint8_t axes = 0;
+  (void)prioritized(tau, &axes);
+  return axes;
+}
+
+Vec8 Allocator::prioritized(const Vec6& tau, std::uint8_t* short_axes) const {
   const Vec8 u_all = minmax(tau);
   if (u_all.cwiseAbs().maxCoeff() <= umax_) return u_all;
   // Level by level, most important first, each level gets the largest share s ∈ [0, 1] of its demand that fits
@@ -245,6 +252,9 @@ Vec8 Allocator::prioritized(const Vec6& tau) const {
       }
     }
     kept += fits * part;
+    if (short_axes != nullptr)
+      for (int i = 0; i < kDof; ++i)
+        if (part(i) != 0.0) *short_axes |= static_cast<std::uint8_t>(1u << i);
   }
   return best;
 }

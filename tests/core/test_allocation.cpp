@@ -280,3 +280,45 @@ TEST_CASE("rank guard: T1 and T2 dead, the lost wrench direction is given up and
   CHECK_FALSE(a.set_effectiveness(weak));
   CHECK(a.unreachable_axes() != 0);
 }
+
+TEST_CASE("authority check: the axes no command within the limit delivers, level by level", "[allocation][authority]") {
+  const Mat68 b = odin_b();
+  constexpr double kUmax = 150.0;
+  constexpr std::uint8_t kZ = 1u << 2, kRollPitch = (1u << 3) | (1u << 4), kSurgeSway = 0b11;
+  Allocator a(b);  // B⁺: the check does not depend on the strategy
+  Vec6 tau;
+  tau << 100, -80, 2000, 30, -20, 40;
+  CHECK(a.short_axes(tau) == 0);  // no limit set: nothing to judge against
+  a.set_limit(kUmax);
+  // Heave beyond what the vertical four give: depth is cut, and roll and pitch have nothing left beside it.
+  CHECK(a.short_axes(tau) == (kZ | kRollPitch));
+  // Surge and sway beyond the horizontal four, the rest fitting: only they are short.
+  tau << 1500, 900, 200, 10, -10, 20;
+  CHECK(a.short_axes(tau) == kSurgeSway);
+  // Whatever fits is never short (the B⁺ command may still exceed the limit where min-max does not).
+  std::mt19937_64 g(31);
+  const Allocator minmax(b, AllocationStrategy::kMinMax);
+  for (int trial = 0; trial < 40; ++trial) {
+    const Vec6 t = random_vec<6>(g, -300.0, 300.0);
+    const bool fits = minmax.allocate(t).cwiseAbs().maxCoeff() <= kUmax;
+    INFO("tau = " << t.transpose());
+    CHECK((a.short_axes(t) == 0) == fits);
+  }
+  // With Ê: the vertical four at 15 % give 4 × 22.5 N = 90 N of heave, short of ODIN's 125 N trim; at 30 %, 180 N.
+  tau << 0, 0, -125, 0, 0, 0;
+  Vec8 e = Vec8::Ones();
+  e.tail<4>().setConstant(0.15);
+  CHECK(a.set_effectiveness(e));  // full rank: the rank guard has nothing to give up
+  CHECK(a.short_axes(tau) == kZ);  // nothing asked of roll and pitch
+  e.tail<4>().setConstant(0.3);
+  CHECK(a.set_effectiveness(e));
+  CHECK(a.short_axes(tau) == 0);
+  // Non-finite demand, or the rank guard allocating: no verdict of its own.
+  tau(0) = std::numeric_limits<double>::quiet_NaN();
+  CHECK(a.short_axes(tau) == 0);
+  Vec8 dead_pair = Vec8::Ones();
+  dead_pair.head<2>().setZero();
+  CHECK_FALSE(a.set_effectiveness(dead_pair));
+  tau << 0, 0, 5000, 0, 0, 0;
+  CHECK(a.short_axes(tau) == 0);
+}

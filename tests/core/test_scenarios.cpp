@@ -224,6 +224,50 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
   CHECK(passive.roll_pitch_rms > 0.1);
 }
 
+TEST_CASE("authority check: the vertical four at 15 %, the active controller declares depth, roll and pitch short "
+          "within 1 s", "[scenario][authority]") {
+  // Measured on weak-vertical (60 s): with telemetry (--active) declared 0.76 s after the loss, passive 1.79 s (it
+  // notices only once its demand outgrows even healthy thrusters); every allocation strategy the same. The vehicle
+  // then sinks (6.2 m by 60 s) and pitches (0.31 rad): 90 N cannot hold 125 N, in any strategy.
+  constexpr std::uint8_t kVerticalAxes = (1u << 2) | (1u << 3) | (1u << 4);
+  auto run = [](const std::string& scenario, bool active) {
+    io::RunConfig rc = io::load_run_config(scenario);
+    rc.scenario.controller.active_allocation = active;
+    Simulation sim(rc.scenario);
+    std::optional<double> declared;
+    std::uint8_t axes = 0;
+    double max_command = 0.0, max_depth_error = 0.0;
+    (void)sim.run([&](const StepRecord& r) {
+      max_depth_error = std::max(max_depth_error, std::abs(r.control.eta_err(2)));
+      if (r.control.short_axes != 0 && !declared) declared = r.state.t;
+      axes |= r.control.short_axes;
+      max_command = std::max(max_command, r.control.u.cwiseAbs().maxCoeff());
+    });
+    struct Out {
+      std::optional<double> declared;
+      std::uint8_t axes;
+      double max_command, max_depth_error;
+    };
+    return Out{declared, axes, max_command, max_depth_error};
+  };
+  const auto active = run("weak-vertical", true);
+  INFO("active: declared at " << active.declared.value_or(-1.0) << " s, axes " << int(active.axes));
+  REQUIRE(active.declared);
+  CHECK(*active.declared >= 20.0);
+  CHECK(*active.declared - 20.0 <= 1.0);
+  CHECK(active.axes == kVerticalAxes);  // the horizontal four still have yaw, surge and sway
+  CHECK(active.max_command <= 150.0);   // no command beyond what the thrusters can take
+  CHECK(active.max_depth_error > 1.0);  // declared, not cured: the vehicle sinks
+  const auto passive = run("weak-vertical", false);
+  REQUIRE(passive.declared);  // later: only once the demand exceeds even healthy thrusters
+  CHECK(*passive.declared > *active.declared);
+  // Negative controls, over the whole 150 s: nothing is short on the healthy helix or on fault1, passive or active.
+  for (const bool a : {false, true}) {
+    CHECK_FALSE(run("healthy", a).declared);
+    CHECK_FALSE(run("fault1", a).declared);
+  }
+}
+
 TEST_CASE("the same configuration run twice gives bit-identical results", "[scenario]") {
   io::RunConfig rc = io::load_run_config("fault1");
   rc.scenario.duration_s = 40.0;

@@ -200,3 +200,23 @@ TEST_CASE("Unreachable alarm from the controller's rank guard, naming the axes g
   e.observe(s);
   CHECK(e.evaluate(all_alive()).alarms == 0u);
 }
+
+TEST_CASE("Unreachable alarm from the controller's authority check, naming the axes short", "[monitor][health]") {
+  Fixture f;
+  auto e = f.make();
+  auto s = position_error(0.0);
+  s.short_axes = (1u << 2) | (1u << 3) | (1u << 4);  // depth, roll and pitch: the vertical four are too weak
+  e.observe(s);
+  auto h = e.evaluate(all_alive());
+  CHECK(h.alarms == dds::kAlarmUnreachable);
+  CHECK(h.message == "reference unreachable: too little authority on z+roll+pitch");
+  // Both verdicts at once: each named.
+  s.unreachable_axes = 1u << 5;
+  e.observe(s);
+  h = e.evaluate(all_alive());
+  CHECK(h.message == "reference unreachable: yaw given up, too little authority on z+roll+pitch");
+  s.unreachable_axes = 0;
+  s.short_axes = 0;
+  e.observe(s);
+  CHECK(e.evaluate(all_alive()).alarms == 0u);
+}

@@ -91,6 +91,10 @@ class Allocator {
   /// u such that (B Ê) u = τ (N); the saturation-aware strategies give up part of τ (see AllocationStrategy)
   /// rather than exceed the limit.
   Vec8 allocate(const Vec6& tau) const;
+  /// The authority check: the axes (bit i: x, y, z, φ, θ, ψ) of τ that no u within ±umax delivers with B Ê, taken
+  /// level by level as kPrioritized gives them up (depth kept longest); 0 when τ fits, when no limit is set, or
+  /// while the rank guard allocates (it declares its own axes).
+  std::uint8_t short_axes(const Vec6& tau) const;
   /// B.
   const Mat68& b() const { return b_; }
   /// The right inverse in use ((BÊ)⁺ or B⁺).
@@ -100,8 +104,8 @@ class Allocator {
   void rebuild(const Mat68& b_eff);
   /// The min-max u with (BÊ)u = τ.
   Vec8 minmax(const Vec6& tau) const;
-  /// kPrioritized.
-  Vec8 prioritized(const Vec6& tau) const;
+  /// kPrioritized; the axes of every level cut short into *short_axes when given.
+  Vec8 prioritized(const Vec6& tau, std::uint8_t* short_axes = nullptr) const;
   Mat68 b_;
   Mat86 pinv_;
   Mat82 null_;

@@ -98,7 +98,20 @@ struct ControlOutput {
   /// Axes (bit i: x, y, z, φ, θ, ψ) the rank guard gave up: with Ê the thrusters cannot push along them, so the
   /// reference is unreachable there (Allocator::set_effectiveness); 0 when every axis is reachable.
   std::uint8_t unreachable_axes = 0;
+  /// Axes the thrusters lack the authority for: Allocator::short_axes of τ for kShortDeclareS on end, until it fits
+  /// for kShortClearS. The reference is unreachable there, though every command stays within ±umax; 0: none.
+  std::uint8_t short_axes = 0;
 };
+
+/// How long τ must stay beyond the thrusters' authority on an axis before that axis is declared short (s): a
+/// start-up or onset transient that saturates for a few steps is not a lack of authority.
+inline constexpr double kShortDeclareS = 0.5;
+/// How long it must fit again before the declaration is withdrawn (s).
+inline constexpr double kShortClearS = 1.0;
+/// The check arms this long after the controller's first step (s): the pull-in from the initial pose error (paper
+/// scenarios: 0.5, 1 and 0.5 m, 0.2 rad) saturates the vertical ring for up to 1.2 s, and up to 5.6 s with 0.15 s of
+/// thruster lag (fault1-lag, min-max): demand beyond reach, but no lasting loss.
+inline constexpr double kShortArmS = 10.0;
 
 /// The controller: state = integrals, RBF weights, β̂. step() never allocates nor throws. It runs the law of
 /// params.mode: APISM-FTC and its variants, or a baseline (the PID's ∫η̃ is the integral kept here).
@@ -134,6 +147,8 @@ class ApismController {
   /// correcting errors there (through J⁻¹ a yaw error nothing can correct would leak into the roll and pitch
   /// rates), while out.eta_err and out.nu_err still report them.
   Vec6 law_mask() const;
+  /// Advances the authority check by dt_ with this step's short axes; the axes declared short.
+  std::uint8_t declare_short(std::uint8_t short_now);
 
   RigidBodyParams nominal_;
   ApismParams params_;
@@ -149,6 +164,10 @@ class ApismController {
   Vec6 nu_err_int_ = Vec6::Zero();   // ∫ν̃ dt
   RbfWeights weights_;
   double beta_hat_ = 0.0;
+  std::array<double, kDof> short_for_s_{};  // how long each axis has been short without a break (s)
+  std::array<double, kDof> fit_for_s_{};    // how long each declared axis has fitted again (s)
+  std::uint8_t short_declared_ = 0;         // the axes declared short
+  std::optional<double> first_t_;           // time of the first step since reset (s): the check's arming
 };
 
 /// The controller's analytic ν̇_c: −J⁻¹J̇J⁻¹a + J⁻¹ȧ with a = η̇d − K1η̃ − K2∫η̃ and

@@ -56,6 +56,7 @@ inline ControllerStatusSample controller_status_sample(const ControlOutput& out,
   s.tau_nn = out.tau_nn;
   s.tau_reach = out.tau_reach;
   s.unreachable_axes = out.unreachable_axes;
+  s.short_axes = out.short_axes;
   s.timing = timing;
   return s;
 }

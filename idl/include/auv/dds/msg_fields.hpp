@@ -99,6 +99,7 @@ struct ControllerStatusSample {
   Vec6 nu_err = Vec6::Zero();   ///< ν̃
   Vec6 s = Vec6::Zero();        ///< sliding variable
   std::uint32_t unreachable_axes = 0;  ///< bit i: axis i (x, y, z, φ, θ, ψ) the controller's rank guard gave up
+  std::uint32_t short_axes = 0;  ///< bit i: axis i the thrusters lack the authority for (the authority check)
   double beta_hat = 0.0;        ///< β̂
   Vec6 tau_model = Vec6::Zero();   ///< τ1
   Vec6 tau_pi = Vec6::Zero();      ///< τ2
@@ -422,7 +423,8 @@ AUV_DESCRIBE(ControllerStatus, ControllerStatusSample, "controller_status.csv") 
             .finite()
             .when(&Msg::state_clock_offset_valid),
         field("clock_skew", &Msg::clock_skew, AUV_CORE(s.timing.clock_skew)),
-        field("unreachable_axes", &Msg::unreachable_axes, AUV_CORE(s.unreachable_axes)));
+        field("unreachable_axes", &Msg::unreachable_axes, AUV_CORE(s.unreachable_axes)),
+        field("short_axes", &Msg::short_axes, AUV_CORE(s.short_axes)));
   }
 };
 
