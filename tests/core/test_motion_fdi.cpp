@@ -203,6 +203,42 @@ TEST_CASE("fault1 from motion alone: detected within 0.5 s, all eight within ±0
   CHECK(!r.fdi.inconsistent_s);  // the consistency guard leaves a model that explains the motion alone
 }
 
+TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.03 s, within 0.05 in 2.5-5.7 s and "
+          "0.03 in 4.3-9.5 s, and over seeds 1-3 no alarm in 300 s healthy and the active pose back within 6 s") {
+  // Each bound is the README's figure widened by its rounding (2.45 s prints as 2.5 s), so a change of tuning that
+  // moves any seed outside what the README says fails here. Seed 3 is the one beyond the issue's 5 s target.
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    ScenarioConfig c = with_fdi("fault1", 60.0);
+    c.plant.sensor_noise.seed = seed;
+    const FdiRun r = run(c);
+    INFO("seed " << seed << ": detection " << r.fdi.detection_time_s.value_or(-1) << " s, isolation "
+                 << r.fdi.isolation_time_s.value_or(-1) << " s, tight " << r.fdi.isolation_tight_time_s.value_or(-1));
+    REQUIRE(r.fdi.detection_time_s);
+    CHECK(*r.fdi.detection_time_s >= 0.015);
+    CHECK(*r.fdi.detection_time_s < 0.035);
+    REQUIRE(r.fdi.isolation_time_s);
+    CHECK(*r.fdi.isolation_time_s >= 2.44);
+    CHECK(*r.fdi.isolation_time_s < 5.75);
+    REQUIRE(r.fdi.isolation_tight_time_s);
+    CHECK(*r.fdi.isolation_tight_time_s >= 4.25);
+    CHECK(*r.fdi.isolation_tight_time_s < 9.55);
+    CHECK(!r.fdi.false_alarm_s);
+  }
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    INFO("seed " << seed);
+    ScenarioConfig healthy = with_fdi("healthy", 300.0);
+    healthy.plant.sensor_noise.seed = seed;
+    const FdiRun h = run(healthy);
+    CHECK(!h.any_alarm);
+    CHECK(h.fdi.final_estimate.isApprox(Vec8::Ones(), 1e-12));
+    ScenarioConfig active = with_fdi("fault1", 60.0, /*active=*/true);
+    active.plant.sensor_noise.seed = seed;
+    const FdiRun a = run(active);
+    REQUIRE(a.metrics.pose_recovery_time_s);
+    CHECK(*a.metrics.pose_recovery_time_s <= 6.0);
+  }
+}
+
 TEST_CASE("Positive controls: without the dither, or trusting the nominal damping, fault1 is not isolated") {
   ScenarioConfig no_dither = with_fdi("fault1", 60.0);
   no_dither.fdi.dither.amplitude_n = 0.0;
