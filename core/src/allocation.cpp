@@ -212,6 +212,11 @@ Vec8 Allocator::allocate(const Vec6& tau) const {
   return pinv_ * tau;
 }
 
+bool Allocator::fits(const Vec6& tau) const {
+  if (unreachable_axes_ != 0 || !std::isfinite(umax_) || !tau.allFinite()) return true;
+  return minmax(tau).cwiseAbs().maxCoeff() <= umax_;
+}
+
 std::uint8_t Allocator::short_axes(const Vec6& tau) const {
   if (unreachable_axes_ != 0 || !std::isfinite(umax_) || !tau.allFinite()) return 0;
   std::uint8_t axes = 0;

@@ -73,8 +73,9 @@ void ApismController::reset() {
   weights_ = initial_rbf_weights(params_.seed, params_.initial_weight_max);
   beta_hat_ = 0.0;
   lag_compensator_.reset();
-  short_for_s_.fill(0.0);
-  fit_for_s_.fill(0.0);
+  beyond_for_s_ = 0.0;
+  fit_for_s_ = 0.0;
+  named_for_s_ = 0.0;
   short_declared_ = 0;
   first_t_.reset();
 }
@@ -189,21 +190,22 @@ Vec6 ApismController::law_mask() const {
   return m;
 }
 
-std::uint8_t ApismController::declare_short(std::uint8_t short_now) {
+std::uint8_t ApismController::declare_short(const Vec6& tau) {
   if (!first_t_) first_t_ = t_;
-  if (t_ - *first_t_ < kShortArmS) short_now = 0;
-  for (int i = 0; i < kDof; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    const std::uint8_t bit = static_cast<std::uint8_t>(1u << i);
-    if ((short_now & bit) != 0) {
-      short_for_s_[k] += dt_;
-      fit_for_s_[k] = 0.0;
-      if (short_for_s_[k] >= kShortDeclareS - 1e-9) short_declared_ |= bit;
-    } else {
-      short_for_s_[k] = 0.0;
-      fit_for_s_[k] += dt_;
-      if (fit_for_s_[k] >= kShortClearS - 1e-9) short_declared_ &= static_cast<std::uint8_t>(~bit);
-    }
+  if (t_ - *first_t_ < kShortArmS) return 0;
+  if (allocator_.fits(tau)) {
+    beyond_for_s_ = 0.0;
+    fit_for_s_ += dt_;
+    if (fit_for_s_ >= kShortClearS - 1e-9) short_declared_ = 0;
+    return short_declared_;
+  }
+  fit_for_s_ = 0.0;
+  beyond_for_s_ += dt_;
+  named_for_s_ += dt_;
+  const bool due = short_declared_ == 0 || named_for_s_ >= kShortDeclareS - 1e-9;
+  if (beyond_for_s_ >= kShortDeclareS - 1e-9 && due) {
+    short_declared_ = allocator_.short_axes(tau);
+    named_for_s_ = 0.0;
   }
   return short_declared_;
 }
@@ -212,7 +214,7 @@ bool ApismController::allocate(ControlOutput& out) {
   out.unreachable_axes = allocator_.unreachable_axes();
   // The authority check: with full rank, a demand no command within ±umax delivers, for long enough, is a
   // reference the vehicle cannot follow there. Declared, not hidden: the command is still clipped as before.
-  out.short_axes = declare_short(allocator_.short_axes(out.tau));
+  out.short_axes = declare_short(out.tau);
   // The dither lies in B's null space: a healthy vehicle feels nothing, a weakened thruster makes it felt.
   // The lead-lag undoes most of the thrusters' lag (issue 12 item 4), on the dither too: it is felt as commanded.
   out.u_raw = lag_compensator_.apply(allocator_.allocate(out.tau) + dither_.at(t_), dt_, params_.umax_n);

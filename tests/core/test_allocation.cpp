@@ -303,6 +303,7 @@ TEST_CASE("authority check: the axes no command within the limit delivers, level
     const bool fits = minmax.allocate(t).cwiseAbs().maxCoeff() <= kUmax;
     INFO("tau = " << t.transpose());
     CHECK((a.short_axes(t) == 0) == fits);
+    CHECK(a.fits(t) == fits);
   }
   // With Ê: the vertical four at 15 % give 4 × 22.5 N = 90 N of heave, short of ODIN's 125 N trim; at 30 %, 180 N.
   tau << 0, 0, -125, 0, 0, 0;

@@ -95,6 +95,8 @@ class Allocator {
   /// level by level as kPrioritized gives them up (depth kept longest); 0 when τ fits, when no limit is set, or
   /// while the rank guard allocates (it declares its own axes).
   std::uint8_t short_axes(const Vec6& tau) const;
+  /// True when some u within ±umax delivers τ with B Ê (one min-max), or when short_axes has no verdict.
+  bool fits(const Vec6& tau) const;
   /// B.
   const Mat68& b() const { return b_; }
   /// The right inverse in use ((BÊ)⁺ or B⁺).

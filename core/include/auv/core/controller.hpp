@@ -98,12 +98,13 @@ struct ControlOutput {
   /// Axes (bit i: x, y, z, φ, θ, ψ) the rank guard gave up: with Ê the thrusters cannot push along them, so the
   /// reference is unreachable there (Allocator::set_effectiveness); 0 when every axis is reachable.
   std::uint8_t unreachable_axes = 0;
-  /// Axes the thrusters lack the authority for: Allocator::short_axes of τ for kShortDeclareS on end, until it fits
-  /// for kShortClearS. The reference is unreachable there, though every command stays within ±umax; 0: none.
+  /// Axes the thrusters lack the authority for: once τ has been beyond them (Allocator::fits) for kShortDeclareS on
+  /// end, Allocator::short_axes of τ, named again every kShortDeclareS, until τ fits for kShortClearS. The
+  /// reference is unreachable there, though every command stays within ±umax; 0: none.
   std::uint8_t short_axes = 0;
 };
 
-/// How long τ must stay beyond the thrusters' authority on an axis before that axis is declared short (s): a
+/// How long τ must stay beyond the thrusters' authority before its short axes are declared (s): a
 /// start-up or onset transient that saturates for a few steps is not a lack of authority.
 inline constexpr double kShortDeclareS = 0.5;
 /// How long it must fit again before the declaration is withdrawn (s).
@@ -147,8 +148,9 @@ class ApismController {
   /// correcting errors there (through J⁻¹ a yaw error nothing can correct would leak into the roll and pitch
   /// rates), while out.eta_err and out.nu_err still report them.
   Vec6 law_mask() const;
-  /// Advances the authority check by dt_ with this step's short axes; the axes declared short.
-  std::uint8_t declare_short(std::uint8_t short_now);
+  /// Advances the authority check by dt_ with this step's τ; the axes declared short. The levels are weighed
+  /// (Allocator::short_axes, microseconds) only when a declaration is due, the fit (one min-max) every step.
+  std::uint8_t declare_short(const Vec6& tau);
 
   RigidBodyParams nominal_;
   ApismParams params_;
@@ -164,9 +166,10 @@ class ApismController {
   Vec6 nu_err_int_ = Vec6::Zero();   // ∫ν̃ dt
   RbfWeights weights_;
   double beta_hat_ = 0.0;
-  std::array<double, kDof> short_for_s_{};  // how long each axis has been short without a break (s)
-  std::array<double, kDof> fit_for_s_{};    // how long each declared axis has fitted again (s)
-  std::uint8_t short_declared_ = 0;         // the axes declared short
+  double beyond_for_s_ = 0.0;        // how long τ has been beyond the thrusters without a break (s)
+  double fit_for_s_ = 0.0;           // how long it has fitted again (s)
+  double named_for_s_ = 0.0;         // how long ago the declared axes were named (s)
+  std::uint8_t short_declared_ = 0;  // the axes declared short
   std::optional<double> first_t_;           // time of the first step since reset (s): the check's arming
 };
 
