@@ -217,6 +217,7 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
   CHECK(passive.dead_max >= 149.0);
   REQUIRE(active.declared);
   CHECK(*active.declared - 20.0 <= 1.0);
+  CHECK(*active.declared - 20.0 >= kShortDeclareS);  // beyond for 0.5 s on end first: no step alone declares
   CHECK(active.dead_max_after < 10.0);
   CHECK(active.saturated_share < passive.saturated_share / 4.0);
   // The axes left are kept: the vehicle stays upright.
@@ -230,9 +231,11 @@ TEST_CASE("authority check: the vertical four at 15 %, the active controller dec
   // notices only once its demand outgrows even healthy thrusters); every allocation strategy the same. The vehicle
   // then sinks (6.2 m by 60 s) and pitches (0.31 rad): 90 N cannot hold 125 N, in any strategy.
   constexpr std::uint8_t kVerticalAxes = (1u << 2) | (1u << 3) | (1u << 4);
-  auto run = [](const std::string& scenario, bool active) {
+  auto run = [](const std::string& scenario, bool active,
+                AllocationStrategy strategy = AllocationStrategy::kPseudoInverse) {
     io::RunConfig rc = io::load_run_config(scenario);
     rc.scenario.controller.active_allocation = active;
+    rc.scenario.allocation = strategy;
     Simulation sim(rc.scenario);
     std::optional<double> declared;
     std::uint8_t axes = 0;
@@ -265,6 +268,9 @@ TEST_CASE("authority check: the vertical four at 15 %, the active controller dec
   for (const bool a : {false, true}) {
     CHECK_FALSE(run("healthy", a).declared);
     CHECK_FALSE(run("fault1", a).declared);
+    // The pull-in from the initial error is beyond reach for 1.2 s with prioritized allocation (declared at 0.56 s
+    // were the check armed from the start): the arming keeps it out.
+    CHECK_FALSE(run("healthy", a, AllocationStrategy::kPrioritized).declared);
   }
 }
 
