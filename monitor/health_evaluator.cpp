@@ -1,6 +1,7 @@
 #include "health_evaluator.hpp"
 
 #include <cmath>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -29,6 +30,7 @@ void HealthEvaluator::observe(const dds::ControllerStatusSample& s) {
   clock_offset_s_ = s.timing.state_clock_offset_s.value_or(0.0);
   unreachable_axes_ = s.unreachable_axes;
   short_axes_ = s.short_axes;
+  given_up_axes_ = s.given_up_axes;
 }
 
 void HealthEvaluator::observe(const dds::ThrusterStatusSample& s) {
@@ -90,6 +92,7 @@ dds::HealthSample HealthEvaluator::evaluate(const Liveliness& l) {
     if (unreachable_axes_ != 0) what += names(unreachable_axes_) + " given up";
     if (short_axes_ != 0)
       what += (unreachable_axes_ != 0 ? ", " : "") + ("too little authority on " + names(short_axes_));
+    if (given_up_axes_ != 0) what += " (" + names(given_up_axes_) + " given up)";
     raise(dds::kAlarmUnreachable, what);
   }
   if (fdi_ && fdi_->estimate()) {
@@ -107,6 +110,14 @@ dds::HealthSample HealthEvaluator::evaluate(const Liveliness& l) {
       raise(dds::kAlarmThrusterFault, weak.empty() ? std::string("thruster fault: learning a change of the motion")
                                                    : "thruster fault: " + weak);
     }
+  }
+  // The wire carries kHealthMessageMax bytes: cut here, on a character boundary and marked, so that what is
+  // published, recorded and streamed to topics/ is one message.
+  if (msg.size() > dds::kHealthMessageMax) {
+    constexpr std::string_view kCut = "…";
+    std::size_t n = dds::kHealthMessageMax - kCut.size();
+    while (n > 0 && (static_cast<unsigned char>(msg[n]) & 0xC0u) == 0x80u) --n;  // not inside a UTF-8 sequence
+    msg = msg.substr(0, n) + std::string(kCut);
   }
   h.message = msg.empty() ? "ok" : msg;
   if (last_telemetry_t_ >= 0.0) h.effectiveness_estimate = estimator_.estimate();

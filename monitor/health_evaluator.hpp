@@ -47,6 +47,7 @@ class HealthEvaluator {
   bool clock_skew_ = false;        // the controller finds the state writer's clock off its own
   std::uint32_t unreachable_axes_ = 0;  // the axes the controller's rank guard gave up
   std::uint32_t short_axes_ = 0;        // the axes its authority check declared short
+  std::uint32_t given_up_axes_ = 0;     // of those, the ones it gave up
   double clock_offset_s_ = 0.0;    // its estimate of how far (s)
   bool plant_failsafe_ = false;
   EffectivenessEstimator estimator_;           // Ê from the thruster telemetry

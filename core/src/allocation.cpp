@@ -212,19 +212,38 @@ Vec8 Allocator::allocate(const Vec6& tau) const {
   return pinv_ * tau;
 }
 
-bool Allocator::fits(const Vec6& tau) const {
-  if (unreachable_axes_ != 0 || !std::isfinite(umax_) || !tau.allFinite()) return true;
-  return minmax(tau).cwiseAbs().maxCoeff() <= umax_;
+bool Allocator::judges(const Vec6& tau) const {
+  return unreachable_axes_ == 0 && std::isfinite(umax_) && tau.allFinite();
 }
 
-std::uint8_t Allocator::short_axes(const Vec6& tau) const {
-  if (unreachable_axes_ != 0 || !std::isfinite(umax_) || !tau.allFinite()) return 0;
-  std::uint8_t axes = 0;
-  (void)prioritized(tau, &axes);
-  return axes;
+bool Allocator::fits(const Vec6& tau) const { return !judges(tau) || deliverable(tau); }
+
+ShortAxes Allocator::short_axes(const Vec6& tau) const {
+  ShortAxes v;
+  if (!judges(tau)) return v;
+  // Each level in full beside the levels kept before it, or not at all: with weak vertical thrusters depth taking
+  // the whole ring would leave roll and pitch nothing, and they would be named though they alone fit.
+  Vec6 kept = Vec6::Zero();
+  for (const auto& level : kPriorityLevels) {
+    Vec6 part = Vec6::Zero();
+    std::uint8_t bits = 0;
+    for (int i = 0; i < kDof; ++i)
+      if (level[static_cast<std::size_t>(i)] && tau(i) != 0.0) {
+        part(i) = tau(i);
+        bits |= static_cast<std::uint8_t>(1u << i);
+      }
+    if (bits == 0) continue;
+    if (deliverable(kept + part)) {
+      kept += part;
+      continue;
+    }
+    v.beside |= bits;
+    if (!deliverable(part)) v.alone |= bits;
+  }
+  return v;
 }
 
-Vec8 Allocator::prioritized(const Vec6& tau, std::uint8_t* short_axes) const {
+Vec8 Allocator::prioritized(const Vec6& tau) const {
   const Vec8 u_all = minmax(tau);
   if (u_all.cwiseAbs().maxCoeff() <= umax_) return u_all;
   // Level by level, most important first, each level gets the largest share s ∈ [0, 1] of its demand that fits
@@ -257,9 +276,6 @@ Vec8 Allocator::prioritized(const Vec6& tau, std::uint8_t* short_axes) const {
       }
     }
     kept += fits * part;
-    if (short_axes != nullptr)
-      for (int i = 0; i < kDof; ++i)
-        if (part(i) != 0.0) *short_axes |= static_cast<std::uint8_t>(1u << i);
   }
   return best;
 }

@@ -77,6 +77,7 @@ void ApismController::reset() {
   fit_for_s_ = 0.0;
   named_for_s_ = 0.0;
   short_declared_ = 0;
+  given_up_ = 0;
   first_t_.reset();
 }
 
@@ -106,7 +107,7 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
     bool clipped = false;
     for (bool c : out.clipped) clipped = clipped || c;
     const PidParams& pid = params_.pid;
-    const Vec6 e = out.eta_err.cwiseProduct(law_mask());
+    const Vec6 e = out.eta_err.cwiseProduct(law_mask()).cwiseProduct(kept_mask());
     for (int i = 0; i < 6; ++i) {
       if (!clipped || e(i) * eta_err_int_(i) < 0.0) eta_err_int_(i) += dt * e(i);
       const double w3 = pid.omega(i) * pid.omega(i) * pid.omega(i);
@@ -144,7 +145,11 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
   // Ξᵀ = (sᵀK3M̄⁻¹)ᵀ = M̄⁻¹K3 s (M̄ symmetric, K3 diagonal). Directions the rank guard gave up are taken out
   // of Ξ: the switching gain and the network would otherwise grow without end on an error nothing can correct.
   const Vec6 xi_full = m_inv_ * k3.cwiseProduct(out.s);
-  const Vec6 xi = allocator_.unreachable_axes() != 0 ? Vec6(allocator_.reachable() * xi_full) : xi_full;
+  Vec6 xi = allocator_.unreachable_axes() != 0 ? Vec6(allocator_.reachable() * xi_full) : xi_full;
+  // So are the axes given up for lack of authority: their error, which no command can undo, would wind β̂ up and,
+  // through the network's shared centres and widths, spoil what it learnt for the axes kept.
+  const Vec6 kept = kept_mask();
+  if (given_up_ != 0) xi = xi.cwiseProduct(kept);
   const double xi_norm = xi.norm();
   out.xi_norm = xi_norm;
   const double delta = paper ? 0.0 : params_.boundary_layer;
@@ -177,8 +182,9 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
   if (beta_hat_ < 0.0) beta_hat_ = 0.0;
   out.beta_hat = beta_hat_;
 
-  eta_err_int_ += dt * eta_err;
-  nu_err_int_ += dt * nu_err;
+  // Anti-windup on the axes given up: they keep their proportional push, but no integral grows on them.
+  eta_err_int_ += dt * eta_err.cwiseProduct(kept);
+  nu_err_int_ += dt * nu_err.cwiseProduct(kept);
   return out;
 }
 
@@ -190,31 +196,44 @@ Vec6 ApismController::law_mask() const {
   return m;
 }
 
-std::uint8_t ApismController::declare_short(const Vec6& tau) {
+Vec6 ApismController::kept_mask() const {
+  Vec6 m = Vec6::Ones();
+  for (int i = 0; i < kDof; ++i)
+    if ((given_up_ & (1u << i)) != 0) m(i) = 0.0;
+  return m;
+}
+
+void ApismController::check_authority(const Vec6& tau) {
   if (!first_t_) first_t_ = t_;
-  if (t_ - *first_t_ < kShortArmS) return 0;
+  if (t_ - *first_t_ < kShortArmS) return;
   if (allocator_.fits(tau)) {
     beyond_for_s_ = 0.0;
     fit_for_s_ += dt_;
-    if (fit_for_s_ >= kShortClearS - 1e-9) short_declared_ = 0;
-    return short_declared_;
+    if (fit_for_s_ >= kShortClearS - 1e-9) short_declared_ = given_up_ = 0;
+    return;
   }
   fit_for_s_ = 0.0;
   beyond_for_s_ += dt_;
   named_for_s_ += dt_;
   const bool due = short_declared_ == 0 || named_for_s_ >= kShortDeclareS - 1e-9;
   if (beyond_for_s_ >= kShortDeclareS - 1e-9 && due) {
-    short_declared_ = allocator_.short_axes(tau);
+    const ShortAxes v = allocator_.short_axes(tau);
+    short_declared_ = v.beside;
+    // Active FTC gives up only what is lost whatever the others yield: an axis short beside the more important
+    // ones still gets its clipped share (freezing its integral there lost fault2's pose band 37 s sooner, with B⁺).
+    // A passive law only declares: judged on B alone, "short" says its demand ran away, not what the thrusters lack.
+    given_up_ = allocator_.weighted() && params_.give_up_lost_axes ? v.alone : 0;
     named_for_s_ = 0.0;
   }
-  return short_declared_;
 }
 
 bool ApismController::allocate(ControlOutput& out) {
   out.unreachable_axes = allocator_.unreachable_axes();
   // The authority check: with full rank, a demand no command within ±umax delivers, for long enough, is a
   // reference the vehicle cannot follow there. Declared, not hidden: the command is still clipped as before.
-  out.short_axes = declare_short(out.tau);
+  check_authority(out.tau);
+  out.short_axes = short_declared_;
+  out.given_up_axes = given_up_;
   // The dither lies in B's null space: a healthy vehicle feels nothing, a weakened thruster makes it felt.
   // The lead-lag undoes most of the thrusters' lag (issue 12 item 4), on the dither too: it is felt as commanded.
   out.u_raw = lag_compensator_.apply(allocator_.allocate(out.tau) + dither_.at(t_), dt_, params_.umax_n);

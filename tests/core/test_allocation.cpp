@@ -286,23 +286,35 @@ TEST_CASE("authority check: the axes no command within the limit delivers, level
   constexpr double kUmax = 150.0;
   constexpr std::uint8_t kZ = 1u << 2, kRollPitch = (1u << 3) | (1u << 4), kSurgeSway = 0b11;
   Allocator a(b);  // B⁺: the check does not depend on the strategy
+  const auto beside = [&a](const Vec6& t) { return a.short_axes(t).beside; };
+  const auto alone = [&a](const Vec6& t) { return a.short_axes(t).alone; };
   Vec6 tau;
   tau << 100, -80, 2000, 30, -20, 40;
-  CHECK(a.short_axes(tau) == 0);  // no limit set: nothing to judge against
+  CHECK(beside(tau) == 0);  // no limit set: nothing to judge against
   a.set_limit(kUmax);
-  // Heave beyond what the vertical four give: depth is cut, and roll and pitch have nothing left beside it.
-  CHECK(a.short_axes(tau) == (kZ | kRollPitch));
-  // Surge and sway beyond the horizontal four, the rest fitting: only they are short.
+  // Heave beyond what the vertical four give (600 N): depth is short, lost even alone. Roll and pitch alone fit, so
+  // they are not named, though depth given its whole share would leave them nothing.
+  CHECK(beside(tau) == kZ);
+  CHECK(alone(tau) == kZ);
+  // Heave just within the ring (590 N): it fits, but then the 30 and 20 N·m of roll and pitch do not fit beside it.
+  // They are short, not lost: alone they fit.
+  tau << 0, 0, 590, 30, -20, 0;
+  CHECK(beside(tau) == kRollPitch);
+  CHECK(alone(tau) == 0);
+  // Surge and sway beyond the horizontal four, the rest fitting: only they are short, and lost alone too.
   tau << 1500, 900, 200, 10, -10, 20;
-  CHECK(a.short_axes(tau) == kSurgeSway);
-  // Whatever fits is never short (the B⁺ command may still exceed the limit where min-max does not).
+  CHECK(beside(tau) == kSurgeSway);
+  CHECK(alone(tau) == kSurgeSway);
+  // Whatever fits is never short (the B⁺ command may still exceed the limit where min-max does not); what is lost
+  // alone is always short beside.
   std::mt19937_64 g(31);
   const Allocator minmax(b, AllocationStrategy::kMinMax);
   for (int trial = 0; trial < 40; ++trial) {
     const Vec6 t = random_vec<6>(g, -300.0, 300.0);
     const bool fits = minmax.allocate(t).cwiseAbs().maxCoeff() <= kUmax;
     INFO("tau = " << t.transpose());
-    CHECK((a.short_axes(t) == 0) == fits);
+    CHECK((beside(t) == 0) == fits);
+    CHECK((alone(t) & ~beside(t)) == 0);
     CHECK(a.fits(t) == fits);
   }
   // With Ê: the vertical four at 15 % give 4 × 22.5 N = 90 N of heave, short of ODIN's 125 N trim; at 30 %, 180 N.
@@ -310,16 +322,18 @@ TEST_CASE("authority check: the axes no command within the limit delivers, level
   Vec8 e = Vec8::Ones();
   e.tail<4>().setConstant(0.15);
   CHECK(a.set_effectiveness(e));  // full rank: the rank guard has nothing to give up
-  CHECK(a.short_axes(tau) == kZ);  // nothing asked of roll and pitch
+  CHECK(beside(tau) == kZ);  // nothing asked of roll and pitch
+  CHECK(alone(tau) == kZ);
   e.tail<4>().setConstant(0.3);
   CHECK(a.set_effectiveness(e));
-  CHECK(a.short_axes(tau) == 0);
+  CHECK(beside(tau) == 0);
   // Non-finite demand, or the rank guard allocating: no verdict of its own.
   tau(0) = std::numeric_limits<double>::quiet_NaN();
-  CHECK(a.short_axes(tau) == 0);
+  CHECK(beside(tau) == 0);
   Vec8 dead_pair = Vec8::Ones();
   dead_pair.head<2>().setZero();
   CHECK_FALSE(a.set_effectiveness(dead_pair));
   tau << 0, 0, 5000, 0, 0, 0;
-  CHECK(a.short_axes(tau) == 0);
+  CHECK(beside(tau) == 0);
+  CHECK(alone(tau) == 0);
 }

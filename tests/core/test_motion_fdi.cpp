@@ -304,12 +304,13 @@ TEST_CASE("A lagging thruster must be known to the estimator, and the consistenc
   CHECK(*unknown.fdi.inconsistent_s < 20.0);
   REQUIRE(unknown.metrics.rms_position_error_m);
   CHECK(*unknown.metrics.rms_position_error_m < 0.01);
-  // The positive control, and the hazard the guard stops: without it the active allocation acts on ê ≈ 0 and loses
-  // the vehicle.
+  // The positive control, and the hazard the guard stops: without it the active allocation acts on an ê collapsed
+  // towards 0 and loses the vehicle (measured: 3.2 m RMS; 0.93 m with controller.give_up_lost_axes off, since the
+  // collapsed ê also makes the authority check give axes up).
   c.fdi.estimator.inconsistent_fire_share = 1.0;
   const FdiRun unguarded = run(c);
   CHECK(!unguarded.fdi.inconsistent_s);
   REQUIRE(unguarded.metrics.rms_position_error_m);
   CHECK(*unguarded.metrics.rms_position_error_m > 0.1);
-  CHECK(unguarded.fdi.final_estimate.maxCoeff() < 0.2);
+  CHECK(unguarded.fdi.final_estimate.minCoeff() < 0.05);
 }

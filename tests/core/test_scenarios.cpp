@@ -174,6 +174,39 @@ TEST_CASE("fault2 beyond the physical limit: the prioritized allocation keeps th
   CHECK(prioritized > pinv + 30.0);
 }
 
+TEST_CASE("fault2 beyond the physical limit with active FTC: giving lost axes up keeps the path longer and the "
+          "pose band about as long", "[scenario][authority]") {
+  // Measured to 600 s with --active, give_up_lost_axes off → on. Pose band lost: B⁺ 434.5 → 426.2 s, min-max 434.5,
+  // scaled 432.2, prioritized 433.9 s either way. x–y error past 1 m: B⁺ 525.0 → 576.9 s, min-max 525.2 → 576.9 s,
+  // scaled 495.5 → 526.9 s, prioritized 507.3 → 510.7 s.
+  struct Lost {
+    double band = 600.0, path = 600.0;
+  };
+  auto run = [](AllocationStrategy a, bool give_up) {
+    io::RunConfig rc = io::load_run_config("fault2");
+    rc.scenario.duration_s = 600.0;
+    rc.scenario.allocation = a;
+    rc.scenario.controller.active_allocation = true;
+    rc.scenario.controller.give_up_lost_axes = give_up;
+    Lost lost;
+    for (const io::TimeseriesRow& r : run_rows(rc.scenario)) {
+      if (r.t < 30.0) continue;
+      if (lost.band == 600.0 && r.eta_err.cwiseAbs().maxCoeff() > 0.01) lost.band = r.t;
+      if (lost.path == 600.0 && r.eta_err.head<2>().norm() > 1.0) lost.path = r.t;
+    }
+    return lost;
+  };
+  for (const AllocationStrategy a : {AllocationStrategy::kPseudoInverse, AllocationStrategy::kMinMax,
+                                     AllocationStrategy::kScaled, AllocationStrategy::kPrioritized}) {
+    const Lost off = run(a, false), on = run(a, true);
+    INFO(to_string(a) << ": band lost at " << off.band << " → " << on.band << " s, x–y past 1 m at " << off.path
+                      << " → " << on.path << " s");
+    CHECK(on.band >= off.band - 10.0);
+    CHECK(on.path >= off.path);
+    if (a == AllocationStrategy::kPseudoInverse || a == AllocationStrategy::kMinMax) CHECK(on.path >= off.path + 30.0);
+  }
+}
+
 TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw unreachable within 1 s and stops "
           "commanding the dead", "[scenario][rank]") {
   // Measured on dead-pair (60 s): declared 0.62 s after the deaths; after it, T1 and T2 get at most 0.54 N
@@ -225,45 +258,76 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
   CHECK(passive.roll_pitch_rms > 0.1);
 }
 
-TEST_CASE("authority check: the vertical four at 15 %, the active controller declares depth, roll and pitch short "
-          "within 1 s", "[scenario][authority]") {
-  // Measured on weak-vertical (60 s): with telemetry (--active) declared 0.76 s after the loss, passive 1.79 s (it
-  // notices only once its demand outgrows even healthy thrusters); every allocation strategy the same. The vehicle
-  // then sinks (6.2 m by 60 s) and pitches (0.31 rad): 90 N cannot hold 125 N, in any strategy.
+TEST_CASE("authority check: the vertical four at 15 %, the active controller declares depth short within 1 s, "
+          "gives up what no command can hold and keeps the horizontal path", "[scenario][authority]") {
+  // Measured on weak-vertical (60 s): with telemetry (--active) depth is declared short and given up 0.76 s after the
+  // loss, roll and pitch 1 s later (their trim alone is beyond 15 %); passive declares 1.79 s after the loss (once its
+  // demand outgrows even healthy thrusters) and gives nothing up. The vehicle sinks (6.2 m by 60 s) and pitches
+  // (0.31 rad) either way: 90 N cannot hold 125 N. From 30 s the horizontal error's RMS is 56 mm and yaw's 4.2 mrad
+  // active (B⁺, minmax, prioritized alike), against 322 mm and 12.7 mrad passive, and 321 mm and 12.3 mrad active
+  // before the give-up.
   constexpr std::uint8_t kVerticalAxes = (1u << 2) | (1u << 3) | (1u << 4);
   auto run = [](const std::string& scenario, bool active,
-                AllocationStrategy strategy = AllocationStrategy::kPseudoInverse) {
+                AllocationStrategy strategy = AllocationStrategy::kPseudoInverse, bool give_up = true) {
     io::RunConfig rc = io::load_run_config(scenario);
     rc.scenario.controller.active_allocation = active;
+    rc.scenario.controller.give_up_lost_axes = give_up;
     rc.scenario.allocation = strategy;
     Simulation sim(rc.scenario);
-    std::optional<double> declared;
-    std::uint8_t axes = 0;
-    double max_command = 0.0, max_depth_error = 0.0;
+    std::optional<double> declared, given_up;
+    std::uint8_t axes = 0, given_up_axes = 0;
+    double max_command = 0.0, max_depth_error = 0.0, xy_sq = 0.0, yaw_sq = 0.0;
+    std::size_t late = 0;
     (void)sim.run([&](const StepRecord& r) {
       max_depth_error = std::max(max_depth_error, std::abs(r.control.eta_err(2)));
       if (r.control.short_axes != 0 && !declared) declared = r.state.t;
+      if (r.control.given_up_axes != 0 && !given_up) given_up = r.state.t;
       axes |= r.control.short_axes;
+      given_up_axes |= r.control.given_up_axes;
       max_command = std::max(max_command, r.control.u.cwiseAbs().maxCoeff());
+      if (r.state.t >= 30.0) {
+        xy_sq += r.control.eta_err.head<2>().squaredNorm();
+        yaw_sq += r.control.eta_err(5) * r.control.eta_err(5);
+        ++late;
+      }
     });
     struct Out {
-      std::optional<double> declared;
-      std::uint8_t axes;
-      double max_command, max_depth_error;
+      std::optional<double> declared, given_up;
+      std::uint8_t axes, given_up_axes;
+      double max_command, max_depth_error, xy_rms, yaw_rms;
     };
-    return Out{declared, axes, max_command, max_depth_error};
+    const double n = static_cast<double>(std::max<std::size_t>(late, 1));
+    return Out{declared, given_up, axes, given_up_axes, max_command, max_depth_error, std::sqrt(xy_sq / n),
+               std::sqrt(yaw_sq / n)};
   };
   const auto active = run("weak-vertical", true);
-  INFO("active: declared at " << active.declared.value_or(-1.0) << " s, axes " << int(active.axes));
+  INFO("active: declared at " << active.declared.value_or(-1.0) << " s, axes " << int(active.axes) << ", given up "
+                              << int(active.given_up_axes) << " from " << active.given_up.value_or(-1.0)
+                              << " s; x/y RMS " << active.xy_rms << " m, yaw RMS " << active.yaw_rms << " rad");
   REQUIRE(active.declared);
   CHECK(*active.declared >= 20.0);
   CHECK(*active.declared - 20.0 <= 1.0);
   CHECK(active.axes == kVerticalAxes);  // the horizontal four still have yaw, surge and sway
+  CHECK(active.given_up == active.declared);  // depth alone is beyond 90 N: given up as it is declared
+  CHECK(active.given_up_axes == kVerticalAxes);
   CHECK(active.max_command <= 150.0);   // no command beyond what the thrusters can take
-  CHECK(active.max_depth_error > 1.0);  // declared, not cured: the vehicle sinks
+  CHECK(active.max_depth_error > 1.0);  // given up, not cured: the vehicle sinks
+  // The others are kept: with the lost axes no longer winding the integrals and the adaptation up, the horizontal
+  // path stays within 10 cm RMS and the heading within 10 mrad; the same controller giving nothing up
+  // (controller.give_up_lost_axes: false) is 32 cm and 12.3 mrad off.
+  CHECK(active.xy_rms < 0.1);
+  CHECK(active.yaw_rms < 0.01);
+  const auto holding_on = run("weak-vertical", true, AllocationStrategy::kPseudoInverse, false);
+  INFO("active, nothing given up: x/y RMS " << holding_on.xy_rms << " m, yaw RMS " << holding_on.yaw_rms << " rad");
+  CHECK(holding_on.declared == active.declared);  // the same declaration
+  CHECK(holding_on.given_up_axes == 0);
+  CHECK(holding_on.xy_rms > 3.0 * active.xy_rms);
+  CHECK(holding_on.yaw_rms > 2.0 * active.yaw_rms);
   const auto passive = run("weak-vertical", false);
+  INFO("passive: declared at " << passive.declared.value_or(-1.0) << " s; x/y RMS " << passive.xy_rms << " m");
   REQUIRE(passive.declared);  // later: only once the demand exceeds even healthy thrusters
   CHECK(*passive.declared > *active.declared);
+  CHECK(passive.given_up_axes == 0);  // judged on B alone, short is not a verdict on the thrusters
   // Negative controls, over the whole 150 s: nothing is short on the healthy helix or on fault1, passive or active.
   for (const bool a : {false, true}) {
     CHECK_FALSE(run("healthy", a).declared);

@@ -215,7 +215,29 @@ TEST_CASE("Unreachable alarm from the controller's authority check, naming the a
   e.observe(s);
   h = e.evaluate(all_alive());
   CHECK(h.message == "reference unreachable: yaw given up, too little authority on z+roll+pitch");
+  // Active FTC gives up those no command delivers even alone.
   s.unreachable_axes = 0;
+  s.given_up_axes = 1u << 2;
+  e.observe(s);
+  CHECK(e.evaluate(all_alive()).message == "reference unreachable: too little authority on z+roll+pitch (z given up)");
+  // Many alarms at once outgrow the 128 bytes HealthStatus carries: the evaluator cuts the message itself, marked,
+  // so the sample it streams to topics/ is the one published and recorded.
+  s.eta_err << 0.743, 0, 0, 0, 0, 0;
+  s.unreachable_axes = 1u << 5;
+  s.timing.clock_skew = true;
+  s.timing.state_clock_offset_s = 0.25;
+  Liveliness l = all_alive();
+  l.plant_alive = false;
+  l.deadline_misses = 6;
+  e.observe(s);
+  const std::string long_message = e.evaluate(l).message;
+  INFO(long_message);
+  CHECK(long_message.size() <= dds::kHealthMessageMax);
+  CHECK(long_message.rfind("…") == long_message.size() - std::string("…").size());
+  CHECK(long_message.rfind("plant lost; 6 deadline misses; position error 0.743 m", 0) == 0);
+  s = position_error(0.0);
+  s.short_axes = (1u << 2) | (1u << 3) | (1u << 4);
+  s.given_up_axes = 0;
   s.short_axes = 0;
   e.observe(s);
   CHECK(e.evaluate(all_alive()).alarms == 0u);

@@ -143,10 +143,10 @@ TEST_CASE("Recorder writes every topic with the described columns and values", "
   CHECK(cs[0].rfind("vehicle_id,seq,t,eta_err1,", 0) == 0);
   const std::string tail = ",compute_time_ns,period_mean_ns,period_max_ns,period_jitter_ns,deadline_misses,"
                            "stale_rejected,nonfinite_rejected,zero_thrust_failsafe,loop_overruns,source_rejected,"
-                           "state_clock_offset_s,clock_skew,unreachable_axes,short_axes";
+                           "state_clock_offset_s,clock_skew,unreachable_axes,short_axes,given_up_axes";
   CHECK(cs[0].substr(cs[0].size() - tail.size()) == tail);
-  REQUIRE(cs[1].size() > 29);
-  CHECK(cs[1].substr(cs[1].size() - 29) == ",700,0,0,0,2,0,0,0,7,0,,0,0,0");  // no clock estimate: an empty cell
+  REQUIRE(cs[1].size() > 31);
+  CHECK(cs[1].substr(cs[1].size() - 31) == ",700,0,0,0,2,0,0,0,7,0,,0,0,0,0");  // no clock estimate: an empty cell
 
   const auto fc = lines(dir / "fault_command.csv");
   REQUIRE(fc.size() == 2);

@@ -122,11 +122,12 @@ case "$case_name" in
     # The authority check: the vertical four at 15 % keep full rank, but no command holds the depth any more.
     rm -rf "$work/stack" "$work/offline" "$work/offline_named" "$work/export" "$work/from_mcap"
     lockstep_vs_offline weak-vertical 25 4 --active
-    check "ControllerStatus declares z, roll and pitch short (short_axes 28)" /usr/bin/python3 -c \
-      "import csv,sys; sys.exit(0 if any(r['short_axes'] == '28' for r in csv.DictReader(open(sys.argv[1]))) else 1)" \
-      "$work/stack/topics/controller_status.csv"
-    check "the monitor raised the unreachable alarm for too little authority" \
-      grep -q "reference unreachable: too little authority on z+roll+pitch" "$work/stack/topics/health_status.csv"
+    check "ControllerStatus declares z, roll and pitch short and gives them up (short_axes, given_up_axes 28)" \
+      /usr/bin/python3 -c "import csv,sys; sys.exit(0 if any(r['short_axes'] == '28' and r['given_up_axes'] == '28' \
+for r in csv.DictReader(open(sys.argv[1]))) else 1)" "$work/stack/topics/controller_status.csv"
+    check "the monitor raised the unreachable alarm for too little authority, naming what was given up" \
+      grep -q "reference unreachable: too little authority on z+roll+pitch (z+roll+pitch given up)" \
+      "$work/stack/topics/health_status.csv"
     ;;
   lockstep_fdi)
     # [project, issue 12] the motion estimator over DDS: the controller adds the null-space dither, the monitor runs

@@ -35,6 +35,15 @@ inline constexpr double kMinAuthority = 0.1;
 /// unit vector, so one of its six components is always at least 1/√6 ≈ 0.41).
 inline constexpr double kUnreachableAxisComponent = 0.3;
 
+/// The authority check's verdict on one τ (bit i: x, y, z, φ, θ, ψ; Allocator::short_axes).
+struct ShortAxes {
+  /// The kPriorityLevels no u within ±umax delivers in full beside the more important levels that fit: the
+  /// reference is unreachable there.
+  std::uint8_t beside = 0;
+  /// Of those, the levels no u within ±umax delivers even alone: lost whatever the other axes give way.
+  std::uint8_t alone = 0;
+};
+
 /// Null-space basis of a full-row-rank B (8×2 for ODIN's 6×8 B).
 using Mat82 = Eigen::Matrix<double, kThrusters, 2>;
 
@@ -91,10 +100,11 @@ class Allocator {
   /// u such that (B Ê) u = τ (N); the saturation-aware strategies give up part of τ (see AllocationStrategy)
   /// rather than exceed the limit.
   Vec8 allocate(const Vec6& tau) const;
-  /// The authority check: the axes (bit i: x, y, z, φ, θ, ψ) of τ that no u within ±umax delivers with B Ê, taken
-  /// level by level as kPrioritized gives them up (depth kept longest); 0 when τ fits, when no limit is set, or
-  /// while the rank guard allocates (it declares its own axes).
-  std::uint8_t short_axes(const Vec6& tau) const;
+  /// The authority check: the axes of τ that no u within ±umax delivers with B Ê. The kPriorityLevels are tried most
+  /// important first: a level that fits in full beside the ones kept is kept, one that does not is short and skipped
+  /// (so a level is not named only because an earlier one took its authority). Nothing is short when τ fits, when no
+  /// limit is set, or while the rank guard allocates (it declares its own axes).
+  ShortAxes short_axes(const Vec6& tau) const;
   /// True when some u within ±umax delivers τ with B Ê (one min-max), or when short_axes has no verdict.
   bool fits(const Vec6& tau) const;
   /// B.
@@ -106,8 +116,12 @@ class Allocator {
   void rebuild(const Mat68& b_eff);
   /// The min-max u with (BÊ)u = τ.
   Vec8 minmax(const Vec6& tau) const;
-  /// kPrioritized; the axes of every level cut short into *short_axes when given.
-  Vec8 prioritized(const Vec6& tau, std::uint8_t* short_axes = nullptr) const;
+  /// kPrioritized.
+  Vec8 prioritized(const Vec6& tau) const;
+  /// Whether the authority check has a verdict on τ: a limit is set, τ is finite, and the rank guard is not allocating.
+  bool judges(const Vec6& tau) const;
+  /// Whether some u within ±umax delivers τ with B Ê (the least peak, min-max's, is within it).
+  bool deliverable(const Vec6& tau) const { return minmax(tau).cwiseAbs().maxCoeff() <= umax_; }
   Mat68 b_;
   Mat86 pinv_;
   Mat82 null_;

@@ -59,6 +59,8 @@ struct ApismParams {
   double umax_n = kDefaultUmaxN;   ///< the controller clips its own command at ±umax (N); controller_params() sets it from thrusters.umax_n
   bool active_allocation = false;  ///< [project] allocate with (BÊ)⁺ from thruster telemetry (off: passive, paper)
   double estimator_time_constant_s = 0.2;  ///< [project] Ê filter time constant (s)
+  /// [project] active FTC: stop integrating and adapting on the short axes no command delivers even alone.
+  bool give_up_lost_axes = true;
   DitherParams dither{};  ///< [project] null-space dither added to every command (off); controller_params() sets it from fdi
   LagCompensationParams lag_compensation{};  ///< [project] lead-lag on each command against the thrusters' lag (off)
   /// The thrusters' lag it compensates (s); controller_params() sets it from thrusters.lag_s.
@@ -102,6 +104,9 @@ struct ControlOutput {
   /// end, Allocator::short_axes of τ, named again every kShortDeclareS, until τ fits for kShortClearS. The
   /// reference is unreachable there, though every command stays within ±umax; 0: none.
   std::uint8_t short_axes = 0;
+  /// Of the short axes, those no command delivers even alone (ShortAxes::alone), given up by active FTC: the laws
+  /// stop integrating and adapting there, and still push with what is left; 0: none (always, for a passive law).
+  std::uint8_t given_up_axes = 0;
 };
 
 /// How long τ must stay beyond the thrusters' authority before its short axes are declared (s): a
@@ -148,9 +153,11 @@ class ApismController {
   /// correcting errors there (through J⁻¹ a yaw error nothing can correct would leak into the roll and pitch
   /// rates), while out.eta_err and out.nu_err still report them.
   Vec6 law_mask() const;
-  /// Advances the authority check by dt_ with this step's τ; the axes declared short. The levels are weighed
-  /// (Allocator::short_axes, microseconds) only when a declaration is due, the fit (one min-max) every step.
-  std::uint8_t declare_short(const Vec6& tau);
+  /// Advances the authority check by dt_ with this step's τ (short_declared_, given_up_). The levels are weighed
+  /// (Allocator::short_axes, a few min-max) only when a declaration is due, the fit (one min-max) every step.
+  void check_authority(const Vec6& tau);
+  /// 0 on the axes given up for lack of authority (given_up_), 1 elsewhere: where integrals and adaptation stop.
+  Vec6 kept_mask() const;
 
   RigidBodyParams nominal_;
   ApismParams params_;
@@ -170,6 +177,7 @@ class ApismController {
   double fit_for_s_ = 0.0;           // how long it has fitted again (s)
   double named_for_s_ = 0.0;         // how long ago the declared axes were named (s)
   std::uint8_t short_declared_ = 0;  // the axes declared short
+  std::uint8_t given_up_ = 0;        // of those, the axes given up (active FTC only)
   std::optional<double> first_t_;           // time of the first step since reset (s): the check's arming
 };
 

@@ -57,6 +57,7 @@ inline ControllerStatusSample controller_status_sample(const ControlOutput& out,
   s.tau_reach = out.tau_reach;
   s.unreachable_axes = out.unreachable_axes;
   s.short_axes = out.short_axes;
+  s.given_up_axes = out.given_up_axes;
   s.timing = timing;
   return s;
 }

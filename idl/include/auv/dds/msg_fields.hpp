@@ -100,6 +100,7 @@ struct ControllerStatusSample {
   Vec6 s = Vec6::Zero();        ///< sliding variable
   std::uint32_t unreachable_axes = 0;  ///< bit i: axis i (x, y, z, φ, θ, ψ) the controller's rank guard gave up
   std::uint32_t short_axes = 0;  ///< bit i: axis i the thrusters lack the authority for (the authority check)
+  std::uint32_t given_up_axes = 0;  ///< bit i: short axis i no command delivers even alone, given up (active FTC)
   double beta_hat = 0.0;        ///< β̂
   Vec6 tau_model = Vec6::Zero();   ///< τ1
   Vec6 tau_pi = Vec6::Zero();      ///< τ2
@@ -424,7 +425,8 @@ AUV_DESCRIBE(ControllerStatus, ControllerStatusSample, "controller_status.csv") 
             .when(&Msg::state_clock_offset_valid),
         field("clock_skew", &Msg::clock_skew, AUV_CORE(s.timing.clock_skew)),
         field("unreachable_axes", &Msg::unreachable_axes, AUV_CORE(s.unreachable_axes)),
-        field("short_axes", &Msg::short_axes, AUV_CORE(s.short_axes)));
+        field("short_axes", &Msg::short_axes, AUV_CORE(s.short_axes)),
+        field("given_up_axes", &Msg::given_up_axes, AUV_CORE(s.given_up_axes)));
   }
 };
 

@@ -230,6 +230,9 @@ void visit_fields(V& v, ScenarioConfig& c) {
             p.active_allocation);
     v.field({"estimator_time_constant_s", "s", positive(kMaxTimeoutS), "[project] Ê filter time constant"},
             p.estimator_time_constant_s);
+    v.field({"give_up_lost_axes", "", any_number(), "[project] active FTC: stop integrating and adapting on the axes "
+             "no command within ±umax delivers even alone"},
+            p.give_up_lost_axes);
     v.section("lag_compensation", "[project] lead-lag (τs + 1)/(ατs + 1) on each command, τ = thrusters.lag_s", [&] {
       v.field({"enabled", "", any_number(), "compensate the thrusters' lag (needs thrusters.lag_s > 0)"},
               p.lag_compensation.enabled);
