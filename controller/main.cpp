@@ -31,7 +31,6 @@ int main(int argc, char** argv) {
   return auv::io::run_checked([&] {
     auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     overrides.apply(rc);
-    auv::io::validate_for_stack(rc, rc.source);
     auv::io::validate(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
     auv::dds::DomainParticipant participant(domain);
     auv::controller::ControllerNode node(

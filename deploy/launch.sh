@@ -4,7 +4,7 @@
 # run folder behind: run.mcap (every topic), config.yaml, timeseries.csv, metrics.json, logs/.
 #
 #   deploy/launch.sh [run] --scenario NAME|FILE --mode lockstep|realtime --out DIR [--duration S] [--domain N]
-#                    [--controller apism|apism-paper|apism-no-rbf|smc|pid] [--allocation pseudo_inverse|minmax|scaled|prioritized] [--active] [--fdi] [--bin DIR]
+#                    [--controller apism|apism-paper|apism-no-rbf|smc|pid] [--allocation pseudo_inverse|minmax|scaled|prioritized] [--active] [--fdi] [--sensor-noise S] [--bin DIR]
 #                    [--progress S] [--quiet] [--respawn NAMES] [--respawn-delay S] [--respawn-max N]
 #                    [--plant emulator|bridge] [--bridge-config F] [--nav-replay FILE] [--arm] [--csv-topics]
 #                    [--secure DIR] [--vehicles N]
@@ -21,7 +21,9 @@
 # --active allocates with Ê from the thruster telemetry. --fdi turns the motion estimator on
 # (fdi.enabled): the controller adds the null-space dither, the monitor publishes ê and the
 # thruster-fault alarm on HealthStatus and scores it in metrics.json; with --active the controller
-# allocates with its own motion estimate instead of telemetry.
+# allocates with its own motion estimate instead of telemetry. --sensor-noise S has the plant emulator
+# publish the state with Gaussian noise of σ S (m, rad, m/s, rad/s; plant.sensor_noise): the controller
+# and the estimator see the noisy state, the metrics judge the true one (ThrusterStatus true_eta/true_nu).
 #
 # --respawn controller,faults,monitor (any of those and plant) restarts a process that fails (a
 # crash, a kill, a non-zero exit), like ROS 2 launch's respawn or systemd's Restart=on-failure,
@@ -88,6 +90,7 @@ case "${1:-}" in
 esac
 
 scenario=fault1 mode=lockstep out="" duration="" domain="${AUV_DOMAIN:-}" controller="" allocation="" active=0 fdi=0
+sensor_noise=""
 plant=emulator bridge_config="" nav_replay="" arm=0 csv_topics=0 secure="" vehicles=0
 progress_s=5
 respawn="" respawn_delay=0.5 respawn_max=10
@@ -97,7 +100,7 @@ while [ $# -gt 0 ]; do
   case "$opt" in
     -h|--help) usage; exit 0 ;;
     --out) ;;
-    --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--fdi|--quiet|\
+    --scenario|--mode|--duration|--domain|--controller|--allocation|--bin|--progress|--active|--fdi|--sensor-noise|--quiet|\
     --respawn|--respawn-delay|--respawn-max|--plant|--bridge-config|--nav-replay|--arm|--csv-topics|--secure|--vehicles)
       [ "$cmd" = run ] || usage_error "$cmd takes only --out, not '$opt'" ;;
     *) usage_error "unknown argument '$opt'" ;;
@@ -118,6 +121,7 @@ while [ $# -gt 0 ]; do
     --domain) domain=$2 ;;
     --controller) controller=$2 ;;
     --allocation) allocation=$2 ;;
+    --sensor-noise) sensor_noise=$2 ;;
     --bin) bin=$2 ;;
     --progress) progress_s=$2 ;;
     --respawn) respawn=$2 ;;
@@ -281,12 +285,13 @@ done
 
 # One configuration for every process: validated and resolved before anything starts.
 resolve_config() {  # scenario file log: auv-sim check --write file; sets summary, dies (no process started) on error
-  local check_args=(check --stack --scenario "$1" --write "$2") r why
+  local check_args=(check --scenario "$1" --write "$2") r why
   [ -n "$duration" ] && check_args+=(--duration "$duration")
   [ -n "$controller" ] && check_args+=(--controller "$controller")
   [ -n "$allocation" ] && check_args+=(--allocation "$allocation")
   [ "$active" -eq 1 ] && check_args+=(--active)
   [ "$fdi" -eq 1 ] && check_args+=(--fdi)
+  [ -n "$sensor_noise" ] && check_args+=(--sensor-noise "$sensor_noise")
   summary=$("$bin/auv-sim" "${check_args[@]}" 2> "$3"); r=$?
   if [ "$r" -ne 0 ]; then
     # auv-sim says what is wrong in one line (file, key, reason; or the usage error): pass it on.

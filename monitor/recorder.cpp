@@ -121,17 +121,26 @@ std::vector<io::TimeseriesRow> Recorder::rows(const ReferenceParams& reference, 
       ++missing;
       continue;
     }
+    const dds::ThrusterStatusSample& ts = *th->second;
+    const VehicleState& measured = st->second->state;
     io::TimeseriesRow r;
-    r.t = st->second->state.t;
-    r.eta = st->second->state.eta;
+    r.t = measured.t;
     r.eta_d = sample_reference(reference, r.t).eta;
-    r.eta_err = cs->eta_err;
-    r.nu = st->second->state.nu;
-    r.nu_err = cs->nu_err;
-    r.cmd = th->second->commanded;
+    if (ts.true_eta && ts.true_nu) {
+      // A noisy state: the row judges the vehicle as it really moved, as io::to_row does offline.
+      r.eta = *ts.true_eta;
+      r.eta_err = pose_error(*ts.true_eta, r.eta_d);
+      r.nu = *ts.true_nu;
+      r.nu_err = cs->nu_err + (*ts.true_nu - measured.nu);
+    } else {
+      r.eta = measured.eta;
+      r.eta_err = cs->eta_err;
+      r.nu = measured.nu;
+      r.nu_err = cs->nu_err;
+    }
+    r.cmd = ts.commanded;
     // Ground truth comes only from an emulator; from a bridge the row says what is known: the
     // device's thrust estimate, and no effectiveness (NaN, never a made-up 1).
-    const dds::ThrusterStatusSample& ts = *th->second;
     const Vec8 unknown = Vec8::Constant(std::numeric_limits<double>::quiet_NaN());
     r.applied = ts.applied ? *ts.applied : ts.thrust ? *ts.thrust : unknown;
     r.effectiveness = ts.effectiveness ? *ts.effectiveness : unknown;

@@ -1,5 +1,7 @@
 #include "plant_node.hpp"
 
+#include "auv/dds/core_samples.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -74,7 +76,8 @@ PlantNode::PlantNode(const io::RunConfig& config, dds::DomainParticipant& partic
                       qos_.command),
       fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
       waitset_(participant),
-      plant_(true_plant_model(config.scenario), config.scenario.plant.initial, FaultSchedule{}) {
+      plant_(true_plant_model(config.scenario), config.scenario.plant.initial, FaultSchedule{}),
+      noise_(config.scenario.plant.sensor_noise) {
   waitset_.attach_status(command_reader_, DDS_DATA_AVAILABLE_STATUS, kCommandToken);
 }
 
@@ -132,7 +135,11 @@ void PlantNode::take_commands(F&& on_command) {
 }
 
 void PlantNode::publish_state() {
-  const auto msg = dds::to_msg(plant_.state(), config_.stack.vehicle_id, ++state_seq_, node::wall_ns(),
+  // With sensor noise the state goes out as a navigation filter would hand it over; the truth of that instant waits
+  // for the period's ThrusterStatus, which only the monitor reads for the metrics.
+  published_truth_ = plant_.state();
+  const VehicleState measured = noise_.measure(*published_truth_);
+  const auto msg = dds::to_msg(measured, config_.stack.vehicle_id, ++state_seq_, node::wall_ns(),
                                static_cast<std::uint32_t>(config_.stack.state_source_id));
   if (const dds_return_t rc = state_writer_.write(msg); rc != DDS_RETCODE_OK)
     spdlog::error("VehicleState write failed: {}", dds_strretcode(rc));
@@ -140,20 +147,14 @@ void PlantNode::publish_state() {
 }
 
 void PlantNode::publish_thruster_status(double sim_time, const Vec8& commanded, bool failsafe) {
-  dds::ThrusterStatusSample s;
-  s.vehicle_id = config_.stack.vehicle_id;
-  s.seq = ++status_seq_;
-  s.sim_time = sim_time;
-  s.commanded = commanded;
-  // The emulator knows its delivered thrust exactly (its model's), and is the only one that knows
-  // the ground truth; thruster-level measurements (RPM, current) it does not emulate.
-  s.thrust = plant_.applied();
-  s.applied = plant_.applied();
-  s.effectiveness = plant_.fault_state().effectiveness;
+  const bool noisy = config_.scenario.plant.sensor_noise.stddev > 0.0;
+  const bool truth_now = noisy && published_truth_ && published_truth_->t == sim_time;
+  dds::ThrusterStatusSample s = dds::emulator_status_sample(
+      config_.stack.vehicle_id, ++status_seq_, sim_time, commanded, plant_.applied(),
+      plant_.fault_state().effectiveness, truth_now ? published_truth_ : std::nullopt, node::wall_ns());
   s.device_state = failsafe ? DeviceState::kFailsafe : DeviceState::kRunning;
   s.failsafe = failsafe;
   s.commands_rejected = report_.commands_rejected;
-  s.stamp_ns = node::wall_ns();
   if (const dds_return_t rc = status_writer_.write(dds::to_msg(s)); rc != DDS_RETCODE_OK)
     spdlog::error("ThrusterStatus write failed: {}", dds_strretcode(rc));
 }

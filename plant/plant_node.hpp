@@ -6,7 +6,10 @@
 #include <map>
 #include <set>
 
+#include <optional>
+
 #include "auv/core/plant.hpp"
+#include "auv/core/sensor_noise.hpp"
 #include "auv/dds/dds.hpp"
 #include "auv/io/config.hpp"
 #include "auv/node/runtime.hpp"
@@ -99,6 +102,8 @@ class PlantNode {
   dds::DataReader<auv_msgs_FaultCommand> fault_reader_;
   dds::WaitSet waitset_;
   PlantSimulator plant_;
+  SensorNoise noise_;                            // what the published state adds to the truth (plant.sensor_noise)
+  std::optional<VehicleState> published_truth_;  // the truth of the last state published
   std::map<int, FaultEvent> faults_;  // by event_id: the timeline is rebuilt in id order
   /// Per fault writer (injector): the event ids it sent and the size of its timeline. The timeline
   /// is complete when every writer's is: an ad hoc injector's one event does not stand for a

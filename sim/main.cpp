@@ -69,8 +69,6 @@ int main(int argc, char** argv) {
   check->add_option("--scenario", check_scenario, "scenario name or FILE.yaml")->capture_default_str();
   check_overrides.add_to(*check, auv::io::kOverrideAll);
   check->add_option("--write", check_write, "write the resolved configuration to this file");
-  bool check_stack = false;
-  check->add_flag("--stack", check_stack, "also apply the multi-process stack's rules (what it cannot run yet)");
 
   auto* sweep = app.add_subcommand(
       "sweep", "A grid of offline runs on all cores: DIR/sweep.csv (a row per run) and DIR/sweep.md (median and "
@@ -153,7 +151,6 @@ int main(int argc, char** argv) {
     if (*check) {
       auv::io::RunConfig rc = auv::io::load_run_config(check_scenario);
       check_overrides.apply(rc);
-      if (check_stack) auv::io::validate_for_stack(rc, rc.source);
       if (!check_write.empty()) auv::io::write_text_file(check_write, auv::io::to_yaml(rc));
       // One machine-readable line for scripts.
       std::printf("ok scenario=%s duration_s=%g faults=%d controller=%s allocation=%s active=%d\n",

@@ -63,16 +63,12 @@ class OfflineRecording {
         dds::state_sample(rec.state, vid, seq, now, static_cast<std::uint32_t>(rc_.stack.state_source_id)), t, now);
     mcap_.write<auv_msgs_ThrusterCommand>(
         dds::command_sample(rec.control, rc_.scenario.controller.mode, vid, seq, seq, now), t, now);
-    dds::ThrusterStatusSample ts;  // what the plant emulator reports for the step (plant_node.cpp)
-    ts.vehicle_id = vid;
-    ts.seq = seq;
-    ts.sim_time = t;
-    ts.commanded = rec.control.u;
-    ts.thrust = rec.applied;
-    ts.applied = rec.applied;
-    ts.effectiveness = rec.effectiveness;
-    ts.stamp_ns = now;
-    mcap_.write<auv_msgs_ThrusterStatus>(ts, t, now);
+    // What the plant emulator reports for the step (plant_node.cpp), the truth included when the state was noisy.
+    const bool noisy = rc_.scenario.plant.sensor_noise.stddev > 0.0;
+    mcap_.write<auv_msgs_ThrusterStatus>(
+        dds::emulator_status_sample(vid, seq, t, rec.control.u, rec.applied, rec.effectiveness,
+                                    noisy ? std::optional<VehicleState>(rec.truth) : std::nullopt, now),
+        t, now);
     mcap_.write<auv_msgs_ControllerStatus>(dds::controller_status_sample(rec.control, {}, vid, seq, t), t, now);
     if (seq % kStepsPerFlush == 0) mcap_.flush();
   }

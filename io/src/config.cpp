@@ -738,12 +738,6 @@ void validate(const RunConfig& rc, const std::string& f) {
               fmt_double(c.plant.thruster_response.dead_band_n) + "): no command would deliver thrust");
 }
 
-void validate_for_stack(const RunConfig& rc, const std::string& f) {
-  require(!(rc.scenario.plant.sensor_noise.stddev > 0.0), f, "plant.sensor_noise.stddev",
-          "sensor noise runs offline only: the stack's recording holds the measured state alone, and its metrics "
-          "must judge the true one");
-}
-
 namespace {
 
 /// Counts a stream's documents and keeps the mark of the second one's root, building no nodes.

@@ -174,16 +174,9 @@ execute_process(COMMAND "${AUV_SIM}" run --scenario fault1 --duration 5 --out "$
 file(READ "${WORK_DIR}/nofdi/metrics.json" json)
 string(JSON t ERROR_VARIABLE jerr TYPE "${json}" fdi)
 check("without --fdi metrics.json has no fdi key (got '${t}')" jerr)
-execute_process(COMMAND "${AUV_SIM}" check --stack --scenario fault1 --sensor-noise 1e-3
+execute_process(COMMAND "${AUV_SIM}" check --scenario fault1 --fdi --active --sensor-noise 1e-3
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-check("check --stack --sensor-noise exits 2: offline only (got ${rc})" rc EQUAL 2)
-string(FIND "${err}" "offline only" pos)
-check("check --stack --sensor-noise says why (stderr: '${err}')" NOT pos EQUAL -1)
-foreach(stack "" --stack)
-  execute_process(COMMAND "${AUV_SIM}" check ${stack} --scenario fault1 --fdi --active
-                  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  check("check ${stack} --fdi --active is a valid configuration (the stack runs the estimator) (got ${rc})" rc EQUAL 0)
-endforeach()
+check("check --fdi --active --sensor-noise is a valid configuration (the stack runs all three) (got ${rc})" rc EQUAL 0)
 
 execute_process(COMMAND "${AUV_SIM}" run --scenario fault1 --duration 1 --lag-compensation 0.25 --out "${WORK_DIR}/lagc"
                         --quiet RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)

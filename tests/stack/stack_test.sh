@@ -151,6 +151,16 @@ for r in csv.DictReader(open(sys.argv[1]))) else 1)" "$work/stack/topics/control
       "$work/stack/metrics.json"
     check "--active --fdi: the controller read no thruster telemetry (the plant waited for the monitor's reader only)" \
       grep -q "1 telemetry reader(s)" "$work/stack/logs/plant.log"
+    # What the issue asks of the estimator: the sampled state with 1e-3 sensor noise, added by the plant emulator.
+    # The controller and the monitor's estimator see the noisy VehicleState; the row and the metrics judge the truth,
+    # which only ThrusterStatus carries (true_eta, true_nu). Lockstep still equals offline byte for byte.
+    rm -rf "$work/stack" "$work/offline" "$work/offline_named" "$work/export" "$work/from_mcap"
+    lockstep_vs_offline fault1 40 2 --active --fdi --sensor-noise 0.001
+    check "--sensor-noise: the published state is the truth plus noise of about 1e-3 (timeseries.csv holds the truth)" \
+      /usr/bin/python3 "$repo/tests/stack/check_noise.py" "$work/stack" 0.001
+    check "--active --fdi --sensor-noise: back in the pose band (0.01) within 6 s of the fault" /usr/bin/python3 -c \
+      "import json,sys; m=json.load(open(sys.argv[1])); print('   pose recovery', m['pose_recovery_time_s']); sys.exit(0 if m['pose_recovery_time_s'] is not None and m['pose_recovery_time_s'] <= 6 else 1)" \
+      "$work/stack/metrics.json"
     ;;
   lockstep_fault1)
     lockstep_vs_offline fault1 150 2

@@ -3,6 +3,7 @@
 /// for the DDS writers (conversion.cpp) and for the offline recording (auv-sim run), so a stack
 /// run and an offline run record the same fields the same way. No DDS here.
 #include <cstdint>
+#include <optional>
 
 #include "auv/core/controller.hpp"
 #include "auv/dds/msg_fields.hpp"
@@ -25,6 +26,28 @@ inline StateSample state_sample(const VehicleState& state, std::int32_t vehicle_
   s.stamp_ns = stamp_ns;
   s.source_id = source_id;
   s.state = state;
+  return s;
+}
+
+/// The ThrusterStatus sample of the plant emulator for the period from sim_time (s): it knows its delivered thrust
+/// exactly (its model's) and is the only one that knows the ground truth; thruster-level measurements (RPM, current)
+/// it does not emulate. truth: the vehicle's true state at sim_time when the state it published was noisy (else
+/// empty, the published state being the truth).
+inline ThrusterStatusSample emulator_status_sample(std::int32_t vehicle_id, std::uint64_t seq, double sim_time,
+                                                   const Vec8& commanded, const Vec8& applied,
+                                                   const Vec8& effectiveness, const std::optional<VehicleState>& truth,
+                                                   std::int64_t stamp_ns) {
+  auto s = with_header<ThrusterStatusSample>(vehicle_id, seq);
+  s.sim_time = sim_time;
+  s.commanded = commanded;
+  s.thrust = applied;
+  s.applied = applied;
+  s.effectiveness = effectiveness;
+  if (truth) {
+    s.true_eta = truth->eta;
+    s.true_nu = truth->nu;
+  }
+  s.stamp_ns = stamp_ns;
   return s;
 }
 

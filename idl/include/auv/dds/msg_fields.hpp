@@ -64,6 +64,8 @@ struct ThrusterStatusSample {
   bool failsafe = false;                     ///< zero thrust / neutral: commands missing or stale
   std::uint64_t commands_rejected = 0;       ///< commands refused so far (never applied)
   std::int64_t stamp_ns = 0;                 ///< wall clock at publication
+  std::optional<Vec6> true_eta;  ///< m, rad: the true pose at sim_time, when the published state is noisy (emulator only)
+  std::optional<Vec6> true_nu;   ///< m/s, rad/s: the true body velocity, likewise
 };
 
 /// A FaultCommand sample: instance key (vehicle_id, event_id) plus the core event.
@@ -371,7 +373,9 @@ AUV_DESCRIBE(ThrusterStatus, ThrusterStatusSample, "thruster_status.csv") {
         field("device_state", &Msg::device_state, AUV_CORE(s.device_state)).label("state"),
         field("failsafe", &Msg::failsafe, AUV_CORE(s.failsafe)),
         field("commands_rejected", &Msg::commands_rejected, AUV_CORE(s.commands_rejected)),
-        field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge));
+        field("stamp_ns", &Msg::stamp_ns, AUV_CORE(s.stamp_ns)).u("ns").label("age", TapStyle::kAge),
+        field("true_eta", &Msg::true_eta, AUV_CORE(s.true_eta)).u("m, rad").finite().when(&Msg::true_eta_valid),
+        field("true_nu", &Msg::true_nu, AUV_CORE(s.true_nu)).u("m/s, rad/s").finite().when(&Msg::true_nu_valid));
   }
 };
 

@@ -131,9 +131,6 @@ YAML::Node load_yaml_string(const std::string& yaml, const std::string& file);
 /// Semantic checks on a whole configuration; throws ConfigError naming the key.
 void validate(const RunConfig& config, const std::string& file);
 
-/// The rules the multi-process stack adds to validate()'s (what only auv-sim offers yet); throws ConfigError.
-void validate_for_stack(const RunConfig& config, const std::string& file);
-
 /// The complete resolved configuration as YAML (loadable again with load_run_config).
 std::string to_yaml(const RunConfig& config);
 
