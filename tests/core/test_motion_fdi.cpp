@@ -285,6 +285,30 @@ TEST_CASE("fault1 with --active --fdi: back in the pose band within 6 s under 1e
   CHECK(!r.fdi.inconsistent_s);
 }
 
+TEST_CASE("fault1-lag's false alarm is its start-up transient, not the dead band or the thrust curve") {
+  // The lag told (thrusters.lag_s 0.15), no noise, passive, 30 s. Measured first detections: 10.39 s with the
+  // emulated curve and the 5 N dead band, 10.29 s with neither (the lag alone), 20.03 s (the fault's) once the
+  // detector arms at 19 s instead of 10 s. With a lag of 0.1 s or less there is none at 10 s either.
+  auto first_alarm = [](bool curve, double dead_band_n, double lag_s, double settle_s) {
+    ScenarioConfig c = with_fdi("fault1-lag", 30.0);
+    c.plant.sensor_noise.stddev = 0.0;
+    if (!curve) c.plant.thruster_response.calibration.reset();
+    c.plant.thruster_response.dead_band_n = dead_band_n;
+    c.plant.thruster_response.lag_s = lag_s;
+    c.thrusters.lag_s = lag_s;
+    c.fdi.estimator.settle_s = settle_s;
+    return run(c).fdi.false_alarm_s;
+  };
+  const auto shipped = first_alarm(true, 5.0, 0.15, 10.0);
+  REQUIRE(shipped);
+  CHECK(*shipped < 11.0);  // within a second of the arming
+  const auto lag_alone = first_alarm(false, 0.0, 0.15, 10.0);
+  REQUIRE(lag_alone);
+  CHECK(*lag_alone < 11.0);
+  CHECK_FALSE(first_alarm(true, 5.0, 0.15, 19.0));  // armed once the pull-in has died out: none
+  CHECK_FALSE(first_alarm(false, 0.0, 0.1, 10.0));  // a lag of 0.1 s has died out by 10 s
+}
+
 TEST_CASE("A lagging thruster must be known to the estimator, and the consistency guard catches it when it is not") {
   ScenarioConfig c = with_fdi("fault1-lag", 150.0, /*active=*/true);
   c.plant.sensor_noise.stddev = 0.0;
