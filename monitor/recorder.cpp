@@ -126,18 +126,12 @@ std::vector<io::TimeseriesRow> Recorder::rows(const ReferenceParams& reference, 
     io::TimeseriesRow r;
     r.t = measured.t;
     r.eta_d = sample_reference(reference, r.t).eta;
-    if (ts.true_eta && ts.true_nu) {
-      // A noisy state: the row judges the vehicle as it really moved, as io::to_row does offline.
-      r.eta = *ts.true_eta;
-      r.eta_err = pose_error(*ts.true_eta, r.eta_d);
-      r.nu = *ts.true_nu;
-      r.nu_err = cs->nu_err + (*ts.true_nu - measured.nu);
-    } else {
-      r.eta = measured.eta;
-      r.eta_err = cs->eta_err;
-      r.nu = measured.nu;
-      r.nu_err = cs->nu_err;
-    }
+    r.eta = measured.eta;
+    r.eta_err = cs->eta_err;
+    r.nu = measured.nu;
+    r.nu_err = cs->nu_err;
+    // A noisy state: the row judges the vehicle as it really moved, as io::to_row does offline.
+    if (ts.true_eta && ts.true_nu) io::judge_true_state(r, *ts.true_eta, *ts.true_nu, measured.nu, cs->nu_err);
     r.cmd = ts.commanded;
     // Ground truth comes only from an emulator; from a bridge the row says what is known: the
     // device's thrust estimate, and no effectiveness (NaN, never a made-up 1).

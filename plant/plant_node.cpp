@@ -147,8 +147,7 @@ void PlantNode::publish_state() {
 }
 
 void PlantNode::publish_thruster_status(double sim_time, const Vec8& commanded, bool failsafe) {
-  const bool noisy = config_.scenario.plant.sensor_noise.stddev > 0.0;
-  const bool truth_now = noisy && published_truth_ && published_truth_->t == sim_time;
+  const bool truth_now = has_sensor_noise(config_.scenario) && published_truth_ && published_truth_->t == sim_time;
   dds::ThrusterStatusSample s = dds::emulator_status_sample(
       config_.stack.vehicle_id, ++status_seq_, sim_time, commanded, plant_.applied(),
       plant_.fault_state().effectiveness, truth_now ? published_truth_ : std::nullopt, node::wall_ns());

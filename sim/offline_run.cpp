@@ -64,7 +64,7 @@ class OfflineRecording {
     mcap_.write<auv_msgs_ThrusterCommand>(
         dds::command_sample(rec.control, rc_.scenario.controller.mode, vid, seq, seq, now), t, now);
     // What the plant emulator reports for the step (plant_node.cpp), the truth included when the state was noisy.
-    const bool noisy = rc_.scenario.plant.sensor_noise.stddev > 0.0;
+    const bool noisy = has_sensor_noise(rc_.scenario);
     mcap_.write<auv_msgs_ThrusterStatus>(
         dds::emulator_status_sample(vid, seq, t, rec.control.u, rec.applied, rec.effectiveness,
                                     noisy ? std::optional<VehicleState>(rec.truth) : std::nullopt, now),

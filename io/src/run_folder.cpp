@@ -49,6 +49,14 @@ void append_csv_number(std::string& b, double x, bool comma) {
   b.append(tmp, static_cast<std::size_t>(p - tmp));
 }
 
+void judge_true_state(TimeseriesRow& row, const Vec6& true_eta, const Vec6& true_nu, const Vec6& measured_nu,
+                      const Vec6& nu_err) {
+  row.eta = true_eta;
+  row.eta_err = pose_error(true_eta, row.eta_d);
+  row.nu = true_nu;
+  row.nu_err = nu_err + (true_nu - measured_nu);
+}
+
 TimeseriesRow to_row(const StepRecord& r) {
   TimeseriesRow row;
   // The vehicle as it really moved: with sensor noise the controller's own η̃ and ν̃ hold the noise, and the
@@ -58,9 +66,10 @@ TimeseriesRow to_row(const StepRecord& r) {
   row.t = r.truth.t;
   row.eta = r.truth.eta;
   row.eta_d = r.reference.eta;
-  row.eta_err = measured_exactly ? r.control.eta_err : pose_error(r.truth.eta, r.reference.eta);
+  row.eta_err = r.control.eta_err;
   row.nu = r.truth.nu;
-  row.nu_err = measured_exactly ? r.control.nu_err : Vec6(r.control.nu_err + (r.truth.nu - r.state.nu));
+  row.nu_err = r.control.nu_err;
+  if (!measured_exactly) judge_true_state(row, r.truth.eta, r.truth.nu, r.state.nu, r.control.nu_err);
   row.cmd = r.control.u;
   row.applied = r.applied;
   row.effectiveness = r.effectiveness;

@@ -71,6 +71,9 @@ inline bool allocates_from_telemetry(const ScenarioConfig& c) {
 }
 /// Whether the active allocation uses the motion estimate (fdi.enabled).
 inline bool allocates_from_motion(const ScenarioConfig& c) { return c.controller.active_allocation && c.fdi.enabled; }
+
+/// Whether the plant's measured state carries sensor noise (then the truth is recorded beside it for the metrics).
+inline bool has_sensor_noise(const ScenarioConfig& c) { return c.plant.sensor_noise.stddev > 0.0; }
 /// The motion estimator's tuning: fdi.estimator with the thrusters' calibrated lag (thrusters.lag_s).
 MotionFdiParams motion_fdi_params(const ScenarioConfig& c);
 /// The telemetry estimator's tuning from a scenario (time constant, saturation; the rest default).

@@ -29,6 +29,11 @@ struct TimeseriesRow {
 /// The row of one offline simulation step.
 TimeseriesRow to_row(const StepRecord& rec);
 
+/// Makes row judge the true state (η, ν) where the controller measured a noisy one (measured ν, its ν̃ = nu_err):
+/// η̃ against row.eta_d, ν̃ shifted by the measurement's error. Offline (to_row) and the stack's monitor alike.
+void judge_true_state(TimeseriesRow& row, const Vec6& true_eta, const Vec6& true_nu, const Vec6& measured_nu,
+                      const Vec6& nu_err);
+
 /// Appends [","]x in the shortest form that reads back to the same double.
 void append_csv_number(std::string& buffer, double x, bool comma = true);
 
