@@ -49,6 +49,15 @@ cpu_ticks() {  # pid: utime+stime (clock ticks), or nothing once it is gone
   echo $(( f[11] + f[12] ))
 }
 
+# Vehicle K flies healthy with controller.seed K: its RBF network starts from its own weights, so no
+# two vehicles ever command the same thrust and check_fleet.py's match of applied commands by value is
+# exact (with one scenario for all, identical commands made a recording's lost ones look like cross-talk).
+scenarios=""
+for k in $(seq 1 "$(tr ' ' '\n' <<< "$fleets" | sort -n | tail -n 1)"); do
+  printf 'scenario: healthy-seed-%s\nduration_s: 150\nfaults: []\ncontroller: {seed: %s}\n' "$k" "$k" > "$work/vehicle$k.yaml"
+  scenarios+="${scenarios:+,}$work/vehicle$k.yaml"
+done
+
 runs=() max_ok=0 broken=0 cpu1=null
 for n in $fleets; do
   out="$work/n$n"
@@ -59,7 +68,7 @@ for n in $fleets; do
     cyclictest -q -i 10000 -D "${duration}s" -h 200000 --histfile="$work/hist$n" > /dev/null 2>&1 &
     ct=$!
   fi
-  "$repo/deploy/launch.sh" --vehicles "$n" --scenario healthy --mode realtime --duration "$duration" \
+  "$repo/deploy/launch.sh" --vehicles "$n" --scenario "$scenarios" --mode realtime --duration "$duration" \
     --domain "$domain" --bin "$bin" --quiet --out "$out" > /dev/null 2> "$work/launch$n.err" &
   lp=$!
   # CPU: each process's ticks when first seen and when last seen alive (polled; the window is the run).

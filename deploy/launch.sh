@@ -55,7 +55,8 @@
 # `auv-tap export run.mcap --csv DIR` writes afterwards from the recording).
 #
 # --vehicles N (realtime, emulated plants) runs a fleet on the one domain: N controller+plant pairs
-# with stack.vehicle_id 1..N and one monitor for all, which records each vehicle into
+# with stack.vehicle_id 1..N, vehicle K's processes in DDS partition vehicle-K (stack.own_partition),
+# and one monitor for all (in every vehicle's partition), which records each vehicle into
 # DIR/vehicle-K/ (its run.mcap, config.yaml, metrics.json, and its processes' logs in logs/). The
 # scenario may be a comma-separated list, taken in turn (vehicle K: entry (K-1) mod its length),
 # so vehicles can fly different paths and faults; each vehicle with faults gets its own fault
@@ -319,7 +320,12 @@ if [ "$vehicles" -gt 0 ]; then
     resolve_config "$vs" "$vdir/stack-config.yaml" "$vdir/logs/config-check.log"
     [ "$(grep -c '^  vehicle_id: ' "$vdir/stack-config.yaml")" -eq 1 ] ||
       die "$vdir/stack-config.yaml: no single stack.vehicle_id line to set; no process was started"
-    sed -i "s/^  vehicle_id: .*/  vehicle_id: $k/" "$vdir/stack-config.yaml"
+    # Vehicle K in DDS partition vehicle-K: no other vehicle's process receives its samples (over unicast
+    # not even its receive thread), so a vehicle's cost does not grow with the fleet.
+    [ "$(grep -c '^  own_partition: ' "$vdir/stack-config.yaml")" -eq 1 ] ||
+      die "$vdir/stack-config.yaml: no single stack.own_partition line to set; no process was started"
+    sed -i -e "s/^  vehicle_id: .*/  vehicle_id: $k/" -e "s/^  own_partition: .*/  own_partition: true/" \
+      "$vdir/stack-config.yaml"
     resolve_config "$vdir/stack-config.yaml" "$vdir/stack-config.yaml" "$vdir/logs/config-check.log"
     vfaults=$(sed -n 's/.* faults=\([0-9]*\).*/\1/p' <<< "$summary")
     [ "$k" -eq 1 ] && first_summary=$summary
@@ -328,9 +334,8 @@ if [ "$vehicles" -gt 0 ]; then
     declare -a "controller${k}_cmd=()" "plant${k}_cmd=()" "faults${k}_cmd=()"
     declare -n _c="controller${k}_cmd" _p="plant${k}_cmd" _f="faults${k}_cmd"
     _c=("$bin/auv-controller" "${vcommon[@]}" --mode "$mode")
-    # Every controller of the fleet reads the one state topic (keyed by vehicle): a plant that waited
-    # for 2 readers could start before its own controller and the monitor matched (--fleet).
-    _p=("$bin/auv-plant" "${vcommon[@]}" --mode "$mode" --expect-readers 2 --fleet "$vehicles")
+    # Its own partition (stack.own_partition): the plant's 2 state readers are its controller and the monitor.
+    _p=("$bin/auv-plant" "${vcommon[@]}" --mode "$mode" --expect-readers 2)
     # A fault service only where the scenario has faults: every process is a participant on the domain.
     if [ "${vfaults:-0}" -gt 0 ]; then
       _p+=(--expect-faults)

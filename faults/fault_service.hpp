@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <set>
+#include <string>
 #include <vector>
 
 #include "auv/core/faults.hpp"
@@ -16,7 +17,7 @@ namespace auv::faults {
 class FaultService {
  public:
   /// Joins domain and creates the writer (dds::fault_command_qos, no auto-dispose); throws std::runtime_error.
-  FaultService(int domain, std::int32_t vehicle_id);
+  FaultService(int domain, std::int32_t vehicle_id, const std::vector<std::string>& partitions = {});
 
   /// Reads the topic's transient-local history for window (wall time; ends early on a stop request) and
   /// returns the event ids other injectors hold for this vehicle (empty when none). Call before publish.
@@ -46,6 +47,8 @@ class FaultService {
  private:
   std::int32_t vehicle_id_;
   dds::DomainParticipant participant_;
+  dds::Publisher publisher_;    // in the vehicle's partitions (stack.own_partition)
+  dds::Subscriber subscriber_;  // the same, for the scan of held event ids
   dds::Topic<auv_msgs_FaultCommand> topic_;
   dds::DataWriter<auv_msgs_FaultCommand> writer_;
 };

@@ -147,7 +147,10 @@ int main(int argc, char** argv) {
   }
 
   try {
-    auv::faults::FaultService service(domain, vid);
+    auv::io::StackParams stack;  // what names the vehicle's partition: its id and stack.own_partition
+    stack.vehicle_id = vid;
+    stack.own_partition = timeline.own_partition.value_or(stack.own_partition);
+    auv::faults::FaultService service(domain, vid, auv::dds::partitions_of(stack));
     spdlog::info("domain {}, topic {}", domain, auv::dds::kFaultCommandTopic);
     if (!timeline.events.empty()) {
       const auto ids =

@@ -33,6 +33,7 @@ struct AdHocOptions {
 struct Timeline {
   std::vector<FaultEvent> events;   ///< event_id i+1 is events[i]
   std::optional<int> vehicle_id;    ///< stack.vehicle_id of the scenario loaded, if one was
+  std::optional<bool> own_partition;  ///< stack.own_partition of the scenario loaded, if one was
   std::vector<std::string> sources; ///< files / "command line", for the log
 };
 

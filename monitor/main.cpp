@@ -35,8 +35,15 @@ int main(int argc, char** argv) {
   return auv::io::run_checked([&] {
     const auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     auv::dds::DomainParticipant participant(domain);
-    auv::monitor::MonitorNode node(rc, participant, out_dir, mode == "lockstep", csv_topics);
-    for (const auto& [config, dir] : fleet) node.add_vehicle(auv::io::load_run_config(config), dir);
+    // Every vehicle's configuration first: the readers are made in all their partitions.
+    std::vector<auv::io::RunConfig> more;
+    std::vector<std::string> partitions = auv::dds::partitions_of(rc.stack);
+    for (const auto& fv : fleet) {
+      more.push_back(auv::io::load_run_config(fv.first));
+      for (std::string& p : auv::dds::partitions_of(more.back().stack)) partitions.push_back(std::move(p));
+    }
+    auv::monitor::MonitorNode node(rc, participant, out_dir, mode == "lockstep", csv_topics, partitions);
+    for (std::size_t i = 0; i < fleet.size(); ++i) node.add_vehicle(more[i], fleet[i].second);
     return node.run();
   });
 }

@@ -1,5 +1,6 @@
 #include "monitor_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -26,11 +27,14 @@ constexpr std::int64_t kDrainPeriodNs = 20'000'000;  // 50 Hz batches
 }  // namespace
 
 MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir,
-                         bool lockstep, bool csv_topics)
+                         bool lockstep, bool csv_topics, std::optional<std::vector<std::string>> partitions)
     : config_(config),
       out_dir_(std::move(out_dir)),
       csv_topics_(csv_topics),
       qos_(config, lockstep),
+      partitions_(partitions ? std::move(*partitions) : dds::partitions_of(config.stack)),
+      publisher_(participant, partitions_),
+      subscriber_(participant, partitions_),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       thruster_topic_(participant, dds::kThrusterStatusTopic),
@@ -38,15 +42,15 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
       fault_topic_(participant, dds::kFaultCommandTopic),
       health_topic_(participant, dds::kHealthStatusTopic),
       // KEEP_ALL readers: the recorder must see every sample, not just the latest.
-      state_reader_(participant, state_topic_, dds::recorder_reader_qos(qos_.state), state_deadlines_.listener()),
-      command_reader_(participant, command_topic_, dds::recorder_reader_qos(qos_.command),
+      state_reader_(subscriber_, state_topic_, dds::recorder_reader_qos(qos_.state), state_deadlines_.listener()),
+      command_reader_(subscriber_, command_topic_, dds::recorder_reader_qos(qos_.command),
                       command_deadlines_.listener()),
-      thruster_reader_(participant, thruster_topic_,
+      thruster_reader_(subscriber_, thruster_topic_,
                        dds::recorder_reader_qos(qos_.thruster_status)),
-      controller_reader_(participant, controller_topic_,
+      controller_reader_(subscriber_, controller_topic_,
                          dds::recorder_reader_qos(qos_.controller_status)),
-      fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
-      health_writer_(participant, health_topic_, dds::health_status_qos()),
+      fault_reader_(subscriber_, fault_topic_, dds::fault_command_qos()),
+      health_writer_(publisher_, health_topic_, dds::health_status_qos()),
       liveliness_waitset_(participant) {
   vehicles_.push_back(std::make_unique<Vehicle>(config_, out_dir_));
 }
@@ -66,6 +70,14 @@ void MonitorNode::add_vehicle(const io::RunConfig& config, std::string out_dir) 
     throw std::invalid_argument("vehicle " + std::to_string(id) + " (" + config.source + "): its topics' QoS (stack and "
                                 "controller rate) differ from vehicle " + std::to_string(config_.stack.vehicle_id) +
                                 "'s: one monitor reads one QoS");
+  const std::vector<std::string> theirs = dds::partitions_of(config.stack);
+  const auto ours = [&](const std::string& p) {
+    return std::find(partitions_.begin(), partitions_.end(), p) != partitions_.end();
+  };
+  if (theirs.empty() ? !partitions_.empty() : !std::all_of(theirs.begin(), theirs.end(), ours))
+    throw std::invalid_argument("vehicle " + std::to_string(id) + " (" + config.source + ") publishes in " +
+                                (theirs.empty() ? "the default partition" : "partition " + theirs.front()) +
+                                ", which this monitor does not read (stack.own_partition)");
   vehicles_.push_back(std::make_unique<Vehicle>(config, std::move(out_dir)));
 }
 

@@ -23,12 +23,14 @@ class MonitorNode {
   /// Creates the readers (their QoS matching the writers of a lockstep or realtime stack) and the health writer;
   /// throws std::runtime_error on DDS setup failure.
   /// csv_topics: also stream topics/*.csv (the recording's CSV export, as the run goes).
+  /// partitions: those of every vehicle it will monitor (a fleet's, see add_vehicle); none given: config's own.
   MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir, bool lockstep,
-              bool csv_topics = false);
+              bool csv_topics = false, std::optional<std::vector<std::string>> partitions = std::nullopt);
   /// One more vehicle of a fleet on the same domain (before run()): its samples (by vehicle_id) are
   /// recorded into its own run folder out_dir and judged against its own configuration, and it gets
   /// its own HealthStatus instance. The readers' QoS is the first vehicle's: throws
-  /// std::invalid_argument for a vehicle_id already monitored or a configuration whose QoS differs.
+  /// std::invalid_argument for a vehicle_id already monitored, a configuration whose QoS differs, or one
+  /// whose partition (stack.own_partition) is not among the constructor's.
   void add_vehicle(const io::RunConfig& config, std::string out_dir);
   /// Claims its segment of each vehicle's run folder, streams every topic into it until a stop
   /// signal, then writes the rest of each folder; returns the exit status (1 if any vehicle failed).
@@ -78,6 +80,9 @@ class MonitorNode {
   std::string out_dir_;
   bool csv_topics_ = false;
   dds::StackProfiles qos_;  // the periodic topics' QoS, from this configuration
+  std::vector<std::string> partitions_;  // every monitored vehicle's (none: the default partition)
+  dds::Publisher publisher_;
+  dds::Subscriber subscriber_;
   dds::Topic<auv_msgs_VehicleState> state_topic_;
   dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
   dds::Topic<auv_msgs_ThrusterStatus> thruster_topic_;

@@ -22,11 +22,6 @@ int main(int argc, char** argv) {
   app.add_option("--expect-readers", opt.expect_readers, "state readers to wait for before starting")
       ->check(auv::io::cli::range(0, 64))
       ->capture_default_str();
-  app.add_option("--fleet", opt.fleet,
-                 "vehicles sharing the domain: each one's controller also reads this plant's states, so "
-                 "the startup wait expects that many more state readers")
-      ->check(auv::io::cli::range(1, 1000))
-      ->capture_default_str();
   app.add_flag("--expect-faults", opt.expect_faults, "wait for a whole fault timeline before starting");
   app.add_option("--startup-timeout", opt.startup_timeout_s, "bound on the startup waits (s)")
       ->check(auv::io::cli::positive())

@@ -65,16 +65,18 @@ PlantNode::PlantNode(const io::RunConfig& config, dds::DomainParticipant& partic
       options_(options),
       participant_(participant),
       qos_(config, options.mode == TimingMode::kLockstep),
+      publisher_(participant, dds::partitions_of(config.stack)),
+      subscriber_(participant, dds::partitions_of(config.stack)),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       status_topic_(participant, dds::kThrusterStatusTopic),
       fault_topic_(participant, dds::kFaultCommandTopic),
-      state_writer_(participant, state_topic_, dds::recorded_writer_qos(qos_.state, qos_.recorder_backpressure)),
-      status_writer_(participant, status_topic_,
+      state_writer_(publisher_, state_topic_, dds::recorded_writer_qos(qos_.state, qos_.recorder_backpressure)),
+      status_writer_(publisher_, status_topic_,
                      dds::recorded_writer_qos(qos_.thruster_status, qos_.recorder_backpressure)),
-      command_reader_(participant, command_topic_,
+      command_reader_(subscriber_, command_topic_,
                       qos_.command),
-      fault_reader_(participant, fault_topic_, dds::fault_command_qos()),
+      fault_reader_(subscriber_, fault_topic_, dds::fault_command_qos()),
       waitset_(participant),
       plant_(true_plant_model(config.scenario), config.scenario.plant.initial, FaultSchedule{}),
       noise_(config.scenario.plant.sensor_noise) {
@@ -169,8 +171,8 @@ bool PlantNode::wait_for_peers() {
   // the first period's, or a lockstep run would not be deterministic).
   const auto status_readers = static_cast<std::uint32_t>(
       std::max(0, options_.expect_readers - 1 + (allocates_from_telemetry(config_.scenario) ? 1 : 0)));
-  // In a fleet every vehicle's controller reads the shared (keyed) state topic too.
-  const int state_readers = options_.expect_readers + options_.fleet - 1;
+  // In a fleet (stack.own_partition) only this vehicle's controller and the monitor share its partition.
+  const int state_readers = options_.expect_readers;
   spdlog::info("waiting for {} state reader(s), {} telemetry reader(s) and a command writer (up to {:.0f} s)",
                state_readers, status_readers, options_.startup_timeout_s);
   // Not the dds layer's wait_for_readers/wait_for_writers: those do not look at the stop flag, so a

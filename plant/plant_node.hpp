@@ -26,7 +26,6 @@ enum class TimingMode {
 struct PlantOptions {
   TimingMode mode = TimingMode::kLockstep;  ///< timing mode
   int expect_readers = 2;                   ///< state readers to wait for before starting (controller, monitor)
-  int fleet = 1;                            ///< vehicles on the domain: every controller reads the state topic
   bool expect_faults = false;               ///< wait for a whole fault timeline before starting
   double startup_timeout_s = 30.0;          ///< bound on those waits (s)
   int max_lockstep_timeouts = 3;            ///< consecutive missing commands before giving up (lockstep)
@@ -92,6 +91,9 @@ class PlantNode {
   PlantOptions options_;
   dds::DomainParticipant& participant_;
   dds::StackProfiles qos_;  // the periodic topics' QoS, from this configuration
+  // This vehicle's partitions (stack.own_partition): every reader and writer below lives in them.
+  dds::Publisher publisher_;
+  dds::Subscriber subscriber_;
   dds::Topic<auv_msgs_VehicleState> state_topic_;
   dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
   dds::Topic<auv_msgs_ThrusterStatus> status_topic_;

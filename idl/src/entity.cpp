@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "auv/dds/participant.hpp"
+#include "auv/dds/pubsub.hpp"
 #include "auv/dds/qos.hpp"
 #include "auv/dds/waitset.hpp"
 
@@ -150,6 +151,13 @@ Qos& Qos::resource_limits(std::int32_t max_samples, std::int32_t max_instances, 
   return *this;
 }
 
+Qos& Qos::partitions(const std::vector<std::string>& names) {
+  std::vector<const char*> ps;
+  ps.reserve(names.size());
+  for (const std::string& n : names) ps.push_back(n.c_str());
+  dds_qset_partition(ensure(qos_), static_cast<std::uint32_t>(ps.size()), ps.data());
+  return *this;
+}
 Qos& Qos::observer() {
   dds_qset_userdata(ensure(qos_), kObserverUserData, std::strlen(kObserverUserData));
   return *this;
@@ -178,6 +186,16 @@ std::uint32_t matched_peers(const Entity& endpoint, bool endpoint_is_writer) {
   }
   return peers;
 }
+
+// ---- Publisher, Subscriber ---------------------------------------------------------------------
+
+Publisher::Publisher(const DomainParticipant& participant, const std::vector<std::string>& partitions)
+    : Entity(check(dds_create_publisher(participant.handle(), Qos().partitions(partitions).get(), nullptr),
+                   "dds_create_publisher")) {}
+
+Subscriber::Subscriber(const DomainParticipant& participant, const std::vector<std::string>& partitions)
+    : Entity(check(dds_create_subscriber(participant.handle(), Qos().partitions(partitions).get(), nullptr),
+                   "dds_create_subscriber")) {}
 
 // ---- DomainParticipant ------------------------------------------------------------------------
 

@@ -6,6 +6,11 @@
 
 namespace auv::dds {
 
+std::vector<std::string> partitions_of(const io::StackParams& stack) {
+  if (!stack.own_partition) return {};
+  return {"vehicle-" + std::to_string(stack.vehicle_id)};
+}
+
 std::chrono::nanoseconds from_seconds(double s) {
   return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(s * 1e9)));
 }

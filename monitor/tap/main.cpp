@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -30,8 +31,10 @@ std::chrono::nanoseconds seconds(double s) {
 }
 
 // --domain and --log-level on every subcommand, so they go where users type them (after the command).
-void add_process_options(CLI::App& cmd, auv::node::CommonOptions& o) {
+void add_process_options(CLI::App& cmd, auv::node::CommonOptions& o, std::vector<std::string>& partitions) {
   cmd.add_option("--domain", o.domain, "DDS domain id (default: $AUV_DOMAIN, else 0)")->check(auv::io::cli::range(0, 232));
+  cmd.add_option("--partition", partitions, "DDS partition to read (repeatable; default: the default partition): a "
+                 "fleet's vehicle K is in vehicle-K, and vehicle-* reads them all (stack.own_partition)");
   cmd.add_option("--log-level", o.log_level, "trace, debug, info, warn, error");
   auv::node::add_security_option(cmd, o);
 }
@@ -43,6 +46,7 @@ int main(int argc, char** argv) {
                "Topics: " + auv::tap::topic_names()};
   app.require_subcommand(1);
   auv::node::CommonOptions common;
+  std::vector<std::string> partitions;
   common.log_level = "warn";  // stderr stays quiet unless something is wrong; data goes to stdout
 
   std::string topic_name;
@@ -54,12 +58,12 @@ int main(int argc, char** argv) {
   std::string wait_for_name;
 
   auto* list = app.add_subcommand("list", "the six topics, their types and QoS, and which have writers now");
-  add_process_options(*list, common);
+  add_process_options(*list, common, partitions);
   list->add_option("--duration", duration_s, "discovery time (s, default 2)")->check(auv::io::cli::positive());
   list->add_option("--wait-for", wait_for_name, "end as soon as this topic has a writer (exit 3 if none in time)");
 
   auto* echo = app.add_subcommand("echo", "print every sample of a topic, one line each");
-  add_process_options(*echo, common);
+  add_process_options(*echo, common, partitions);
   echo->add_option("topic", topic_name, "topic: full name (auv_VehicleState) or short (state)")->required();
   auto* count_opt = echo->add_option("--count", count, "stop after N samples (exit 3 if --duration ends first)")
                         ->check(auv::io::cli::positive());
@@ -70,7 +74,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   auto* hz = app.add_subcommand("hz", "print a topic's arrival rate every second");
-  add_process_options(*hz, common);
+  add_process_options(*hz, common, partitions);
   hz->add_option("topic", topic_name, "topic: full name or short")->required();
   hz->add_option("--window", window_s, "statistics over the last S seconds")
       ->check(auv::io::cli::positive())
@@ -114,12 +118,12 @@ int main(int argc, char** argv) {
     if (list->parsed()) {
       std::optional<auv::tap::TopicId> wait_for;
       if (!wait_for_name.empty() && !(wait_for = resolve(wait_for_name, "--wait-for"))) return kExitBadInput;
-      auv::tap::Tap tap(domain);
+      auv::tap::Tap tap(domain, partitions);
       return tap.list(duration.value_or(seconds(kListDefaultS)), wait_for, stdout);
     }
     const auto topic = resolve(topic_name, "topic");
     if (!topic) return kExitBadInput;
-    auv::tap::Tap tap(domain);
+    auv::tap::Tap tap(domain, partitions);
     if (echo->parsed()) {
       std::optional<std::uint64_t> n;
       if (count_opt->count() > 0) n = count;

@@ -41,6 +41,12 @@ nanoseconds next_wait(Clock::time_point until) {
 }
 
 // Reports matches and QoS mismatches of a tap reader on stderr (stdout carries only data).
+// Cyclone reports a writer in another partition as an incompatible PARTITION policy: say where to look.
+std::string incompatible_policy(std::uint32_t id) {
+  if (id == DDS_PARTITION_QOS_POLICY_ID) return "partition: a writer in a partition not tapped, see --partition";
+  return "policy id " + std::to_string(id);
+}
+
 template <class T>
 void log_reader_status(const dds::DataReader<T>& reader, const TopicInfo& topic) {
   const auto matched = reader.subscription_matched_status();
@@ -48,8 +54,8 @@ void log_reader_status(const dds::DataReader<T>& reader, const TopicInfo& topic)
     spdlog::info("{}: {} writer(s) matched", topic.name, matched.current_count);
   const auto incompatible = reader.requested_incompatible_qos_status();
   if (incompatible.total_count_change != 0)
-    spdlog::warn("{}: {} writer(s) offer incompatible QoS (last policy id {})", topic.name, incompatible.total_count,
-                 incompatible.last_policy_id);
+    spdlog::warn("{}: {} writer(s) offer incompatible QoS (last {})", topic.name, incompatible.total_count,
+                 incompatible_policy(incompatible.last_policy_id));
 }
 
 // The QoS every live writer of each topic offers, as discovery (DCPSPublication) reports it, by topic name.
@@ -80,8 +86,8 @@ std::string join(const std::set<std::string>& s) {
 // A tap reader of one topic and the waitset that wakes on its data and on its match/QoS statuses.
 template <class T>
 struct TopicTap {
-  TopicTap(const dds::DomainParticipant& p, const TopicInfo& info)
-      : topic(p, info.name), reader(p, topic, tap_reader_qos(writer_profile(info.id))), data(reader, DDS_ANY_STATE),
+  TopicTap(const dds::DomainParticipant& p, const dds::Subscriber& sub, const TopicInfo& info)
+      : topic(p, info.name), reader(sub, topic, tap_reader_qos(writer_profile(info.id))), data(reader, DDS_ANY_STATE),
         waitset(p) {
     waitset.attach(data, kDataToken);
     waitset.attach_status(reader, DDS_SUBSCRIPTION_MATCHED_STATUS | DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS,
@@ -102,7 +108,8 @@ struct ListEntry {
 
 }  // namespace
 
-Tap::Tap(int domain) : domain_(domain), participant_(static_cast<dds_domainid_t>(domain)) {}
+Tap::Tap(int domain, const std::vector<std::string>& partitions)
+    : domain_(domain), participant_(static_cast<dds_domainid_t>(domain)), subscriber_(participant_, partitions) {}
 
 int Tap::list(nanoseconds duration, std::optional<TopicId> wait_for, std::FILE* out) {
   std::vector<ListEntry> entries;
@@ -117,7 +124,7 @@ int Tap::list(nanoseconds duration, std::optional<TopicId> wait_for, std::FILE* 
     visit_type(t.id, [&](auto tag) {
       using T = typename decltype(tag)::type;
       auto topic = std::make_unique<dds::Topic<T>>(participant_, t.name);
-      auto reader = std::make_unique<dds::DataReader<T>>(participant_, *topic, tap_reader_qos(writer_profile(t.id)));
+      auto reader = std::make_unique<dds::DataReader<T>>(subscriber_, *topic, tap_reader_qos(writer_profile(t.id)));
       e.topic_entity = std::move(topic);
       e.reader = std::move(reader);
     });
@@ -155,7 +162,9 @@ int Tap::list(nanoseconds duration, std::optional<TopicId> wait_for, std::FILE* 
                "dds_get_requested_incompatible_qos_status");
     const auto it = offered.find(e.topic->name);
     std::string qos = it == offered.end() ? std::string("-") : join(it->second);
-    if (inc.total_count > 0) qos += " [" + std::to_string(inc.total_count) + " writer(s) with incompatible QoS]";
+    if (inc.total_count > 0)
+      qos += " [" + std::to_string(inc.total_count) + " writer(s) with incompatible QoS, last " +
+             incompatible_policy(inc.last_policy_id) + "]";
     std::fprintf(out, "%-22s %-18s %-27s %7u  %s\n", e.topic->name, e.topic->short_name, e.topic->type_name,
                  static_cast<unsigned>(writers(e)), qos.c_str());
   }
@@ -184,7 +193,7 @@ int Tap::hz(TopicId topic, nanoseconds window, std::optional<nanoseconds> durati
 template <class T>
 int Tap::echo_typed(const TopicInfo& info, std::optional<std::uint64_t> count, std::optional<nanoseconds> duration,
                     nanoseconds timeout, std::FILE* out) {
-  TopicTap<T> tap(participant_, info);
+  TopicTap<T> tap(participant_, subscriber_, info);
   auto& reader = tap.reader;
   auto& waitset = tap.waitset;
 
@@ -236,7 +245,7 @@ int Tap::echo_typed(const TopicInfo& info, std::optional<std::uint64_t> count, s
 template <class T>
 int Tap::hz_typed(const TopicInfo& info, nanoseconds window, std::optional<nanoseconds> duration, bool source_time,
                   std::FILE* out) {
-  TopicTap<T> tap(participant_, info);
+  TopicTap<T> tap(participant_, subscriber_, info);
   auto& reader = tap.reader;
   auto& waitset = tap.waitset;
 

@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "auv/dds/dds.hpp"
 #include "topics.hpp"
@@ -18,8 +20,9 @@ inline constexpr int kExitTimedOut = 3;
 /// A read-only participant on one domain; it never writes, so tapping cannot disturb the stack.
 class Tap {
  public:
-  /// Joins domain; throws std::runtime_error on failure.
-  explicit Tap(int domain);
+  /// Joins domain, reading in the given partitions (none: the default one; a fleet's vehicle K is in
+  /// vehicle-K); throws std::runtime_error on failure.
+  explicit Tap(int domain, const std::vector<std::string>& partitions = {});
 
   /// Prints the six topics, their types, how many writers each has now and the QoS those writers offer
   /// (from discovery's DCPSPublication topic; "-" when none).
@@ -47,6 +50,7 @@ class Tap {
 
   int domain_;  // for messages
   dds::DomainParticipant participant_;
+  dds::Subscriber subscriber_;  // every tap reader's parent: the partitions tapped
 };
 
 }  // namespace auv::tap

@@ -344,3 +344,51 @@ TEST_CASE("InstanceDeadlines counts each instance's deadline misses apart", "[dd
   deadlines.note(vehicle, other);
   CHECK(deadlines.misses(vehicle) >= first + 3);  // vehicle 2's own misses came on top
 }
+
+TEST_CASE("A vehicle's partition keeps its samples from every other vehicle's readers", "[dds][partition]") {
+  // Names of this process's own (the pid), so a test sharing the domain cannot match them.
+  const std::string base = "test-" + std::to_string(getpid()) + "-vehicle-";
+  const std::vector<std::string> one{base + "1"}, two{base + "2"};
+  DomainParticipant p1(domain_for(9)), p2(domain_for(9)), monitor(domain_for(9));
+  Topic<auv_msgs_VehicleState> t1(p1, kVehicleStateTopic), t2(p2, kVehicleStateTopic), tm(monitor, kVehicleStateTopic);
+  const Qos qos = vehicle_state_qos(1s);
+  Publisher pub1(p1, one), pub2(p2, two);
+  DataWriter<auv_msgs_VehicleState> w1(pub1, t1, qos), w2(pub2, t2, qos);
+  Subscriber sub1(monitor, one), sub2(monitor, two), both(monitor, {one[0], two[0]}), wild(monitor, {base + "*"});
+  DataReader<auv_msgs_VehicleState> r1(sub1, tm, qos), r2(sub2, tm, qos), rboth(both, tm, qos), rwild(wild, tm, qos);
+  DataReader<auv_msgs_VehicleState> rdefault(monitor, tm, qos);  // the default partition
+
+  REQUIRE(rboth.wait_for_writers(2, 10s));
+  REQUIRE(rwild.wait_for_writers(2, 10s));
+  REQUIRE(r1.wait_for_writers(1, 10s));
+  REQUIRE(r2.wait_for_writers(1, 10s));
+  REQUIRE(w1.wait_for_readers(3, 10s));
+  REQUIRE(w2.wait_for_readers(3, 10s));
+  // Each writer is matched by the readers of its partition only: no sample of it can reach the others.
+  CHECK(r1.subscription_matched_status().current_count == 1);
+  CHECK(r2.subscription_matched_status().current_count == 1);
+  CHECK(rdefault.subscription_matched_status().current_count == 0);
+  CHECK(w1.publication_matched_status().current_count == 3);  // r1, rboth, rwild
+
+  w1.write_or_throw(state_msg(1, 1));
+  w2.write_or_throw(state_msg(2, 1));
+  std::set<std::int32_t> in_both, in_wild, in_one, in_two;
+  const auto take = [](DataReader<auv_msgs_VehicleState>& r, std::set<std::int32_t>& ids) {
+    for (const auto& m : r.take_all()) ids.insert(m.vehicle_id);
+  };
+  REQUIRE(wait_until([&] {
+    take(rboth, in_both), take(rwild, in_wild), take(r1, in_one), take(r2, in_two);
+    return in_both.size() == 2 && in_wild.size() == 2 && !in_one.empty() && !in_two.empty();
+  }, 10s));
+  CHECK(in_one == std::set<std::int32_t>{1});
+  CHECK(in_two == std::set<std::int32_t>{2});
+  CHECK(rdefault.take_all().empty());
+}
+
+TEST_CASE("stack.own_partition names vehicle-<vehicle_id> and is off by default", "[dds][partition]") {
+  auv::io::StackParams s;
+  CHECK(partitions_of(s).empty());  // the default partition, which DDS Security grants cover
+  s.vehicle_id = 7;
+  s.own_partition = true;
+  CHECK(partitions_of(s) == std::vector<std::string>{"vehicle-7"});
+}

@@ -11,6 +11,11 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 rm -rf "$work"; mkdir -p "$work/runtime"
 export XDG_RUNTIME_DIR="$work/runtime"   # launch.sh's "last stack started" marker: this test's own
 unset AUV_DOMAIN
+# A reader from outside the fleet, in vehicle 2's partition (stack.own_partition): it gets vehicle 2's
+# states and no other's. It ends on its 20th sample (or exits 3 if none comes within 60 s).
+"$bin/auv-tap" echo state --partition vehicle-2 --count 20 --timeout 60 --domain "$domain" \
+  > "$work/tap-vehicle-2.out" 2> "$work/tap-vehicle-2.err" &
+tap_pid=$!
 "$repo/deploy/launch.sh" --vehicles 3 --mode realtime --domain "$domain" --bin "$bin" --quiet \
   --scenario "$here/fleet-helix.yaml,$here/fleet-dead.yaml,$here/fleet-hold.yaml" --out "$work/run" \
   > "$work/launch.out" 2> "$work/launch.err"
@@ -21,6 +26,18 @@ if [ "$r" -ne 0 ]; then
   exit 1
 fi
 echo "PASS launch.sh --vehicles 3 ended cleanly"
+wait "$tap_pid"; tr=$?
+ids=$(grep -oE '^VehicleState vid=[0-9]+' "$work/tap-vehicle-2.out" | sort | uniq -c | sed 's/^ *//')
+if [ "$tr" -eq 0 ] && [ "$ids" = "20 VehicleState vid=2" ]; then
+  echo "PASS auv-tap --partition vehicle-2 read 20 states, all vehicle 2's"
+else
+  echo "FAIL auv-tap --partition vehicle-2 (exit $tr): states by vehicle: ${ids:-none}"
+  sed 's/^/  | /' "$work/tap-vehicle-2.err"; exit 1
+fi
+for k in 1 2 3; do
+  grep -qx '  own_partition: true' "$work/run/vehicle-$k/config.yaml" ||
+    { echo "FAIL vehicle $k's config.yaml does not say stack.own_partition: true"; exit 1; }
+done
 grep -E '\] recorded ' "$work/run/logs/monitor.log" | sed -E 's/^(\[[^]]*\] ){3}/monitor: /'
 # Mean position error over the last 2 s, against each vehicle's own reference: 0.02-0.05 m on the
 # helices, 0.15 m holding the point with a thruster stuck (offline the same); vehicle 3's point is

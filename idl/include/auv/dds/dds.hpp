@@ -4,6 +4,7 @@
 #include "auv/dds/listener.hpp"
 #include "auv/dds/msg_traits.hpp"
 #include "auv/dds/participant.hpp"
+#include "auv/dds/pubsub.hpp"
 #include "auv/dds/qos.hpp"
 #include "auv/dds/qos_profiles.hpp"
 #include "auv/dds/reader.hpp"

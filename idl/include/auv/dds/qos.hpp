@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 namespace auv::dds {
 
@@ -44,6 +46,9 @@ class Qos {
   Qos& autodispose(bool dispose_on_delete);
   /// RESOURCE_LIMITS (DDS_LENGTH_UNLIMITED = -1 for no limit).
   Qos& resource_limits(std::int32_t max_samples, std::int32_t max_instances, std::int32_t max_samples_per_instance);
+
+  /// PARTITION (publisher, subscriber): the named partitions; empty = the default partition "".
+  Qos& partitions(const std::vector<std::string>& names);
 
   /// USER_DATA: marks the entity as an observer (auv-tap, auv-live): see matched_peers().
   Qos& observer();

@@ -3,6 +3,8 @@
 /// topic use the same profile, which is always compatible with itself.
 #include <chrono>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "auv/dds/msg_fields.hpp"
 #include "auv/dds/qos.hpp"
@@ -18,6 +20,10 @@ inline constexpr const char* kFaultCommandTopic = MsgDesc<auv_msgs_FaultCommand>
 inline constexpr const char* kControllerStatusTopic = MsgDesc<auv_msgs_ControllerStatus>::kTopic;
 inline constexpr const char* kHealthStatusTopic = MsgDesc<auv_msgs_HealthStatus>::kTopic;
 inline constexpr const char* kBridgeRequestTopic = MsgDesc<auv_msgs_BridgeRequest>::kTopic;
+
+/// The DDS partitions a vehicle's processes publish and subscribe in: {"vehicle-<vehicle_id>"} with
+/// stack.own_partition (a fleet), else none (the default partition, which DDS Security grants cover).
+std::vector<std::string> partitions_of(const io::StackParams& stack);
 
 // No deadline default here: the deadline is stack.deadline_periods control periods of the configuration
 // (io::StackParams), built once per process by StackProfiles.

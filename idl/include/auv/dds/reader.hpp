@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "auv/dds/pubsub.hpp"
 #include "auv/dds/topic.hpp"
 
 namespace auv::dds {
@@ -23,14 +24,13 @@ class DataReader : public Entity {
   /// Most samples read_each/read_all return in one call.
   static constexpr std::size_t kReadMax = 256;
 
-  /// Creates the reader with qos (see qos_profiles.hpp); throws std::runtime_error on failure.
+  /// Creates the reader with qos (see qos_profiles.hpp) in the default partition; throws std::runtime_error on failure.
   DataReader(const DomainParticipant& participant, const Topic<T>& topic, const Qos& qos,
              const Listener* listener = nullptr)
-      : Entity(check(dds_create_reader(participant.handle(), topic.handle(), qos.get(),
-                                       listener ? listener->get() : nullptr),
-                     "dds_create_reader")) {
-    if (listener) keep_alive(listener->state());
-  }
+      : DataReader(participant.handle(), topic, qos, listener) {}
+  /// Creates the reader in subscriber's partitions.
+  DataReader(const Subscriber& subscriber, const Topic<T>& topic, const Qos& qos, const Listener* listener = nullptr)
+      : DataReader(subscriber.handle(), topic, qos, listener) {}
 
   /// Takes every available sample by loan and calls fn(const T&, const dds_sample_info_t&) for each
   /// valid one (invalid_data samples, e.g. disposals, are skipped). The loan is always returned, even
@@ -114,6 +114,12 @@ class DataReader : public Entity {
   }
 
  private:
+  DataReader(dds_entity_t parent, const Topic<T>& topic, const Qos& qos, const Listener* listener)
+      : Entity(check(dds_create_reader(parent, topic.handle(), qos.get(), listener ? listener->get() : nullptr),
+                     "dds_create_reader")) {
+    if (listener) keep_alive(listener->state());
+  }
+
   // Calls fn on the valid samples of a loan of n, returning the loan whatever happens.
   template <class F>
   std::size_t visit_loan(void** buf, const dds_sample_info_t* info, dds_return_t n, F& fn) {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <thread>
 
+#include "auv/dds/pubsub.hpp"
 #include "auv/dds/topic.hpp"
 
 namespace auv::dds {
@@ -11,14 +12,13 @@ namespace auv::dds {
 template <class T>
 class DataWriter : public Entity {
  public:
-  /// Creates the writer with qos (see qos_profiles.hpp); throws std::runtime_error on failure.
+  /// Creates the writer with qos (see qos_profiles.hpp) in the default partition; throws std::runtime_error on failure.
   DataWriter(const DomainParticipant& participant, const Topic<T>& topic, const Qos& qos,
              const Listener* listener = nullptr)
-      : Entity(check(dds_create_writer(participant.handle(), topic.handle(), qos.get(),
-                                       listener ? listener->get() : nullptr),
-                     "dds_create_writer")) {
-    if (listener) keep_alive(listener->state());
-  }
+      : DataWriter(participant.handle(), topic, qos, listener) {}
+  /// Creates the writer in publisher's partitions.
+  DataWriter(const Publisher& publisher, const Topic<T>& topic, const Qos& qos, const Listener* listener = nullptr)
+      : DataWriter(publisher.handle(), topic, qos, listener) {}
 
   /// Publishes one sample (also asserts MANUAL_BY_PARTICIPANT liveliness); DDS_RETCODE_OK or an error.
   [[nodiscard]] dds_return_t write(const T& sample) noexcept { return dds_write(handle(), &sample); }
@@ -62,6 +62,13 @@ class DataWriter : public Entity {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     return true;
+  }
+
+ private:
+  DataWriter(dds_entity_t parent, const Topic<T>& topic, const Qos& qos, const Listener* listener)
+      : Entity(check(dds_create_writer(parent, topic.handle(), qos.get(), listener ? listener->get() : nullptr),
+                     "dds_create_writer")) {
+    if (listener) keep_alive(listener->state());
   }
 };
 

@@ -77,6 +77,9 @@ inline void validate(const RealtimeParams& r, const std::string& file) {
 /// Settings of the multi-process stack (the `stack:` section); unused offline.
 struct StackParams {
   int vehicle_id = 1;                  ///< key of every topic instance this vehicle publishes
+  /// A fleet: this vehicle's processes publish and subscribe in DDS partition "vehicle-<vehicle_id>"
+  /// (dds::partitions_of), so no other vehicle's process receives its samples; false: the default partition.
+  bool own_partition = false;
   int state_source_id = 1;             ///< id of the one navigation source whose VehicleState the controller uses
   double state_rate_hz = 100.0;        ///< VehicleState publication rate (Hz)
   /// Plant failsafe: zero thrust when commands are older (s). From data (bench/command_timeout.sh, docs/reliability.md):

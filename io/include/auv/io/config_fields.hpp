@@ -140,6 +140,10 @@ void visit_fields(V& v, StackParams& k) {
   v.field({"vehicle_id", "", within(0, std::numeric_limits<int>::max()),
            "key of every topic instance this vehicle publishes"},
           k.vehicle_id);
+  v.field({"own_partition", "", any_number(),
+           "a fleet: publish and subscribe in DDS partition vehicle-<vehicle_id>, so only this vehicle's processes "
+           "and the monitor receive its samples; false: the default partition"},
+          k.own_partition);
   v.field({"state_source_id", "", within(1, std::numeric_limits<int>::max()),
            "the navigation source (plant emulator, replay, DVL/INS) whose VehicleState the controller uses; it refuses "
            "any other"},
