@@ -228,10 +228,10 @@ int PlantNode::run() {
   const int rc = options_.mode == TimingMode::kLockstep ? run_lockstep() : run_realtime();
   flush();
   spdlog::info("plant done at t = {:.3f} s: {} steps, {} states, {} commands applied, {} rejected, {} failsafe "
-               "periods, {} lockstep timeouts, {} overruns, {} fault events",
+               "periods, {} lockstep timeouts, {} overruns, {} fault events, {} realtime wake-ups",
                plant_.state().t, report_.steps, report_.states_published, report_.commands_applied,
                report_.commands_rejected, report_.failsafe_periods, report_.lockstep_timeouts, report_.overruns,
-               report_.faults_known);
+               report_.faults_known, report_.wakeups);
   if (const CommandAgeStats& a = report_.command_age; a.count() > 0)
     spdlog::info("command age at the plant: p50 {:.0f} ms, p99 {:.0f} ms, p99.9 {:.0f} ms, max {:.1f} ms over {} steps; "
                  "{} failsafe trips (stack.command_timeout_s = {:.3f} s)",
@@ -310,6 +310,11 @@ int PlantNode::run_lockstep() {
 }
 
 int PlantNode::run_realtime() {
+  // The plant steps at rates.plant_hz on the wall clock's grid (step n at t0 + n·h), but it wakes only
+  // when something must happen: a state period to publish, a command arriving, the failsafe expiring.
+  // Each wake first runs the steps whose instants have passed, in order, with the command each had:
+  // a 1 kHz loop with a perfect timer, for about 200 wake-ups a second instead of 1000 (on a VM a
+  // wake-up costs tens of µs, the step 0.3 µs; a fleet of 16 plants spent 1.6 cores waking up).
   const ScenarioConfig& sc = config_.scenario;
   const double h = 1.0 / sc.plant_rate_hz;
   const auto h_ns = static_cast<std::int64_t>(std::llround(h * 1e9));
@@ -318,35 +323,30 @@ int PlantNode::run_realtime() {
   const auto timeout_ns = static_cast<std::int64_t>(config_.stack.command_timeout_s * 1e9);
   Vec8 command = Vec8::Zero();
   std::int64_t command_rx_ns = -1;
-  bool failsafe = true;
-  bool was_failsafe = false;
+  bool was_failsafe = true;
   const std::int64_t t0 = node::monotonic_ns();
+  const auto at = [&](long n) { return t0 + n * h_ns; };  // step n's instant on the wall clock
   double next_progress = sc.duration_s / 4.0;
-  for (long n = 0; n <= steps && !node::stop_requested(); ++n) {
-    const std::int64_t deadline = t0 + n * h_ns;
-    node::sleep_until_monotonic(deadline);
-    const std::int64_t now = node::monotonic_ns();
-    if (now - deadline > h_ns) ++report_.overruns;
-    take_commands([&](const dds::CommandSample& c) {
-      command = c.u;
-      command_rx_ns = now;
-      ++report_.commands_applied;
-    });
+  // Step n: what the 1 kHz loop did at its instant, judged at that instant (not at the late wake-up).
+  const auto run_step = [&](long n, std::int64_t now) {
+    const std::int64_t instant = at(n);
     // Failsafe: a command older than the timeout (or none yet) never reaches the thrusters.
-    failsafe = command_rx_ns < 0 || now - command_rx_ns > timeout_ns;
-    if (command_rx_ns >= 0) report_.command_age.add(now - command_rx_ns);
+    const bool failsafe = command_rx_ns < 0 || instant - command_rx_ns > timeout_ns;
+    if (command_rx_ns >= 0) report_.command_age.add(std::max<std::int64_t>(0, instant - command_rx_ns));
     // A change is reported at once, not at the next state period: the zero-thrust latency is measured from it.
     const bool changed = failsafe != was_failsafe;
     if (changed) {
-      if (failsafe && command_rx_ns >= 0) ++report_.failsafe_trips;
-      if (failsafe && command_rx_ns >= 0)
+      if (failsafe && command_rx_ns >= 0) {
+        ++report_.failsafe_trips;
         spdlog::warn("commands stale for more than {:.3f} s at t = {:.3f} s: zero thrust (failsafe)",
                      config_.stack.command_timeout_s, plant_.state().t);
-      else if (!failsafe)
+      } else if (!failsafe) {
         spdlog::info("commands arriving at t = {:.3f} s: failsafe cleared", plant_.state().t);
+      }
       was_failsafe = failsafe;
     }
     if (n % state_div == 0) {
+      if (now - instant > h_ns) ++report_.overruns;  // this state goes out more than a step late
       poll_faults();
       if (failsafe) ++report_.failsafe_periods;
       publish_state();
@@ -361,6 +361,30 @@ int PlantNode::run_realtime() {
       spdlog::info("t = {:.0f} / {:.0f} s simulated", t, sc.duration_s);
       next_progress += sc.duration_s / 4.0;
     }
+  };
+  long n = 0;  // the next step to run
+  while (n <= steps && !node::stop_requested()) {
+    // The next instant that needs this process: a state period, the step at which the command expires,
+    // or the next step when a fresh command clears the failsafe (both changes are published at once).
+    long due = std::min(steps, (n + state_div - 1) / state_div * state_div);
+    if (command_rx_ns >= 0 && !was_failsafe)
+      due = std::min(due, std::max(n, static_cast<long>((command_rx_ns + timeout_ns - t0) / h_ns) + 1));
+    if (command_rx_ns >= 0 && was_failsafe && at(n) - command_rx_ns <= timeout_ns) due = n;
+    const std::int64_t wait_ns = at(due) - node::monotonic_ns();
+    if (wait_ns > 0) {
+      dds_attach_t token = 0;
+      if (waitset_.wait(&token, 1, nanoseconds(wait_ns)) < 0) spdlog::error("waitset failed");
+    }
+    const std::int64_t now = node::monotonic_ns();
+    ++report_.wakeups;
+    // The steps before now ran with the command they had; a command taken now applies from the next one.
+    for (; n <= steps && at(n) < now; ++n) run_step(n, now);
+    take_commands([&](const dds::CommandSample& c) {
+      command = c.u;
+      command_rx_ns = now;
+      ++report_.commands_applied;
+    });
+    if (n <= steps && at(n) == now) run_step(n++, now);
   }
   return 0;
 }

@@ -61,7 +61,8 @@ struct PlantReport {
   std::uint64_t failsafe_trips = 0;      ///< realtime: times the failsafe engaged after commands had arrived
   CommandAgeStats command_age;           ///< realtime: the newest command's age at each step
   std::uint64_t lockstep_timeouts = 0;   ///< bounded waits that expired
-  std::uint64_t overruns = 0;            ///< realtime steps that started late by more than one step
+  std::uint64_t overruns = 0;            ///< realtime states published late by more than one plant step
+  std::uint64_t wakeups = 0;             ///< realtime: times the loop woke (a state due, a command, the failsafe)
   int faults_known = 0;                  ///< fault events held
 };
 

@@ -195,6 +195,11 @@ for r in csv.DictReader(open(sys.argv[1]))) else 1)" "$work/stack/topics/control
     echo "  realtime: settle $settle s, hold until $hold s"
     check "realtime run settles within the band" test "$settle" != null
     check "realtime run settles before 20 s" /usr/bin/python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= 20 else 1)" "$settle"
+    # The plant steps at 1 kHz but wakes only for a state due, a command or the failsafe: about 200
+    # times a second at 100 Hz control, not once a step.
+    check "the realtime plant woke for at most 0.3 of its 1 kHz steps" /usr/bin/python3 -c \
+      "import re,sys; m=re.search(r': (\d+) steps,.* (\d+) realtime wake-ups', open(sys.argv[1]).read()); s,w=map(int,m.groups()); print('  plant', s, 'steps,', w, 'wake-ups'); sys.exit(0 if s >= 29000 and w <= 0.3 * s else 1)" \
+      "$work/stack/logs/plant.log"
     check "the controller published its loop timing: mean period 9 to 12.5 ms (>= 80 % of 100 Hz, as the row count)" /usr/bin/python3 -c \
       "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if float(x['period_mean_ns']) > 0]; m=float(r[-1]['period_mean_ns'])*1e-6 if r else 0; print('  period mean', m, 'ms'); sys.exit(0 if 9 <= m <= 12.5 else 1)" \
       "$work/stack/topics/controller_status.csv"
