@@ -258,6 +258,46 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
   CHECK(passive.roll_pitch_rms > 0.1);
 }
 
+TEST_CASE("authority check: when the vertical four come back the give-up ends at once and the declaration once "
+          "the demand has fitted for 1 s", "[scenario][authority]") {
+  // weak-vertical with the fault cleared after 10 s (at 30 s), --active on telemetry. Measured: depth given up from
+  // 20.76 s, roll and pitch from 21.76 s; at 30.26 s the set narrows to depth, at 30.76 s nothing is given up
+  // (every level is deliverable alone again) and roll and pitch are only short; the declaration is withdrawn at
+  // 32.62 s, kShortClearS after the demand first fitted again, and stays withdrawn.
+  io::RunConfig rc = io::load_run_config("weak-vertical");
+  rc.scenario.controller.active_allocation = true;
+  const FaultSchedule loss = rc.scenario.faults;
+  rc.scenario.faults.clear();
+  constexpr double kBackAt = 30.0;
+  for (int i = 0; i < loss.size(); ++i) {
+    FaultEvent e = loss.event(i);
+    e.duration_s = kBackAt - e.start_s;
+    REQUIRE(rc.scenario.faults.add(e));
+  }
+  Simulation sim(rc.scenario);
+  std::optional<double> given_up_from, given_up_until, declared_until;
+  std::uint8_t last_short = 0, last_given_up = 0;
+  (void)sim.run([&](const StepRecord& r) {
+    if (r.control.given_up_axes != 0 && !given_up_from) given_up_from = r.state.t;
+    if (r.control.given_up_axes != 0) given_up_until = r.state.t;
+    if (r.control.short_axes != 0) declared_until = r.state.t;
+    last_short = r.control.short_axes;
+    last_given_up = r.control.given_up_axes;
+  });
+  INFO("given up from " << given_up_from.value_or(-1.0) << " s until " << given_up_until.value_or(-1.0)
+                        << " s, declared until " << declared_until.value_or(-1.0) << " s");
+  REQUIRE(given_up_from);
+  REQUIRE(given_up_until);
+  REQUIRE(declared_until);
+  CHECK(*given_up_from < 21.0);
+  CHECK(*given_up_until >= kBackAt);
+  CHECK(*given_up_until < kBackAt + 1.0);           // nothing is lost once the thrusters are back
+  CHECK(*declared_until >= kBackAt + kShortClearS);  // withdrawn only after the demand fitted for kShortClearS
+  CHECK(*declared_until < kBackAt + 3.0 + kShortClearS);
+  CHECK(last_short == 0);  // and it stays withdrawn to the end (60 s)
+  CHECK(last_given_up == 0);
+}
+
 TEST_CASE("authority check: the vertical four at 15 %, the active controller declares depth short within 1 s, "
           "gives up what no command can hold and keeps the horizontal path", "[scenario][authority]") {
   // Measured on weak-vertical (60 s): with telemetry (--active) depth is declared short and given up 0.76 s after the
