@@ -22,11 +22,14 @@ auv_add_script_cases(stack ${CMAKE_CURRENT_SOURCE_DIR}/stack_test.sh stack CASES
   "stop 215 120"
   "rejects_nonfinite 217 120"
   "plant_sigterm 222 240"
-  "lockstep_fdi 213 300")
+  "lockstep_fdi 213 300"
+  "realtime_fdi_noise 215 240")
 # lockstep_dead_pair shares domain 199 with multihost's clock-skew case, which runs alone (RUN_SERIAL): every id of
-# 191-232 is taken. lockstep_fdi shares 213 with realtime_healthy, which runs alone (RUN_SERIAL).
+# 191-232 is taken. lockstep_fdi shares 213 with realtime_healthy, realtime_fdi_noise 215 with stop; all three
+# of those run alone (RUN_SERIAL).
 # A realtime run measures the loop against the wall clock: give it the machine to itself.
-set_tests_properties(stack_realtime_healthy stack_stop stack_rejects_nonfinite PROPERTIES RUN_SERIAL TRUE)
+set_tests_properties(stack_realtime_healthy stack_realtime_fdi_noise stack_stop stack_rejects_nonfinite
+                     PROPERTIES RUN_SERIAL TRUE)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/faults_tap.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/faults_tap.cmake)

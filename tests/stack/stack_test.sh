@@ -184,6 +184,27 @@ for r in csv.DictReader(open(sys.argv[1]))) else 1)" "$work/stack/topics/control
       "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if x['e_hat6']][-1]; sys.exit(0 if float(r['e_hat6']) < 0.2 and float(r['e_hat1']) > 0.9 else 1)" \
       "$work/stack/topics/health_status.csv"
     ;;
+  realtime_fdi_noise)
+    # [project, issue 12] the motion estimate on the wall clock: fault1 in real time, 40 s, with 1e-3 sensor noise
+    # on the published state, --active --fdi (no telemetry). Measured here: noise sd 0.98-1.01e-3 per component,
+    # detection 0.03 s, pose recovery 4.13-5.58 s (lockstep: 5.47 s) in three runs. The +-0.05 isolation is not asked
+    # here: 5.36 s and 5.63 s in two runs, 16.92 s in the third (lockstep: 4.77 s), whose final T1/T3 estimates
+    # were 0.86/0.88 against 0.83 (why a realtime run sometimes sits high is not yet understood). Asked: which
+    # thrusters, as lockstep's HealthStatus check asks it. The limits leave this VM's stalls a margin; the figures are printed.
+    check "launch.sh runs fault1 --active --fdi --sensor-noise 0.001 in realtime for 40 s" \
+      "$launch" --csv-topics --scenario fault1 --mode realtime --duration 40 --active --fdi --sensor-noise 0.001 \
+      --out "$work/stack" --domain "$domain" --bin "$bin"
+    check "no process is left behind" no_process_left "$work/stack"
+    check "the published state is the truth plus noise of about 1e-3" \
+      /usr/bin/python3 "$repo/tests/stack/check_noise.py" "$work/stack" 0.001
+    check "realtime: fault1 detected within 0.5 s, no false alarm, T1 and T3 end below 0.9 and the others above 0.95" \
+      /usr/bin/python3 -c \
+      "import json,sys; f=json.load(open(sys.argv[1]))['fdi']; print('  ', f); e=f['effectiveness_estimate']; sys.exit(0 if f['detection_time_s'] is not None and f['detection_time_s'] < 0.5 and f['false_alarm_s'] is None and e[0] < 0.9 and e[2] < 0.9 and all(e[i] > 0.95 for i in (1, 3, 4, 5, 6, 7)) else 1)" \
+      "$work/stack/metrics.json"
+    check "realtime: back in the pose band (0.01) within 8 s of the fault" /usr/bin/python3 -c \
+      "import json,sys; m=json.load(open(sys.argv[1])); print('   pose recovery', m['pose_recovery_time_s']); sys.exit(0 if m['pose_recovery_time_s'] is not None and m['pose_recovery_time_s'] <= 8 else 1)" \
+      "$work/stack/metrics.json"
+    ;;
   realtime_healthy)
     # 30 s of wall-clock control at 100 Hz. This VM stalls up to ~65 ms now and then, so the test
     # asks for what the issue asks — the run settles into the band (10 s held) — with margin.
