@@ -372,7 +372,7 @@ def markdown(r, a):
     row("offline_realtime_factor", "×", "≥ 3 000×", f"plain plant loop {fmt(plant_floor, '×')}", "see the offline profile below")
     row("max_vehicles_100hz_no_miss", "", "≥ 16", "—", "the cores: each vehicle's CPU share times N (A fleet, below)")
     row("cpu_percent_per_vehicle_100hz", " %", "(one core = 100 %)", "—",
-        "one vehicle alone; in a fleet each controller and plant also receive every other vehicle's samples")
+        "one vehicle alone; in a fleet about the same per vehicle (own partitions)")
     row("max_rss_mb", " MB", "≤ 20 MB", "—", "per process below")
 
     out += ["", "## Round trip", ""]
@@ -436,12 +436,16 @@ def markdown(r, a):
     fl = e.get("fleet") or {}
     if fl.get("runs"):
         out += ["", "## A fleet", "",
-                f"bench/fleet.sh: N vehicles at 100 Hz on one domain (launch.sh --vehicles N, healthy, realtime, "
-                f"{fl.get('duration_s', '?')} s each), cyclictest at 100 Hz beside them. A miss is a loop overrun, a "
-                "deadline miss of the vehicle's own states or a failsafe trip. Cross-talk compares the thrust each "
-                "plant applied with every vehicle's recorded commands by value: when a recording lost commands "
-                "(unmatched), vehicles flying the same scenario from the same state have identical ones, so it is an "
-                "upper bound there.", "",
+                f"bench/fleet.sh: N vehicles at 100 Hz on one domain (launch.sh --vehicles N, each vehicle in its "
+                f"own DDS partition; healthy with controller.seed K for vehicle K; realtime, "
+                f"{fl.get('duration_s', '?')} s each), cyclictest at 100 Hz beside them. A miss is a loop overrun (a "
+                "step's work longer than a period), a deadline miss of the vehicle's own states or a failsafe trip. "
+                "Cross-talk compares the thrust each plant applied with every vehicle's recorded commands by value; "
+                "each vehicle's RBF network starts from its own seed, so no two vehicles command the same thrust and "
+                "the match is exact (unmatched: applied commands its recording lost). Each vehicle costs about the "
+                "same whatever N (its samples reach only its own processes and the monitor), so N is bounded by the "
+                "two cores: at N = 16 the processes take about 1.3 of them, and a step preempted for a period "
+                "is an overrun.", "",
                 "| N | misses | worst vehicle | overruns | deadline misses | failsafe trips | cyclictest late | "
                 "CPU per vehicle | controllers / plants / monitor (% of a core) | cross-talk (unmatched) |",
                 "|---|---|---|---|---|---|---|---|---|---|"]
