@@ -314,7 +314,8 @@ int PlantNode::run_realtime() {
   // when something must happen: a state period to publish, a command arriving, the failsafe expiring.
   // Each wake first runs the steps whose instants have passed, in order, with the command each had:
   // a 1 kHz loop with a perfect timer, for about 200 wake-ups a second instead of 1000 (on a VM a
-  // wake-up costs tens of µs, the step 0.3 µs; a fleet of 16 plants spent 1.6 cores waking up).
+  // wake-up costs tens of µs, the step 0.3 µs; a fleet of 16 plants spent 1.6 cores waking up). With a
+  // state due at every step (a 1 kHz controller) it is the 1 kHz loop itself, one wake-up a step.
   const ScenarioConfig& sc = config_.scenario;
   const double h = 1.0 / sc.plant_rate_hz;
   const auto h_ns = static_cast<std::int64_t>(std::llround(h * 1e9));
@@ -370,21 +371,29 @@ int PlantNode::run_realtime() {
     if (command_rx_ns >= 0 && !was_failsafe)
       due = std::min(due, std::max(n, static_cast<long>((command_rx_ns + timeout_ns - t0) / h_ns) + 1));
     if (command_rx_ns >= 0 && was_failsafe && at(n) - command_rx_ns <= timeout_ns) due = n;
-    const std::int64_t wait_ns = at(due) - node::monotonic_ns();
-    if (wait_ns > 0) {
-      dds_attach_t token = 0;
-      if (waitset_.wait(&token, 1, nanoseconds(wait_ns)) < 0) spdlog::error("waitset failed");
+    // The next step itself due (states at every step, as a 1 kHz controller takes them, or the failsafe
+    // clearing): wait on the clock alone, as a 1 kHz loop does; a command that comes meanwhile applies from
+    // that step. Otherwise a command's arrival also ends the wait, so it applies from the step after it.
+    const bool tick = due == n;
+    if (const std::int64_t wait_ns = at(due) - node::monotonic_ns(); wait_ns > 0) {
+      if (tick) {
+        node::sleep_until_monotonic(at(due));
+      } else {
+        dds_attach_t token = 0;
+        if (waitset_.wait(&token, 1, nanoseconds(wait_ns)) < 0) spdlog::error("waitset failed");
+      }
     }
     const std::int64_t now = node::monotonic_ns();
     ++report_.wakeups;
-    // The steps before now ran with the command they had; a command taken now applies from the next one.
-    for (; n <= steps && at(n) < now; ++n) run_step(n, now);
+    // Woken by a command: the steps before its arrival ran with the command they had.
+    if (!tick)
+      for (; n <= steps && at(n) < now; ++n) run_step(n, now);
     take_commands([&](const dds::CommandSample& c) {
       command = c.u;
       command_rx_ns = now;
       ++report_.commands_applied;
     });
-    if (n <= steps && at(n) == now) run_step(n++, now);
+    for (; n <= steps && at(n) <= now; ++n) run_step(n, now);
   }
   return 0;
 }
