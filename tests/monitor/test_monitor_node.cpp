@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "auv/dds/conversion.hpp"
 #include "auv/dds/dds.hpp"
@@ -135,4 +136,27 @@ TEST_CASE("Health is published at once when a liveliness flag or an alarm bit ch
                                     << " ms)");
   CHECK(latency_ms >= lease_s * 1e3 * 0.5);  // not before the lease could have run out
   CHECK(latency_ms <= lease_s * 1e3 + 100.0);  // the lease plus a loaded VM's scheduling, not 10 s
+}
+
+TEST_CASE("A fleet's monitor reads in its vehicles' partitions and refuses a vehicle outside them",
+          "[monitor][node][partition]") {
+  io::RunConfig first;
+  first.stack.own_partition = true;  // vehicle 1, in vehicle-1
+  const auto dir = std::filesystem::temp_directory_path() / ("auv_monitor_fleet_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  dds::DomainParticipant participant(kDomain);  // nothing is exchanged: no run()
+  monitor::MonitorNode node(first, participant, (dir / "1").string(), /*lockstep=*/true, false,
+                            std::vector<std::string>{"vehicle-1", "vehicle-2"});
+  const auto vehicle = [](int id, bool own_partition) {
+    io::RunConfig c;
+    c.stack.vehicle_id = id;
+    c.stack.own_partition = own_partition;
+    return c;
+  };
+  CHECK_NOTHROW(node.add_vehicle(vehicle(2, true), (dir / "2").string()));
+  CHECK_THROWS_WITH(node.add_vehicle(vehicle(3, true), (dir / "3").string()),
+                    Catch::Contains("partition vehicle-3, which this monitor does not read"));
+  CHECK_THROWS_WITH(node.add_vehicle(vehicle(4, false), (dir / "4").string()),
+                    Catch::Contains("the default partition, which this monitor does not read"));
+  std::filesystem::remove_all(dir);
 }
