@@ -1,5 +1,7 @@
 #include "plant_node.hpp"
 
+#include "realtime_schedule.hpp"
+
 #include "auv/dds/core_samples.hpp"
 
 #include <algorithm>
@@ -310,74 +312,52 @@ int PlantNode::run_lockstep() {
 }
 
 int PlantNode::run_realtime() {
-  // The plant steps at rates.plant_hz on the wall clock's grid (step n at t0 + n·h), but it wakes only
-  // when something must happen: a state period to publish, a command arriving, the failsafe expiring.
+  // The plant steps at rates.plant_hz on the wall clock's grid, but it wakes only when something must
+  // happen (RealtimeSchedule): a state period to publish, a command arriving, the failsafe expiring.
   // Each wake first runs the steps whose instants have passed, in order, with the command each had:
   // a 1 kHz loop with a perfect timer, for about 200 wake-ups a second instead of 1000 (on a VM a
   // wake-up costs tens of µs, the step 0.3 µs; a fleet of 16 plants spent 1.6 cores waking up). With a
   // state due at every step (a 1 kHz controller) it is the 1 kHz loop itself, one wake-up a step.
   const ScenarioConfig& sc = config_.scenario;
   const double h = 1.0 / sc.plant_rate_hz;
-  const auto h_ns = static_cast<std::int64_t>(std::llround(h * 1e9));
-  const long state_div = std::max(1L, std::lround(sc.plant_rate_hz / config_.stack.state_rate_hz));
-  const long steps = std::lround(sc.duration_s * sc.plant_rate_hz);
-  const auto timeout_ns = static_cast<std::int64_t>(config_.stack.command_timeout_s * 1e9);
+  RealtimeSchedule schedule(node::monotonic_ns(), static_cast<std::int64_t>(std::llround(h * 1e9)),
+                            std::lround(sc.duration_s * sc.plant_rate_hz),
+                            std::max(1L, std::lround(sc.plant_rate_hz / config_.stack.state_rate_hz)),
+                            static_cast<std::int64_t>(config_.stack.command_timeout_s * 1e9));
   Vec8 command = Vec8::Zero();
-  std::int64_t command_rx_ns = -1;
-  bool was_failsafe = true;
-  const std::int64_t t0 = node::monotonic_ns();
-  const auto at = [&](long n) { return t0 + n * h_ns; };  // step n's instant on the wall clock
   double next_progress = sc.duration_s / 4.0;
-  // Step n: what the 1 kHz loop did at its instant, judged at that instant (not at the late wake-up).
-  const auto run_step = [&](long n, std::int64_t now) {
-    const std::int64_t instant = at(n);
-    // Failsafe: a command older than the timeout (or none yet) never reaches the thrusters.
-    const bool failsafe = command_rx_ns < 0 || instant - command_rx_ns > timeout_ns;
-    if (command_rx_ns >= 0) report_.command_age.add(std::max<std::int64_t>(0, instant - command_rx_ns));
-    // A change is reported at once, not at the next state period: the zero-thrust latency is measured from it.
-    const bool changed = failsafe != was_failsafe;
-    if (changed) {
-      if (failsafe && command_rx_ns >= 0) {
-        ++report_.failsafe_trips;
-        spdlog::warn("commands stale for more than {:.3f} s at t = {:.3f} s: zero thrust (failsafe)",
-                     config_.stack.command_timeout_s, plant_.state().t);
-      } else if (!failsafe) {
-        spdlog::info("commands arriving at t = {:.3f} s: failsafe cleared", plant_.state().t);
-      }
-      was_failsafe = failsafe;
+  const auto run_step = [&](const ScheduledStep& s) {
+    if (s.command_age_ns) report_.command_age.add(*s.command_age_ns);
+    if (s.tripped) {
+      ++report_.failsafe_trips;
+      spdlog::warn("commands stale for more than {:.3f} s at t = {:.3f} s: zero thrust (failsafe)",
+                   config_.stack.command_timeout_s, plant_.state().t);
+    } else if (s.failsafe_changed && !s.failsafe) {
+      spdlog::info("commands arriving at t = {:.3f} s: failsafe cleared", plant_.state().t);
     }
-    if (n % state_div == 0) {
-      if (now - instant > h_ns) ++report_.overruns;  // this state goes out more than a step late
+    if (s.publishes_state) {
+      if (s.late) ++report_.overruns;
       poll_faults();
-      if (failsafe) ++report_.failsafe_periods;
+      if (s.failsafe) ++report_.failsafe_periods;
       publish_state();
     }
     const double t = plant_.state().t;
-    const Vec8 applied_cmd = failsafe ? Vec8::Zero() : command;
+    const Vec8 applied_cmd = s.failsafe ? Vec8::Zero() : command;
     plant_.set_command(applied_cmd);
     plant_.step(h);
     ++report_.steps;
-    if (n % state_div == 0 || changed) publish_thruster_status(t, applied_cmd, failsafe);
+    // A change is reported at once, not at the next state period: the zero-thrust latency is measured from it.
+    if (s.publishes_state || s.failsafe_changed) publish_thruster_status(t, applied_cmd, s.failsafe);
     if (t >= next_progress) {
       spdlog::info("t = {:.0f} / {:.0f} s simulated", t, sc.duration_s);
       next_progress += sc.duration_s / 4.0;
     }
   };
-  long n = 0;  // the next step to run
-  while (n <= steps && !node::stop_requested()) {
-    // The next instant that needs this process: a state period, the step at which the command expires,
-    // or the next step when a fresh command clears the failsafe (both changes are published at once).
-    long due = std::min(steps, (n + state_div - 1) / state_div * state_div);
-    if (command_rx_ns >= 0 && !was_failsafe)
-      due = std::min(due, std::max(n, static_cast<long>((command_rx_ns + timeout_ns - t0) / h_ns) + 1));
-    if (command_rx_ns >= 0 && was_failsafe && at(n) - command_rx_ns <= timeout_ns) due = n;
-    // The next step itself due (states at every step, as a 1 kHz controller takes them, or the failsafe
-    // clearing): wait on the clock alone, as a 1 kHz loop does; a command that comes meanwhile applies from
-    // that step. Otherwise a command's arrival also ends the wait, so it applies from the step after it.
-    const bool tick = due == n;
-    if (const std::int64_t wait_ns = at(due) - node::monotonic_ns(); wait_ns > 0) {
-      if (tick) {
-        node::sleep_until_monotonic(at(due));
+  while (!schedule.done() && !node::stop_requested()) {
+    const ScheduleWait w = schedule.next_wait();
+    if (const std::int64_t wait_ns = w.until_ns - node::monotonic_ns(); wait_ns > 0) {
+      if (w.clock_only) {
+        node::sleep_until_monotonic(w.until_ns);
       } else {
         dds_attach_t token = 0;
         if (waitset_.wait(&token, 1, nanoseconds(wait_ns)) < 0) spdlog::error("waitset failed");
@@ -386,14 +366,14 @@ int PlantNode::run_realtime() {
     const std::int64_t now = node::monotonic_ns();
     ++report_.wakeups;
     // Woken by a command: the steps before its arrival ran with the command they had.
-    if (!tick)
-      for (; n <= steps && at(n) < now; ++n) run_step(n, now);
+    if (!w.clock_only)
+      while (const auto s = schedule.take_step(now, false)) run_step(*s);
     take_commands([&](const dds::CommandSample& c) {
       command = c.u;
-      command_rx_ns = now;
+      schedule.command_arrived(now);
       ++report_.commands_applied;
     });
-    for (; n <= steps && at(n) <= now; ++n) run_step(n, now);
+    while (const auto s = schedule.take_step(now, true)) run_step(*s);
   }
   return 0;
 }

@@ -1,7 +1,8 @@
 # Tests mirror the modules: core (math), io (config, run folder, auv-sim CLI), scenario (closed-loop
-# runs), dds (the C++ layer across processes), faults (timeline), monitor (recorder, health, tap), controller (the DDS-free loop and a
-# restarted plant), stack (the four processes), deploy (launcher, tools, README lines), report,
-# record (the MCAP writer and reader, a run's recording), live (the Foxglove server, auv-live, the dashboard).
+# runs), dds (the C++ layer across processes), faults (timeline), monitor (recorder, health, tap),
+# controller (the DDS-free loop and a restarted plant), plant (the realtime plant's DDS-free
+# schedule), stack (the four processes), deploy (launcher, tools, README lines), report, record (the
+# MCAP writer and reader, a run's recording), live (the Foxglove server, auv-live, the dashboard).
 
 # One test per case of a multi-process script: PREFIX_NAME runs
 # `bash SCRIPT NAME BIN_DIR REPO DOMAIN WORK_DIR`. Each case is "NAME DOMAIN TIMEOUT_S"; SERIAL runs
@@ -41,6 +42,7 @@ if(TARGET auv_dds)
   add_subdirectory(monitor)
   add_subdirectory(stack)
   add_subdirectory(controller)
+  add_subdirectory(plant)
   add_subdirectory(deploy)
   add_subdirectory(reliability)
   add_subdirectory(fleet)
