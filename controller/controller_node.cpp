@@ -34,16 +34,15 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
       mode_(mode),
       participant_(participant),
       qos_(config, mode == TimingMode::kLockstep),
-      publisher_(participant, dds::partitions_of(config.stack)),
-      subscriber_(participant, dds::partitions_of(config.stack)),
+      pubsub_(participant, dds::partitions_of(config.stack)),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       status_topic_(participant, dds::kControllerStatusTopic),
       // Keep-last 1 on the reader: the controller only ever wants the freshest state.
-      state_reader_(subscriber_, state_topic_, qos_.state, state_deadline_.listener()),
-      command_writer_(publisher_, command_topic_,
+      state_reader_(pubsub_.subscriber, state_topic_, qos_.state, state_deadline_.listener()),
+      command_writer_(pubsub_.publisher, command_topic_,
                       dds::recorded_writer_qos(qos_.command, qos_.recorder_backpressure)),
-      status_writer_(publisher_, status_topic_,
+      status_writer_(pubsub_.publisher, status_topic_,
                      dds::recorded_writer_qos(qos_.controller_status, qos_.recorder_backpressure)),
       waitset_(participant),
       loop_(config, mode),
@@ -55,7 +54,7 @@ ControllerNode::ControllerNode(const io::RunConfig& config, dds::DomainParticipa
   } else if (allocates_from_telemetry(config.scenario)) {
     // Thruster telemetry (the plant's, or a hardware bridge's) feeds Ê; every sample, in order.
     telemetry_topic_.emplace(participant, dds::kThrusterStatusTopic);
-    telemetry_reader_.emplace(subscriber_, *telemetry_topic_,
+    telemetry_reader_.emplace(pubsub_.subscriber, *telemetry_topic_,
                               dds::recorder_reader_qos(qos_.thruster_status));
   }
   waitset_.attach_status(state_reader_, DDS_DATA_AVAILABLE_STATUS, kStateToken);

@@ -32,15 +32,14 @@ dds::Qos writer_qos() {
 FaultService::FaultService(int domain, std::int32_t vehicle_id, const std::vector<std::string>& partitions)
     : vehicle_id_(vehicle_id),
       participant_(static_cast<dds_domainid_t>(domain)),
-      publisher_(participant_, partitions),
-      subscriber_(participant_, partitions),
+      pubsub_(participant_, partitions),
       topic_(participant_, dds::kFaultCommandTopic),
-      writer_(publisher_, topic_, writer_qos()) {}
+      writer_(pubsub_.publisher, topic_, writer_qos()) {}
 
 std::set<std::int32_t> FaultService::scan_held_event_ids(std::chrono::nanoseconds window) {
   // A reader of our own, only for the scan: the history of every live injector arrives shortly after
   // it matches them (TRANSIENT_LOCAL). Our writer has written nothing yet, so all of it is theirs.
-  dds::DataReader<auv_msgs_FaultCommand> reader(subscriber_, topic_, dds::fault_command_qos());
+  dds::DataReader<auv_msgs_FaultCommand> reader(pubsub_.subscriber, topic_, dds::fault_command_qos());
   std::set<std::int32_t> ids;
   std::set<dds_instance_handle_t> writers;
   const auto until = std::chrono::steady_clock::now() + window;

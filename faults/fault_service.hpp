@@ -47,8 +47,7 @@ class FaultService {
  private:
   std::int32_t vehicle_id_;
   dds::DomainParticipant participant_;
-  dds::Publisher publisher_;    // in the vehicle's partitions (stack.own_partition)
-  dds::Subscriber subscriber_;  // the same, for the scan of held event ids
+  dds::PubSub pubsub_;  // every writer and reader below lives in its partitions
   dds::Topic<auv_msgs_FaultCommand> topic_;
   dds::DataWriter<auv_msgs_FaultCommand> writer_;
 };

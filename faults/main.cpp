@@ -128,7 +128,10 @@ int main(int argc, char** argv) {
     spdlog::error("invalid option {}: {}", e.option(), e.reason());
     return kExitBadInput;
   }
-  const std::int32_t vid = vehicle_id >= 0 ? vehicle_id : timeline.vehicle_id.value_or(auv::io::StackParams{}.vehicle_id);
+  // The vehicle (its id and stack.own_partition name its partition): the scenario's, or the defaults.
+  auv::io::StackParams stack = timeline.stack.value_or(auv::io::StackParams{});
+  if (vehicle_id >= 0) stack.vehicle_id = vehicle_id;
+  const std::int32_t vid = stack.vehicle_id;
 
   std::string sources;
   for (const auto& s : timeline.sources) sources += (sources.empty() ? "" : ", ") + s;
@@ -147,9 +150,6 @@ int main(int argc, char** argv) {
   }
 
   try {
-    auv::io::StackParams stack;  // what names the vehicle's partition: its id and stack.own_partition
-    stack.vehicle_id = vid;
-    stack.own_partition = timeline.own_partition.value_or(stack.own_partition);
     auv::faults::FaultService service(domain, vid, auv::dds::partitions_of(stack));
     spdlog::info("domain {}, topic {}", domain, auv::dds::kFaultCommandTopic);
     if (!timeline.events.empty()) {

@@ -54,8 +54,7 @@ Timeline load_scenario_timeline(const std::string& name_or_path) {
   const io::RunConfig rc = io::load_run_config(name_or_path);
   Timeline t;
   for (int i = 0; i < rc.scenario.faults.size(); ++i) t.events.push_back(rc.scenario.faults.event(i));
-  t.vehicle_id = rc.stack.vehicle_id;
-  t.own_partition = rc.stack.own_partition;
+  t.stack = rc.stack;
   t.sources.push_back(rc.source.empty() ? io::resolve_scenario_path(name_or_path) : rc.source);
   return t;
 }
@@ -164,8 +163,7 @@ void append(Timeline& t, const Timeline& more) {
                                        " events; at most " + std::to_string(kMaxFaultEvents) + " fit one timeline");
   t.events.insert(t.events.end(), more.events.begin(), more.events.end());
   t.sources.insert(t.sources.end(), more.sources.begin(), more.sources.end());
-  if (!t.vehicle_id) t.vehicle_id = more.vehicle_id;
-  if (!t.own_partition) t.own_partition = more.own_partition;
+  if (!t.stack) t.stack = more.stack;
 }
 
 EventIds choose_event_ids(std::optional<std::int32_t> requested, std::size_t size, const std::set<std::int32_t>& held) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "auv/core/faults.hpp"
+#include "auv/io/config.hpp"
 
 namespace auv::faults {
 
@@ -32,8 +33,7 @@ struct AdHocOptions {
 /// The events to publish, in timeline order, and where they came from.
 struct Timeline {
   std::vector<FaultEvent> events;   ///< event_id i+1 is events[i]
-  std::optional<int> vehicle_id;    ///< stack.vehicle_id of the scenario loaded, if one was
-  std::optional<bool> own_partition;  ///< stack.own_partition of the scenario loaded, if one was
+  std::optional<io::StackParams> stack;  ///< the stack section of the first scenario loaded, if one was
   std::vector<std::string> sources; ///< files / "command line", for the log
 };
 

@@ -33,8 +33,7 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
       csv_topics_(csv_topics),
       qos_(config, lockstep),
       partitions_(partitions ? std::move(*partitions) : dds::partitions_of(config.stack)),
-      publisher_(participant, partitions_),
-      subscriber_(participant, partitions_),
+      pubsub_(participant, partitions_),
       state_topic_(participant, dds::kVehicleStateTopic),
       command_topic_(participant, dds::kThrusterCommandTopic),
       thruster_topic_(participant, dds::kThrusterStatusTopic),
@@ -42,15 +41,15 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
       fault_topic_(participant, dds::kFaultCommandTopic),
       health_topic_(participant, dds::kHealthStatusTopic),
       // KEEP_ALL readers: the recorder must see every sample, not just the latest.
-      state_reader_(subscriber_, state_topic_, dds::recorder_reader_qos(qos_.state), state_deadlines_.listener()),
-      command_reader_(subscriber_, command_topic_, dds::recorder_reader_qos(qos_.command),
+      state_reader_(pubsub_.subscriber, state_topic_, dds::recorder_reader_qos(qos_.state), state_deadlines_.listener()),
+      command_reader_(pubsub_.subscriber, command_topic_, dds::recorder_reader_qos(qos_.command),
                       command_deadlines_.listener()),
-      thruster_reader_(subscriber_, thruster_topic_,
+      thruster_reader_(pubsub_.subscriber, thruster_topic_,
                        dds::recorder_reader_qos(qos_.thruster_status)),
-      controller_reader_(subscriber_, controller_topic_,
+      controller_reader_(pubsub_.subscriber, controller_topic_,
                          dds::recorder_reader_qos(qos_.controller_status)),
-      fault_reader_(subscriber_, fault_topic_, dds::fault_command_qos()),
-      health_writer_(publisher_, health_topic_, dds::health_status_qos()),
+      fault_reader_(pubsub_.subscriber, fault_topic_, dds::fault_command_qos()),
+      health_writer_(pubsub_.publisher, health_topic_, dds::health_status_qos()),
       liveliness_waitset_(participant) {
   vehicles_.push_back(std::make_unique<Vehicle>(config_, out_dir_));
 }

@@ -81,8 +81,7 @@ class MonitorNode {
   bool csv_topics_ = false;
   dds::StackProfiles qos_;  // the periodic topics' QoS, from this configuration
   std::vector<std::string> partitions_;  // every monitored vehicle's (none: the default partition)
-  dds::Publisher publisher_;
-  dds::Subscriber subscriber_;
+  dds::PubSub pubsub_;  // every writer and reader below lives in its partitions
   dds::Topic<auv_msgs_VehicleState> state_topic_;
   dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
   dds::Topic<auv_msgs_ThrusterStatus> thruster_topic_;

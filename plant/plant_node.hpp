@@ -92,9 +92,7 @@ class PlantNode {
   PlantOptions options_;
   dds::DomainParticipant& participant_;
   dds::StackProfiles qos_;  // the periodic topics' QoS, from this configuration
-  // This vehicle's partitions (stack.own_partition): every reader and writer below lives in them.
-  dds::Publisher publisher_;
-  dds::Subscriber subscriber_;
+  dds::PubSub pubsub_;  // this vehicle's partitions (stack.own_partition): every reader and writer below lives in them
   dds::Topic<auv_msgs_VehicleState> state_topic_;
   dds::Topic<auv_msgs_ThrusterCommand> command_topic_;
   dds::Topic<auv_msgs_ThrusterStatus> status_topic_;

@@ -74,8 +74,8 @@ TEST_CASE("a shipped scenario's timeline: its events in onset order and its vehi
     CHECK(e.value == Approx(0.83));
     CHECK(e.start_s == 20.0);
   }
-  REQUIRE(t.vehicle_id);
-  CHECK(*t.vehicle_id == auv::io::StackParams{}.vehicle_id);
+  REQUIRE(t.stack);
+  CHECK(t.stack->vehicle_id == auv::io::StackParams{}.vehicle_id);
   REQUIRE(t.sources.size() == 1);
   CHECK(t.sources[0].find("fault1.yaml") != std::string::npos);
   CHECK(auv::faults::load_scenario_timeline("healthy").events.empty());
@@ -105,7 +105,7 @@ TEST_CASE("a timeline file: a bare list or a faults: mapping, sorted by onset (s
     CHECK(t.events[1].kind == FaultKind::kBias);
     CHECK(t.events[1].value == 5.0);
     CHECK(t.events[2].thruster == auv::kAllThrusters);
-    CHECK_FALSE(t.vehicle_id);  // a bare list names no vehicle
+    CHECK_FALSE(t.stack);  // a bare list names no vehicle
   }
 }
 
@@ -115,8 +115,8 @@ TEST_CASE("a timeline file that is a whole scenario is validated as one", "[faul
                                   "  - {thruster: 5, kind: stuck, value: 20, start_s: 3}\n"));
   REQUIRE(t.events.size() == 1);
   CHECK(t.events[0].kind == FaultKind::kStuck);
-  REQUIRE(t.vehicle_id);
-  CHECK(*t.vehicle_id == 7);
+  REQUIRE(t.stack);
+  CHECK(t.stack->vehicle_id == 7);
   // A scenario key with a bad value is refused with its key, as auv-sim would.
   CHECK(config_error_key([] {
           auv::faults::load_timeline_file(write_file("bad_scenario.yaml", "scenario: bad\nduration_s: -1\nfaults: []\n"));
@@ -245,12 +245,13 @@ TEST_CASE("append keeps order and sources, and refuses more than one timeline ho
   auv::faults::Timeline more;
   more.events.push_back(auv::faults::make_ad_hoc_event(effectiveness("5", 0.1)));
   more.sources.emplace_back("command line");
-  more.vehicle_id = 9;
+  more.stack = auv::io::StackParams{};
+  more.stack->vehicle_id = 9;
   auv::faults::append(t, more);
   REQUIRE(t.events.size() == 3);
   CHECK(t.events[2].thruster == 5);  // appended after the scenario's, not re-sorted (start 0 < 20)
   CHECK(t.sources.back() == "command line");
-  CHECK(*t.vehicle_id == auv::io::StackParams{}.vehicle_id);  // the first source's vehicle stays
+  CHECK(t.stack->vehicle_id == auv::io::StackParams{}.vehicle_id);  // the first source's vehicle stays
 
   auv::faults::Timeline full;
   full.events.resize(static_cast<std::size_t>(auv::kMaxFaultEvents) - 2);

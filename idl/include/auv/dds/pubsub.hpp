@@ -23,4 +23,14 @@ class Subscriber : public Entity {
   Subscriber(const DomainParticipant& participant, const std::vector<std::string>& partitions);
 };
 
+/// A publisher and a subscriber in the same partitions: the parents a vehicle's node creates all its
+/// writers and readers on (with partitions_of(config.stack)).
+struct PubSub {
+  /// Creates both; throws std::runtime_error on failure.
+  PubSub(const DomainParticipant& participant, const std::vector<std::string>& partitions)
+      : publisher(participant, partitions), subscriber(participant, partitions) {}
+  Publisher publisher;    ///< the writers' parent
+  Subscriber subscriber;  ///< the readers' parent
+};
+
 }  // namespace auv::dds
