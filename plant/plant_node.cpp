@@ -233,6 +233,11 @@ int PlantNode::run() {
                plant_.state().t, report_.steps, report_.states_published, report_.commands_applied,
                report_.commands_rejected, report_.failsafe_periods, report_.lockstep_timeouts, report_.overruns,
                report_.faults_known, report_.wakeups);
+  // Who read this vehicle's states: its controller and the monitor, plus any tap; in a fleet in partitions
+  // (stack.own_partition) never another vehicle's controller.
+  spdlog::info("{} state reader(s) and {} command writer(s) matched over the run",
+               state_writer_.publication_matched_status().total_count,
+               command_reader_.subscription_matched_status().total_count);
   if (const CommandAgeStats& a = report_.command_age; a.count() > 0)
     spdlog::info("command age at the plant: p50 {:.0f} ms, p99 {:.0f} ms, p99.9 {:.0f} ms, max {:.1f} ms over {} steps; "
                  "{} failsafe trips (stack.command_timeout_s = {:.3f} s)",

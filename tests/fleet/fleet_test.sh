@@ -16,7 +16,12 @@ unset AUV_DOMAIN
 "$bin/auv-tap" echo state --partition vehicle-2 --count 20 --timeout 60 --domain "$domain" \
   > "$work/tap-vehicle-2.out" 2> "$work/tap-vehicle-2.err" &
 tap_pid=$!
-"$repo/deploy/launch.sh" --vehicles 3 --mode realtime --domain "$domain" --bin "$bin" --quiet \
+# One in every vehicle's partition (vehicle-*): it gets all three vehicles' states.
+"$bin/auv-tap" echo state --partition 'vehicle-*' --count 600 --timeout 60 --domain "$domain" \
+  > "$work/tap-all.out" 2> "$work/tap-all.err" &
+tap_all_pid=$!
+# Not --quiet: the launcher's progress taps must find the fleet's ControllerStatus in its partitions.
+"$repo/deploy/launch.sh" --vehicles 3 --mode realtime --domain "$domain" --bin "$bin" --progress 2 \
   --scenario "$here/fleet-helix.yaml,$here/fleet-dead.yaml,$here/fleet-hold.yaml" --out "$work/run" \
   > "$work/launch.out" 2> "$work/launch.err"
 r=$?
@@ -38,6 +43,30 @@ for k in 1 2 3; do
   grep -qx '  own_partition: true' "$work/run/vehicle-$k/config.yaml" ||
     { echo "FAIL vehicle $k's config.yaml does not say stack.own_partition: true"; exit 1; }
 done
+wait "$tap_all_pid"; tr=$?
+ids=$(grep -oE '^VehicleState vid=[0-9]+' "$work/tap-all.out" | sort -u | sed 's/^VehicleState vid=//' | tr '\n' ' ')
+if [ "$tr" -eq 0 ] && [ "$ids" = "1 2 3 " ]; then
+  echo "PASS auv-tap --partition 'vehicle-*' read 600 states, of vehicles $ids"
+else
+  echo "FAIL auv-tap --partition 'vehicle-*' (exit $tr): states of vehicles ${ids:-none}, not 1 2 3"
+  sed 's/^/  | /' "$work/tap-all.err"; exit 1
+fi
+# Each plant's states were matched by its own controller, the monitor and the taps in its partition,
+# never by another vehicle's controller (in the default partition all three controllers match all plants).
+for k in 1 2 3; do
+  want=3; [ "$k" -eq 2 ] && want=4   # controller k, the monitor, vehicle-*; vehicle 2 also the vehicle-2 tap
+  got=$(sed -nE 's/.* ([0-9]+) state reader\(s\) and [0-9]+ command writer\(s\) matched over the run.*/\1/p' \
+    "$work/run/vehicle-$k/logs/plant.log")
+  [ "$got" = "$want" ] || { echo "FAIL plant $k's state writer matched ${got:-no count of} readers, not $want"; exit 1; }
+done
+echo "PASS each plant's states matched its own controller, the monitor and the taps in its partition only"
+progress=$(grep -cE '^\[launch\] t = [0-9.]+ / [0-9.]+ s simulated' "$work/launch.err")
+if [ "$progress" -ge 1 ]; then
+  echo "PASS the launcher's progress read the fleet's partitions ($progress progress lines)"
+else
+  echo "FAIL no progress line with the simulated time: the launcher's taps missed the fleet's partitions"
+  sed 's/^/  | /' "$work/launch.err"; exit 1
+fi
 grep -E '\] recorded ' "$work/run/logs/monitor.log" | sed -E 's/^(\[[^]]*\] ){3}/monitor: /'
 # Mean position error over the last 2 s, against each vehicle's own reference: 0.02-0.05 m on the
 # helices, 0.15 m holding the point with a thruster stuck (offline the same); vehicle 3's point is
