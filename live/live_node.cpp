@@ -80,13 +80,14 @@ LiveNode::LiveNode(const io::RunConfig& config, dds::DomainParticipant& particip
       controller_topic_(participant, dds::kControllerStatusTopic),
       fault_topic_(participant, dds::kFaultCommandTopic),
       health_topic_(participant, dds::kHealthStatusTopic),
-      state_reader_(participant, state_topic_, viewer_qos()),
-      command_reader_(participant, command_topic_, viewer_qos()),
-      thruster_reader_(participant, thruster_topic_, viewer_qos()),
-      controller_reader_(participant, controller_topic_, viewer_qos()),
-      fault_reader_(participant, fault_topic_, fault_observer_qos()),
-      health_reader_(participant, health_topic_, viewer_qos()),
-      fault_writer_(participant, fault_topic_, fault_observer_qos()) {}
+      pubsub_(participant, dds::partitions_of(config.stack)),
+      state_reader_(pubsub_.subscriber, state_topic_, viewer_qos()),
+      command_reader_(pubsub_.subscriber, command_topic_, viewer_qos()),
+      thruster_reader_(pubsub_.subscriber, thruster_topic_, viewer_qos()),
+      controller_reader_(pubsub_.subscriber, controller_topic_, viewer_qos()),
+      fault_reader_(pubsub_.subscriber, fault_topic_, fault_observer_qos()),
+      health_reader_(pubsub_.subscriber, health_topic_, viewer_qos()),
+      fault_writer_(pubsub_.publisher, fault_topic_, fault_observer_qos()) {}
 
 std::map<std::string, std::string> LiveNode::metadata() const {
   std::string alarms = "{";
@@ -201,8 +202,10 @@ bool LiveNode::run() {
     spdlog::error("{}", error);
     return false;
   }
-  spdlog::info("serving foxglove.websocket.v1 and the dashboard on http://{}:{}/ (vehicle {}, {} shipped faults)",
-               options_.server.address, server_.port(), config_.stack.vehicle_id, options_.faults.size());
+  const std::vector<std::string> partitions = dds::partitions_of(config_.stack);
+  spdlog::info("serving foxglove.websocket.v1 and the dashboard on http://{}:{}/ (vehicle {} in partition {}, {} "
+               "shipped faults)", options_.server.address, server_.port(), config_.stack.vehicle_id,
+               partitions.empty() ? std::string("\"\" (the default)") : partitions.front(), options_.faults.size());
   if (!options_.port_file.empty()) {
     const std::string tmp = options_.port_file + ".tmp";
     std::ofstream(tmp) << server_.port() << "\n";

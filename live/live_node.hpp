@@ -69,6 +69,7 @@ class LiveNode {
   dds::Topic<auv_msgs_ControllerStatus> controller_topic_;
   dds::Topic<auv_msgs_FaultCommand> fault_topic_;
   dds::Topic<auv_msgs_HealthStatus> health_topic_;
+  dds::PubSub pubsub_;  // the vehicle's partitions (stack.own_partition): it reads and injects there
   dds::DataReader<auv_msgs_VehicleState> state_reader_;
   dds::DataReader<auv_msgs_ThrusterCommand> command_reader_;
   dds::DataReader<auv_msgs_ThrusterStatus> thruster_reader_;
