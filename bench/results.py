@@ -9,6 +9,10 @@ import os
 import platform
 import re
 import statistics
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import rss  # noqa: E402  (bench/rss.py: the per-process memory table)
 
 # Issue 10's keys, in its order: results.json holds exactly these.
 KEYS = [
@@ -226,16 +230,7 @@ def fleet(r):
 
 
 def memory(r):
-    per = {}  # name -> {"hwm_kb", "first_rss_kb", "last_rss_kb", "samples"}
-    for line in (read(r.path("rss.tsv")) or "").splitlines():
-        parts = line.split("\t")
-        if len(parts) != 4:
-            continue
-        _, name, hwm, rss = parts
-        p = per.setdefault(name, {"hwm_kb": 0, "first_rss_kb": int(rss), "last_rss_kb": 0, "samples": 0})
-        p["hwm_kb"] = max(p["hwm_kb"], int(hwm))
-        p["last_rss_kb"] = int(rss)
-        p["samples"] += 1
+    per = rss.per_process(read(r.path("rss.tsv")))
     r.extra["rss"] = per
     r.set("max_rss_mb", rnd(max(p["hwm_kb"] for p in per.values()) / 1024.0, 1) if per else None,
           r.notes.get("memory", "no stack process was sampled"))
@@ -458,10 +453,9 @@ def markdown(r, a):
     out += ["", "## Memory", ""]
     per = e.get("rss", {})
     if per:
-        out += [f"Realtime fault1 run of {a.rss_seconds} s (launch.sh), each process sampled every second from /proc:",
-                "", "| process | peak RSS (VmHWM) | RSS first → last sample | samples |", "|---|---|---|---|"]
-        for name, p in sorted(per.items()):
-            out.append(f"| {name} | {p['hwm_kb'] / 1024:.1f} MB | {p['first_rss_kb'] / 1024:.1f} → {p['last_rss_kb'] / 1024:.1f} MB | {p['samples']} |")
+        out += [f"Realtime fault1 run of {a.rss_seconds} s (bench/memory.sh), each process sampled every second "
+                "from /proc (the growth needs a minute of samples; a 1-hour run: `bench/memory.sh --seconds 3600`):",
+                "", rss.table(per)]
     else:
         out.append(f"Not measured: {r.why.get('max_rss_mb', '?')}.")
     nulls = [k for k in KEYS if v[k] is None]

@@ -218,25 +218,9 @@ else
 fi
 
 # ---- 6. memory: peak RSS of each process of a realtime run -------------------------------------
-log "memory: realtime fault1, $rss_s s"
-"$repo/deploy/launch.sh" --scenario fault1 --mode realtime --duration "$rss_s" --out "$work/realtime" --bin "$bin" \
-  --domain "$domain" --quiet > "$work/realtime.log" 2>&1 &
-launch=$!
-# Every second: each stack process's VmHWM (peak) and VmRSS (now), from the run's stack.pids.
-: > "$work/rss.tsv"
-while kill -0 "$launch" 2>/dev/null; do
-  if [ -f "$work/realtime/stack.pids" ]; then
-    while read -r name pid _; do
-      [ "$name" = launch ] && continue
-      s="/proc/$pid/status"
-      [ -r "$s" ] || continue
-      hwm=$(awk '/^VmHWM:/ {print $2}' "$s") rss=$(awk '/^VmRSS:/ {print $2}' "$s")
-      [ -n "$hwm" ] && printf '%s\t%s\t%s\t%s\n' "$(date +%s)" "$name" "$hwm" "$rss" >> "$work/rss.tsv"
-    done < "$work/realtime/stack.pids"
-  fi
-  sleep 1
-done
-wait "$launch" || note memory "the realtime run failed: $(tail -1 "$work/realtime.log")"
+log "memory: realtime fault1, $rss_s s (bench/memory.sh)"
+"$repo/bench/memory.sh" --seconds "$rss_s" --domain "$domain" --bin "$bin" --out "$work" > "$work/memory.txt" \
+  2> "$work/memory.err" || note memory "bench/memory.sh failed: $(tail -n 1 "$work/memory.err")"
 
 # ---- results -----------------------------------------------------------------------------------
 python3 "$repo/bench/results.py" --work "$work" --json "$repo/bench/results.json" --md "$repo/bench/results.md" \
