@@ -80,7 +80,7 @@ Qos recorded_writer_qos(Qos profile, std::optional<std::chrono::nanoseconds> bac
   // Lockstep topics are always reliable (control_best_effort); max_blocking bounds the wait. The
   // plant waits stack.lockstep_timeout_s for a command, so a write blocked as long reads as the same
   // stall there. One instance per writer (its vehicle_id).
-  profile.reliable(*backpressure).keep_all().resource_limits(kRecorderDepth, DDS_LENGTH_UNLIMITED, kRecorderDepth);
+  profile.reliable(*backpressure).keep_all().resource_limits(kRecorderMaxUnacked, DDS_LENGTH_UNLIMITED, kRecorderMaxUnacked);
   return profile;
 }
 

@@ -86,7 +86,7 @@ StoppedRecorder write_past_stopped_recorder(dds_domainid_t domain,
 
 TEST_CASE("A lockstep writer waits for a stopped recorder, which loses nothing, while a realtime writer never waits",
           "[dds][process]") {
-  constexpr long kCount = 20000;  // ~5 × kRecorderDepth: more than any history or socket buffer holds
+  constexpr long kCount = 20000;  // ~5 × kRecorderMaxUnacked: more than any history or socket buffer holds
   SECTION("lockstep (backpressure): every sample recorded, the writes waited for the recorder") {
     // Fixed domains 208 and 209 (domain_for's ten indices are taken): two sections, two domains, so the
     // first section's killed peer is never a matched reader of the second one's writer.

@@ -88,13 +88,17 @@ struct StackProfiles {
   std::optional<std::chrono::nanoseconds> recorder_backpressure;
 };
 
-/// Writer history kept for the recorder, in samples: tens of seconds at 100 Hz.
-inline constexpr std::int32_t kRecorderDepth = 4096;
+/// Realtime writer history kept for the recorder, in samples: 10 s at 100 Hz, 1 s at 1 kHz. A reliable
+/// keep-last writer holds that many samples all run, acknowledged or not (Cyclone 0.10.2), at about
+/// 4.4 kB each for ThrusterStatus: 4096 took the plant and the controller from 10 to 28 MB.
+inline constexpr std::int32_t kRecorderDepth = 1024;
+/// Lockstep: unacknowledged samples a recorded writer holds before a write blocks (freed once acknowledged).
+inline constexpr std::int32_t kRecorderMaxUnacked = 4096;
 
 /// A periodic-topic writer profile for a topic the monitor records (the same policies otherwise).
 /// Realtime (no backpressure): KEEP_LAST kRecorderDepth, so a write never blocks the loop and a
 /// recorder behind by up to that many samples still gets them repaired. Lockstep (backpressure =
-/// the longest a write may block): KEEP_ALL, at most kRecorderDepth unacknowledged samples, then
+/// the longest a write may block): KEEP_ALL, at most kRecorderMaxUnacked unacknowledged samples, then
 /// the write blocks until the recorder acknowledges — a starved recorder slows a lockstep run down
 /// instead of losing the oldest samples silently (it lost 174 of 200 001 commands beside two other
 /// stacks on two cores with keep-last).
