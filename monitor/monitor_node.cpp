@@ -115,10 +115,20 @@ void MonitorNode::report_qos_mismatch() {
 void MonitorNode::drain() {
   report_qos_mismatch();
   const std::int64_t now = node::monotonic_ns();
+  // Fault events first: they come before the samples they shape (the plant waits for its timeline).
+  take_mine(fault_reader_, [&](Vehicle& v, const dds::FaultSample& s) {
+    spdlog::info("fault event {}{}: thruster {} {} {} from t = {} s", s.event_id,
+                 vehicles_.size() > 1 ? fmt::format(" of vehicle {}", s.vehicle_id) : std::string(), s.event.thruster,
+                 to_string(s.event.kind), s.event.value, s.event.start_s);
+    v.recorder.add(s);
+    if (v.results) v.results->add(s);
+    v.last_faults_ns = now;
+  });
   take_mine(
       state_reader_,
       [&](Vehicle& v, const dds::StateSample& s) {
         v.recorder.add(s);
+        if (v.results) v.results->add(s);
         v.evaluator.observe(s);
         v.last_plant_ns = now;
       },
@@ -127,25 +137,21 @@ void MonitorNode::drain() {
       command_reader_,
       [&](Vehicle& v, const dds::CommandSample& s) {
         v.recorder.add(s);
+        if (v.results) v.results->add(s);
         v.evaluator.observe(s);
         v.last_controller_ns = now;
       },
       &command_deadlines_, &Vehicle::command_instance);
   take_mine(thruster_reader_, [&](Vehicle& v, const dds::ThrusterStatusSample& s) {
     v.recorder.add(s);
+    if (v.results) v.results->add(s);
     v.evaluator.observe(s);
   });
   take_mine(controller_reader_, [&](Vehicle& v, const dds::ControllerStatusSample& s) {
     v.recorder.add(s);
+    if (v.results) v.results->add(s);
     v.evaluator.observe(s);
     v.last_controller_ns = now;
-  });
-  take_mine(fault_reader_, [&](Vehicle& v, const dds::FaultSample& s) {
-    spdlog::info("fault event {}{}: thruster {} {} {} from t = {} s", s.event_id,
-                 vehicles_.size() > 1 ? fmt::format(" of vehicle {}", s.vehicle_id) : std::string(), s.event.thruster,
-                 to_string(s.event.kind), s.event.value, s.event.start_s);
-    v.recorder.add(s);
-    v.last_faults_ns = now;
   });
 }
 
@@ -218,7 +224,7 @@ void MonitorNode::stream() {
     try {
       v->recorder.flush();
     } catch (const std::exception& e) {
-      // The samples stay in memory for the end of the run; the monitor goes on judging health.
+      // What did not go stays in memory for the next flush; the monitor goes on judging health.
       if (write_error_log_.allow()) spdlog::error("streaming the topics failed: {}", e.what());
       v->stream_failed = true;
     }
@@ -238,6 +244,11 @@ int MonitorNode::run() {
     for (const io::RunConfigFile& f : io::run_config_files(v.config)) attachments.push_back({f.name, "application/yaml", f.text});
     v.recorder.record((fs::path(v.segment.dir) / record::kRunMcapFile).string(), attachments);
     if (csv_topics_) v.recorder.stream_topics((fs::path(v.segment.dir) / kTopicsDir).string());
+    try {
+      v.results.emplace(v.config, v.segment.dir);
+    } catch (const std::exception& e) {  // the recording goes on; the run folder's results will be missing
+      spdlog::error("cannot write the run's results into {}: {}", v.segment.dir, e.what());
+    }
     spdlog::info("monitoring vehicle {}; recording into {}", v.config.stack.vehicle_id, v.segment.dir);
   }
   int token = 0;
@@ -275,13 +286,7 @@ int MonitorNode::finish_vehicle(Vehicle& v) {
   namespace fs = std::filesystem;
   Recorder& recorder = v.recorder;
   const fs::path dir(v.segment.dir);
-  if (v.stream_failed && csv_topics_) {  // a write failed on the way: one more try at the whole of every topic
-    try {
-      recorder.stream_topics((dir / kTopicsDir).string());
-    } catch (const std::exception& e) {
-      spdlog::error("rewriting the topics failed: {}", e.what());
-    }
-  }
+  if (v.stream_failed) spdlog::warn("an append to the recording or the topics failed on the way: one more try now");
   try {
     recorder.finish();
     spdlog::info("recording {}: {:.2f} MB, {:.3f} s spent writing it", (dir / record::kRunMcapFile).string(),
@@ -298,7 +303,7 @@ int MonitorNode::finish_vehicle(Vehicle& v) {
   }
   spdlog::info("recorded {}{}", vehicles_.size() > 1 ? fmt::format("(vehicle {}) ", v.config.stack.vehicle_id) : std::string(),
                recorder.summary());
-  return write_run_results(recorder, v.config, v.segment.dir);
+  return v.results ? v.results->finish() : 1;
 }
 
 }  // namespace auv::monitor

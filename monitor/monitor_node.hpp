@@ -13,6 +13,7 @@
 #include "auv/node/runtime.hpp"
 #include "health_evaluator.hpp"
 #include "recorder.hpp"
+#include "run_results.hpp"
 #include "segment.hpp"
 
 namespace auv::monitor {
@@ -44,11 +45,12 @@ class MonitorNode {
     std::string out_dir;
     RunSegment segment;  // where this vehicle is recorded (chosen in run())
     Recorder recorder;
+    std::optional<RunResults> results;  // the run folder, written as the samples come (from run())
     HealthEvaluator evaluator;
     std::uint64_t health_seq = 0;
     std::uint32_t last_alarms = 0;
     std::optional<dds::HealthSample> last_health;  // the last one published
-    bool stream_failed = false;  // some append failed: the topics are rewritten whole at the end
+    bool stream_failed = false;  // some append failed (what did not go is held and tried again)
     bool seen_controller = false, seen_plant = false;
     // Monotonic ns of the newest controller / plant / fault sample of this vehicle (0: none yet):
     // in a fleet a reader's liveliness counts every vehicle's writers, so each vehicle is judged alive

@@ -84,65 +84,39 @@ std::int64_t time_key(double t) { return std::llround(t * 1e6); }
 
 void Recorder::add(const dds::StateSample& s) {
   states_.push_back(s);
-  state_time_[s.seq] = s.state.t;
+  ++received_.states;
+  if (const auto [it, added] = state_time_.insert_or_assign(s.seq, s.state.t); added) {
+    state_time_order_.push_back(s.seq);
+    if (state_time_order_.size() > kStateTimes) {
+      state_time_.erase(state_time_order_.front());
+      state_time_order_.pop_front();
+    }
+  }
   last_sim_time_ = s.state.t;
 }
-void Recorder::add(const dds::CommandSample& s) { commands_.push_back(s); }
-void Recorder::add(const dds::ThrusterStatusSample& s) { thruster_.push_back(s); }
-void Recorder::add(const dds::ControllerStatusSample& s) { controller_.push_back(s); }
+void Recorder::add(const dds::CommandSample& s) {
+  commands_.push_back(s);
+  ++received_.commands;
+}
+void Recorder::add(const dds::ThrusterStatusSample& s) {
+  thruster_.push_back(s);
+  ++received_.thruster;
+}
+void Recorder::add(const dds::ControllerStatusSample& s) {
+  controller_.push_back(s);
+  ++received_.controller;
+}
 void Recorder::add(const dds::FaultSample& s) { faults_[s.event_id] = s; }
 void Recorder::add(const dds::HealthSample& s) {
   health_.push_back(s);
   health_time_.push_back(last_sim_time_);
+  ++received_.health;
 }
 
 FaultSchedule Recorder::fault_schedule() const {
   FaultSchedule f;
   for (const auto& [id, s] : faults_) f.add(s.event);
   return f;
-}
-
-std::vector<io::TimeseriesRow> Recorder::rows(const ReferenceParams& reference, std::size_t* incomplete) const {
-  std::map<std::int64_t, const dds::StateSample*> state_at;
-  for (const auto& s : states_) state_at[time_key(s.state.t)] = &s;
-  std::map<std::int64_t, const dds::ThrusterStatusSample*> thr_at;
-  for (const auto& s : thruster_) thr_at[time_key(s.sim_time)] = &s;
-  // The last controller step per instant wins (realtime may answer one state twice; lockstep never).
-  std::map<std::int64_t, const dds::ControllerStatusSample*> ctl_at;
-  for (const auto& s : controller_)
-    if (!s.timing.zero_thrust_failsafe) ctl_at[time_key(s.sim_time)] = &s;
-  std::vector<io::TimeseriesRow> out;
-  out.reserve(ctl_at.size());
-  std::size_t missing = 0;
-  for (const auto& [key, cs] : ctl_at) {
-    const auto st = state_at.find(key);
-    const auto th = thr_at.find(key);
-    if (st == state_at.end() || th == thr_at.end()) {
-      ++missing;
-      continue;
-    }
-    const dds::ThrusterStatusSample& ts = *th->second;
-    const VehicleState& measured = st->second->state;
-    io::TimeseriesRow r;
-    r.t = measured.t;
-    r.eta_d = sample_reference(reference, r.t).eta;
-    r.eta = measured.eta;
-    r.eta_err = cs->eta_err;
-    r.nu = measured.nu;
-    r.nu_err = cs->nu_err;
-    // A noisy state: the row judges the vehicle as it really moved, as io::to_row does offline.
-    if (ts.true_eta && ts.true_nu) io::judge_true_state(r, *ts.true_eta, *ts.true_nu, measured.nu, cs->nu_err);
-    r.cmd = ts.commanded;
-    // Ground truth comes only from an emulator; from a bridge the row says what is known: the
-    // device's thrust estimate, and no effectiveness (NaN, never a made-up 1).
-    const Vec8 unknown = Vec8::Constant(std::numeric_limits<double>::quiet_NaN());
-    r.applied = ts.applied ? *ts.applied : ts.thrust ? *ts.thrust : unknown;
-    r.effectiveness = ts.effectiveness ? *ts.effectiveness : unknown;
-    r.beta_hat = cs->beta_hat;
-    out.push_back(r);
-  }
-  if (incomplete) *incomplete = missing;
-  return out;
 }
 
 Recorder::~Recorder() {
@@ -244,7 +218,7 @@ void Recorder::finish() {
   recording_ns_ += (std::chrono::steady_clock::now() - start).count();
 }
 
-void Recorder::flush() {
+void Recorder::flush_sinks() {
   const auto mono = [] { return std::chrono::steady_clock::now().time_since_epoch().count(); };
   const std::int64_t t0 = mono();
   flush_recording();
@@ -274,10 +248,40 @@ void Recorder::flush() {
   flush_topic<auv_msgs_HealthStatus>(health_file_, health_);
 }
 
+void Recorder::flush() {
+  flush_sinks();
+  compact();
+}
+
+void Recorder::compact() {
+  const bool mcap = mcap_.is_open();
+  if (!mcap && !streaming_) return;  // no sink yet: a later one gets everything
+  // What every open sink has: the smaller of the recording's count and the topic file's.
+  const auto drop = [&](auto& samples, std::size_t& recorded, Stream& file) {
+    std::size_t n = samples.size();
+    if (mcap) n = std::min(n, recorded);
+    if (streaming_) n = std::min(n, file.written);
+    samples.erase(samples.begin(), samples.begin() + static_cast<std::ptrdiff_t>(n));
+    if (mcap) recorded -= n;
+    if (streaming_) file.written -= n;
+    return n;
+  };
+  drop(states_, recorded_.states, state_file_);
+  drop(commands_, recorded_.commands, command_file_);
+  drop(thruster_, recorded_.thruster, thruster_file_);
+  drop(controller_, recorded_.controller, controller_file_);
+  const std::size_t n = drop(health_, recorded_.health, health_file_);
+  health_time_.erase(health_time_.begin(), health_time_.begin() + static_cast<std::ptrdiff_t>(n));
+}
+
+std::size_t Recorder::held() const {
+  return states_.size() + commands_.size() + thruster_.size() + controller_.size() + health_.size();
+}
+
 std::string Recorder::summary() const {
   return fmt::format("{} states, {} commands, {} thruster status, {} controller status, {} fault events, {} health",
-                     states_.size(), commands_.size(), thruster_.size(), controller_.size(), faults_.size(),
-                     health_.size());
+                     received_.states, received_.commands, received_.thruster, received_.controller, faults_.size(),
+                     received_.health);
 }
 
 }  // namespace auv::monitor

@@ -1,6 +1,7 @@
 #pragma once
 /// Records every topic of a run and joins the samples into the run folder's timeseries rows.
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <string>
 #include <vector>
@@ -11,9 +12,10 @@
 
 namespace auv::monitor {
 
-/// Everything the monitor received (and published), in arrival order per topic, kept in memory for
-/// the join at the end and, at each flush(), appended to the run's recording (run.mcap, once
-/// record() was called) and to topics/*.csv (once stream_topics() was called).
+/// Everything the monitor received (and published), in arrival order per topic, held until a flush()
+/// appends it to the run's recording (run.mcap, once record() was called) and to topics/*.csv (once
+/// stream_topics() was called), then let go: memory stays bounded whatever the run's length. With
+/// neither sink open every sample is held, so a later record() or stream_topics() still gets it.
 class Recorder {
  public:
   Recorder() = default;
@@ -31,20 +33,18 @@ class Recorder {
 
   /// The fault events received, by event_id (the timeline the plant was given).
   FaultSchedule fault_schedule() const;
-  /// Joins controller status, state and thruster status by simulated time (one row per control
-  /// step). Rows lacking a part are skipped and counted in *incomplete.
-  std::vector<io::TimeseriesRow> rows(const ReferenceParams& reference, std::size_t* incomplete = nullptr) const;
-  /// Creates dir, writes each topic's <topic>.csv with its header and every sample so far (a file
+  /// Creates dir, writes each topic's <topic>.csv with its header and every sample held (a file
   /// already there is replaced), and keeps the files open: from then on flush() appends.
   /// Throws std::runtime_error naming the file when one cannot be written.
   void stream_topics(const std::string& dir);
-  /// Creates the recording at path (attachments: the run's config files) and writes every sample so
-  /// far; from then on flush() appends to it and finish() completes it. Throws std::runtime_error.
+  /// Creates the recording at path (attachments: the run's config files) and writes every sample
+  /// held; from then on flush() appends to it and finish() completes it. Throws std::runtime_error.
   void record(const std::string& path, const std::vector<record::RunAttachment>& attachments);
   /// Appends the samples received since the last flush to the recording (one MCAP chunk) and to
   /// the topic files (whole lines, one write() per file), so a SIGKILL of this process leaves
   /// everything up to here readable. A fault event is appended when first received and again when
-  /// its content changes. Throws std::runtime_error naming the file on a write error.
+  /// its content changes. Then every sample each open sink has is let go. Throws std::runtime_error
+  /// naming the file on a write error (what did not reach a sink is held for the next flush).
   void flush();
   /// flush(), then completes the recording (its summary and footer). Throws std::runtime_error.
   void finish();
@@ -54,16 +54,21 @@ class Recorder {
   std::int64_t recording_ns() const { return recording_ns_; }
   /// Wall time spent so far writing topics/*.csv, ns.
   std::int64_t csv_ns() const { return csv_ns_; }
-  /// The state samples kept, in arrival order.
-  const std::vector<dds::StateSample>& states() const { return states_; }
-  /// The command samples kept, in arrival order.
-  const std::vector<dds::CommandSample>& commands() const { return commands_; }
+  /// Samples held now (not yet in every open sink), all topics together.
+  std::size_t held() const;
   /// Samples received per topic, for the log.
   std::string summary() const;
+
+  /// State seqs whose simulated time is kept for the commands answering them (a command's moment).
+  static constexpr std::size_t kStateTimes = 4096;
 
  private:
   /// Appends the samples since the last flush to the recording.
   void flush_recording();
+  /// flush() without letting go.
+  void flush_sinks();
+  /// Lets go of every sample each open sink has.
+  void compact();
 
   std::vector<dds::StateSample> states_;
   std::vector<dds::CommandSample> commands_;
@@ -94,6 +99,10 @@ class Recorder {
   } recorded_;
   std::map<int, std::string> fault_json_recorded_;  // event_id -> the JSON last recorded for it
   std::map<std::uint64_t, double> state_time_;      // state seq -> its simulated time (a command's moment)
+  std::deque<std::uint64_t> state_time_order_;      // those seqs, oldest first (the kStateTimes newest kept)
+  struct Received {
+    std::uint64_t states = 0, commands = 0, thruster = 0, controller = 0, health = 0;
+  } received_;
   std::vector<double> health_time_;                 // the newest simulated time when each health sample came
   double last_sim_time_ = 0.0;                      // newest simulated time received
   std::int64_t recording_ns_ = 0, csv_ns_ = 0;      // the cost of each sink (the log's figures)

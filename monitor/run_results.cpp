@@ -1,74 +1,158 @@
 #include "run_results.hpp"
 
+#include <cstdio>
 #include <filesystem>
-#include <map>
-#include <optional>
-#include <vector>
+#include <limits>
+#include <utility>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include "auv/io/run_folder.hpp"
-#include "fdi_tracker.hpp"
-
 namespace auv::monitor {
-namespace {
 
-/// The motion estimator's figures (metrics.json "fdi"): the recorded commands in the order they came, each
-/// with the state it answers, through the estimator the monitor ran live, scored against the plant's true
-/// effectiveness in the rows (a bridge reports none: then only the final estimate counts).
-FdiMetrics score_fdi(const Recorder& recorder, const std::vector<io::TimeseriesRow>& rows, const ScenarioConfig& c) {
-  std::map<std::uint64_t, const dds::StateSample*> state_by_seq;  // the newest of each seq (a restarted plant)
-  for (const dds::StateSample& s : recorder.states()) state_by_seq[s.seq] = &s;
-  std::map<std::int64_t, const io::TimeseriesRow*> row_at;
-  for (const io::TimeseriesRow& r : rows) row_at.emplace(time_key(r.t), &r);
-  FdiTracker tracker(c);
-  FdiScorer scorer(io::fault_onset(c));
-  bool scored = false;
-  for (const dds::CommandSample& cmd : recorder.commands()) {
-    const auto s = state_by_seq.find(cmd.state_seq);
-    if (s == state_by_seq.end()) continue;
-    (void)tracker.observe(*s->second);
-    const std::optional<double> t = tracker.observe(cmd);
-    if (!t) continue;
-    const auto row = row_at.find(time_key(*t));
-    if (row == row_at.end() || !row->second->effectiveness.allFinite()) continue;
-    scorer.add(*t, *tracker.estimate(), row->second->effectiveness);
-    scored = true;
+std::optional<io::TimeseriesRow> RowJoiner::make_row(const Pending& p) {
+  if (!p.controller) return std::nullopt;  // no control step at this instant
+  if (!p.state || !p.thruster) {
+    ++incomplete_;
+    return std::nullopt;
   }
-  FdiMetrics m = scorer.finish();
-  if (!scored && tracker.estimate()) m.final_estimate = tracker.estimate()->effectiveness;
-  return m;
+  const dds::ControllerStatusSample& cs = *p.controller;
+  const dds::ThrusterStatusSample& ts = *p.thruster;
+  const VehicleState& measured = p.state->state;
+  io::TimeseriesRow r;
+  r.t = measured.t;
+  r.eta_d = sample_reference(reference_, r.t).eta;
+  r.eta = measured.eta;
+  r.eta_err = cs.eta_err;
+  r.nu = measured.nu;
+  r.nu_err = cs.nu_err;
+  // A noisy state: the row judges the vehicle as it really moved, as io::to_row does offline.
+  if (ts.true_eta && ts.true_nu) io::judge_true_state(r, *ts.true_eta, *ts.true_nu, measured.nu, cs.nu_err);
+  r.cmd = ts.commanded;
+  // Ground truth comes only from an emulator; from a bridge the row says what is known: the
+  // device's thrust estimate, and no effectiveness (NaN, never a made-up 1).
+  const Vec8 unknown = Vec8::Constant(std::numeric_limits<double>::quiet_NaN());
+  r.applied = ts.applied ? *ts.applied : ts.thrust ? *ts.thrust : unknown;
+  r.effectiveness = ts.effectiveness ? *ts.effectiveness : unknown;
+  r.beta_hat = cs.beta_hat;
+  return r;
 }
 
-}  // namespace
+RunResults::RunResults(const io::RunConfig& config, std::string dir)
+    : config_(config),
+      dir_(std::move(dir)),
+      partial_path_((std::filesystem::path(dir_) / "timeseries.csv.partial").string()),
+      joiner_(config.scenario.reference) {
+  std::filesystem::create_directories(dir_);
+  csv_.emplace(partial_path_);
+  if (config_.scenario.fdi.enabled) tracker_.emplace(config_.scenario);
+}
 
-int write_run_results(const Recorder& recorder, const io::RunConfig& config, const std::string& dir) {
-  namespace fs = std::filesystem;
+void RunResults::add(const dds::StateSample& s) {
+  joiner_.add(s, [&](const io::TimeseriesRow& r) { on_row(r); });
+  if (tracker_) on_estimate(tracker_->observe(s));
+}
+
+void RunResults::add(const dds::CommandSample& c) {
+  if (tracker_) on_estimate(tracker_->observe(c));
+}
+
+void RunResults::add(const dds::ThrusterStatusSample& s) {
+  joiner_.add(s, [&](const io::TimeseriesRow& r) { on_row(r); });
+}
+
+void RunResults::add(const dds::ControllerStatusSample& s) {
+  joiner_.add(s, [&](const io::TimeseriesRow& r) { on_row(r); });
+}
+
+void RunResults::add(const dds::FaultSample& f) { faults_[f.event_id] = f.event; }
+
+ScenarioConfig RunResults::recorded_scenario() const {
+  ScenarioConfig c = config_.scenario;
+  FaultSchedule sched;
+  for (const auto& [id, e] : faults_) sched.add(e);
+  c.faults = sched;
+  return c;
+}
+
+void RunResults::on_estimate(std::optional<double> t) {
+  if (!t) return;
+  estimates_[time_key(*t)] = *tracker_->estimate();
+  while (estimates_.size() > RowJoiner::kMaxPendingSteps) estimates_.erase(estimates_.begin());
+}
+
+void RunResults::on_row(const io::TimeseriesRow& row) {
+  if (error_) return;
   try {
-    // Metrics come from what was recorded, faults included: the run as the vehicle lived it.
-    io::RunConfig recorded = config;
-    recorded.scenario.faults = recorder.fault_schedule();
-    std::size_t incomplete = 0;
-    const std::vector<io::TimeseriesRow> rows = recorder.rows(recorded.scenario.reference, &incomplete);
-    if (incomplete > 0) spdlog::warn("{} control steps lacked their state or thruster status and were left out", incomplete);
-    if (rows.empty()) {
+    csv_->write(row);
+  } catch (const std::exception& e) {
+    error_ = e.what();
+    spdlog::error("writing the run's rows failed: {}", e.what());
+    return;
+  }
+  ++rows_;
+  last_t_ = row.t;
+  if (!tracker_) return;
+  // The estimate of this step, scored against the truth of its row; older ones never will be.
+  const std::int64_t key = time_key(row.t);
+  const auto it = estimates_.find(key);
+  if (it != estimates_.end() && row.effectiveness.allFinite()) {
+    if (!scorer_) {
+      // The faults recorded so far, else the configuration's timeline (its events may be taken after the
+      // first samples); an injection later may still move the onset (finish() says so).
+      scored_onset_s_ = io::fault_onset(faults_.empty() ? config_.scenario : recorded_scenario());
+      scorer_.emplace(scored_onset_s_);
+    }
+    scorer_->add(row.t, it->second, row.effectiveness);
+  }
+  estimates_.erase(estimates_.begin(), estimates_.upper_bound(key));
+}
+
+int RunResults::finish() {
+  namespace fs = std::filesystem;
+  joiner_.finish([&](const io::TimeseriesRow& r) { on_row(r); });
+  try {
+    if (csv_) csv_->close();
+  } catch (const std::exception& e) {
+    if (!error_) error_ = e.what();
+  }
+  csv_.reset();
+  if (joiner_.incomplete() > 0)
+    spdlog::warn("{} control steps lacked their state or thruster status and were left out", joiner_.incomplete());
+  if (joiner_.late() > 0)
+    spdlog::warn("{} samples came after their step was written and were left out of timeseries.csv", joiner_.late());
+  if (error_) {
+    spdlog::error("writing the run folder failed: {}", *error_);
+    return 1;
+  }
+  try {
+    if (rows_ == 0) {
       spdlog::error("nothing to write: no complete control step was recorded");
+      fs::remove(partial_path_);
       return 1;
     }
-    recorded.scenario.duration_s = rows.back().t;
-    io::write_run_config(dir, recorded);  // config.yaml, and calibration.yaml when the plant emulates thrusters
-    {
-      io::TimeseriesWriter csv((fs::path(dir) / "timeseries.csv").string());
-      for (const auto& r : rows) csv.write(r);
-      csv.close();
+    // Metrics come from what was recorded, faults included: the run as the vehicle lived it.
+    io::RunConfig recorded = config_;
+    recorded.scenario = recorded_scenario();
+    recorded.scenario.duration_s = last_t_;
+    io::write_run_config(dir_, recorded);  // config.yaml, and calibration.yaml when the plant emulates thrusters
+    io::RunSummaryBuilder builder(recorded.scenario);
+    io::for_each_timeseries_row(partial_path_, [&](const io::TimeseriesRow& r) { builder.add(r); });
+    io::RunSummary summary = builder.finish();
+    if (tracker_) {
+      const std::optional<double> onset = io::fault_onset(recorded.scenario);
+      if (scorer_ && scored_onset_s_ != onset)
+        spdlog::warn("a fault came after the estimator was first scored: its figures count from the onset known "
+                     "then ({}), not {}", scored_onset_s_ ? fmt::format("{} s", *scored_onset_s_) : "none",
+                     onset ? fmt::format("{} s", *onset) : "none");
+      summary.fdi = scorer_ ? scorer_->finish() : FdiScorer(onset).finish();
+      if (!scorer_ && tracker_->estimate()) summary.fdi->final_estimate = tracker_->estimate()->effectiveness;
     }
-    io::RunSummary summary = io::summarize_run(rows, recorded.scenario);
-    if (recorded.scenario.fdi.enabled) summary.fdi = score_fdi(recorder, rows, recorded.scenario);
-    io::write_text_file((fs::path(dir) / "metrics.json").string(), io::to_json(summary));
+    fs::rename(partial_path_, fs::path(dir_) / "timeseries.csv");
+    io::write_text_file((fs::path(dir_) / "metrics.json").string(), io::to_json(summary));
     const auto& m = summary.metrics;
     auto opt = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("null"); };
-    spdlog::info("wrote {} rows; settle {} s, hold until {} s, recovery {} s, rms position {} m", rows.size(),
+    spdlog::info("wrote {} rows; settle {} s, hold until {} s, recovery {} s, rms position {} m", rows_,
                  opt(m.settle_time_s), opt(m.hold_until_s), opt(m.recovery_time_s), opt(m.rms_position_error_m));
     return 0;
   } catch (const std::exception& e) {
@@ -76,6 +160,5 @@ int write_run_results(const Recorder& recorder, const io::RunConfig& config, con
     return 1;
   }
 }
-
 
 }  // namespace auv::monitor

@@ -138,12 +138,17 @@ void TimeseriesWriter::close() {
 }
 
 std::vector<TimeseriesRow> read_timeseries(const std::string& path) {
+  std::vector<TimeseriesRow> rows;
+  for_each_timeseries_row(path, [&](const TimeseriesRow& r) { rows.push_back(r); });
+  return rows;
+}
+
+void for_each_timeseries_row(const std::string& path, const std::function<void(const TimeseriesRow&)>& on_row) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::string line;
   if (!std::getline(in, line) || line != timeseries_header())
     throw std::runtime_error(path + ":1: not a timeseries.csv header");
-  std::vector<TimeseriesRow> rows;
   std::vector<double> v;
   int lineno = 1;
   while (std::getline(in, line)) {
@@ -169,9 +174,8 @@ std::vector<TimeseriesRow> read_timeseries(const std::string& path) {
     for (Vec8* x : {&r.cmd, &r.applied, &r.effectiveness})
       for (int i = 0; i < 8; ++i) (*x)(i) = v[k++];
     r.beta_hat = v[k++];
-    rows.push_back(r);
+    on_row(r);
   }
-  return rows;
 }
 
 namespace {

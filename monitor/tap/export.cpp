@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <map>
 #include <stdexcept>
+#include <type_traits>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -11,6 +12,7 @@
 #include "auv/io/run_folder.hpp"
 #include "auv/record/run_recording.hpp"
 #include "recorder.hpp"
+#include "run_results.hpp"
 #include "run_results.hpp"
 
 namespace auv::tap {
@@ -40,10 +42,11 @@ bool report(const std::string& path, const record::RunContents& c) {
   return whole;
 }
 
-// The recorder holding c's samples, in file order; flush_each(recorder) after each fault event so
-// a streamed topics/ folder gets every version of an event, as the monitor streamed it.
-template <class F>
-void replay(const record::RunContents& c, monitor::Recorder& r, F&& after_fault) {
+// c's samples, in file order, to sink (a Recorder or RunResults: what the monitor fed them), and
+// after_fault() after each fault event, so a streamed topics/ folder gets every version of an event,
+// as the monitor streamed it. HealthStatus goes to a sink that takes it.
+template <class Sink, class F>
+void replay(const record::RunContents& c, Sink& r, F&& after_fault) {
   for (const auto& [topic, i] : c.order) {
     switch (topic) {
       case record::topic_index<auv_msgs_VehicleState>(): r.add(c.states[i]); break;
@@ -51,7 +54,9 @@ void replay(const record::RunContents& c, monitor::Recorder& r, F&& after_fault)
       case record::topic_index<auv_msgs_ThrusterStatus>(): r.add(c.thruster[i]); break;
       case record::topic_index<auv_msgs_ControllerStatus>(): r.add(c.controller[i]); break;
       case record::topic_index<auv_msgs_FaultCommand>(): r.add(c.faults[i]); after_fault(); break;
-      case record::topic_index<auv_msgs_HealthStatus>(): r.add(c.health[i]); break;
+      case record::topic_index<auv_msgs_HealthStatus>():
+        if constexpr (std::is_same_v<Sink, monitor::Recorder>) r.add(c.health[i]);
+        break;
       default: break;
     }
   }
@@ -99,9 +104,9 @@ int export_recording(const std::string& path, const ExportOptions& o) {
       for (const record::RunAttachment& a : c->attachments)  // config.yaml names calibration.yaml beside it
         io::write_text_file((fs::path(o.run_folder) / a.name).string(), a.data);
       const io::RunConfig rc = io::load_run_config((fs::path(o.run_folder) / "config.yaml").string());
-      monitor::Recorder r;
-      replay(*c, r, [] {});
-      if (monitor::write_run_results(r, rc, o.run_folder) != 0) return 1;
+      monitor::RunResults results(rc, o.run_folder);
+      replay(*c, results, [] {});
+      if (results.finish() != 0) return 1;
       spdlog::info("run folder written to {}", o.run_folder);
     }
   } catch (const io::ConfigError& e) {

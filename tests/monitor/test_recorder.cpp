@@ -14,10 +14,12 @@
 
 #include "auv/dds/conversion.hpp"
 #include "recorder.hpp"
+#include "run_results.hpp"
 #include "segment.hpp"
 
 using namespace auv;
 using auv::monitor::Recorder;
+using auv::monitor::RowJoiner;
 
 namespace {
 
@@ -170,20 +172,22 @@ TEST_CASE("Recorder writes every topic with the described columns and values", "
   CHECK(sched.size() == 1);
 }
 
-TEST_CASE("Recorder rows join state, thruster status and controller status by simulated time", "[monitor][recorder]") {
-  Recorder r;
-  r.add(state(0.01, 1));
-  r.add(state(0.02, 2));
-  r.add(thrusters(0.01));
-  r.add(controller(0.01));
-  r.add(controller(0.02));  // no thruster status at 0.02: incomplete
+TEST_CASE("RowJoiner joins state, thruster status and controller status by simulated time", "[monitor][recorder]") {
+  RowJoiner j{ReferenceParams{}};
+  std::vector<io::TimeseriesRow> rows;
+  const auto keep = [&](const io::TimeseriesRow& r) { rows.push_back(r); };
+  j.add(state(0.01, 1), keep);
+  j.add(state(0.02, 2), keep);
+  j.add(thrusters(0.01), keep);
+  j.add(controller(0.01), keep);
+  j.add(controller(0.02), keep);  // no thruster status at 0.02: incomplete
   auto failsafe = controller(0.03);
   failsafe.timing.zero_thrust_failsafe = true;  // failsafe steps are not control steps of the run
-  r.add(failsafe);
-  std::size_t incomplete = 0;
-  const auto rows = r.rows(ReferenceParams{}, &incomplete);
+  j.add(failsafe, keep);
+  CHECK(rows.empty());  // the thruster status has not moved past 0.01 yet
+  j.finish(keep);
   REQUIRE(rows.size() == 1);
-  CHECK(incomplete == 1);
+  CHECK(j.incomplete() == 1);
   CHECK(rows[0].t == 0.01);
   CHECK(rows[0].eta(2) == 3.0);
   CHECK(rows[0].eta_err(0) == 0.01);
@@ -258,9 +262,13 @@ TEST_CASE("Recorder streams each flush to disk, before any stop", "[monitor][rec
   CHECK(fc[3] == "1,2,3,effectiveness,0.5,20,0,0,1,1,2");
   CHECK(r.fault_schedule().size() == 2);  // the schedule holds each event once, its latest content
 
-  // The streamed file is what one write of everything gives.
+  // The streamed file is what one write of everything gives (a recorder that never flushed holds it all).
+  CHECK(r.held() == 0);  // flushed samples are let go
+  Recorder once;
+  for (const auto& [t, seq] : {std::pair{0.01, 1}, {0.02, 2}, {0.03, 3}}) once.add(state(t, seq));
+  once.add(controller(0.01));
   const auto whole = temp_dir("stream_whole");
-  r.stream_topics(whole.string());
+  once.stream_topics(whole.string());
   CHECK(lines(whole / "vehicle_state.csv") == lines(dir / "vehicle_state.csv"));
   CHECK(lines(whole / "controller_status.csv") == lines(dir / "controller_status.csv"));
   std::filesystem::remove_all(dir);
@@ -352,5 +360,111 @@ TEST_CASE("Recorder records run.mcap as it flushes: each sample once, at its sim
   CHECK(times["auv_ThrusterCommand"] == std::vector<std::uint64_t>{10'000'000});
   CHECK(times["auv_HealthStatus"] == std::vector<std::uint64_t>{20'000'000});
   CHECK(times["auv_VehicleState"] == std::vector<std::uint64_t>{10'000'000, 20'000'000});
+  fs::remove_all(dir);
+}
+
+TEST_CASE("RowJoiner writes a step once every topic has moved past it and keeps nothing after", "[monitor][recorder]") {
+  RowJoiner j{ReferenceParams{}};
+  std::vector<double> times;
+  const auto keep = [&](const io::TimeseriesRow& r) { times.push_back(r.t); };
+  for (int k = 1; k <= 3; ++k) {
+    const double t = 0.01 * k;
+    j.add(state(t, static_cast<std::uint64_t>(k)), keep);
+    j.add(thrusters(t), keep);
+    auto c = controller(t);
+    j.add(c, keep);
+    if (k == 2) {  // the same state answered twice (realtime): the later answer counts, as it came before 0.03
+      c.beta_hat = 0.5;
+      j.add(c, keep);
+    }
+  }
+  CHECK(times == std::vector<double>{0.01, 0.02});  // 0.03 waits: nothing has come after it
+  CHECK(j.pending() == 1);
+  j.add(thrusters(0.01), keep);  // a sample of a step already written
+  CHECK(j.late() == 1);
+  std::vector<io::TimeseriesRow> last;
+  j.finish([&](const io::TimeseriesRow& r) { last.push_back(r); });
+  REQUIRE(last.size() == 1);
+  CHECK(last[0].t == 0.03);
+  CHECK(j.pending() == 0);
+
+  // A topic that never comes (no controller status): at most kMaxPendingSteps steps wait, the oldest go.
+  RowJoiner no_status{ReferenceParams{}};
+  std::size_t rows = 0;
+  for (int k = 1; k <= 10'000; ++k) {
+    no_status.add(state(0.01 * k, static_cast<std::uint64_t>(k)), [&](const io::TimeseriesRow&) { ++rows; });
+    REQUIRE(no_status.pending() <= RowJoiner::kMaxPendingSteps);
+  }
+  CHECK(rows == 0);
+  CHECK(no_status.incomplete() == 0);  // no control step at all: nothing incomplete
+}
+
+TEST_CASE("Recorder lets go of what every open sink has, and holds everything while none is open",
+          "[monitor][recorder]") {
+  Recorder none;
+  for (int k = 1; k <= 100; ++k) none.add(state(0.01 * k, static_cast<std::uint64_t>(k)));
+  none.flush();
+  CHECK(none.held() == 100);  // a later record() or stream_topics() still gets them
+
+  const auto dir = temp_dir("compact");
+  Recorder r;
+  r.stream_topics(dir.string());
+  for (int round = 0; round < 50; ++round) {
+    for (int k = 1; k <= 100; ++k) r.add(state(0.01 * (round * 100 + k), static_cast<std::uint64_t>(round * 100 + k)));
+    r.add(controller(0.01 * round));
+    r.flush();
+    REQUIRE(r.held() == 0);
+  }
+  CHECK(lines(dir / "vehicle_state.csv").size() == 5001);  // every sample written once, in order
+  CHECK(lines(dir / "vehicle_state.csv")[5000].rfind("1,5000,", 0) == 0);
+  CHECK(r.summary().rfind("5000 states, 0 commands, 0 thruster status, 50 controller status", 0) == 0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("RunResults streams the rows and writes the run folder at the end: a killed monitor leaves no timeseries.csv",
+          "[monitor][recorder]") {
+  namespace fs = std::filesystem;
+  const auto dir = temp_dir("results");
+  io::RunConfig rc;
+  rc.scenario.duration_s = 1.0;
+  {
+    auv::monitor::RunResults killed(rc, dir.string());
+    for (int k = 0; k <= 20; ++k) {
+      const double t = 0.01 * k;
+      killed.add(state(t, static_cast<std::uint64_t>(k + 1)));
+      killed.add(thrusters(t));
+      killed.add(controller(t));
+    }
+    CHECK(killed.rows() == 20);  // written as they came (the last waits for what follows it)
+  }  // never finished: as a SIGKILL leaves it
+  CHECK(fs::exists(dir / "timeseries.csv.partial"));
+  CHECK_FALSE(fs::exists(dir / "timeseries.csv"));
+  CHECK_FALSE(fs::exists(dir / "metrics.json"));
+
+  auv::monitor::RunResults r(rc, dir.string());
+  for (int k = 0; k <= 100; ++k) {
+    const double t = 0.01 * k;
+    r.add(state(t, static_cast<std::uint64_t>(k + 1)));
+    r.add(thrusters(t));
+    r.add(controller(t));
+  }
+  dds::FaultSample f;
+  f.vehicle_id = 1;
+  f.event_id = 1;
+  f.timeline_size = 1;
+  f.event.thruster = 3;
+  f.event.value = 0.5;
+  f.event.start_s = 0.4;
+  r.add(f);  // an injection during the run: the metrics count from its onset
+  REQUIRE(r.finish() == 0);
+  CHECK_FALSE(fs::exists(dir / "timeseries.csv.partial"));
+  const auto rows = io::read_timeseries((dir / "timeseries.csv").string());
+  REQUIRE(rows.size() == 101);
+  CHECK(rows.back().t == 1.0);
+  std::ifstream m(dir / "metrics.json");
+  const std::string metrics((std::istreambuf_iterator<char>(m)), std::istreambuf_iterator<char>());
+  CHECK(metrics.find("\"fault_onset_s\": 0.4") != std::string::npos);
+  const auto config = lines(dir / "config.yaml");
+  CHECK(std::find(config.begin(), config.end(), "duration_s: 1") != config.end());
   fs::remove_all(dir);
 }

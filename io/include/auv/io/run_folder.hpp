@@ -3,6 +3,7 @@
 /// same way by the offline simulator and by the stack's monitor.
 #include <cstdio>
 #include <optional>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,8 @@ class TimeseriesWriter {
 
 /// Reads a timeseries.csv back (tests and comparisons); throws std::runtime_error naming the line.
 std::vector<TimeseriesRow> read_timeseries(const std::string& path);
+/// Reads a timeseries.csv row by row into on_row, in constant memory; throws as read_timeseries.
+void for_each_timeseries_row(const std::string& path, const std::function<void(const TimeseriesRow&)>& on_row);
 
 /// What metrics.json holds: the spec §5 figures plus the run's identity and allocation limits.
 struct RunSummary {
