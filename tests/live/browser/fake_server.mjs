@@ -54,7 +54,14 @@ const kFaults = [
   {name: 'fault2', description: 'T5 lost (0 %) from now'},
 ];
 const kFaultEffect = {fault1: {1: 0.17, 3: 0.17}, fault2: {5: 0.0}};
-const kAlarmNames = ['controller-lost', 'plant-lost', 'faults-lost', 'deadline', 'tracking', 'saturation', 'rejected-data', 'failsafe'];
+// The alarm names, bit i the i-th: read from the one list auv-live takes them from (dds::kAlarmNames).
+const kConversionHpp =
+    path.resolve(path.dirname(new URL(import.meta.url).pathname), '../../../idl/include/auv/dds/conversion.hpp');
+const kAlarmNames = (() => {
+  const m = fs.readFileSync(kConversionHpp, 'utf8').match(/kAlarmNames\[kAlarmCount\]\s*=\s*\{([^}]*)\}/);
+  if (!m) throw new Error(`${kConversionHpp}: no kAlarmNames list`);
+  return [...m[1].matchAll(/"([^"]+)"/g)].map((x) => x[1]);
+})();
 const alarmBits = Object.fromEntries(kAlarmNames.map((n, i) => [String(1 << i), n]));
 
 const server = new FoxgloveServer({
