@@ -23,7 +23,8 @@ namespace f = format;
 
 namespace {
 
-/// "Chunk Index": where a chunk and its message indexes are.
+/// "Chunk Index": where a chunk and its message indexes are. Encoded at once into the writer's spool file
+/// (one per chunk: 50 a second for the monitor, 36 MB an hour held in memory), copied into the summary at close.
 struct ChunkIndex {
   std::uint64_t start_time = 0, end_time = 0;
   std::uint64_t offset = 0, length = 0;  ///< the Chunk record, opcode and length prefix included
@@ -82,7 +83,10 @@ struct McapWriter::Impl {
   std::uint32_t data_crc = 0;   ///< "Data End": CRC32 of every byte written before the Data End record
   std::vector<McapSchema> schemas;
   std::vector<McapChannel> channels;  ///< channel id = index
-  std::vector<ChunkIndex> chunk_indexes;
+  // The Chunk Index records, encoded, in an unlinked file beside the recording (gone with the process).
+  int index_fd = -1;
+  std::uint64_t index_bytes = 0;   ///< bytes in it
+  std::uint32_t chunk_count = 0;   ///< records in it
   std::vector<AttachmentIndex> attachment_indexes;
   std::vector<MetadataIndex> metadata_indexes;
   // Statistics.
@@ -93,7 +97,8 @@ struct McapWriter::Impl {
   std::uint64_t chunk_start = 0, chunk_end = 0;
   std::vector<std::vector<std::pair<std::uint64_t, std::uint64_t>>> chunk_index;  ///< by channel id
   std::vector<std::uint16_t> chunk_channels;  ///< channels with messages in the open chunk
-  std::string out;         ///< the bytes of one write (a chunk and its indexes, a record, the summary)
+  std::string out;         ///< the bytes of one write (a chunk and its indexes, a record, a piece of the summary)
+  std::string index_record;  ///< one encoded Chunk Index
   std::string compressed;  ///< zstd output
   ZSTD_CCtx* zstd = nullptr;
 
@@ -159,9 +164,54 @@ struct McapWriter::Impl {
     }
     index.message_index_length = out.size() - index.length;
     write_all(out);
-    chunk_indexes.push_back(std::move(index));
+    spool_chunk_index(index);
     chunk.clear();
     chunk_channels.clear();
+  }
+
+  /// Creates the spool of Chunk Index records: an unnamed file in the recording's folder (O_TMPFILE), else a
+  /// named one unlinked at once.
+  void open_index_spool() {
+    std::string dir = path.substr(0, path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/'));
+    if (dir.empty()) dir = path.find('/') == 0 ? "/" : ".";
+    index_fd = ::open(dir.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
+    if (index_fd < 0) {
+      std::string name = path + ".chunk-index-XXXXXX";
+      index_fd = ::mkostemp(name.data(), O_CLOEXEC);
+      if (index_fd < 0) fail(std::string("cannot create the chunk index spool: ") + std::strerror(errno));
+      ::unlink(name.c_str());
+    }
+  }
+
+  /// Appends one Chunk Index record to the spool.
+  void spool_chunk_index(const ChunkIndex& c) {
+    std::string& r = index_record;
+    r.clear();
+    f::put_record(r, f::kChunkIndex, [&](std::string& o) {
+      f::put_u64(o, c.start_time);
+      f::put_u64(o, c.end_time);
+      f::put_u64(o, c.offset);
+      f::put_u64(o, c.length);
+      f::put_sized32(o, [&](std::string& m) {
+        for (const auto& [id, at] : c.message_index_offsets) {
+          f::put_u16(m, id);
+          f::put_u64(m, at);
+        }
+      });
+      f::put_u64(o, c.message_index_length);
+      f::put_string(o, options.compress ? "zstd" : "");
+      f::put_u64(o, c.compressed_size);
+      f::put_u64(o, c.uncompressed_size);
+    });
+    std::size_t done = 0;
+    while (done < r.size()) {
+      const ssize_t n = ::pwrite(index_fd, r.data() + done, r.size() - done, static_cast<off_t>(index_bytes + done));
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) fail(std::string("chunk index spool write failed: ") + std::strerror(errno));
+      done += static_cast<std::size_t>(n);
+    }
+    index_bytes += r.size();
+    ++chunk_count;
   }
 
   /// One record written at once, outside chunks.
@@ -173,19 +223,30 @@ struct McapWriter::Impl {
     return out.size();
   }
 
+  /// The summary section, its offsets and the footer, written in pieces of at most a spool block (the Chunk
+  /// Index records are copied from the spool), so closing needs no memory that grows with the recording.
   void put_summary_and_footer() {
-    out.clear();
     const std::uint64_t summary_start = offset;
+    std::uint64_t summary_length = 0;  // bytes of the summary written so far
+    std::uint32_t summary_crc = 0;     // the footer's CRC, over everything from summary_start
+    const auto emit = [&] {
+      summary_crc = crc32(out, summary_crc);
+      write_all(out, false);
+      summary_length += out.size();
+      out.clear();
+    };
     struct Group {
       std::uint8_t op;
       std::uint64_t start, length;
     };
     std::vector<Group> groups;  // "Summary Offset": one per group of records of one opcode
     auto group = [&](std::uint8_t op, auto&& fill) {
-      const std::size_t before = out.size();
+      const std::uint64_t before = summary_length;
       fill();
-      if (out.size() > before) groups.push_back({op, summary_start + before, out.size() - before});
+      emit();
+      if (summary_length > before) groups.push_back({op, summary_start + before, summary_length - before});
     };
+    out.clear();
     group(f::kSchema, [&] {
       for (const McapSchema& s : schemas) put_schema(out, s);
     });
@@ -199,7 +260,7 @@ struct McapWriter::Impl {
         f::put_u32(o, static_cast<std::uint32_t>(channels.size()));
         f::put_u32(o, static_cast<std::uint32_t>(attachment_indexes.size()));
         f::put_u32(o, static_cast<std::uint32_t>(metadata_indexes.size()));
-        f::put_u32(o, static_cast<std::uint32_t>(chunk_indexes.size()));
+        f::put_u32(o, chunk_count);
         f::put_u64(o, start_time);
         f::put_u64(o, end_time);
         f::put_sized32(o, [&](std::string& m) {
@@ -211,23 +272,15 @@ struct McapWriter::Impl {
       });
     });
     group(f::kChunkIndex, [&] {
-      for (const ChunkIndex& c : chunk_indexes) {
-        f::put_record(out, f::kChunkIndex, [&](std::string& o) {
-          f::put_u64(o, c.start_time);
-          f::put_u64(o, c.end_time);
-          f::put_u64(o, c.offset);
-          f::put_u64(o, c.length);
-          f::put_sized32(o, [&](std::string& m) {
-            for (const auto& [id, at] : c.message_index_offsets) {
-              f::put_u16(m, id);
-              f::put_u64(m, at);
-            }
-          });
-          f::put_u64(o, c.message_index_length);
-          f::put_string(o, options.compress ? "zstd" : "");
-          f::put_u64(o, c.compressed_size);
-          f::put_u64(o, c.uncompressed_size);
-        });
+      constexpr std::size_t kBlock = 1 << 16;
+      for (std::uint64_t at = 0; at < index_bytes;) {
+        out.resize(static_cast<std::size_t>(std::min<std::uint64_t>(kBlock, index_bytes - at)));
+        const ssize_t n = ::pread(index_fd, out.data(), out.size(), static_cast<off_t>(at));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) fail(std::string("chunk index spool read failed: ") + (n < 0 ? std::strerror(errno) : "short"));
+        out.resize(static_cast<std::size_t>(n));
+        at += static_cast<std::uint64_t>(n);
+        emit();
       }
     });
     group(f::kAttachmentIndex, [&] {
@@ -252,7 +305,7 @@ struct McapWriter::Impl {
         });
       }
     });
-    const std::uint64_t summary_offset_start = summary_start + out.size();
+    const std::uint64_t summary_offset_start = summary_start + summary_length;
     for (const Group& g : groups) {
       f::put_record(out, f::kSummaryOffset, [&](std::string& o) {
         f::put_u8(o, g.op);
@@ -266,7 +319,7 @@ struct McapWriter::Impl {
     f::put_u64(out, 8 + 8 + 4);
     f::put_u64(out, summary_start);
     f::put_u64(out, summary_offset_start);
-    f::put_u32(out, crc32(out));
+    f::put_u32(out, crc32(out, summary_crc));
     out.append(f::kMagic);
     write_all(out, false);
   }
@@ -281,6 +334,7 @@ McapWriter::~McapWriter() {
   }
   if (impl_) {
     if (impl_->fd >= 0) ::close(impl_->fd);
+    if (impl_->index_fd >= 0) ::close(impl_->index_fd);
     ZSTD_freeCCtx(impl_->zstd);
   }
   delete impl_;
@@ -289,7 +343,10 @@ McapWriter::~McapWriter() {
 void McapWriter::open(const std::string& path, const McapWriterOptions& options) {
   if (is_open()) throw std::runtime_error(path + ": open() while " + impl_->path + " is open");
   if (options.chunk_size == 0) throw std::runtime_error(path + ": chunk_size must be > 0");
-  if (impl_) ZSTD_freeCCtx(impl_->zstd);
+  if (impl_) {
+    ZSTD_freeCCtx(impl_->zstd);
+    if (impl_->index_fd >= 0) ::close(impl_->index_fd);
+  }
   delete impl_;
   impl_ = new Impl;
   impl_->path = path;
@@ -306,6 +363,7 @@ void McapWriter::open(const std::string& path, const McapWriterOptions& options)
     f::put_string(o, options.library);
   });
   impl_->write_all(out);
+  impl_->open_index_spool();
 }
 
 std::uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
@@ -399,6 +457,8 @@ void McapWriter::close() {
   const std::uint32_t data_crc = m.data_crc;
   m.write_record(f::kDataEnd, [&](std::string& o) { f::put_u32(o, data_crc); });
   m.put_summary_and_footer();
+  ::close(m.index_fd);
+  m.index_fd = -1;
   const int fd = m.fd;
   m.fd = -1;
   if (::close(fd) != 0) m.fail(std::string("close failed: ") + std::strerror(errno));

@@ -1,6 +1,6 @@
 // Writes the sample MCAP file of record_mcap_peer and, as JSON, what it wrote (the peer's
 // expectations): four channels (one without a schema) on three JSON schemas, JSON payloads,
-// several chunks, an attachment and a metadata record.
+// several chunks (the second half a chunk per message), an attachment and a metadata record.
 //   write_sample_mcap OUT.mcap EXPECTED.json
 //   write_sample_mcap --bench N OUT.mcap    write N ~600-byte JSON messages, print size and speed
 //   write_sample_mcap --seeds DIR           write the fuzz seeds (fuzz/corpus/fuzz_mcap: a control
@@ -170,10 +170,13 @@ int main(int argc, char** argv) {
     if (counts[ch]++ == 0) first[ch] = p;
     w.write(static_cast<std::uint16_t>(ch), static_cast<std::uint32_t>(counts[ch]), 1'000'000ull * i, 1'700'000'000'000'000'000ull + i, p);
     if (i == kMessages / 2) w.add_attachment({1'000'000ull * i, 0, "config.yaml", "application/yaml", "vehicle: auv\n"});
+    // The second half a chunk per message, as the monitor flushes a chunk per drain: about 90 kB of Chunk
+    // Index records, more than one block of the writer's spool, all read back into the summary.
+    if (i >= kMessages / 2) w.flush();
   }
   w.close();
   std::ofstream out(expected_path);
-  out << "{\"profile\":\"\",\"library\":\"auv-record\",\"messages\":" << kMessages << ",\"min_chunks\":3,\"schemas\":[";
+  out << "{\"profile\":\"\",\"library\":\"auv-record\",\"messages\":" << kMessages << ",\"min_chunks\":1000,\"schemas\":[";
   for (std::size_t i = 0; i < 3; ++i) out << (i ? "," : "") << "{\"id\":" << i + 1 << ",\"name\":" << json_string(kSchemas[i]) << ",\"encoding\":\"jsonschema\"}";
   out << "],\"channels\":[";
   for (std::size_t i = 0; i < 4; ++i)
