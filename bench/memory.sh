@@ -10,10 +10,11 @@
 # --domain D    its DDS domain (default 197, as bench/run.sh)
 # --bin DIR     the stack's binaries (default build/bin)
 # --out DIR     OUT/realtime is the run folder, OUT/realtime.log its launcher's log, OUT/rss.tsv the
-#               samples (epoch s, process, VmHWM kB, VmRSS kB); default bench/memory-work
+#               samples (epoch s, process, VmHWM kB, VmRSS kB, RssAnon kB); default bench/memory-work
 #
-# Prints, per process, the peak, the RSS first, settled and last, and the growth in MB/h
-# (bench/rss.py). Exit 1 when the run failed or nothing was sampled. A benchmark: no target fails it.
+# Prints, per process, the peak, the RSS first, settled and last, and the growth in MB/h of the RSS and
+# of its anonymous part, the heap, where a leak shows (the rest is shared libraries' pages, which grow as
+# code runs the first time) (bench/rss.py). Exit 1 when the run failed or nothing was sampled. A benchmark: no target fails it.
 set -uo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 seconds=3600 scenario=fault1 domain=197 bin="$repo/build/bin" out="$repo/bench/memory-work"
@@ -50,8 +51,8 @@ while kill -0 "$launch" 2>/dev/null; do
       [ "$name" = launch ] && continue
       s="/proc/$pid/status"
       [ -r "$s" ] || continue
-      hwm=$(awk '/^VmHWM:/ {print $2}' "$s") rss=$(awk '/^VmRSS:/ {print $2}' "$s")
-      [ -n "$hwm" ] && printf '%s\t%s\t%s\t%s\n' "$(date +%s)" "$name" "$hwm" "$rss" >> "$out/rss.tsv"
+      read -r hwm rss anon < <(awk '/^VmHWM:/ {h = $2} /^VmRSS:/ {r = $2} /^RssAnon:/ {a = $2} END {print h, r, a}' "$s")
+      [ -n "$hwm" ] && printf '%s\t%s\t%s\t%s\t%s\n' "$(date +%s)" "$name" "$hwm" "$rss" "$anon" >> "$out/rss.tsv"
     done < "$out/realtime/stack.pids"
   fi
   if [ "$(date +%s)" -ge "$next_report" ]; then  # progress on a long run: the table so far

@@ -97,7 +97,7 @@ with tempfile.TemporaryDirectory() as d:
     for k, v in expected.items():
         check(j[k] == v, f"{k}: expected {v}, got {j[k]}")
     check("1.7×" in md, "results.md gives the loop's ratio to ddsperf (30.5 / 17.5 = 1.7×)")
-    check("| plant | 12.0 MB | 8.8 → 8.8 → 8.9 MB | — | 2 |" in md, "results.md lists each process's peak RSS")
+    check("| plant | 12.0 MB | 8.8 → 8.8 → 8.9 MB | — | — | — | 2 |" in md, "results.md lists each process's peak RSS")
     check("max 12000 µs, 2 later than one period" in md, "results.md gives loaded cyclictest's misses")
     check("## Not measured" not in md, "nothing is reported missing when every output is there")
 
@@ -124,14 +124,17 @@ with tempfile.TemporaryDirectory() as d:
 
 # The growth (bench/rss.py): from a tenth into the samples to the last, in MB per hour; none under a minute.
 import rss  # noqa: E402
-lines = [f"{t}\tplant\t20000\t{10000 + t}\n" for t in range(601)]  # 1 kB/s: 3.52 MB/h from t = 60 s
+lines = [f"{t}\tplant\t20000\t{10000 + t}\t{5000 + t // 2}\n" for t in range(601)]  # 1 kB/s: 3.52 MB/h from 60 s
 lines += [f"{t}\tmonitor\t20000\t15000\n" for t in range(601)] + [f"{t}\tfaults\t9000\t9000\n" for t in range(50)]
 per = rss.per_process("".join(lines))
 check(per["plant"]["settled_rss_kb"] == 10060 and per["plant"]["growth_mb_per_h"] == 3.52,
       f"a growing process's growth from its settled RSS: {per['plant']}")
+check(per["plant"]["anon_growth_mb_per_h"] == 1.76, f"its heap's growth: {per['plant']}")
 check(per["monitor"]["growth_mb_per_h"] == 0.0, f"a flat process grows 0: {per['monitor']}")
+check(per["monitor"]["anon_growth_mb_per_h"] is None, f"no RssAnon column, no heap growth: {per['monitor']}")
 check(per["faults"]["growth_mb_per_h"] is None, f"under a minute of samples no growth: {per['faults']}")
-check("| plant | 19.5 MB | 9.8 → 9.8 → 10.4 MB | +3.52 MB/h | 601 |" in rss.table(per), rss.table(per))
+check("| plant | 19.5 MB | 9.8 → 9.8 → 10.4 MB | +3.52 MB/h | 4.9 → 5.2 MB | +1.76 MB/h | 601 |" in rss.table(per),
+      rss.table(per))
 
 print("bench_results:", "FAILED" if failures else "ok", f"({len(failures)} failure(s))")
 sys.exit(1 if failures else 0)
