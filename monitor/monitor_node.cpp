@@ -23,6 +23,9 @@ namespace {
 using std::chrono::nanoseconds;
 
 constexpr std::int64_t kDrainPeriodNs = 20'000'000;  // 50 Hz batches
+// Samples taken of one topic before the next topic's turn, in a drain: the row join then holds a few
+// hundred steps waiting, not a whole stall's worth of one topic (RowJoiner::kMaxPendingSteps).
+constexpr std::size_t kDrainSlice = 256;
 
 }  // namespace
 
@@ -88,7 +91,7 @@ MonitorNode::Vehicle* MonitorNode::vehicle(std::int32_t vehicle_id) {
 
 template <class Msg, class F>
 void MonitorNode::take_mine(dds::DataReader<Msg>& reader, F&& on_sample, const dds::InstanceDeadlines* deadlines,
-                            dds::InstanceDeadlines::Own Vehicle::*own) {
+                            dds::InstanceDeadlines::Own Vehicle::*own, bool* more) {
   // Refused samples are counted and raised as an alarm; never recorded.
   dds::take_valid(
       reader,
@@ -98,7 +101,7 @@ void MonitorNode::take_mine(dds::DataReader<Msg>& reader, F&& on_sample, const d
         if (deadlines && own) deadlines->note((*v).*own, info.instance_handle);
         on_sample(*v, s);
       },
-      dds::RejectCounter{rejected_, reject_log_, dds::MsgDesc<Msg>::kName});
+      dds::RejectCounter{rejected_, reject_log_, dds::MsgDesc<Msg>::kName}, more ? kDrainSlice : SIZE_MAX, more);
 }
 
 void MonitorNode::report_qos_mismatch() {
@@ -124,35 +127,47 @@ void MonitorNode::drain() {
     if (v.results) v.results->add(s);
     v.last_faults_ns = now;
   });
-  take_mine(
-      state_reader_,
-      [&](Vehicle& v, const dds::StateSample& s) {
-        v.recorder.add(s);
-        if (v.results) v.results->add(s);
-        v.evaluator.observe(s);
-        v.last_plant_ns = now;
-      },
-      &state_deadlines_, &Vehicle::state_instance);
-  take_mine(
-      command_reader_,
-      [&](Vehicle& v, const dds::CommandSample& s) {
-        v.recorder.add(s);
-        if (v.results) v.results->add(s);
-        v.evaluator.observe(s);
-        v.last_controller_ns = now;
-      },
-      &command_deadlines_, &Vehicle::command_instance);
-  take_mine(thruster_reader_, [&](Vehicle& v, const dds::ThrusterStatusSample& s) {
-    v.recorder.add(s);
-    if (v.results) v.results->add(s);
-    v.evaluator.observe(s);
-  });
-  take_mine(controller_reader_, [&](Vehicle& v, const dds::ControllerStatusSample& s) {
-    v.recorder.add(s);
-    if (v.results) v.results->add(s);
-    v.evaluator.observe(s);
-    v.last_controller_ns = now;
-  });
+  // The topics in slices, in turn: after a stall the readers hold many steps of each, and taking one topic
+  // whole before the next would hold them all waiting in the row join.
+  for (bool more = true; more;) {
+    bool m[4] = {};
+    take_mine(
+        state_reader_,
+        [&](Vehicle& v, const dds::StateSample& s) {
+          v.recorder.add(s);
+          if (v.results) v.results->add(s);
+          v.evaluator.observe(s);
+          v.last_plant_ns = now;
+        },
+        &state_deadlines_, &Vehicle::state_instance, &m[0]);
+    take_mine(
+        command_reader_,
+        [&](Vehicle& v, const dds::CommandSample& s) {
+          v.recorder.add(s);
+          if (v.results) v.results->add(s);
+          v.evaluator.observe(s);
+          v.last_controller_ns = now;
+        },
+        &command_deadlines_, &Vehicle::command_instance, &m[1]);
+    take_mine(
+        thruster_reader_,
+        [&](Vehicle& v, const dds::ThrusterStatusSample& s) {
+          v.recorder.add(s);
+          if (v.results) v.results->add(s);
+          v.evaluator.observe(s);
+        },
+        nullptr, nullptr, &m[2]);
+    take_mine(
+        controller_reader_,
+        [&](Vehicle& v, const dds::ControllerStatusSample& s) {
+          v.recorder.add(s);
+          if (v.results) v.results->add(s);
+          v.evaluator.observe(s);
+          v.last_controller_ns = now;
+        },
+        nullptr, nullptr, &m[3]);
+    more = m[0] || m[1] || m[2] || m[3];
+  }
 }
 
 void MonitorNode::publish_health(bool force) {

@@ -70,10 +70,11 @@ class MonitorNode {
   /// Appends the new samples to the recording (and topics files); a failed write is logged, never fatal.
   void stream();
   /// dds::take_valid over reader: valid samples of a monitored vehicle go to on_sample(vehicle, sample),
-  /// refused ones are counted; with deadlines, the sample's instance is noted as the vehicle's `own`.
+  /// refused ones are counted; with deadlines, the sample's instance is noted as the vehicle's `own`. With
+  /// more, it takes about kDrainSlice samples and *more says whether the reader may hold more.
   template <class Msg, class F>
   void take_mine(dds::DataReader<Msg>& reader, F&& on_sample, const dds::InstanceDeadlines* deadlines = nullptr,
-                 dds::InstanceDeadlines::Own Vehicle::*own = nullptr);
+                 dds::InstanceDeadlines::Own Vehicle::*own = nullptr, bool* more = nullptr);
   /// Publishes each vehicle's HealthStatus when forced (the fixed rate) or when an alarm bit or a
   /// liveliness flag differs from the last one published.
   void publish_health(bool force);

@@ -272,6 +272,22 @@ TEST_CASE("take_valid hands on valid samples, counts and refuses the rest", "[dd
   CHECK(*writers.begin() != 0);
   CHECK(rejected == 1);
   CHECK(last_reason == "VehicleState: nu is not finite");
+
+  // In slices (the monitor's drain): about max at a time, in whole batches, and whether more may wait.
+  for (std::uint64_t k = 0; k < 300; ++k) writer.write_or_throw(state_msg(1, 10 + k));
+  REQUIRE(wait_until([&] { return reader.read_each([](const auto&, const auto&) {}) >= 256; }, 10000ms));
+  std::size_t got = 0;
+  bool more = false;
+  const auto count = [&](const StateSample&) { ++got; };
+  const auto none = [](const auto&, const auto&) {};
+  take_valid(reader, count, none, 100, &more);
+  CHECK(got == 128);  // two batches of DataReader::kBatch
+  CHECK(more);
+  REQUIRE(wait_until([&] {
+    take_valid(reader, count, none, 1000, &more);
+    return got == 300;
+  }, 10000ms));
+  CHECK_FALSE(more);
 }
 
 TEST_CASE("An observer's reader is matched but never counted as a peer, others are", "[dds][observer]") {

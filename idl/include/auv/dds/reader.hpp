@@ -1,6 +1,7 @@
 #pragma once
 /// Typed readers (ISO C++: dds::sub::DataReader<T>), reading by loan.
 #include <array>
+#include <limits>
 #include <chrono>
 #include <optional>
 #include <thread>
@@ -37,13 +38,24 @@ class DataReader : public Entity {
   /// when fn throws. Returns the number of valid samples; allocation-free. Throws on a DDS error.
   template <class F>
   std::size_t take_each(F&& fn) {
-    std::size_t valid = 0;
+    return take_each(std::forward<F>(fn), std::numeric_limits<std::size_t>::max(), nullptr);
+  }
+  /// take_each, stopping once at least max samples were taken (whole batches of kBatch); *more (when given)
+  /// says whether the reader may hold more.
+  template <class F>
+  std::size_t take_each(F&& fn, std::size_t max, bool* more) {
+    std::size_t valid = 0, taken = 0;
     for (;;) {
       std::array<void*, kBatch> buf{};
       std::array<dds_sample_info_t, kBatch> info{};
       const dds_return_t n = check(dds_take(handle(), buf.data(), info.data(), kBatch, kBatch), "dds_take");
       valid += visit_loan(buf.data(), info.data(), n, fn);
-      if (static_cast<std::size_t>(n) < kBatch) return valid;
+      taken += static_cast<std::size_t>(n);
+      const bool full = static_cast<std::size_t>(n) == kBatch;
+      if (!full || taken >= max) {
+        if (more) *more = full;
+        return valid;
+      }
     }
   }
   /// Like take_each but leaves the samples in the reader (at most kReadMax, already read ones included).

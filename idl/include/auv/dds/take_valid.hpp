@@ -1,6 +1,7 @@
 #pragma once
 /// The one take → validate → count loop of every reader of the stack (monitor, plant, auv-tap, controller).
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -31,9 +32,11 @@ struct RejectCounter {
 /// goes to on_valid(const Sample&) — or on_valid(const Sample&, const Msg&) when the raw sample is wanted
 /// too, or on_valid(const Sample&, const Msg&, const dds_sample_info_t&) for the writer's publication_handle
 /// (per-writer sequences); a refused one to on_reject(const Msg&, const std::string& reason) (e.g. a RejectCounter) and never
-/// further. Returns the number of valid samples. Throws what take_each throws (a DDS error).
+/// further. With max, it stops after about max samples and *more says whether the reader may hold more.
+/// Returns the number of valid samples. Throws what take_each throws (a DDS error).
 template <class Msg, class OnValid, class OnReject>
-std::size_t take_valid(DataReader<Msg>& reader, OnValid&& on_valid, OnReject&& on_reject) {
+std::size_t take_valid(DataReader<Msg>& reader, OnValid&& on_valid, OnReject&& on_reject,
+                       std::size_t max = std::numeric_limits<std::size_t>::max(), bool* more = nullptr) {
   std::size_t valid = 0;
   std::string why;
   reader.take_each([&](const Msg& m, const dds_sample_info_t& info) {
@@ -50,7 +53,7 @@ std::size_t take_valid(DataReader<Msg>& reader, OnValid&& on_valid, OnReject&& o
       on_valid(*s, m);
     else
       on_valid(*s);
-  });
+  }, max, more);
   return valid;
 }
 
