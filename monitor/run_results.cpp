@@ -77,8 +77,23 @@ ScenarioConfig RunResults::recorded_scenario() const {
 
 void RunResults::on_estimate(std::optional<double> t) {
   if (!t) return;
-  estimates_[time_key(*t)] = *tracker_->estimate();
+  const std::int64_t key = time_key(*t);
+  if (const auto row = truths_.find(key); row != truths_.end()) {  // its row is written already
+    score(row->second.first, *tracker_->estimate(), row->second.second);
+    return;
+  }
+  estimates_[key] = *tracker_->estimate();
   while (estimates_.size() > RowJoiner::kMaxPendingSteps) estimates_.erase(estimates_.begin());
+}
+
+void RunResults::score(double t, const FdiEstimate& est, const Vec8& truth) {
+  if (!scorer_) {
+    // The faults recorded so far, else the configuration's timeline (its events may be taken after the
+    // first samples); an injection later may still move the onset (finish() says so).
+    scored_onset_s_ = io::fault_onset(faults_.empty() ? config_.scenario : recorded_scenario());
+    scorer_.emplace(scored_onset_s_);
+  }
+  scorer_->add(t, est, truth);
 }
 
 void RunResults::on_row(const io::TimeseriesRow& row) {
@@ -93,19 +108,14 @@ void RunResults::on_row(const io::TimeseriesRow& row) {
   ++rows_;
   last_t_ = row.t;
   if (!tracker_) return;
-  // The estimate of this step, scored against the truth of its row; older ones never will be.
+  // The estimate of this step, scored against the truth of its row; one that comes later is scored then.
   const std::int64_t key = time_key(row.t);
-  const auto it = estimates_.find(key);
-  if (it != estimates_.end() && row.effectiveness.allFinite()) {
-    if (!scorer_) {
-      // The faults recorded so far, else the configuration's timeline (its events may be taken after the
-      // first samples); an injection later may still move the onset (finish() says so).
-      scored_onset_s_ = io::fault_onset(faults_.empty() ? config_.scenario : recorded_scenario());
-      scorer_.emplace(scored_onset_s_);
-    }
-    scorer_->add(row.t, it->second, row.effectiveness);
-  }
+  const bool truth = row.effectiveness.allFinite();  // a bridge reports none: nothing to score against
+  if (const auto it = estimates_.find(key); truth && it != estimates_.end())
+    score(row.t, it->second, row.effectiveness);
   estimates_.erase(estimates_.begin(), estimates_.upper_bound(key));
+  if (truth) truths_[key] = {row.t, row.effectiveness};
+  while (truths_.size() > RowJoiner::kMaxPendingSteps) truths_.erase(truths_.begin());
 }
 
 int RunResults::finish() {

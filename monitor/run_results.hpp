@@ -125,6 +125,8 @@ class RunResults {
   void on_row(const io::TimeseriesRow& row);
   /// The estimator's update at simulated time t: scored when its row is written.
   void on_estimate(std::optional<double> t);
+  /// Adds one scored update (the scorer made with the onset known at the first).
+  void score(double t, const FdiEstimate& est, const Vec8& truth);
   /// The scenario with the faults as recorded so far.
   ScenarioConfig recorded_scenario() const;
 
@@ -140,6 +142,9 @@ class RunResults {
   // The motion estimator (--fdi): fed every state and command, each update scored at its row.
   std::optional<FdiTracker> tracker_;
   std::map<std::int64_t, FdiEstimate> estimates_;  // by time_key: waiting for their rows
+  // The true effectiveness of the rows written lately, by time_key: an update whose command came after its
+  // row was written (another topic, delivered later) is scored against it, in time order as before.
+  std::map<std::int64_t, std::pair<double, Vec8>> truths_;
   std::optional<FdiScorer> scorer_;                // from the first scored update, with the onset known then
   std::optional<double> scored_onset_s_;
 };

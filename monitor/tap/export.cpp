@@ -1,5 +1,6 @@
 #include "export.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
@@ -46,8 +47,9 @@ bool report(const std::string& path, const record::RunContents& c) {
 // after_fault() after each fault event, so a streamed topics/ folder gets every version of an event,
 // as the monitor streamed it. HealthStatus goes to a sink that takes it.
 template <class Sink, class F>
-void replay(const record::RunContents& c, Sink& r, F&& after_fault) {
-  for (const auto& [topic, i] : c.order) {
+void replay(const record::RunContents& c, const std::vector<std::pair<std::uint8_t, std::uint32_t>>& order, Sink& r,
+            F&& after_fault) {
+  for (const auto& [topic, i] : order) {
     switch (topic) {
       case record::topic_index<auv_msgs_VehicleState>(): r.add(c.states[i]); break;
       case record::topic_index<auv_msgs_ThrusterCommand>(): r.add(c.commands[i]); break;
@@ -60,6 +62,52 @@ void replay(const record::RunContents& c, Sink& r, F&& after_fault) {
       default: break;
     }
   }
+}
+
+template <class Sink, class F>
+void replay(const record::RunContents& c, Sink& r, F&& after_fault) {
+  replay(c, c.order, r, std::forward<F>(after_fault));
+}
+
+// The samples by simulated time (a command at its state's, fault events first), each topic keeping its
+// file order: as the monitor took them, in turn, while the run went. The file holds each flush's samples
+// topic by topic, which after a stall can put more states before their commands than the motion
+// estimator pairs (FdiTracker::kMaxPending).
+std::vector<std::pair<std::uint8_t, std::uint32_t>> by_sim_time(const record::RunContents& c) {
+  std::map<std::uint64_t, double> state_t;  // seq -> simulated time, the newest of each seq
+  for (const auto& s : c.states) state_t[s.seq] = s.state.t;
+  struct Item {
+    double t;
+    int rank;  // at one instant: state, command, thruster status, controller status, health
+    std::size_t file;
+  };
+  std::vector<Item> items;
+  items.reserve(c.order.size());
+  double last_t = 0.0;
+  for (std::size_t k = 0; k < c.order.size(); ++k) {
+    const auto& [topic, i] = c.order[k];
+    Item it{last_t, 4, k};
+    switch (topic) {
+      case record::topic_index<auv_msgs_VehicleState>(): it = {c.states[i].state.t, 0, k}; break;
+      case record::topic_index<auv_msgs_ThrusterCommand>(): {
+        const auto at = state_t.find(c.commands[i].state_seq);
+        it = {at != state_t.end() ? at->second : last_t, 1, k};
+        break;
+      }
+      case record::topic_index<auv_msgs_ThrusterStatus>(): it = {c.thruster[i].sim_time, 2, k}; break;
+      case record::topic_index<auv_msgs_ControllerStatus>(): it = {c.controller[i].sim_time, 3, k}; break;
+      case record::topic_index<auv_msgs_FaultCommand>(): it = {-1.0, -1, k}; break;
+      default: break;
+    }
+    if (it.rank >= 0) last_t = std::max(last_t, it.t);
+    items.push_back(it);
+  }
+  std::stable_sort(items.begin(), items.end(),
+                   [](const Item& a, const Item& b) { return a.t != b.t ? a.t < b.t : a.rank < b.rank; });
+  std::vector<std::pair<std::uint8_t, std::uint32_t>> out;
+  out.reserve(items.size());
+  for (const Item& it : items) out.push_back(c.order[it.file]);
+  return out;
 }
 
 }  // namespace
@@ -105,7 +153,7 @@ int export_recording(const std::string& path, const ExportOptions& o) {
         io::write_text_file((fs::path(o.run_folder) / a.name).string(), a.data);
       const io::RunConfig rc = io::load_run_config((fs::path(o.run_folder) / "config.yaml").string());
       monitor::RunResults results(rc, o.run_folder);
-      replay(*c, results, [] {});
+      replay(*c, by_sim_time(*c), results, [] {});
       if (results.finish() != 0) return 1;
       spdlog::info("run folder written to {}", o.run_folder);
     }

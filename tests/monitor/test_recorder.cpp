@@ -468,3 +468,54 @@ TEST_CASE("RunResults streams the rows and writes the run folder at the end: a k
   CHECK(std::find(config.begin(), config.end(), "duration_s: 1") != config.end());
   fs::remove_all(dir);
 }
+
+TEST_CASE("RunResults scores an estimator update whose command comes after its row as if it had come before",
+          "[monitor][recorder]") {
+  namespace fs = std::filesystem;
+  io::RunConfig rc;
+  rc.scenario.duration_s = 3.0;
+  rc.scenario.fdi.enabled = true;
+  dds::FaultSample f;
+  f.vehicle_id = 1;
+  f.event_id = 1;
+  f.timeline_size = 1;
+  f.event.thruster = 3;
+  f.event.value = 0.5;
+  f.event.start_s = 1.0;
+  const auto command = [](std::uint64_t state_seq) {
+    dds::CommandSample c;
+    c.vehicle_id = 1;
+    c.seq = state_seq;
+    c.state_seq = state_seq;
+    c.u.setConstant(5.0);
+    return c;
+  };
+  std::string metrics[2];
+  for (const int delay : {0, 5}) {  // commands with their step, or five steps after their rows
+    const auto dir = temp_dir(delay ? "late_commands" : "commands");
+    auv::monitor::RunResults r(rc, dir.string());
+    r.add(f);
+    for (int k = 0; k <= 300; ++k) {
+      const double t = 0.01 * k;
+      auto s = state(t, static_cast<std::uint64_t>(k + 1));
+      s.state.eta(0) = 0.001 * k;  // some motion for the estimator
+      r.add(s);
+      if (!delay) r.add(command(static_cast<std::uint64_t>(k + 1)));
+      auto th = thrusters(t);
+      th.effectiveness = Vec8::Ones();  // the truth the estimate (1 while nothing is learnt) is scored against
+      r.add(th);
+      r.add(controller(t));
+      if (delay && k >= delay) r.add(command(static_cast<std::uint64_t>(k + 1 - delay)));
+    }
+    for (int k = 301 - delay; k <= 300 && delay; ++k) r.add(command(static_cast<std::uint64_t>(k + 1)));
+    REQUIRE(r.finish() == 0);
+    std::ifstream m(dir / "metrics.json");
+    metrics[delay ? 1 : 0].assign((std::istreambuf_iterator<char>(m)), std::istreambuf_iterator<char>());
+    fs::remove_all(dir);
+  }
+  // Scored: within ±0.05 of the truth from the onset on (unscored, the isolation time would be null).
+  INFO(metrics[0]);
+  CHECK(metrics[0].find("\"fdi\"") != std::string::npos);
+  CHECK(metrics[0].find("\"isolation_time_s\": null") == std::string::npos);
+  CHECK(metrics[1] == metrics[0]);
+}
