@@ -32,6 +32,7 @@ constexpr std::size_t kDrainSlice = 256;
 MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& participant, std::string out_dir,
                          bool lockstep, bool csv_topics, std::optional<std::vector<std::string>> partitions)
     : config_(config),
+      participant_(participant),
       out_dir_(std::move(out_dir)),
       csv_topics_(csv_topics),
       qos_(config, lockstep),
@@ -54,11 +55,21 @@ MonitorNode::MonitorNode(const io::RunConfig& config, dds::DomainParticipant& pa
       fault_reader_(pubsub_.subscriber, fault_topic_, dds::fault_command_qos()),
       health_writer_(pubsub_.publisher, health_topic_, dds::health_status_qos()),
       liveliness_waitset_(participant) {
-  vehicles_.push_back(std::make_unique<Vehicle>(config_, out_dir_));
+  vehicles_.push_back(make_vehicle(config_, out_dir_));
 }
 
-MonitorNode::Vehicle::Vehicle(const io::RunConfig& c, std::string dir)
-    : config(c), out_dir(std::move(dir)), evaluator(c.stack, c.scenario) {}
+MonitorNode::Vehicle::Vehicle(const io::RunConfig& c, std::string dir, std::optional<dds::Publisher> own_health_parent,
+                              const dds::Topic<auv_msgs_HealthStatus>& health_topic)
+    : config(c), out_dir(std::move(dir)), evaluator(c.stack, c.scenario), health_parent(std::move(own_health_parent)) {
+  if (health_parent) own_health_writer.emplace(*health_parent, health_topic, dds::health_status_qos());
+}
+
+std::unique_ptr<MonitorNode::Vehicle> MonitorNode::make_vehicle(const io::RunConfig& config, std::string out_dir) {
+  std::vector<std::string> theirs = dds::partitions_of(config.stack);
+  std::optional<dds::Publisher> own;
+  if (theirs != partitions_) own.emplace(participant_, theirs);
+  return std::make_unique<Vehicle>(config, std::move(out_dir), std::move(own), health_topic_);
+}
 
 void MonitorNode::add_vehicle(const io::RunConfig& config, std::string out_dir) {
   const int id = config.stack.vehicle_id;
@@ -80,7 +91,7 @@ void MonitorNode::add_vehicle(const io::RunConfig& config, std::string out_dir) 
     throw std::invalid_argument("vehicle " + std::to_string(id) + " (" + config.source + ") publishes in " +
                                 (theirs.empty() ? "the default partition" : "partition " + theirs.front()) +
                                 ", which this monitor does not read (stack.own_partition)");
-  vehicles_.push_back(std::make_unique<Vehicle>(config, std::move(out_dir)));
+  vehicles_.push_back(make_vehicle(config, std::move(out_dir)));
 }
 
 MonitorNode::Vehicle* MonitorNode::vehicle(std::int32_t vehicle_id) {
@@ -213,7 +224,8 @@ void MonitorNode::publish_health(bool force) {
                   names.empty() ? "none" : names, h.message);
       v.last_alarms = h.alarms;
     }
-    if (const dds_return_t rc = health_writer_.write(dds::to_msg(h)); rc != DDS_RETCODE_OK)
+    auto& writer = v.own_health_writer ? *v.own_health_writer : health_writer_;
+    if (const dds_return_t rc = writer.write(dds::to_msg(h)); rc != DDS_RETCODE_OK)
       spdlog::error("HealthStatus write failed: {}", dds_strretcode(rc));
     v.recorder.add(h);
     v.last_health = std::move(h);

@@ -40,7 +40,10 @@ class MonitorNode {
  private:
   /// What the monitor keeps for one vehicle: its configuration, recording and verdicts.
   struct Vehicle {
-    Vehicle(const io::RunConfig& c, std::string dir);
+    /// own_health: a HealthStatus writer in the vehicle's own partitions (a fleet's vehicle-K), so a
+    /// reader there hears this vehicle's health only; none: the monitor's shared writer.
+    Vehicle(const io::RunConfig& c, std::string dir, std::optional<dds::Publisher> own_health_parent,
+            const dds::Topic<auv_msgs_HealthStatus>& health_topic);
     io::RunConfig config;
     std::string out_dir;
     RunSegment segment;  // where this vehicle is recorded (chosen in run())
@@ -59,7 +62,11 @@ class MonitorNode {
     // This vehicle's instances of the state and command topics (0: none taken yet): the readers'
     // deadline misses are judged per vehicle, as another vehicle's silence is not this one's miss.
     dds::InstanceDeadlines::Own state_instance, command_instance;
+    std::optional<dds::Publisher> health_parent;  // in the vehicle's partitions, when they are not all the monitor's
+    std::optional<dds::DataWriter<auv_msgs_HealthStatus>> own_health_writer;  // on health_parent
   };
+  /// A vehicle for this configuration, with its own HealthStatus writer when its partitions are not the monitor's.
+  std::unique_ptr<Vehicle> make_vehicle(const io::RunConfig& config, std::string out_dir);
   /// Completes one vehicle's recording and writes the rest of its run folder; its exit status.
   int finish_vehicle(Vehicle& v);
   /// The vehicle whose samples carry this id, or null (another fleet's vehicle: ignored).
@@ -80,6 +87,7 @@ class MonitorNode {
   void publish_health(bool force);
 
   io::RunConfig config_;
+  dds::DomainParticipant& participant_;
   std::string out_dir_;
   bool csv_topics_ = false;
   dds::StackProfiles qos_;  // the periodic topics' QoS, from this configuration
@@ -97,7 +105,7 @@ class MonitorNode {
   dds::DataReader<auv_msgs_ThrusterStatus> thruster_reader_;
   dds::DataReader<auv_msgs_ControllerStatus> controller_reader_;
   dds::DataReader<auv_msgs_FaultCommand> fault_reader_;
-  dds::DataWriter<auv_msgs_HealthStatus> health_writer_;
+  dds::DataWriter<auv_msgs_HealthStatus> health_writer_;  // the vehicles' in the monitor's partitions
   dds::WaitSet liveliness_waitset_;  // wakes the loop on any reader's liveliness change
   std::vector<std::unique_ptr<Vehicle>> vehicles_;  // the first is the constructor's
   std::uint64_t rejected_ = 0;

@@ -11,15 +11,18 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 rm -rf "$work"; mkdir -p "$work/runtime"
 export XDG_RUNTIME_DIR="$work/runtime"   # launch.sh's "last stack started" marker: this test's own
 unset AUV_DOMAIN
-# A reader from outside the fleet, in vehicle 2's partition (stack.own_partition): it gets vehicle 2's
-# states and no other's. It ends on its 20th sample (or exits 3 if none comes within 60 s).
-"$bin/auv-tap" echo state --partition vehicle-2 --count 20 --timeout 60 --domain "$domain" \
-  > "$work/tap-vehicle-2.out" 2> "$work/tap-vehicle-2.err" &
-tap_pid=$!
-# One in every vehicle's partition (vehicle-*): it gets all three vehicles' states.
-"$bin/auv-tap" echo state --partition 'vehicle-*' --count 600 --timeout 60 --domain "$domain" \
-  > "$work/tap-all.out" 2> "$work/tap-all.err" &
-tap_all_pid=$!
+# Readers from outside the fleet. In vehicle 2's partition (stack.own_partition): they get vehicle 2's
+# states and health and no other's. In every vehicle's partition (vehicle-*): all three vehicles'
+# states. Each ends on its Nth sample (or exits 3 if none comes within 60 s).
+start_tap() {  # start_tap NAME TOPIC PARTITION COUNT
+  "$bin/auv-tap" echo "$2" --partition "$3" --count "$4" --timeout 60 --domain "$domain" \
+    > "$work/tap-$1.out" 2> "$work/tap-$1.err" &
+  tap_pid[$1]=$!
+}
+declare -A tap_pid
+start_tap vehicle-2 state vehicle-2 20
+start_tap health-2 health vehicle-2 5
+start_tap all state 'vehicle-*' 600
 # Not --quiet: the launcher's progress taps must find the fleet's ControllerStatus in its partitions.
 "$repo/deploy/launch.sh" --vehicles 3 --mode realtime --domain "$domain" --bin "$bin" --progress 2 \
   --scenario "$here/fleet-helix.yaml,$here/fleet-dead.yaml,$here/fleet-hold.yaml" --out "$work/run" \
@@ -31,26 +34,24 @@ if [ "$r" -ne 0 ]; then
   exit 1
 fi
 echo "PASS launch.sh --vehicles 3 ended cleanly"
-wait "$tap_pid"; tr=$?
-ids=$(grep -oE '^VehicleState vid=[0-9]+' "$work/tap-vehicle-2.out" | sort | uniq -c | sed 's/^ *//')
-if [ "$tr" -eq 0 ] && [ "$ids" = "20 VehicleState vid=2" ]; then
-  echo "PASS auv-tap --partition vehicle-2 read 20 states, all vehicle 2's"
-else
-  echo "FAIL auv-tap --partition vehicle-2 (exit $tr): states by vehicle: ${ids:-none}"
-  sed 's/^/  | /' "$work/tap-vehicle-2.err"; exit 1
-fi
 for k in 1 2 3; do
   grep -qx '  own_partition: true' "$work/run/vehicle-$k/config.yaml" ||
     { echo "FAIL vehicle $k's config.yaml does not say stack.own_partition: true"; exit 1; }
 done
-wait "$tap_all_pid"; tr=$?
-ids=$(grep -oE '^VehicleState vid=[0-9]+' "$work/tap-all.out" | sort -u | sed 's/^VehicleState vid=//' | tr '\n' ' ')
-if [ "$tr" -eq 0 ] && [ "$ids" = "1 2 3 " ]; then
-  echo "PASS auv-tap --partition 'vehicle-*' read 600 states, of vehicles $ids"
-else
-  echo "FAIL auv-tap --partition 'vehicle-*' (exit $tr): states of vehicles ${ids:-none}, not 1 2 3"
-  sed 's/^/  | /' "$work/tap-all.err"; exit 1
-fi
+# check_tap NAME MSG WANT: the tap read all its samples, and they came from vehicles WANT only.
+check_tap() {
+  wait "${tap_pid[$1]}"; local tr=$?
+  local ids; ids=$(grep -oE "^$2 vid=[0-9]+" "$work/tap-$1.out" | sed "s/^$2 vid=//" | sort -u | tr '\n' ' ')
+  if [ "$tr" -eq 0 ] && [ "$ids" = "$3 " ]; then
+    echo "PASS tap $1 read every $2 it waited for, of vehicles $ids"
+  else
+    echo "FAIL tap $1 (exit $tr): $2 samples of vehicles ${ids:-none}, not $3"
+    sed 's/^/  | /' "$work/tap-$1.err"; exit 1
+  fi
+}
+check_tap vehicle-2 VehicleState 2
+check_tap health-2 HealthStatus 2   # the monitor writes each vehicle's health in its own partition
+check_tap all VehicleState "1 2 3"
 # Each plant's states were matched by its own controller, the monitor and the taps in its partition,
 # never by another vehicle's controller (in the default partition all three controllers match all plants).
 for k in 1 2 3; do
