@@ -134,8 +134,7 @@ void MonitorNode::drain() {
     spdlog::info("fault event {}{}: thruster {} {} {} from t = {} s", s.event_id,
                  vehicles_.size() > 1 ? fmt::format(" of vehicle {}", s.vehicle_id) : std::string(), s.event.thruster,
                  to_string(s.event.kind), s.event.value, s.event.start_s);
-    v.recorder.add(s);
-    if (v.results) v.results->add(s);
+    v.record(s);
     v.last_faults_ns = now;
   });
   // The topics in slices, in turn: after a stall the readers hold many steps of each, and taking one topic
@@ -145,8 +144,7 @@ void MonitorNode::drain() {
     take_mine(
         state_reader_,
         [&](Vehicle& v, const dds::StateSample& s) {
-          v.recorder.add(s);
-          if (v.results) v.results->add(s);
+          v.record(s);
           v.evaluator.observe(s);
           v.last_plant_ns = now;
         },
@@ -154,8 +152,7 @@ void MonitorNode::drain() {
     take_mine(
         command_reader_,
         [&](Vehicle& v, const dds::CommandSample& s) {
-          v.recorder.add(s);
-          if (v.results) v.results->add(s);
+          v.record(s);
           v.evaluator.observe(s);
           v.last_controller_ns = now;
         },
@@ -163,16 +160,14 @@ void MonitorNode::drain() {
     take_mine(
         thruster_reader_,
         [&](Vehicle& v, const dds::ThrusterStatusSample& s) {
-          v.recorder.add(s);
-          if (v.results) v.results->add(s);
+          v.record(s);
           v.evaluator.observe(s);
         },
         nullptr, nullptr, &m[2]);
     take_mine(
         controller_reader_,
         [&](Vehicle& v, const dds::ControllerStatusSample& s) {
-          v.recorder.add(s);
-          if (v.results) v.results->add(s);
+          v.record(s);
           v.evaluator.observe(s);
           v.last_controller_ns = now;
         },

@@ -64,6 +64,12 @@ class MonitorNode {
     dds::InstanceDeadlines::Own state_instance, command_instance;
     std::optional<dds::Publisher> health_parent;  // in the vehicle's partitions, when they are not all the monitor's
     std::optional<dds::DataWriter<auv_msgs_HealthStatus>> own_health_writer;  // on health_parent
+    /// A sample taken of this vehicle goes into its recording and, once the run folder is open, its results.
+    template <class S>
+    void record(const S& s) {
+      recorder.add(s);
+      if (results) results->add(s);
+    }
   };
   /// A vehicle for this configuration, with its own HealthStatus writer when its partitions are not the monitor's.
   std::unique_ptr<Vehicle> make_vehicle(const io::RunConfig& config, std::string out_dir);
