@@ -76,6 +76,18 @@ dds::ThrusterStatusSample thrusters(double t) {
   return s;
 }
 
+/// Event `id` of a timeline of `size`: thruster 3's effectiveness to `value` from `start_s`.
+dds::FaultSample fault(int id, int size, double value, double start_s) {
+  dds::FaultSample f;
+  f.vehicle_id = 1;
+  f.event_id = id;
+  f.timeline_size = size;
+  f.event.thruster = 3;
+  f.event.value = value;
+  f.event.start_s = start_s;
+  return f;
+}
+
 }  // namespace
 
 TEST_CASE("Recorder writes every topic with the described columns and values", "[monitor][recorder]") {
@@ -92,13 +104,7 @@ TEST_CASE("Recorder writes every topic with the described columns and values", "
   r.add(c);
   r.add(thrusters(0.01));
   r.add(controller(0.01));
-  dds::FaultSample f;
-  f.vehicle_id = 1;
-  f.event_id = 2;
-  f.timeline_size = 2;
-  f.event.thruster = 3;
-  f.event.value = 0.83;
-  f.event.start_s = 20;
+  dds::FaultSample f = fault(2, 2, 0.83, 20);
   r.add(f);
   dds::HealthSample h;
   h.vehicle_id = 1;
@@ -238,13 +244,7 @@ TEST_CASE("Recorder streams each flush to disk, before any stop", "[monitor][rec
   CHECK(lines(dir / "vehicle_state.csv").size() == 4);
 
   // A fault event once when first seen, again only when its content changes.
-  dds::FaultSample f;
-  f.vehicle_id = 1;
-  f.event_id = 2;
-  f.timeline_size = 2;
-  f.event.thruster = 3;
-  f.event.value = 0.83;
-  f.event.start_s = 20;
+  dds::FaultSample f = fault(2, 2, 0.83, 20);
   r.add(f);
   r.flush();
   r.add(f);  // the same event again (a re-announcement)
@@ -325,12 +325,7 @@ TEST_CASE("Recorder records run.mcap as it flushes: each sample once, at its sim
   c.state_seq = 1;  // answers the state at 0.01 s
   r.add(c);
   r.add(thrusters(0.01));
-  dds::FaultSample f;
-  f.vehicle_id = 1;
-  f.event_id = 1;
-  f.timeline_size = 1;
-  f.event.thruster = 3;
-  f.event.value = 0.83;
+  dds::FaultSample f = fault(1, 1, 0.83, 0);
   r.add(f);
   r.flush();
   r.flush();  // nothing new: nothing written twice
@@ -448,13 +443,7 @@ TEST_CASE("RunResults streams the rows and writes the run folder at the end: a k
     r.add(thrusters(t));
     r.add(controller(t));
   }
-  dds::FaultSample f;
-  f.vehicle_id = 1;
-  f.event_id = 1;
-  f.timeline_size = 1;
-  f.event.thruster = 3;
-  f.event.value = 0.5;
-  f.event.start_s = 0.4;
+  dds::FaultSample f = fault(1, 1, 0.5, 0.4);
   r.add(f);  // an injection during the run: the metrics count from its onset
   REQUIRE(r.finish() == 0);
   CHECK_FALSE(fs::exists(dir / "timeseries.csv.partial"));
@@ -475,13 +464,7 @@ TEST_CASE("RunResults scores an estimator update whose command comes after its r
   io::RunConfig rc;
   rc.scenario.duration_s = 3.0;
   rc.scenario.fdi.enabled = true;
-  dds::FaultSample f;
-  f.vehicle_id = 1;
-  f.event_id = 1;
-  f.timeline_size = 1;
-  f.event.thruster = 3;
-  f.event.value = 0.5;
-  f.event.start_s = 1.0;
+  dds::FaultSample f = fault(1, 1, 0.5, 1.0);
   const auto command = [](std::uint64_t state_seq) {
     dds::CommandSample c;
     c.vehicle_id = 1;
