@@ -43,6 +43,7 @@ double FdiTracker::update(std::uint64_t seq, const VehicleState& s, const Vec8& 
   fdi_.update(s, u, period_s_);
   estimate_ = fdi_.estimate();
   ++updates_;
+  last_update_t_ = s.t;
   return s.t;
 }
 

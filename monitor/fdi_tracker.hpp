@@ -31,6 +31,8 @@ class FdiTracker {
   const std::optional<FdiEstimate>& estimate() const { return estimate_; }
   /// Pairs used so far.
   std::uint64_t updates() const { return updates_; }
+  /// Simulated time (s) of the state of the last update; empty before the first.
+  std::optional<double> last_update_t() const { return last_update_t_; }
 
  private:
   double update(std::uint64_t seq, const VehicleState& s, const Vec8& u);
@@ -41,6 +43,7 @@ class FdiTracker {
   std::map<std::uint64_t, Vec8> commands_;        // by state_seq: waiting for their state
   std::optional<FdiEstimate> estimate_;
   std::uint64_t updates_ = 0;
+  std::optional<double> last_update_t_;
 };
 
 }  // namespace auv::monitor

@@ -38,6 +38,8 @@ class HealthEvaluator {
   dds::HealthSample evaluate(const Liveliness& l);
   /// Share of thruster samples at ±umax over the last second of simulated time.
   double saturation_share() const;
+  /// The motion estimator (fdi.enabled), fed by observe(); null without it.
+  const FdiTracker* fdi() const { return fdi_ ? &*fdi_ : nullptr; }
 
  private:
   io::StackParams params_;

@@ -38,23 +38,28 @@ std::optional<io::TimeseriesRow> RowJoiner::make_row(const Pending& p) {
   return r;
 }
 
-RunResults::RunResults(const io::RunConfig& config, std::string dir)
+RunResults::RunResults(const io::RunConfig& config, std::string dir, const FdiTracker* shared_fdi)
     : config_(config),
       dir_(std::move(dir)),
       partial_path_((std::filesystem::path(dir_) / "timeseries.csv.partial").string()),
       joiner_(config.scenario.reference) {
   std::filesystem::create_directories(dir_);
   csv_.emplace(partial_path_);
-  if (config_.scenario.fdi.enabled) tracker_.emplace(config_.scenario);
+  if (config_.scenario.fdi.enabled) {
+    tracker_ = shared_fdi ? shared_fdi : &own_tracker_.emplace(config_.scenario);
+    scored_updates_ = tracker_->updates();
+  }
 }
 
 void RunResults::add(const dds::StateSample& s) {
   joiner_.add(s, [&](const io::TimeseriesRow& r) { on_row(r); });
-  if (tracker_) on_estimate(tracker_->observe(s));
+  if (own_tracker_) (void)own_tracker_->observe(s);
+  on_estimate();
 }
 
 void RunResults::add(const dds::CommandSample& c) {
-  if (tracker_) on_estimate(tracker_->observe(c));
+  if (own_tracker_) (void)own_tracker_->observe(c);
+  on_estimate();
 }
 
 void RunResults::add(const dds::ThrusterStatusSample& s) {
@@ -75,9 +80,10 @@ ScenarioConfig RunResults::recorded_scenario() const {
   return c;
 }
 
-void RunResults::on_estimate(std::optional<double> t) {
-  if (!t) return;
-  const std::int64_t key = time_key(*t);
+void RunResults::on_estimate() {
+  if (!tracker_ || tracker_->updates() == scored_updates_) return;
+  scored_updates_ = tracker_->updates();
+  const std::int64_t key = time_key(*tracker_->last_update_t());
   if (const auto row = truths_.find(key); row != truths_.end()) {  // its row is written already
     score(row->second.first, *tracker_->estimate(), row->second.second);
     return;
