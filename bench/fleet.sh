@@ -6,28 +6,31 @@
 # commands of another vehicle), CPU per vehicle (utime+stime of every controller, plant and the monitor
 # from /proc/PID/stat over the run, over N) and cyclictest's periods later than one 10 ms period.
 #
-#   bench/fleet.sh [--vehicles "1 4 8 16 32"] [--duration S] [--json FILE] [--domain D] [--bin DIR]
+#   bench/fleet.sh [--vehicles "1 4 8 16 32"] [--duration S] [--priority P] [--json FILE] [--domain D] [--bin DIR]
 #
 # --duration: simulated = wall seconds per N (default 20); --domain: default 199; --json: default
-# bench/fleet.json. max_vehicles_100hz_no_miss is the largest N (of those run, all smaller ones too)
+# bench/fleet.json; --priority P: every controller's control thread at SCHED_FIFO P
+# (stack.realtime, as on a vehicle's computer) and cyclictest at the same, its like for like (default:
+# both at normal priority). max_vehicles_100hz_no_miss is the largest N (of those run, all smaller ones too)
 # with no cross-talk whose worst vehicle's misses do not exceed cyclictest's late periods at that load
 # (a VM stall delays every loop at once, as it does the one cyclictest thread);
 # cpu_percent_per_vehicle_100hz is N = 1's. Run it alone on the machine: these are wall-time figures.
 set -uo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 repo=$(cd "$here/.." && pwd)
-fleets="1 4 8 16 32" duration=20 json="$here/fleet.json" domain=199 bin="$repo/build/bin"
+fleets="1 4 8 16 32" duration=20 json="$here/fleet.json" domain=199 bin="$repo/build/bin" priority=""
 usage() { awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "${BASH_SOURCE[0]}"; }
 die() { printf 'fleet.sh: %s\n' "$1" >&2; exit "${2:-1}"; }
 while [ $# -gt 0 ]; do
   case "$1" in
     -h|--help) usage; exit 0 ;;
-    --vehicles|--duration|--json|--domain|--bin) [ $# -ge 2 ] || die "$1 needs a value (see --help)" 2 ;;
+    --vehicles|--duration|--priority|--json|--domain|--bin) [ $# -ge 2 ] || die "$1 needs a value (see --help)" 2 ;;
     *) die "unknown argument '$1' (see --help)" 2 ;;
   esac
   case "$1" in
     --vehicles) fleets=$2 ;;
     --duration) duration=$2 ;;
+    --priority) priority=$2 ;;
     --json) json=$2 ;;
     --domain) domain=$2 ;;
     --bin) bin=$2 ;;
@@ -36,6 +39,8 @@ while [ $# -gt 0 ]; do
 done
 for n in $fleets; do [[ "$n" =~ ^[1-9][0-9]*$ ]] || die "--vehicles takes whole numbers >= 1, not '$n'" 2; done
 [[ "$duration" =~ ^[0-9]+$ ]] && [ "$duration" -ge 5 ] || die "--duration must be whole seconds >= 5, not '$duration'" 2
+[ -z "$priority" ] || { [[ "$priority" =~ ^[0-9]+$ ]] && [ "$priority" -ge 1 ] && [ "$priority" -le 99 ]; } ||
+  die "--priority must be a SCHED_FIFO priority in 1..99, not '$priority'" 2
 [[ "$domain" =~ ^[0-9]+$ ]] && [ "$domain" -le 232 ] || die "--domain must be a number in 0..232, not '$domain'" 2
 tck=$(getconf CLK_TCK)
 work=$(mktemp -d "${TMPDIR:-/tmp}/auv-fleet.XXXXXX") || die "no temporary folder"
@@ -55,6 +60,7 @@ cpu_ticks() {  # pid: utime+stime (clock ticks), or nothing once it is gone
 scenarios=""
 for k in $(seq 1 "$(tr ' ' '\n' <<< "$fleets" | sort -n | tail -n 1)"); do
   printf 'scenario: healthy-seed-%s\nduration_s: 150\nfaults: []\ncontroller: {seed: %s}\n' "$k" "$k" > "$work/vehicle$k.yaml"
+  [ -z "$priority" ] || printf 'stack: {realtime: {policy: fifo, priority: %s}}\n' "$priority" >> "$work/vehicle$k.yaml"
   scenarios+="${scenarios:+,}$work/vehicle$k.yaml"
 done
 
@@ -65,7 +71,7 @@ for n in $fleets; do
   if command -v cyclictest > /dev/null; then
     # The kernel's floor at this load: a 100 Hz thread, as the controller's default priority (none given:
     # SCHED_OTHER unless it may take FIFO), for the same seconds.
-    cyclictest -q -i 10000 -D "${duration}s" -h 200000 --histfile="$work/hist$n" > /dev/null 2>&1 &
+    cyclictest -q ${priority:+-p "$priority"} -i 10000 -D "${duration}s" -h 200000 --histfile="$work/hist$n" > /dev/null 2>&1 &
     ct=$!
   fi
   "$repo/deploy/launch.sh" --vehicles "$n" --scenario "$scenarios" --mode realtime --duration "$duration" \
@@ -133,6 +139,6 @@ done
   printf '{"runs": [\n'
   for i in "${!runs[@]}"; do printf '  %s%s\n' "${runs[$i]}" "$([ "$i" -lt $(( ${#runs[@]} - 1 )) ] && echo ,)"; done
   printf '],\n'
-  printf ' "duration_s": %s,\n "max_vehicles_100hz_no_miss": %s,\n "cpu_percent_per_vehicle_100hz": %s}\n' "$duration" "$max_ok" "$cpu1"
+  printf ' "duration_s": %s,\n "fifo_priority": %s,\n "max_vehicles_100hz_no_miss": %s,\n "cpu_percent_per_vehicle_100hz": %s}\n' "$duration" "${priority:-null}" "$max_ok" "$cpu1"
 } > "$json"
 echo "max_vehicles_100hz_no_miss $max_ok, cpu_percent_per_vehicle_100hz $cpu1: $json"

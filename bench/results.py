@@ -433,7 +433,10 @@ def markdown(r, a):
         out += ["", "## A fleet", "",
                 f"bench/fleet.sh: N vehicles at 100 Hz on one domain (launch.sh --vehicles N, each vehicle in its "
                 f"own DDS partition; healthy with controller.seed K for vehicle K; realtime, "
-                f"{fl.get('duration_s', '?')} s each), cyclictest at 100 Hz beside them. A miss is a loop overrun (a "
+                f"{fl.get('duration_s', '?')} s each), cyclictest at 100 Hz beside them, "
+                + (f"both at SCHED_FIFO {fl['fifo_priority']} (each controller's control thread, stack.realtime). "
+                   if fl.get("fifo_priority") else "both at normal priority. ")
+                + "A miss is a loop overrun (a "
                 "step's work longer than a period), a deadline miss of the vehicle's own states or a failsafe trip. "
                 "Cross-talk compares the thrust each plant applied with every vehicle's recorded commands by value; "
                 "each vehicle's RBF network starts from its own seed, so no two vehicles command the same thrust and "

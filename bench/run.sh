@@ -211,6 +211,8 @@ if [ -x "$repo/bench/fleet.sh" ]; then
   grep -q -- '--bin' <<< "$fleet_help" && fq+=(--bin "$bin")
   [ "$quick" -eq 1 ] && grep -q -- '--vehicles' <<< "$fleet_help" && fq+=(--vehicles "1 4 8 16")
   [ "$quick" -eq 1 ] && grep -q -- '--duration' <<< "$fleet_help" && fq+=(--duration 10)
+  # As the 1 kHz loop above: the controllers at SCHED_FIFO 80 and cyclictest beside them at the same, when allowed.
+  [ ! -f "$work/cyclictest.fallback" ] && grep -q -- '--priority' <<< "$fleet_help" && fq+=(--priority 80)
   "$repo/bench/fleet.sh" "${fq[@]}" --json "$work/fleet.json" > "$work/fleet.log" 2>&1 \
     || note fleet "bench/fleet.sh failed: $(tail -1 "$work/fleet.log")"
 else

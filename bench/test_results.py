@@ -76,7 +76,9 @@ def full_fixture(d):
                                           "misses": 0, "states_seen": 1000, "states_answered": 999,
                                           "states_answered_fraction": 0.999}))
     write(d, "rt_loaded.json", json.dumps({"period_error_us": {"p50": 50, "p99": 200, "max": 9000}, "misses": 7}))
-    write(d, "fleet.json", json.dumps({"max_vehicles_100hz_no_miss": 16, "cpu_percent_per_vehicle_100hz": 12.5}))
+    write(d, "fleet.json", json.dumps({"runs": [{"vehicles": 16, "misses": 1, "cyclictest_late_periods": 1}],
+                                       "duration_s": 10, "fifo_priority": 80,
+                                       "max_vehicles_100hz_no_miss": 16, "cpu_percent_per_vehicle_100hz": 12.5}))
     write(d, "notes.txt", "")
 
 
@@ -100,6 +102,8 @@ with tempfile.TemporaryDirectory() as d:
     check("| plant | 12.0 MB | 8.8 → 8.8 → 8.9 MB | — | — | — | 2 |" in md, "results.md lists each process's peak RSS")
     check("max 12000 µs, 2 later than one period" in md, "results.md gives loaded cyclictest's misses")
     check("## Not measured" not in md, "nothing is reported missing when every output is there")
+    check("cyclictest at 100 Hz beside them, both at SCHED_FIFO 80" in md and "| 16 | 1 |" in md,
+          "results.md says the fleet ran at SCHED_FIFO 80 and gives its runs")
 
 with tempfile.TemporaryDirectory() as d:
     # Nothing measured but two reasons noted by run.sh, one output malformed.
