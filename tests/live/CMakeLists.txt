@@ -48,4 +48,9 @@ if(TARGET auv-live)
   # monitor, at nice 10, fell more than its writers' 4096-sample history behind in a lockstep run
   # and live_stack's recording missed 721 of 200 001 states.
   set_tests_properties(live_secured PROPERTIES LABELS "security;live" TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+  # auv-live as one vehicle of a two-vehicle realtime fleet: it sees and faults that vehicle only. Every
+  # domain is taken: it shares 195 with live_secured and security_forged_commands, all run alone (RUN_SERIAL).
+  add_test(NAME live_fleet
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/live_fleet.sh ${CMAKE_BINARY_DIR}/bin ${CMAKE_CURRENT_BINARY_DIR}/work_live_fleet 195)
+  set_tests_properties(live_fleet PROPERTIES LABELS "live;fleet" TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endif()

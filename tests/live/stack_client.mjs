@@ -1,13 +1,14 @@
 // The reference Foxglove client (@foxglove/ws-protocol, pinned in peer/package-lock.json) against
 // auv-live in front of real stack runs: run by live_stack.sh.
 //   node stack_client.mjs NODE_MODULES_DIR PORT RESULT_JSON [--fault NAME --fault-after S] [--runs N]
-//        [--ready FILE (written once every channel is subscribed)] [--timeout S]
+//        [--ready FILE (written once every channel is subscribed)] [--timeout S] [--vehicle K]
 // Checks: every channel of a run's recording is advertised (topics and schema names), each is
 // subscribed, every payload decodes and is valid against its channel's JSON Schema; in the first
 // run, once simulated time passes --fault-after, a fault request is published on auv_FaultRequest
 // and must be answered "fault NAME injected" and then seen in the plant's ThrusterStatus (the true
 // effectiveness of the faulted thruster at 0 for a dead one); the stack may stop and start again
-// (simulated time going back is a new run): --runs runs must be seen. Writes what it saw to
+// (simulated time going back is a new run): --runs runs must be seen; with --vehicle K (a fleet's
+// auv-live for vehicle K) every message that names a vehicle must name K. Writes what it saw to
 // RESULT_JSON, prints it, exits 0; or prints what failed and exits 1.
 import { createRequire } from "node:module";
 import { writeFileSync } from "node:fs";
@@ -23,12 +24,13 @@ const faultAfter = Number(flag("--fault-after", "20"));
 const runsWanted = Number(flag("--runs", "2"));
 const timeoutS = Number(flag("--timeout", "240"));
 const readyFile = flag("--ready", "");
+const vehicle = flag("--vehicle", "");
 const expectedTopics = ["auv_VehicleState", "auv_ThrusterCommand", "auv_ThrusterStatus", "auv_ControllerStatus",
                         "auv_FaultCommand", "auv_HealthStatus"];
 
 const failures = [];
 const fail = (what) => { if (failures.length < 20) console.error(`FAIL: ${what}`); failures.push(what); };
-const seen = { advertised: [], messages: {}, schemaErrors: 0, runs: 0, statesPerRun: [], fault: null };
+const seen = { advertised: [], messages: {}, schemaErrors: 0, runs: 0, statesPerRun: [], fault: null, vehicles: [] };
 const channels = new Map();   // channel id → {topic, schema}
 const subs = new Map();       // subscription id → channel
 let lastSimTime = null, requested = false, faultChannel = null, metadata = {};
@@ -61,6 +63,10 @@ client.on("message", ({ subscriptionId, data }) => {
   checkSchema(ch.schema, value, ch.topic, errors);
   if (errors.length) { seen.schemaErrors += errors.length; fail(errors[0]); }
   seen.messages[ch.topic] = (seen.messages[ch.topic] ?? 0) + 1;
+  if (value.vehicle_id !== undefined && !seen.vehicles.includes(value.vehicle_id)) {
+    seen.vehicles.push(value.vehicle_id);
+    if (vehicle && value.vehicle_id !== Number(vehicle)) fail(`${ch.topic}: a message of vehicle ${value.vehicle_id}, not ${vehicle}`);
+  }
   if (ch.topic === "auv_VehicleState") {
     if (lastSimTime === null || value.sim_time < lastSimTime - 1.0) { seen.runs += 1; seen.statesPerRun.push(0); }
     lastSimTime = value.sim_time;
