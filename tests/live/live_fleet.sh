@@ -17,20 +17,8 @@ command -v node > /dev/null && command -v npm > /dev/null || { echo "SKIP: node/
 rm -rf "$work/run" "$work/export-1" "$work/export-2" && mkdir -p "$work/runtime"
 export XDG_RUNTIME_DIR="$work/runtime"   # launch.sh's "last stack started" marker: this test's own
 unset AUV_DOMAIN
-passed=0 failed=0
-check() { local what=$1; shift; if "$@"; then echo "ok: $what"; passed=$((passed + 1)); else echo "FAIL: $what"; failed=$((failed + 1)); fi; }
-pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; }
-trap cleanup EXIT
-wait_file() {  # file pid seconds: the file appears (non-empty) while pid lives
-  local i
-  for ((i = 0; i < $3 * 50; i++)); do
-    [ -s "$1" ] && return 0
-    kill -0 "$2" 2>/dev/null || return 1
-    sleep 0.02
-  done
-  return 1
-}
+. "$repo/tests/support/checks.sh"
+. "$here/processes.sh"
 
 "$here/peer/install.sh" "$work/peer" > "$work/install.log" 2>&1 || { cat "$work/install.log"; exit 1; }
 # auv-live as vehicle 2 of the fleet: the configuration launch.sh gives vehicle 2 (its id, its partition).
@@ -40,8 +28,8 @@ rm -f "$work/port" "$work/ready"
   --port-file "$work/port" > "$work/live.log" 2>&1 &
 live=$!; pids+=("$live")
 check "auv-live serves (port file)" wait_file "$work/port" "$live" 30
-node "$here/stack_client.mjs" "$work/peer/node_modules" "$(cat "$work/port")" "$work/client.json" --vehicle 2 \
-  --fault dead --fault-after 3 --runs 1 --ready "$work/ready" --timeout 120 > "$work/client.log" 2>&1 &
+node "$here/stack_client.mjs" "$work/peer/node_modules" "$(cat "$work/port")" "$work/client.json" \
+  --vehicle 2 --fault dead --fault-after 3 --runs 1 --ready "$work/ready" --timeout 120 > "$work/client.log" 2>&1 &
 viewer=$!; pids+=("$viewer")
 check "the client subscribed to every channel before the fleet started" wait_file "$work/ready" "$viewer" 30
 "$repo/deploy/launch.sh" --vehicles 2 --scenario healthy --mode realtime --duration 12 --domain "$domain" \
@@ -54,19 +42,22 @@ cat "$work/client.log"
 check "the reference client saw the run, every payload schema-valid, the fault answered and applied (exit $r)" \
   test "$r" -eq 0
 check "every message the client got named vehicle 2" \
-  python3 -c 'import json, sys; v = json.load(open(sys.argv[1]))["vehicles"]; print("  vehicles:", v); sys.exit(v != [2])' \
-  "$work/client.json"
+  python3 -c 'import json, sys; v = json.load(open(sys.argv[1]))["vehicles"]; print("  vehicles:", v)
+sys.exit(v != [2])' "$work/client.json"
 
 for k in 1 2; do
   check "vehicle $k's recording exports" "$bin/auv-tap" export "$work/run/vehicle-$k/run.mcap" --csv "$work/export-$k"
 done
 dead_events() {  # the dead-thruster events in an export's fault_command.csv
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 && $c["kind"] == "dead" { n++ } END { print n + 0 }' "$1"
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } $c["kind"] == "dead" { n++ }
+           END { print n + 0 }' "$1"
 }
 dead_states() {  # ThrusterStatus samples with thruster 6 at 0 and thruster 1 whole
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 && $c["e6"] == 0 && $c["e1"] == 1 { n++ } END { print n + 0 }' "$1"
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } $c["e6"] == 0 && $c["e1"] == 1 { n++ }
+           END { print n + 0 }' "$1"
 }
-check "vehicle 2's recording holds the viewer's dead-thruster event" test "$(dead_events "$work/export-2/fault_command.csv")" -ge 1
+check "vehicle 2's recording holds the viewer's dead-thruster event" \
+  test "$(dead_events "$work/export-2/fault_command.csv")" -ge 1
 check "vehicle 2's plant applied it ($(dead_states "$work/export-2/thruster_status.csv") states with T6 dead)" \
   test "$(dead_states "$work/export-2/thruster_status.csv")" -ge 10
 check "vehicle 1's recording holds no such event" test "$(dead_events "$work/export-1/fault_command.csv")" -eq 0
@@ -81,5 +72,4 @@ for k in 1 2; do
 done
 kill -TERM "$live"; wait "$live"; r=$?
 check "auv-live stops cleanly on SIGTERM (exit $r)" test "$r" -eq 0
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+checks_summary

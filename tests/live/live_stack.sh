@@ -31,18 +31,7 @@ fi
 rm -rf "$work/run1" "$work/run2" "$work/export" && mkdir -p "$work"
 passed=0 failed=0
 check() { local what=$1; shift; if "$@"; then echo "ok: $what"; passed=$((passed + 1)); else echo "FAIL: $what"; failed=$((failed + 1)); fi; }
-pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; }
-trap cleanup EXIT
-wait_file() {  # file pid seconds: the file appears (non-empty) while pid lives
-  local i
-  for ((i = 0; i < $3 * 50; i++)); do
-    [ -s "$1" ] && return 0
-    kill -0 "$2" 2>/dev/null || return 1
-    sleep 0.02
-  done
-  return 1
-}
+. "$here/processes.sh"
 
 if [ "$client" -eq 1 ]; then
   "$here/peer/install.sh" "$work/peer" > "$work/install.log" 2>&1 || { cat "$work/install.log"; exit 1; }
