@@ -6,7 +6,8 @@
 # commands of another vehicle), CPU per vehicle (utime+stime of every controller, plant and the monitor
 # from /proc/PID/stat over the run, over N) and cyclictest's periods later than one 10 ms period.
 #
-#   bench/fleet.sh [--vehicles "1 4 8 16 32"] [--duration S] [--priority P] [--json FILE] [--domain D] [--bin DIR]
+#   bench/fleet.sh [--vehicles "1 4 8 16 32"] [--duration S] [--priority P] [--json FILE] [--domain D]
+#                  [--bin DIR]
 #
 # --duration: simulated = wall seconds per N (default 20); --domain: default 199; --json: default
 # bench/fleet.json; --priority P: every controller's control thread at SCHED_FIFO P
@@ -69,9 +70,10 @@ for n in $fleets; do
   out="$work/n$n"
   late=null
   if command -v cyclictest > /dev/null; then
-    # The kernel's floor at this load: a 100 Hz thread, as the controller's default priority (none given:
-    # SCHED_OTHER unless it may take FIFO), for the same seconds.
-    cyclictest -q ${priority:+-p "$priority"} -i 10000 -D "${duration}s" -h 200000 --histfile="$work/hist$n" > /dev/null 2>&1 &
+    # The kernel's floor at this load: a 100 Hz thread at the controllers' priority (--priority, else
+    # normal), for the same seconds.
+    cyclictest -q ${priority:+-p "$priority"} -i 10000 -D "${duration}s" -h 200000 --histfile="$work/hist$n" \
+      > /dev/null 2>&1 &
     ct=$!
   fi
   "$repo/deploy/launch.sh" --vehicles "$n" --scenario "$scenarios" --mode realtime --duration "$duration" \

@@ -40,8 +40,9 @@ class MonitorNode {
  private:
   /// What the monitor keeps for one vehicle: its configuration, recording and verdicts.
   struct Vehicle {
-    /// own_health: a HealthStatus writer in the vehicle's own partitions (a fleet's vehicle-K), so a
-    /// reader there hears this vehicle's health only; none: the monitor's shared writer.
+    /// own_health_parent: a publisher in the vehicle's own partitions (a fleet's vehicle-K) for a
+    /// HealthStatus writer of its own, so a reader there hears this vehicle's health only; none: the
+    /// monitor's shared writer.
     Vehicle(const io::RunConfig& c, std::string dir, std::optional<dds::Publisher> own_health_parent,
             const dds::Topic<auv_msgs_HealthStatus>& health_topic);
     io::RunConfig config;
