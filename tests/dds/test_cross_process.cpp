@@ -1,6 +1,7 @@
 // Cross-process tests: the other side is dds_test_peer, spawned and always reaped by a ChildProcess guard.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <map>
@@ -44,6 +45,7 @@ struct StoppedRecorder {
   long gaps = 0;                ///< seqs it never saw
   long write_errors = 0;        ///< dds_write calls that failed (a timeout included)
   Clock::duration writing{};    ///< how long the writes took
+  Clock::duration longest{};    ///< the longest single write
 };
 
 /// Writes count VehicleStates through recorded_writer_qos(profile, backpressure) while a recorder
@@ -71,7 +73,9 @@ StoppedRecorder write_past_stopped_recorder(dds_domainid_t domain,
   for (long k = 1; k <= count; ++k) {
     auv::VehicleState s;
     s.t = 0.01 * static_cast<double>(k);
+    const auto before = Clock::now();
     if (writer.write(to_msg(s, 7, static_cast<std::uint64_t>(k), 0, 1)) != DDS_RETCODE_OK) ++r.write_errors;
+    r.longest = std::max(r.longest, Clock::now() - before);
   }
   r.writing = Clock::now() - t0;
   done = true;
@@ -101,8 +105,13 @@ TEST_CASE("A lockstep writer waits for a stopped recorder, which loses nothing, 
   SECTION("realtime (keep-last): the writes never wait, and the oldest samples are lost (what backpressure fixes)") {
     const StoppedRecorder r = write_past_stopped_recorder(209, std::nullopt, kCount);
     INFO("recorded " << r.recorded << ", gaps " << r.gaps << ", write errors " << r.write_errors << ", writing took "
-                     << std::chrono::duration_cast<std::chrono::milliseconds>(r.writing).count() << " ms");
+                     << std::chrono::duration_cast<std::chrono::milliseconds>(r.writing).count() << " ms, the longest "
+                     << std::chrono::duration_cast<std::chrono::microseconds>(r.longest).count() << " us");
     CHECK(r.write_errors == 0);
+    // A writer throttled on unacknowledged data (Cyclone's WHC watermark) waits for ACKNACKs the stopped
+    // recorder never sends, up to the 100 ms max_blocking of its reliability. Below that bound, with room for
+    // the VM's stalls of tens of milliseconds, no write waited for the recorder.
+    CHECK(std::chrono::duration_cast<std::chrono::milliseconds>(r.longest).count() < 90);
     CHECK(r.recorded < kCount);
     CHECK(r.gaps > 0);
   }
