@@ -14,7 +14,7 @@ void trim(Map& m) {
 FdiTracker::FdiTracker(const ScenarioConfig& c)
     : fdi_(nominal_model(c), thruster_matrix(c), motion_fdi_params(c)), period_s_(1.0 / c.controller_rate_hz) {}
 
-std::optional<double> FdiTracker::observe(const dds::StateSample& s) {
+std::optional<FdiUpdate> FdiTracker::observe(const dds::StateSample& s) {
   if (const auto it = commands_.find(s.seq); it != commands_.end()) {
     const Vec8 u = it->second;
     return update(s.seq, s.state, u);
@@ -24,7 +24,7 @@ std::optional<double> FdiTracker::observe(const dds::StateSample& s) {
   return std::nullopt;
 }
 
-std::optional<double> FdiTracker::observe(const dds::CommandSample& c) {
+std::optional<FdiUpdate> FdiTracker::observe(const dds::CommandSample& c) {
   if (c.status != ControlStatus::kOk) return std::nullopt;  // zero thrust: no law step answered a new state
   if (const auto it = states_.find(c.state_seq); it != states_.end()) {
     const VehicleState s = it->second;
@@ -35,7 +35,7 @@ std::optional<double> FdiTracker::observe(const dds::CommandSample& c) {
   return std::nullopt;
 }
 
-double FdiTracker::update(std::uint64_t seq, const VehicleState& s, const Vec8& u) {
+FdiUpdate FdiTracker::update(std::uint64_t seq, const VehicleState& s, const Vec8& u) {
   // Everything up to this pair is done with: an older state unanswered by now never will be (a realtime
   // controller skipped it), and the estimator runs forward in time only.
   states_.erase(states_.begin(), states_.upper_bound(seq));
@@ -43,8 +43,7 @@ double FdiTracker::update(std::uint64_t seq, const VehicleState& s, const Vec8& 
   fdi_.update(s, u, period_s_);
   estimate_ = fdi_.estimate();
   ++updates_;
-  last_update_t_ = s.t;
-  return s.t;
+  return FdiUpdate{s.t, *estimate_};
 }
 
 }  // namespace auv::monitor

@@ -13,6 +13,12 @@
 
 namespace auv::monitor {
 
+/// One update of the estimator: the simulated time (s) of the state it used, and the estimate after it.
+struct FdiUpdate {
+  double t;
+  FdiEstimate estimate;
+};
+
 /// One vehicle's motion estimate from its state and command samples.
 class FdiTracker {
  public:
@@ -22,20 +28,18 @@ class FdiTracker {
 
   /// The nominal model, B and the estimator's tuning from the configuration; one update per control period.
   explicit FdiTracker(const ScenarioConfig& c);
-  /// A state sample; returns its simulated time (s) when its command had come first and it updated the estimate.
-  std::optional<double> observe(const dds::StateSample& s);
-  /// A command; returns the simulated time (s) of the state it answers when that state was waiting and the
-  /// estimate was updated. A failsafe command answers a state already used and is ignored.
-  std::optional<double> observe(const dds::CommandSample& c);
+  /// A state sample; the update it made when its command had come first, else empty.
+  std::optional<FdiUpdate> observe(const dds::StateSample& s);
+  /// A command; the update it made when the state it answers was waiting, else empty. A failsafe command
+  /// answers a state already used and is ignored.
+  std::optional<FdiUpdate> observe(const dds::CommandSample& c);
   /// The estimate after the last update; empty before the first.
   const std::optional<FdiEstimate>& estimate() const { return estimate_; }
   /// Pairs used so far.
   std::uint64_t updates() const { return updates_; }
-  /// Simulated time (s) of the state of the last update; empty before the first.
-  std::optional<double> last_update_t() const { return last_update_t_; }
 
  private:
-  double update(std::uint64_t seq, const VehicleState& s, const Vec8& u);
+  FdiUpdate update(std::uint64_t seq, const VehicleState& s, const Vec8& u);
 
   MotionFdi fdi_;
   double period_s_;
@@ -43,7 +47,6 @@ class FdiTracker {
   std::map<std::uint64_t, Vec8> commands_;        // by state_seq: waiting for their state
   std::optional<FdiEstimate> estimate_;
   std::uint64_t updates_ = 0;
-  std::optional<double> last_update_t_;
 };
 
 }  // namespace auv::monitor

@@ -15,12 +15,14 @@ HealthEvaluator::HealthEvaluator(const io::StackParams& p, const ScenarioConfig&
   if (scenario.fdi.enabled) fdi_.emplace(scenario);
 }
 
-void HealthEvaluator::observe(const dds::StateSample& s) {
-  if (fdi_) (void)fdi_->observe(s);
+std::optional<FdiUpdate> HealthEvaluator::observe(const dds::StateSample& s) {
+  if (!fdi_) return std::nullopt;
+  return fdi_->observe(s);
 }
 
-void HealthEvaluator::observe(const dds::CommandSample& c) {
-  if (fdi_) (void)fdi_->observe(c);
+std::optional<FdiUpdate> HealthEvaluator::observe(const dds::CommandSample& c) {
+  if (!fdi_) return std::nullopt;
+  return fdi_->observe(c);
 }
 
 void HealthEvaluator::observe(const dds::ControllerStatusSample& s) {

@@ -31,15 +31,14 @@ class HealthEvaluator {
   void observe(const dds::ControllerStatusSample& s);
   /// Saturation over a sliding 1 s of simulated time; plant failsafe; Ê from delivered vs commanded.
   void observe(const dds::ThrusterStatusSample& s);
-  /// A state and a command: with fdi.enabled, the motion estimate (ê on HealthStatus, the thruster-fault alarm).
-  void observe(const dds::StateSample& s);
-  void observe(const dds::CommandSample& c);  ///< see observe(StateSample)
+  /// A state and a command: with fdi.enabled, the motion estimate (ê on HealthStatus, the thruster-fault alarm);
+  /// the estimator's update this sample completed, for the run's score (RunResults::add), else empty.
+  [[nodiscard]] std::optional<FdiUpdate> observe(const dds::StateSample& s);
+  [[nodiscard]] std::optional<FdiUpdate> observe(const dds::CommandSample& c);  ///< see observe(StateSample)
   /// The verdict now; seq and stamp are the caller's.
   dds::HealthSample evaluate(const Liveliness& l);
   /// Share of thruster samples at ±umax over the last second of simulated time.
   double saturation_share() const;
-  /// The motion estimator (fdi.enabled), fed by observe(); null without it.
-  const FdiTracker* fdi() const { return fdi_ ? &*fdi_ : nullptr; }
 
  private:
   io::StackParams params_;

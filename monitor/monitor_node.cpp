@@ -144,16 +144,16 @@ void MonitorNode::drain() {
     take_mine(
         state_reader_,
         [&](Vehicle& v, const dds::StateSample& s) {
-          v.evaluator.observe(s);  // first: the results score its motion estimator's update
           v.record(s);
+          v.score(v.evaluator.observe(s));
           v.last_plant_ns = now;
         },
         &state_deadlines_, &Vehicle::state_instance, &m[0]);
     take_mine(
         command_reader_,
         [&](Vehicle& v, const dds::CommandSample& s) {
-          v.evaluator.observe(s);  // first: the results score its motion estimator's update
           v.record(s);
+          v.score(v.evaluator.observe(s));
           v.last_controller_ns = now;
         },
         &command_deadlines_, &Vehicle::command_instance, &m[1]);
@@ -267,7 +267,7 @@ int MonitorNode::run() {
     v.recorder.record((fs::path(v.segment.dir) / record::kRunMcapFile).string(), attachments);
     if (csv_topics_) v.recorder.stream_topics((fs::path(v.segment.dir) / kTopicsDir).string());
     try {
-      v.results.emplace(v.config, v.segment.dir, v.evaluator.fdi());
+      v.results.emplace(v.config, v.segment.dir, RunResults::Estimates::kGiven);
     } catch (const std::exception& e) {  // the recording goes on; the run folder's results will be missing
       spdlog::error("cannot write the run's results into {}: {}", v.segment.dir, e.what());
     }

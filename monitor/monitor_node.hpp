@@ -71,6 +71,10 @@ class MonitorNode {
       recorder.add(s);
       if (results) results->add(s);
     }
+    /// An update of the evaluator's motion estimator, scored in the results.
+    void score(const std::optional<FdiUpdate>& u) {
+      if (u && results) results->add(*u);
+    }
   };
   /// A vehicle for this configuration, with its own HealthStatus writer when its partitions are not the monitor's.
   std::unique_ptr<Vehicle> make_vehicle(const io::RunConfig& config, std::string out_dir);

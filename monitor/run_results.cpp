@@ -38,28 +38,25 @@ std::optional<io::TimeseriesRow> RowJoiner::make_row(const Pending& p) {
   return r;
 }
 
-RunResults::RunResults(const io::RunConfig& config, std::string dir, const FdiTracker* shared_fdi)
+RunResults::RunResults(const io::RunConfig& config, std::string dir, Estimates estimates)
     : config_(config),
       dir_(std::move(dir)),
       partial_path_((std::filesystem::path(dir_) / "timeseries.csv.partial").string()),
       joiner_(config.scenario.reference) {
   std::filesystem::create_directories(dir_);
   csv_.emplace(partial_path_);
-  if (config_.scenario.fdi.enabled) {
-    tracker_ = shared_fdi ? shared_fdi : &own_tracker_.emplace(config_.scenario);
-    scored_updates_ = tracker_->updates();
-  }
+  if (config_.scenario.fdi.enabled && estimates == Estimates::kOwn) own_tracker_.emplace(config_.scenario);
 }
 
 void RunResults::add(const dds::StateSample& s) {
   joiner_.add(s, [&](const io::TimeseriesRow& r) { on_row(r); });
-  if (own_tracker_) (void)own_tracker_->observe(s);
-  on_estimate();
+  if (own_tracker_)
+    if (const std::optional<FdiUpdate> u = own_tracker_->observe(s)) add(*u);
 }
 
 void RunResults::add(const dds::CommandSample& c) {
-  if (own_tracker_) (void)own_tracker_->observe(c);
-  on_estimate();
+  if (own_tracker_)
+    if (const std::optional<FdiUpdate> u = own_tracker_->observe(c)) add(*u);
 }
 
 void RunResults::add(const dds::ThrusterStatusSample& s) {
@@ -80,15 +77,15 @@ ScenarioConfig RunResults::recorded_scenario() const {
   return c;
 }
 
-void RunResults::on_estimate() {
-  if (!tracker_ || tracker_->updates() == scored_updates_) return;
-  scored_updates_ = tracker_->updates();
-  const std::int64_t key = time_key(*tracker_->last_update_t());
+void RunResults::add(const FdiUpdate& u) {
+  if (!config_.scenario.fdi.enabled) return;
+  last_estimate_ = u.estimate;
+  const std::int64_t key = time_key(u.t);
   if (const auto row = truths_.find(key); row != truths_.end()) {  // its row is written already
-    score(row->second.first, *tracker_->estimate(), row->second.second);
+    score(row->second.first, u.estimate, row->second.second);
     return;
   }
-  estimates_[key] = *tracker_->estimate();
+  estimates_[key] = u.estimate;
   while (estimates_.size() > RowJoiner::kMaxPendingSteps) estimates_.erase(estimates_.begin());
 }
 
@@ -113,7 +110,7 @@ void RunResults::on_row(const io::TimeseriesRow& row) {
   }
   ++rows_;
   last_t_ = row.t;
-  if (!tracker_) return;
+  if (!config_.scenario.fdi.enabled) return;
   // The estimate of this step, scored against the truth of its row; one that comes later is scored then.
   const std::int64_t key = time_key(row.t);
   const bool truth = row.effectiveness.allFinite();  // a bridge reports none: nothing to score against
@@ -155,14 +152,14 @@ int RunResults::finish() {
     io::RunSummaryBuilder builder(recorded.scenario);
     io::for_each_timeseries_row(partial_path_, [&](const io::TimeseriesRow& r) { builder.add(r); });
     io::RunSummary summary = builder.finish();
-    if (tracker_) {
+    if (config_.scenario.fdi.enabled) {
       const std::optional<double> onset = io::fault_onset(recorded.scenario);
       if (scorer_ && scored_onset_s_ != onset)
         spdlog::warn("a fault came after the estimator was first scored: its figures count from the onset known "
                      "then ({}), not {}", scored_onset_s_ ? fmt::format("{} s", *scored_onset_s_) : "none",
                      onset ? fmt::format("{} s", *onset) : "none");
       summary.fdi = scorer_ ? scorer_->finish() : FdiScorer(onset).finish();
-      if (!scorer_ && tracker_->estimate()) summary.fdi->final_estimate = tracker_->estimate()->effectiveness;
+      if (!scorer_ && last_estimate_) summary.fdi->final_estimate = last_estimate_->effectiveness;
     }
     fs::rename(partial_path_, fs::path(dir_) / "timeseries.csv");
     io::write_text_file((fs::path(dir_) / "metrics.json").string(), io::to_json(summary));

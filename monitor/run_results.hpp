@@ -109,14 +109,18 @@ class RowJoiner {
 /// logged once and makes finish() fail.
 class RunResults {
  public:
-  /// Creates dir and the partial timeseries file; throws std::runtime_error naming the file. With
-  /// fdi.enabled the estimator scored is `shared_fdi` when given (the monitor's live one, which observes
-  /// each state and command before it is added here: one estimator, not two), else one of its own.
-  RunResults(const io::RunConfig& config, std::string dir, const FdiTracker* shared_fdi = nullptr);
-  RunResults(const RunResults&) = delete;  // it may point into itself (its own estimator)
+  /// Where the motion estimates it scores (fdi.enabled) come from: its own estimator, fed the states and
+  /// commands added, or the caller's (the monitor's live one), whose updates are added one by one.
+  enum class Estimates { kOwn, kGiven };
+  /// Creates dir and the partial timeseries file; throws std::runtime_error naming the file.
+  RunResults(const io::RunConfig& config, std::string dir, Estimates estimates = Estimates::kOwn);
+  RunResults(const RunResults&) = delete;
   RunResults& operator=(const RunResults&) = delete;
   void add(const dds::StateSample& s);              ///< a VehicleState sample
-  void add(const dds::CommandSample& c);            ///< a ThrusterCommand sample (the estimator's input)
+  void add(const dds::CommandSample& c);            ///< a ThrusterCommand sample (its own estimator's input)
+  /// An update of the estimator, scored against the truth of its step's row whichever comes first
+  /// (Estimates::kGiven; with kOwn its own updates come this way).
+  void add(const FdiUpdate& u);
   void add(const dds::ThrusterStatusSample& s);     ///< a ThrusterStatus sample
   void add(const dds::ControllerStatusSample& s);   ///< a ControllerStatus sample
   void add(const dds::FaultSample& f);              ///< a fault event (its latest content counts)
@@ -127,9 +131,6 @@ class RunResults {
 
  private:
   void on_row(const io::TimeseriesRow& row);
-  /// After a state or command: an update of the estimator (at its state's simulated time) is scored
-  /// when its row is written.
-  void on_estimate();
   /// Adds one scored update (the scorer made with the onset known at the first).
   void score(double t, const FdiEstimate& est, const Vec8& truth);
   /// The scenario with the faults as recorded so far.
@@ -144,10 +145,9 @@ class RunResults {
   std::map<int, FaultEvent> faults_;  // by event_id
   std::uint64_t rows_ = 0;
   double last_t_ = 0.0;
-  // The motion estimator (--fdi): fed every state and command, each update scored at its row.
-  std::optional<FdiTracker> own_tracker_;  // without a shared one
-  const FdiTracker* tracker_ = nullptr;    // the shared one or own_tracker_; null without fdi
-  std::uint64_t scored_updates_ = 0;       // tracker_->updates() at the last on_estimate()
+  // The motion estimator (--fdi, Estimates::kOwn): fed every state and command, each update scored at its row.
+  std::optional<FdiTracker> own_tracker_;
+  std::optional<FdiEstimate> last_estimate_;       // the newest update's
   std::map<std::int64_t, FdiEstimate> estimates_;  // by time_key: waiting for their rows
   // The true effectiveness of the rows written lately, by time_key: an update whose command came after its
   // row was written (another topic, delivered later) is scored against it, in time order as before.

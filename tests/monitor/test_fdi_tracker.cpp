@@ -69,8 +69,8 @@ TEST_CASE("FdiTracker: state first or command first, every pair gives the offlin
       CHECK_FALSE(first);
       const auto second = command_first ? t.observe(s.state) : t.observe(s.command);
       REQUIRE(second);
-      CHECK(*second == s.state.state.t);
-      if (same(*t.estimate(), s.offline)) ++equal;
+      CHECK(second->t == s.state.state.t);
+      if (same(*t.estimate(), s.offline) && same(second->estimate, s.offline)) ++equal;
     }
     CHECK(equal == steps.size());
     CHECK(t.updates() == steps.size());
@@ -114,14 +114,17 @@ TEST_CASE("HealthStatus carries the motion estimate and the thruster-fault alarm
   HealthEvaluator e(params, c);
   CHECK_FALSE(e.evaluate(alive).motion_effectiveness);  // nothing observed yet
   bool alarm_before_fault = false;
+  std::size_t updates = 0, updates_without = 0;
   for (const Step& s : steps) {
-    e.observe(s.state);
-    e.observe(s.command);
-    without.observe(s.state);
-    without.observe(s.command);
+    const auto u = e.observe(s.state);
+    const auto v = e.observe(s.command);  // the pair's update, handed to the run's score
+    if (!u && v && v->t == s.state.state.t && same(v->estimate, s.offline)) ++updates;
+    if (without.observe(s.state) || without.observe(s.command)) ++updates_without;
     if (s.state.state.t < 20.0 && (e.evaluate(alive).alarms & dds::kAlarmThrusterFault)) alarm_before_fault = true;
   }
   CHECK_FALSE(alarm_before_fault);
+  CHECK(updates == steps.size());
+  CHECK(updates_without == 0);
   const dds::HealthSample h = e.evaluate(alive);
   REQUIRE(h.motion_effectiveness);
   REQUIRE(h.motion_effectiveness_sigma);
