@@ -17,6 +17,7 @@ constexpr int kNu = 0;                 // ν's rows in x
 constexpr int kE = kDof;               // e's rows
 constexpr int kD = kDof + kThrusters;  // d's rows
 constexpr int kTheta = kD + kDof;      // θ's rows
+constexpr int kW = kTheta + kDof;      // w's row
 constexpr int kN = MotionFdi::kStates;
 constexpr double kHealthyNis = kDof;   // mean of a χ²₆ normalised innovation squared
 constexpr double kSecondFrequencyRatio = 1.41421356237309515;  // √2: the two tones never share a period
@@ -72,6 +73,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
       const double th = i < 3 ? 0.0 : params_.damping_error_sigma;
       p_(kTheta + i, kTheta + i) = th * th;
     }
+    p_(kW, kW) = params_.weight_error_sigma_n * params_.weight_error_sigma_n;
   } else if (!predicted_) {
     x_.segment<kDof>(kNu) = z.nu;  // after a gap: restart the prediction from the measurement
   } else {
@@ -122,11 +124,17 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   const double lag_gain = params_.thrust_lag_s > 0.0 ? 1.0 - std::exp(-h / params_.thrust_lag_s) : 1.0;
   const Mat6 h_m_inv = h * m_inv_;
   const Vec6 theta = x_.segment<kDof>(kTheta);
+  const double w = x_(kW);
+  // ḡ's force rows per newton of net weight (the world's vertical in the body frame): a vehicle w heavier in water
+  // than the nominal model has w·down more of ḡ.
+  const EulerTrig trig(z.eta);
+  const Vec6 down = (Vec6() << trig.sth, -trig.cth * trig.sphi, -trig.cth * trig.cphi, 0.0, 0.0, 0.0).finished();
   Vec6 nu = x_.segment<kDof>(kNu);
   Mat6 t_nu = Mat6::Identity();
   Mat6 s_force = Mat6::Zero();
   Mat6 r_theta = Mat6::Zero();
   Mat68 s_e = Mat68::Zero();  // ∂ν⁺/∂e
+  Vec6 s_w = Vec6::Zero();    // ∂ν⁺/∂w
   for (int j = 0; j < kPredictionSubsteps; ++j) {
     thrust_ += lag_gain * (u - thrust_);
     const Mat68 bu = b_ * thrust_.asDiagonal();
@@ -140,12 +148,13 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     const Mat6 g = Mat6::Identity() - h_m_inv * dn.asDiagonal();
     const Vec6 damping = damping_force(nominal_, nu);
     const Vec6 n = coriolis_force(nominal_, nu) + damping + theta.cwiseProduct(damping) +
-                   restoring_force(nominal_, z.eta);
-    nu += h_m_inv * (bu * e + d - n);
+                   restoring_force(nominal_, trig);
+    nu += h_m_inv * (bu * e + d - n - w * down);
     t_nu = g * t_nu;
     s_force = g * s_force + h_m_inv;
     s_e = g * s_e + h_m_inv * bu;
     r_theta = g * r_theta - h_m_inv * damping.asDiagonal();
+    s_w = g * s_w - h_m_inv * down;
   }
   x_.segment<kDof>(kNu) = nu;
   MatX f = MatX::Identity();
@@ -153,6 +162,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   f.block<kDof, kThrusters>(kNu, kE) = s_e;
   f.block<kDof, kDof>(kNu, kD) = s_force;
   f.block<kDof, kDof>(kNu, kTheta) = r_theta;
+  f.block<kDof, 1>(kNu, kW) = s_w;
   p_ = f * p_ * f.transpose();
   p_.block<kDof, kDof>(kNu, kNu).diagonal().array() += kVelocityProcessSigma * kVelocityProcessSigma;
   // Outside a window ê does not move at all: a filter that learns all the time drifts with the model error
@@ -168,6 +178,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   out_.effectiveness = e;
   out_.damping_error = x_.segment<kDof>(kTheta);
   out_.model_error = x_.segment<kDof>(kD);
+  out_.weight_error_n = x_(kW);
   out_.sigma = p_.block<kThrusters, kThrusters>(kE, kE).diagonal().cwiseMax(0.0).cwiseSqrt();
   out_.alarm = learning || (e.array() < kAlarmBelow).any();
   // The consistency guard: a detector that keeps firing says the model cannot explain the motion, whatever ê. It

@@ -203,9 +203,9 @@ TEST_CASE("fault1 from motion alone: detected within 0.5 s, all eight within ±0
   CHECK(!r.fdi.inconsistent_s);  // the consistency guard leaves a model that explains the motion alone
 }
 
-TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.03 s, within 0.05 in 2.5-5.7 s and "
-          "0.03 in 4.3-9.5 s, and over seeds 1-3 no alarm in 300 s healthy and the active pose back within 6 s") {
-  // Each bound is the README's figure widened by its rounding (2.45 s prints as 2.5 s), so a change of tuning that
+TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.03 s, within 0.05 in 2.42-5.63 s and "
+          "0.03 in 3.95-8.20 s, and over seeds 1-3 no alarm in 300 s healthy and the active pose back within 6 s") {
+  // Each bound is the README's figure widened by its rounding (half a control period), so a change of tuning that
   // moves any seed outside what the README says fails here. Seed 3 is the one beyond the issue's 5 s target.
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     ScenarioConfig c = with_fdi("fault1", 60.0);
@@ -217,11 +217,11 @@ TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.0
     CHECK(*r.fdi.detection_time_s >= 0.015);
     CHECK(*r.fdi.detection_time_s < 0.035);
     REQUIRE(r.fdi.isolation_time_s);
-    CHECK(*r.fdi.isolation_time_s >= 2.44);
-    CHECK(*r.fdi.isolation_time_s < 5.75);
+    CHECK(*r.fdi.isolation_time_s >= 2.415);
+    CHECK(*r.fdi.isolation_time_s < 5.635);
     REQUIRE(r.fdi.isolation_tight_time_s);
-    CHECK(*r.fdi.isolation_tight_time_s >= 4.25);
-    CHECK(*r.fdi.isolation_tight_time_s < 9.55);
+    CHECK(*r.fdi.isolation_tight_time_s >= 3.945);
+    CHECK(*r.fdi.isolation_tight_time_s < 8.205);
     CHECK(!r.fdi.false_alarm_s);
   }
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
@@ -237,6 +237,32 @@ TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.0
     REQUIRE(a.metrics.pose_recovery_time_s);
     CHECK(*a.metrics.pose_recovery_time_s <= 6.0);
   }
+}
+
+TEST_CASE("w and the heave of d together find how heavy the true plant is in water, learnt as the attitude moves") {
+  // The true mass is 1.10 × the nominal: the vehicle is 0.1 m̄ g heavy in water (122.6 N) where the nominal model
+  // thinks it neutral. At a level attitude only the sum w + d_z is seen; the start-up's pitch and roll tell them
+  // apart, and once the attitude settles w keeps its value (it has no walk of its own).
+  ScenarioConfig c = with_fdi("healthy", 60.0);
+  c.plant.sensor_noise.stddev = 0.0;
+  const double heavy_n = (c.plant.scaling.mass - 1.0) * nominal_model(c).mass_kg * nominal_model(c).gravity_mps2;
+  REQUIRE(heavy_n == Approx(122.6).epsilon(0.001));
+  std::optional<FdiEstimate> at_20, last;
+  Simulation sim(c);
+  (void)sim.run([&](const StepRecord& r) {
+    if (!at_20 && r.state.t >= 20.0) at_20 = r.fdi;
+    last = r.fdi;
+  });
+  REQUIRE(last);
+  REQUIRE(at_20);
+  INFO("w " << last->weight_error_n << " N, d_z " << last->model_error(2) << " N");
+  CHECK(std::abs(last->weight_error_n + last->model_error(2) - heavy_n) < 8.0);
+  CHECK(last->weight_error_n > 50.0);  // most of it charged to w, the world-vertical force
+  CHECK(std::abs(last->weight_error_n - at_20->weight_error_n) < 0.5);
+  c.fdi.estimator.weight_error_sigma_n = 0.0;  // trusting the nominal weight: d carries it all
+  Simulation trusting(c);
+  (void)trusting.run([&](const StepRecord& r) { last = r.fdi; });
+  CHECK(last->weight_error_n == 0.0);
 }
 
 TEST_CASE("Positive controls: without the dither, or trusting the nominal damping, fault1 is not isolated") {
@@ -285,28 +311,33 @@ TEST_CASE("fault1 with --active --fdi: back in the pose band within 6 s under 1e
   CHECK(!r.fdi.inconsistent_s);
 }
 
-TEST_CASE("fault1-lag's false alarm is its start-up transient, not the dead band or the thrust curve") {
-  // The lag told (thrusters.lag_s 0.15), no noise, passive, 30 s. Measured first detections: 10.39 s with the
-  // emulated curve and the 5 N dead band, 10.29 s with neither (the lag alone), 20.03 s (the fault's) once the
-  // detector arms at 19 s instead of 10 s. With a lag of 0.1 s or less there is none at 10 s either.
-  auto first_alarm = [](bool curve, double dead_band_n, double lag_s, double settle_s) {
+TEST_CASE("With its lag told fault1-lag raises no false alarm: w follows the heavy vehicle's weight as it rings") {
+  // The lag told (thrusters.lag_s 0.15), no noise, passive, 30 s. The true plant is about 125 N heavy in water where
+  // the nominal model thinks it neutral: a world-vertical force whose body-frame components turn with the pitch and
+  // roll that ring for ~15 s behind a 0.15 s lag, faster than d's body-frame walk follows. Measured first detections:
+  // 20.03 s (the fault's) with w, and with the curve and dead band or without; trusting the nominal weight
+  // (weight_error_sigma_n 0: the 26-state filter before w) 10.39 and 10.29 s, 0.4 s after the detector arms.
+  auto first_alarm = [](bool curve, double dead_band_n, double weight_sigma_n) {
     ScenarioConfig c = with_fdi("fault1-lag", 30.0);
     c.plant.sensor_noise.stddev = 0.0;
     if (!curve) c.plant.thruster_response.calibration.reset();
     c.plant.thruster_response.dead_band_n = dead_band_n;
-    c.plant.thruster_response.lag_s = lag_s;
-    c.thrusters.lag_s = lag_s;
-    c.fdi.estimator.settle_s = settle_s;
-    return run(c).fdi.false_alarm_s;
+    c.thrusters.lag_s = c.plant.thruster_response.lag_s;
+    c.fdi.estimator.weight_error_sigma_n = weight_sigma_n;
+    const FdiRun r = run(c);
+    REQUIRE(r.fdi.detection_time_s);  // the fault is still found
+    CHECK(*r.fdi.detection_time_s < 0.5);
+    return r.fdi.false_alarm_s;
   };
-  const auto shipped = first_alarm(true, 5.0, 0.15, 10.0);
+  CHECK_FALSE(first_alarm(true, 5.0, 200.0));  // as shipped, the lag told
+  CHECK_FALSE(first_alarm(false, 0.0, 200.0));  // the lag alone
+  // The positive controls: trusting the nominal weight, the detector fires within a second of arming (at 10 s).
+  const auto shipped = first_alarm(true, 5.0, 0.0);
   REQUIRE(shipped);
-  CHECK(*shipped < 11.0);  // within a second of the arming
-  const auto lag_alone = first_alarm(false, 0.0, 0.15, 10.0);
+  CHECK(*shipped < 11.0);
+  const auto lag_alone = first_alarm(false, 0.0, 0.0);
   REQUIRE(lag_alone);
   CHECK(*lag_alone < 11.0);
-  CHECK_FALSE(first_alarm(true, 5.0, 0.15, 19.0));  // armed once the pull-in has died out: none
-  CHECK_FALSE(first_alarm(false, 0.0, 0.1, 10.0));  // a lag of 0.1 s has died out by 10 s
 }
 
 TEST_CASE("A lagging thruster must be known to the estimator, and the consistency guard catches it when it is not") {
@@ -328,13 +359,18 @@ TEST_CASE("A lagging thruster must be known to the estimator, and the consistenc
   CHECK(*unknown.fdi.inconsistent_s < 20.0);
   REQUIRE(unknown.metrics.rms_position_error_m);
   CHECK(*unknown.metrics.rms_position_error_m < 0.01);
-  // The positive control, and the hazard the guard stops: without it the active allocation acts on an ê collapsed
-  // towards 0 and loses the vehicle (measured: 3.2 m RMS; 0.93 m with controller.give_up_lost_axes off, since the
-  // collapsed ê also makes the authority check give axes up).
+  // The positive control, and the hazard the guard stops. At 0.2 s the 27-state filter holds the vehicle even
+  // unguarded (measured 2.9 mm RMS); at 0.3 s unknown, without the guard the active allocation acts on an ê collapsed
+  // towards 0 and loses the vehicle (measured: 2.13 m RMS, min ê 0.005), where the guard keeps it at 0.19 m.
+  c.plant.thruster_response.lag_s = 0.3;
+  const FdiRun slower = run(c);
+  REQUIRE(slower.fdi.inconsistent_s);
+  REQUIRE(slower.metrics.rms_position_error_m);
+  CHECK(*slower.metrics.rms_position_error_m < 0.25);
   c.fdi.estimator.inconsistent_fire_share = 1.0;
   const FdiRun unguarded = run(c);
   CHECK(!unguarded.fdi.inconsistent_s);
   REQUIRE(unguarded.metrics.rms_position_error_m);
-  CHECK(*unguarded.metrics.rms_position_error_m > 0.1);
+  CHECK(*unguarded.metrics.rms_position_error_m > 1.0);
   CHECK(unguarded.fdi.final_estimate.minCoeff() < 0.05);
 }

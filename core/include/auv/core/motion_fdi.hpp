@@ -55,6 +55,9 @@ struct MotionFdiParams {
   /// The thrusters' lag the prediction assumes (s); motion_fdi_params() sets it from thrusters.lag_s.
   double thrust_lag_s = 0.0;
   double damping_error_sigma = 0.3;  ///< prior σ of θ, the nominal rotational damping's relative error; 0: trust it
+  /// Prior σ of w, the error of the nominal net weight W − B (N); 0: trust it. ODIN's true plant is about 125 N heavy
+  /// where the nominal model thinks it neutral.
+  double weight_error_sigma_n = 200.0;
   /// The consistency guard: the estimate is declared inconsistent while the detector fires on more than this share
   /// of the steps (averaged over kFireRateTimeConstantS); 1: never. A model that explains the motion fires for a
   /// second or two after an onset; one that cannot (an unknown lag, a dead band) fires on nearly every step.
@@ -77,15 +80,19 @@ struct FdiEstimate {
   bool consistent = true;
   Vec6 damping_error = Vec6::Zero();  ///< θ: the nominal damping's relative error it has learnt, per axis
   Vec6 model_error = Vec6::Zero();    ///< d: the lumped model error now (N, N·m)
+  double weight_error_n = 0.0;        ///< w: how much heavier in water than the nominal model the vehicle is (N)
 };
 
-/// Kalman filter on x = [ν; e; d; θ] (26): ν̇ = M̄⁻¹(B diag(u) e + d − C̄(ν)ν − (I + diag θ)D̄(ν)ν − ḡ(η)) over each
-/// period, measuring ν; a CUSUM on its innovation opens a learning window for e. θ, learnt all the time from the
-/// vehicle's own motion, keeps a wrong nominal damping (the true plant's is 20 % higher) from biasing ê.
+/// Kalman filter on x = [ν; e; d; θ; w] (27): ν̇ = M̄⁻¹(B diag(u) e + d − C̄(ν)ν − (I + diag θ)D̄(ν)ν − ḡ(η) − w r(η))
+/// over each period, measuring ν; a CUSUM on its innovation opens a learning window for e. θ, learnt all the time
+/// from the vehicle's own motion, keeps a wrong nominal damping (the true plant's is 20 % higher) from biasing ê.
+/// w is the net weight's error, a force along the world's vertical: r(η) = R(η)ᵀ e_z turns it into the body frame as
+/// the vehicle rolls and pitches, which the body-frame walk of d cannot follow (its 125 N, turned by a pitch that
+/// rings at start-up behind a 0.15 s thrust lag, made the detector fire on fault1-lag before any fault).
 class MotionFdi {
  public:
-  /// x = [ν (6); e (8); d (6); θ (6)], θ_i the relative error of the nominal damping on axis i.
-  static constexpr int kStates = kDof + kThrusters + kDof + kDof;
+  /// x = [ν (6); e (8); d (6); θ (6); w (1)], θ_i the relative error of the nominal damping on axis i.
+  static constexpr int kStates = kDof + kThrusters + kDof + kDof + 1;
   using VecX = Eigen::Matrix<double, kStates, 1>;
   using MatX = Eigen::Matrix<double, kStates, kStates>;
 

@@ -272,7 +272,7 @@ void visit_fields(V& v, ScenarioConfig& c) {
       v.field({"frequency_hz", "Hz", within(0.05, 10.0), "first tone; the second at √2 × it"},
               f.dither.frequency_hz);
     });
-    v.section("estimator", "the Kalman filter on [ν, e, d] and its CUSUM detector", [&] {
+    v.section("estimator", "the Kalman filter on [ν, e, d, θ, w] and its CUSUM detector", [&] {
       MotionFdiParams& e = f.estimator;
       v.field({"sensor_noise", "m/s, rad/s", positive(1.0), "σ of the measured ν it assumes"}, e.sensor_noise);
       v.field({"settle_s", "s", non_negative(kMaxDurationS), "the detector arms this long after the first sample"},
@@ -289,6 +289,9 @@ void visit_fields(V& v, ScenarioConfig& c) {
       v.field({"damping_error_sigma", "", non_negative(1.0),
                "prior σ of θ, the nominal rotational damping's relative error; 0: trust the nominal"},
               e.damping_error_sigma);
+      v.field({"weight_error_sigma_n", "N", non_negative(1e4),
+               "prior σ of w, the nominal net weight's error, a world-vertical force; 0: trust the nominal"},
+              e.weight_error_sigma_n);
       v.field({"inconsistent_fire_share", "", {0.0, 1.0, true, false},
                "the estimate is no longer acted on once the detector fires on more than this share of the steps (over "
                "~5 s): the model does not explain the motion; 1: never"},
