@@ -2,6 +2,7 @@
 // the same results on any number of threads, refused combinations reported, and the tables.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -166,4 +167,45 @@ TEST_CASE("The fdi FTC mode with sensor noise: each run is its configuration run
   INFO(md);
   CHECK(md.find("| fault1 | apism | pseudo_inverse | fdi | 0 s | 0.001 |") != std::string::npos);
   CHECK(sweep_csv(r).find("fault1,apism,pseudo_inverse,fdi,0,0.001,1,1,") != std::string::npos);
+}
+
+TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at 16.8 s [8.5, 16.9] with the lag "
+          "not told and 8.95 s [7.66, 12.8] told, over the grid's seeds 1-3 with 1e-3 noise", "[sim][sweep]") {
+  // Each bound is the README's figure widened by its rounding. Told, the estimator raises no false alarm (its weight
+  // state w); not told, its detector fires from 10 s on and the consistency guard refuses ê in every seed.
+  std::vector<double> untold, told;
+  int refused = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    SweepCase c;
+    c.scenario = "fault1-lag";
+    c.ftc = Ftc::kMotion;
+    c.seed = seed;
+    c.sensor_noise = 1e-3;
+    for (const bool tell : {false, true}) {
+      io::RunConfig rc = case_config(c, std::nullopt);
+      REQUIRE(rc.scenario.thrusters.lag_s == 0.0);  // as shipped, the lag is the plant's alone
+      if (tell) rc.scenario.thrusters.lag_s = rc.scenario.plant.thruster_response.lag_s;
+      io::StepSummaryBuilder summary(rc.scenario);
+      Simulation sim(rc.scenario);
+      (void)sim.run([&](const StepRecord& rec) { summary.add(rec); });
+      const io::RunSummary s = summary.finish();
+      REQUIRE(s.fdi);
+      REQUIRE(s.metrics.pose_recovery_time_s);
+      INFO("seed " << seed << (tell ? " told" : " not told") << ": pose back at " << *s.metrics.pose_recovery_time_s);
+      (tell ? told : untold).push_back(*s.metrics.pose_recovery_time_s);
+      if (tell) CHECK_FALSE(s.fdi->false_alarm_s);
+      if (!tell) CHECK(s.fdi->false_alarm_s);
+      if (!tell && s.fdi->inconsistent_s) ++refused;
+    }
+  }
+  auto within = [](double v, double lo, double hi) { return v >= lo && v < hi; };
+  const auto [umin, umax] = std::minmax_element(untold.begin(), untold.end());
+  const auto [tmin, tmax] = std::minmax_element(told.begin(), told.end());
+  CHECK(within(*median(untold), 16.75, 16.85));
+  CHECK(within(*umin, 8.45, 8.55));
+  CHECK(within(*umax, 16.85, 16.95));
+  CHECK(within(*median(told), 8.945, 8.955));
+  CHECK(within(*tmin, 7.655, 7.665));
+  CHECK(within(*tmax, 12.75, 12.85));
+  CHECK(refused == 3);
 }
