@@ -125,10 +125,10 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   const Mat6 h_m_inv = h * m_inv_;
   const Vec6 theta = x_.segment<kDof>(kTheta);
   const double w = x_(kW);
-  // ḡ's force rows per newton of net weight (the world's vertical in the body frame): a vehicle w heavier in water
-  // than the nominal model has w·down more of ḡ.
+  // r(η) = −R(η)ᵀ e_z, ḡ's force rows per newton of net weight: a vehicle w heavier in water than the nominal model
+  // has w·r(η) more of ḡ.
   const EulerTrig trig(z.eta);
-  const Vec6 down = (Vec6() << trig.sth, -trig.cth * trig.sphi, -trig.cth * trig.cphi, 0.0, 0.0, 0.0).finished();
+  const Vec6 r_w = (Vec6() << trig.sth, -trig.cth * trig.sphi, -trig.cth * trig.cphi, 0.0, 0.0, 0.0).finished();
   Vec6 nu = x_.segment<kDof>(kNu);
   Mat6 t_nu = Mat6::Identity();
   Mat6 s_force = Mat6::Zero();
@@ -149,12 +149,12 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     const Vec6 damping = damping_force(nominal_, nu);
     const Vec6 n = coriolis_force(nominal_, nu) + damping + theta.cwiseProduct(damping) +
                    restoring_force(nominal_, trig);
-    nu += h_m_inv * (bu * e + d - n - w * down);
+    nu += h_m_inv * (bu * e + d - n - w * r_w);
     t_nu = g * t_nu;
     s_force = g * s_force + h_m_inv;
     s_e = g * s_e + h_m_inv * bu;
     r_theta = g * r_theta - h_m_inv * damping.asDiagonal();
-    s_w = g * s_w - h_m_inv * down;
+    s_w = g * s_w - h_m_inv * r_w;
   }
   x_.segment<kDof>(kNu) = nu;
   MatX f = MatX::Identity();

@@ -86,9 +86,10 @@ struct FdiEstimate {
 /// Kalman filter on x = [ν; e; d; θ; w] (27): ν̇ = M̄⁻¹(B diag(u) e + d − C̄(ν)ν − (I + diag θ)D̄(ν)ν − ḡ(η) − w r(η))
 /// over each period, measuring ν; a CUSUM on its innovation opens a learning window for e. θ, learnt all the time
 /// from the vehicle's own motion, keeps a wrong nominal damping (the true plant's is 20 % higher) from biasing ê.
-/// w is the net weight's error, a force along the world's vertical: r(η) = R(η)ᵀ e_z turns it into the body frame as
-/// the vehicle rolls and pitches, which the body-frame walk of d cannot follow (its 125 N, turned by a pitch that
-/// rings at start-up behind a 0.15 s thrust lag, made the detector fire on fault1-lag before any fault).
+/// w is the net weight's error, a force along the world's vertical: r(η) = −R(η)ᵀ e_z, ḡ's force rows per newton of
+/// net weight, turns it into the body frame as the vehicle rolls and pitches, which the body-frame walk of d cannot
+/// follow (its 125 N, turned by a pitch that rings at start-up behind a 0.15 s thrust lag, made the detector fire on
+/// fault1-lag before any fault).
 class MotionFdi {
  public:
   /// x = [ν (6); e (8); d (6); θ (6); w (1)], θ_i the relative error of the nominal damping on axis i.
