@@ -187,10 +187,11 @@ for r in csv.DictReader(open(sys.argv[1]))) else 1)" "$work/stack/topics/control
   realtime_fdi_noise)
     # [project, issue 12] the motion estimate on the wall clock: fault1 in real time, 40 s, with 1e-3 sensor noise
     # on the published state, --active --fdi (no telemetry). Measured here: noise sd 0.98-1.01e-3 per component,
-    # detection 0.03 s, pose recovery 4.13-5.58 s (lockstep: 5.47 s) in three runs. The +-0.05 isolation is not asked
-    # here: 5.36 s and 5.63 s in two runs, 16.92 s in the third (lockstep: 4.77 s), whose final T1/T3 estimates
-    # were 0.86/0.88 against 0.83 (why a realtime run sometimes sits high is not yet understood). Asked: which
-    # thrusters, as lockstep's HealthStatus check asks it. The limits leave this VM's stalls a margin; the figures are printed.
+    # detection 0.03 s, pose recovery 5.55-5.56 s (offline: 5.47 s) in three runs of 2026-12-24. The +-0.05 isolation
+    # is not asked here: 6.04-6.19 s in those three (offline: 5.96 s); before the weight state w, 5.36 s, 5.63 s and
+    # 16.92 s, the last with T1/T3 ending at 0.86/0.88 against 0.83. A realtime run that misses states feeds the
+    # estimator other pairs than offline's, so its figures can differ. Asked: which thrusters, as lockstep's
+    # HealthStatus check asks it. The limits leave this VM's stalls a margin; the figures are printed.
     check "launch.sh runs fault1 --active --fdi --sensor-noise 0.001 in realtime for 40 s" \
       "$launch" --csv-topics --scenario fault1 --mode realtime --duration 40 --active --fdi --sensor-noise 0.001 \
       --out "$work/stack" --domain "$domain" --bin "$bin"
