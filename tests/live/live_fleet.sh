@@ -48,14 +48,6 @@ sys.exit(v != [2])' "$work/client.json"
 for k in 1 2; do
   check "vehicle $k's recording exports" "$bin/auv-tap" export "$work/run/vehicle-$k/run.mcap" --csv "$work/export-$k"
 done
-dead_events() {  # the dead-thruster events in an export's fault_command.csv
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } $c["kind"] == "dead" { n++ }
-           END { print n + 0 }' "$1"
-}
-dead_states() {  # ThrusterStatus samples with thruster 6 at 0 and thruster 1 whole
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } $c["e6"] == 0 && $c["e1"] == 1 { n++ }
-           END { print n + 0 }' "$1"
-}
 check "vehicle 2's recording holds the viewer's dead-thruster event" \
   test "$(dead_events "$work/export-2/fault_command.csv")" -ge 1
 check "vehicle 2's plant applied it ($(dead_states "$work/export-2/thruster_status.csv") states with T6 dead)" \

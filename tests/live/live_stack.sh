@@ -89,12 +89,9 @@ fi
 
 # The fault reached the plant: recorded in the first run, and thruster 6 reported dead after it.
 check "the first run's recording exports" "$bin/auv-tap" export "$work/run1/run.mcap" --csv "$work/export"
-check "the recording holds the viewer's dead-thruster event" \
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 && $c["kind"] == "dead" && $c["thruster"] == 6 { n++ } END { exit !(n >= 1) }' \
-  "$work/export/fault_command.csv"
-check "the plant applied it: thruster 6's effectiveness went to 0 during the run" \
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i } NR > 1 && $c["e6"] == 0 && $c["e1"] == 1 { n++ } END { print "  states with T6 dead:", n; exit !(n >= 10) }' \
-  "$work/export/thruster_status.csv"
+check "the recording holds the viewer's dead-thruster event" test "$(dead_events "$work/export/fault_command.csv")" -ge 1
+check "the plant applied it: T6's effectiveness went to 0 ($(dead_states "$work/export/thruster_status.csv") states)" \
+  test "$(dead_states "$work/export/thruster_status.csv")" -ge 10
 check "auv-live logged the injection" grep -q "fault dead injected" "$work/live.log"
 [ "$viewer" = secure ] &&
   check "auv-live ran secured, as its own identity" grep -q "DDS Security: identity 'live'" "$work/live.log"

@@ -1,5 +1,6 @@
 # Background processes of the live test scripts (sourced): each started one is added to `pids` and
-# killed at exit; wait_file waits for a file one of them writes.
+# killed at exit; wait_file waits for a file one of them writes. And the two counts both scripts take
+# of a recording's CSV export after the viewer asked for a dead T6.
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; }
 trap cleanup EXIT
@@ -11,4 +12,12 @@ wait_file() {  # file pid seconds: the file appears (non-empty) while pid lives
     sleep 0.02
   done
   return 1
+}
+dead_events() {  # the dead-thruster events on T6 in an export's fault_command.csv
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } $c["kind"] == "dead" && $c["thruster"] == 6 { n++ }
+           END { print n + 0 }' "$1"
+}
+dead_states() {  # ThrusterStatus samples of an export's thruster_status.csv with T6 at 0 and T1 whole
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next } $c["e6"] == 0 && $c["e1"] == 1 { n++ }
+           END { print n + 0 }' "$1"
 }
