@@ -51,12 +51,12 @@ RunResults::RunResults(const io::RunConfig& config, std::string dir, Estimates e
 void RunResults::add(const dds::StateSample& s) {
   joiner_.add(s, [&](const io::TimeseriesRow& r) { on_row(r); });
   if (own_tracker_)
-    if (const std::optional<FdiUpdate> u = own_tracker_->observe(s)) add(*u);
+    if (const std::optional<FdiUpdate> u = own_tracker_->observe(s)) on_update(*u);
 }
 
 void RunResults::add(const dds::CommandSample& c) {
   if (own_tracker_)
-    if (const std::optional<FdiUpdate> u = own_tracker_->observe(c)) add(*u);
+    if (const std::optional<FdiUpdate> u = own_tracker_->observe(c)) on_update(*u);
 }
 
 void RunResults::add(const dds::ThrusterStatusSample& s) {
@@ -78,6 +78,11 @@ ScenarioConfig RunResults::recorded_scenario() const {
 }
 
 void RunResults::add(const FdiUpdate& u) {
+  if (own_tracker_) return;  // Estimates::kOwn: its own estimator's updates are scored, not a second stream
+  on_update(u);
+}
+
+void RunResults::on_update(const FdiUpdate& u) {
   if (!config_.scenario.fdi.enabled) return;
   last_estimate_ = u.estimate;
   const std::int64_t key = time_key(u.t);

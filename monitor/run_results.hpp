@@ -118,8 +118,8 @@ class RunResults {
   RunResults& operator=(const RunResults&) = delete;
   void add(const dds::StateSample& s);              ///< a VehicleState sample
   void add(const dds::CommandSample& c);            ///< a ThrusterCommand sample (its own estimator's input)
-  /// An update of the estimator, scored against the truth of its step's row whichever comes first
-  /// (Estimates::kGiven; with kOwn its own updates come this way).
+  /// An update of the caller's estimator (Estimates::kGiven), scored against the truth of its step's row
+  /// whichever comes first; ignored with kOwn, whose own updates are the ones scored.
   void add(const FdiUpdate& u);
   void add(const dds::ThrusterStatusSample& s);     ///< a ThrusterStatus sample
   void add(const dds::ControllerStatusSample& s);   ///< a ControllerStatus sample
@@ -131,6 +131,8 @@ class RunResults {
 
  private:
   void on_row(const io::TimeseriesRow& row);
+  /// Scores one update at its row (see add(FdiUpdate)).
+  void on_update(const FdiUpdate& u);
   /// Adds one scored update (the scorer made with the onset known at the first).
   void score(double t, const FdiEstimate& est, const Vec8& truth);
   /// The scenario with the faults as recorded so far.

@@ -14,6 +14,7 @@
 
 #include "auv/dds/conversion.hpp"
 #include "recorder.hpp"
+#include "fdi_tracker.hpp"
 #include "run_results.hpp"
 #include "segment.hpp"
 
@@ -473,27 +474,37 @@ TEST_CASE("RunResults scores an estimator update whose command comes after its r
     c.u.setConstant(5.0);
     return c;
   };
-  std::string metrics[2];
-  for (const int delay : {0, 5}) {  // commands with their step, or five steps after their rows
-    const auto dir = temp_dir(delay ? "late_commands" : "commands");
-    auv::monitor::RunResults r(rc, dir.string());
+  std::string metrics[4];
+  // 0: commands with their step; 1: five steps after their rows; 2: as 0, and a bogus update handed to a
+  // results that scores its own estimator (ignored); 3: as 0, the updates of the caller's estimator handed on.
+  for (const int variant : {0, 1, 2, 3}) {
+    const int delay = variant == 1 ? 5 : 0;
+    using Estimates = auv::monitor::RunResults::Estimates;
+    const auto dir = temp_dir(("commands_" + std::to_string(variant)).c_str());
+    auv::monitor::RunResults r(rc, dir.string(), variant == 3 ? Estimates::kGiven : Estimates::kOwn);
+    auv::monitor::FdiTracker caller(rc.scenario);
     r.add(f);
     for (int k = 0; k <= 300; ++k) {
       const double t = 0.01 * k;
       auto s = state(t, static_cast<std::uint64_t>(k + 1));
       s.state.eta(0) = 0.001 * k;  // some motion for the estimator
       r.add(s);
+      if (variant == 3) {
+        (void)caller.observe(s);
+        if (const auto u = caller.observe(command(static_cast<std::uint64_t>(k + 1)))) r.add(*u);
+      }
       if (!delay) r.add(command(static_cast<std::uint64_t>(k + 1)));
       auto th = thrusters(t);
       th.effectiveness = Vec8::Ones();  // the truth the estimate (1 while nothing is learnt) is scored against
       r.add(th);
       r.add(controller(t));
+      if (variant == 2) r.add(auv::monitor::FdiUpdate{t, FdiEstimate{Vec8::Zero()}});  // after its row: scored at once
       if (delay && k >= delay) r.add(command(static_cast<std::uint64_t>(k + 1 - delay)));
     }
     for (int k = 301 - delay; k <= 300 && delay; ++k) r.add(command(static_cast<std::uint64_t>(k + 1)));
     REQUIRE(r.finish() == 0);
     std::ifstream m(dir / "metrics.json");
-    metrics[delay ? 1 : 0].assign((std::istreambuf_iterator<char>(m)), std::istreambuf_iterator<char>());
+    metrics[variant].assign((std::istreambuf_iterator<char>(m)), std::istreambuf_iterator<char>());
     fs::remove_all(dir);
   }
   // Scored: within ±0.05 of the truth from the onset on (unscored, the isolation time would be null).
@@ -501,4 +512,6 @@ TEST_CASE("RunResults scores an estimator update whose command comes after its r
   CHECK(metrics[0].find("\"fdi\"") != std::string::npos);
   CHECK(metrics[0].find("\"isolation_time_s\": null") == std::string::npos);
   CHECK(metrics[1] == metrics[0]);
+  CHECK(metrics[2] == metrics[0]);
+  CHECK(metrics[3] == metrics[0]);
 }
