@@ -4,9 +4,11 @@
 #define CATCH_CONFIG_MAIN
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <vector>
 
 #include "../support/allocation_counter.hpp"
 #include "auv/core/motion_fdi.hpp"
@@ -204,7 +206,7 @@ TEST_CASE("fault1 from motion alone: detected within 0.5 s, all eight within ±0
 }
 
 TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.03 s, within 0.05 in 2.42-5.63 s and "
-          "0.03 in 3.95-8.20 s, and over seeds 1-3 no alarm in 300 s healthy and the active pose back within 6 s") {
+          "0.03 in 3.95-8.20 s, and over seeds 1-3 no alarm in 300 s healthy and the active pose back in 4.9-5.5 s") {
   // Each bound is the README's figure widened by its rounding (half a control period), so a change of tuning that
   // moves any seed outside what the README says fails here. Seed 3 is the one beyond the issue's 5 s target.
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
@@ -224,6 +226,7 @@ TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.0
     CHECK(*r.fdi.isolation_tight_time_s < 8.205);
     CHECK(!r.fdi.false_alarm_s);
   }
+  std::vector<double> active_pose_s;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     INFO("seed " << seed);
     ScenarioConfig healthy = with_fdi("healthy", 300.0);
@@ -235,8 +238,15 @@ TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.0
     active.plant.sensor_noise.seed = seed;
     const FdiRun a = run(active);
     REQUIRE(a.metrics.pose_recovery_time_s);
-    CHECK(*a.metrics.pose_recovery_time_s <= 6.0);
+    CHECK(*a.metrics.pose_recovery_time_s <= 6.0);  // the issue's target
+    active_pose_s.push_back(*a.metrics.pose_recovery_time_s);
   }
+  // The README's "4.9-5.5 s over seeds 1-3" (measured 5.47, 5.51 and 4.94 s).
+  const auto [lo, hi] = std::minmax_element(active_pose_s.begin(), active_pose_s.end());
+  CHECK(*lo >= 4.85);
+  CHECK(*lo < 4.95);
+  CHECK(*hi >= 5.45);
+  CHECK(*hi < 5.55);
 }
 
 TEST_CASE("w and the heave of d together find how heavy the true plant is in water, learnt as the attitude moves") {
