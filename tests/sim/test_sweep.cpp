@@ -29,6 +29,14 @@ std::string without_wall_time(const std::string& csv) {
   return out;
 }
 
+/// The summary of rc's scenario run directly, without the sweep: what each sweep run must equal.
+io::RunSummary run_direct(const io::RunConfig& rc) {
+  io::StepSummaryBuilder summary(rc.scenario);
+  Simulation sim(rc.scenario);
+  (void)sim.run([&](const StepRecord& rec) { summary.add(rec); });
+  return summary.finish();
+}
+
 }  // namespace
 
 TEST_CASE("expand: every combination, the seed fastest, every mode when none is named", "[sim][sweep]") {
@@ -153,10 +161,7 @@ TEST_CASE("The fdi FTC mode with sensor noise: each run is its configuration run
     CHECK(rc.scenario.plant.sensor_noise.seed == x.run.seed);
     CHECK(rc.scenario.fdi.enabled == (x.run.ftc == Ftc::kMotion));
     CHECK(rc.scenario.controller.active_allocation == (x.run.ftc != Ftc::kPassive));
-    io::StepSummaryBuilder direct(rc.scenario);
-    Simulation sim(rc.scenario);
-    (void)sim.run([&](const StepRecord& rec) { direct.add(rec); });
-    CHECK(io::to_json(direct.finish()) == io::to_json(*x.summary));
+    CHECK(io::to_json(run_direct(rc)) == io::to_json(*x.summary));
   }
   CHECK_FALSE(r[0].summary->fdi);
   REQUIRE(r[2].summary->fdi);
@@ -185,10 +190,7 @@ TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at
       io::RunConfig rc = case_config(c, std::nullopt);
       REQUIRE(rc.scenario.thrusters.lag_s == 0.0);  // as shipped, the lag is the plant's alone
       if (tell) rc.scenario.thrusters.lag_s = rc.scenario.plant.thruster_response.lag_s;
-      io::StepSummaryBuilder summary(rc.scenario);
-      Simulation sim(rc.scenario);
-      (void)sim.run([&](const StepRecord& rec) { summary.add(rec); });
-      const io::RunSummary s = summary.finish();
+      const io::RunSummary s = run_direct(rc);
       REQUIRE(s.fdi);
       REQUIRE(s.metrics.pose_recovery_time_s);
       INFO("seed " << seed << (tell ? " told" : " not told") << ": pose back at " << *s.metrics.pose_recovery_time_s);
