@@ -50,14 +50,10 @@ RunResults::RunResults(const io::RunConfig& config, std::string dir, Estimates e
 
 void RunResults::add(const dds::StateSample& s) {
   joiner_.add(s, [&](const io::TimeseriesRow& r) { on_row(r); });
-  if (own_tracker_)
-    if (const std::optional<FdiUpdate> u = own_tracker_->observe(s)) on_update(*u);
+  feed_own_tracker(s);
 }
 
-void RunResults::add(const dds::CommandSample& c) {
-  if (own_tracker_)
-    if (const std::optional<FdiUpdate> u = own_tracker_->observe(c)) on_update(*u);
-}
+void RunResults::add(const dds::CommandSample& c) { feed_own_tracker(c); }
 
 void RunResults::add(const dds::ThrusterStatusSample& s) {
   joiner_.add(s, [&](const io::TimeseriesRow& r) { on_row(r); });

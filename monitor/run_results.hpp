@@ -131,6 +131,12 @@ class RunResults {
 
  private:
   void on_row(const io::TimeseriesRow& row);
+  /// A state or command to the own estimator (Estimates::kOwn, fdi.enabled); its update, if it made one, scored.
+  template <class Sample>
+  void feed_own_tracker(const Sample& s) {
+    if (own_tracker_)
+      if (const std::optional<FdiUpdate> u = own_tracker_->observe(s)) on_update(*u);
+  }
   /// Scores one update at its row (see add(FdiUpdate)).
   void on_update(const FdiUpdate& u);
   /// Adds one scored update (the scorer made with the onset known at the first).
@@ -149,7 +155,7 @@ class RunResults {
   double last_t_ = 0.0;
   // The motion estimator (--fdi, Estimates::kOwn): fed every state and command, each update scored at its row.
   std::optional<FdiTracker> own_tracker_;
-  std::optional<FdiEstimate> last_estimate_;       // the newest update's
+  std::optional<FdiEstimate> last_estimate_;       // the newest update's, own or given (kGiven has no tracker)
   std::map<std::int64_t, FdiEstimate> estimates_;  // by time_key: waiting for their rows
   // The true effectiveness of the rows written lately, by time_key: an update whose command came after its
   // row was written (another topic, delivered later) is scored against it, in time order as before.

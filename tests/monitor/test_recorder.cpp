@@ -498,7 +498,11 @@ TEST_CASE("RunResults scores an estimator update whose command comes after its r
       th.effectiveness = Vec8::Ones();  // the truth the estimate (1 while nothing is learnt) is scored against
       r.add(th);
       r.add(controller(t));
-      if (variant == 2) r.add(auv::monitor::FdiUpdate{t, FdiEstimate{Vec8::Zero()}});  // after its row: scored at once
+      if (variant == 2) {
+        FdiEstimate bogus;
+        bogus.effectiveness = Vec8::Zero();
+        r.add(auv::monitor::FdiUpdate{t, bogus});  // after its row: scored at once
+      }
       if (delay && k >= delay) r.add(command(static_cast<std::uint64_t>(k + 1 - delay)));
     }
     for (int k = 301 - delay; k <= 300 && delay; ++k) r.add(command(static_cast<std::uint64_t>(k + 1)));
