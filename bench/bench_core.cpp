@@ -1,11 +1,17 @@
 // Google Benchmark: one controller step, one plant step, one min-max allocation (spec targets:
-// controller step ≤ 2 µs median, plant step ≤ 300 ns on the project's 2-core machine).
+// controller step ≤ 2 µs median, plant step ≤ 300 ns on the project's 2-core machine), and one update of the
+// motion estimator, which --active --fdi runs on the controller's control thread after each step.
 #include <benchmark/benchmark.h>
 
 #include "auv/core/allocation.hpp"
+#include <utility>
+#include <vector>
+
 #include "auv/core/controller.hpp"
+#include "auv/core/motion_fdi.hpp"
 #include "auv/core/plant.hpp"
 #include "auv/core/scenario.hpp"
+#include "auv/core/simulation.hpp"
 
 namespace {
 
@@ -92,6 +98,42 @@ void BM_MinMaxAllocate(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_MinMaxAllocate);
+
+void BM_MotionFdiUpdate(benchmark::State& st) {
+  // What the estimator is fed in a fault1 run with --fdi and 1e-3 sensor noise: 40 s of measured states and
+  // commands, the fault at 20 s (so the learning window's updates are among them), replayed from the start.
+  auv::ScenarioConfig c = paper_config();
+  c.faults.clear();
+  for (const int thruster : {1, 3}) {  // fault1: T1 and T3 at 0.83
+    auv::FaultEvent e;
+    e.thruster = thruster;
+    e.value = 0.83;
+    e.start_s = 20.0;
+    (void)c.faults.add(e);
+  }
+  c.duration_s = 40.0;
+  c.plant.sensor_noise.stddev = 1e-3;
+  c.fdi.enabled = true;
+  std::vector<std::pair<auv::VehicleState, auv::Vec8>> steps;
+  auv::Simulation sim(c);
+  (void)sim.run([&](const auv::StepRecord& r) { steps.emplace_back(r.state, r.control.u); });
+  const double dt = 1.0 / c.controller_rate_hz;
+  auto make = [&] { return auv::MotionFdi(auv::nominal_model(c), auv::thruster_matrix(c), auv::motion_fdi_params(c)); };
+  auv::MotionFdi fdi = make();
+  std::size_t k = 0;
+  for (auto _ : st) {
+    fdi.update(steps[k].first, steps[k].second, dt);
+    benchmark::DoNotOptimize(fdi.estimate().effectiveness);
+    if (++k == steps.size()) {
+      st.PauseTiming();
+      fdi = make();
+      k = 0;
+      st.ResumeTiming();
+    }
+  }
+  st.counters["states"] = auv::MotionFdi::kStates;
+}
+BENCHMARK(BM_MotionFdiUpdate);
 
 }  // namespace
 

@@ -86,6 +86,7 @@ def steps(r):
     r.set("control_step_ns_median", rnd(medians.get("BM_ControllerStep"), 1), why)
     r.set("plant_step_ns_median", rnd(medians.get("BM_PlantStep"), 1), why)
     r.extra["rk4_ns_median"] = medians.get("BM_Rk4Only")
+    r.extra["fdi_update_ns_median"] = medians.get("BM_MotionFdiUpdate")
     a = read_json(r.path("step_allocations.json"))
     if a and a.get("counting"):
         r.set("control_step_heap_allocations", a["allocations"], "")
@@ -343,6 +344,10 @@ def markdown(r, a):
     rt_p99_ratio = ratio(v["rt_1khz_period_error_us_p99"], v["cyclictest_us_p99"])
     row("control_step_ns_median", " ns", "≤ 2 000 ns", "—", "the law itself (RBF network, allocation): see bench_core")
     row("plant_step_ns_median", " ns", "≤ 300 ns", f"bare RK4 {fmt(rk4, ' ns')}", "four evaluations of the 6-DOF model per step")
+    fdi_ns = e.get("fdi_update_ns_median")
+    out.append(f"| motion estimator update (`--fdi`; not an issue key) | {fmt(rnd(fdi_ns, 1), ' ns')} | — | "
+               f"{fmt(rnd(ratio(fdi_ns, v['control_step_ns_median']), 1), '×')} the control step | "
+               "the 27-state Kalman filter's covariance, on the control thread in --active --fdi |")
     row("control_step_heap_allocations", "", "0", f"over {e.get('allocation_steps', '?')} steps", "operator new counted around the steps")
     row("loop_rtt_us_median", " µs", "≤ 1.5× ddsperf median", f"{fmt(lr_med, '×')} ddsperf",
         "Cyclone's own round trip plus the controller's take, step and two writes (command, status)")

@@ -65,8 +65,9 @@ stop_pid() { kill -TERM "$1" 2>/dev/null; wait "$1" 2>/dev/null; }
 
 # ---- 1. the steps ------------------------------------------------------------------------------
 log "steps: bench_core ($reps repetitions)"
+core_filter='BM_ControllerStep$|BM_PlantStep$|BM_Rk4Only$|BM_MotionFdiUpdate$'
 "$bb/bench_core" --benchmark_format=json --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
-  --benchmark_filter='BM_ControllerStep$|BM_PlantStep$|BM_Rk4Only$' > "$work/bench_core.json" 2> "$work/bench_core.err" \
+  --benchmark_filter="$core_filter" > "$work/bench_core.json" 2> "$work/bench_core.err" \
   || note core "bench_core failed: $(tail -1 "$work/bench_core.err")"
 "$bb/step_allocations" 10000 > "$work/step_allocations.json" 2>&1 || note allocations "step_allocations failed"
 
