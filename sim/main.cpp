@@ -1,5 +1,6 @@
 // auv-sim: the offline closed-loop simulation of the paper's experiment, and an open-loop replay
 // of the true plant for cross-checking the model against other implementations.
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -127,6 +128,7 @@ int main(int argc, char** argv) {
       const std::size_t n = auv::sim::expand(grid).size();
       spdlog::info("sweep: {} runs on {} threads", n, sweep_jobs);
       std::size_t next_report = 0;
+      const auto started = std::chrono::steady_clock::now();
       const auto results = auv::sim::run_sweep(grid, sweep_jobs, [&](std::size_t done, std::size_t total) {
         if (done * 10 >= next_report * total) {
           spdlog::info("progress: {} / {} runs", done, total);
@@ -144,8 +146,9 @@ int main(int argc, char** argv) {
       auv::io::write_text_file((std::filesystem::path(sweep_out) / "sweep.csv").string(), auv::sim::sweep_csv(results));
       auv::io::write_text_file((std::filesystem::path(sweep_out) / "sweep.md").string(),
                                auv::sim::sweep_markdown(results));
-      std::printf("sweep: %zu runs, %zu skipped: %s/sweep.csv, %s/sweep.md\n", results.size() - skipped, skipped,
-                  sweep_out.c_str(), sweep_out.c_str());
+      const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      std::printf("sweep: %zu runs, %zu skipped, in %.1f s on %d threads: %s/sweep.csv, %s/sweep.md\n",
+                  results.size() - skipped, skipped, wall_s, sweep_jobs, sweep_out.c_str(), sweep_out.c_str());
       return 0;
     }
     if (*check) {

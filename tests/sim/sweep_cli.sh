@@ -10,7 +10,8 @@ check() { local what=$1; shift; if "$@"; then echo "PASS $what"; else echo "FAIL
 "$sim" sweep --out "$work/grid" --scenarios healthy,fault1 --controllers apism,pid --lags 0,0.2 --seeds 1,2 \
   --duration 25 --jobs 2 > "$work/out.txt" 2> "$work/err.txt"
 check "a 16-run sweep exits 0" test $? -eq 0
-check "it says where its tables are" grep -q "sweep: 16 runs, 0 skipped" "$work/out.txt"
+check "it says where its tables are, and how long it took on how many threads" \
+  grep -Eq "sweep: 16 runs, 0 skipped, in [0-9.]+ s on 2 threads: .*/grid/sweep.csv" "$work/out.txt"
 check "sweep.csv has a header and 16 rows" test "$(wc -l < "$work/grid/sweep.csv")" -eq 17
 check "sweep.md has one row per combination (8) under its header" \
   test "$(grep -c '^| \(healthy\|fault1\) |' "$work/grid/sweep.md")" -eq 8
