@@ -49,6 +49,27 @@ void BM_ControllerStepMinMax(benchmark::State& st) {
 }
 BENCHMARK(BM_ControllerStepMinMax);
 
+void BM_ControllerStepMovingEstimate(benchmark::State& st) {
+  // Active FTC while the motion estimate learns: a new ê every step, so the allocation is refactorised every step.
+  const auv::ScenarioConfig c = paper_config();
+  auv::ApismController ctl(auv::nominal_model(c), auv::thruster_matrix(c), auv::controller_params(c));
+  auv::VehicleState x = c.plant.initial;
+  auv::Vec8 e_hat = auv::Vec8::Ones();
+  double t = 0.0;
+  long k = 0;
+  for (auto _ : st) {
+    e_hat(0) = e_hat(2) = 0.85 + 0.01 * static_cast<double>(k++ % 2);
+    ctl.set_effectiveness_estimate(e_hat);
+    const auv::ReferenceSample ref = auv::sample_reference(c.reference, t);
+    x.t = t;
+    auv::ControlOutput out = ctl.step(0.01, x, ref);
+    benchmark::DoNotOptimize(out);
+    t += 0.01;
+    if (t > 100.0) { t = 0.0; ctl.reset(); }
+  }
+}
+BENCHMARK(BM_ControllerStepMovingEstimate);
+
 void BM_PlantStep(benchmark::State& st) {
   const auv::ScenarioConfig c = paper_config();
   auv::PlantSimulator plant(auv::true_plant_model(c), c.plant.initial, auv::FaultSchedule{});
