@@ -26,6 +26,7 @@ constexpr double kInitialForceSigmaN = 200.0;     // d before the first samples:
 constexpr double kInitialMomentSigmaNm = 50.0;
 constexpr double kVelocityProcessSigma = 1e-4;    // per step (m/s, rad/s): integration error of the prediction
 constexpr double kAlarmBelow = 0.95;              // ê_i under this keeps the alarm on
+constexpr double kShadowFrom = 0.75;  // the unarmed detector runs over the settling's last quarter
 constexpr int kPredictionSubsteps = 10;           // Euler steps per control period in the prediction
 
 }  // namespace
@@ -90,7 +91,26 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
 
     // Detection: the CUSUM of the NIS excess arms once the start-up transient has settled.
     const bool learning = z.t < learn_until_;
-    if (z.t - *t0_ >= params_.settle_s) {
+    const double since_start = z.t - *t0_;
+    if (since_start < params_.settle_s && since_start >= kShadowFrom * params_.settle_s) {
+      // The settling's last quarter runs the detector unarmed: it raises nothing and learns nothing. A model that
+      // cannot explain the healthy vehicle (an unknown lag) makes it fire on many of these steps, and its estimate
+      // is refused as the detector arms, before the allocation has acted on anything it learnt. (Earlier in the
+      // settling the pull-in's transient misleads it even with the lag told: 0.42 of the second half's steps with
+      // 0.2 s told, against 0.12 of the last quarter's.)
+      settle_cusum_ = std::max(0.0, settle_cusum_ + nis - kHealthyNis - params_.cusum_drift);
+      ++settle_steps_;
+      if (settle_cusum_ > params_.cusum_threshold) {
+        ++settle_fires_;
+        settle_cusum_ = 0.0;
+      }
+      out_.settle_fire_share = static_cast<double>(settle_fires_) / static_cast<double>(settle_steps_);
+    }
+    if (since_start >= params_.settle_s && !armed_) {
+      armed_ = true;
+      if (out_.settle_fire_share > params_.settle_fire_share) out_.consistent = false;
+    }
+    if (since_start >= params_.settle_s) {
       out_.cusum = std::max(0.0, out_.cusum + nis - kHealthyNis - params_.cusum_drift);
       if (out_.cusum > params_.cusum_threshold) {
         fired = true;

@@ -38,6 +38,7 @@ struct FdiRun {
   FdiMetrics fdi;
   RunMetrics metrics;
   bool any_alarm = false;
+  double settle_fire_share = 0.0;  // the estimator's, at the end
 };
 
 FdiRun run(const ScenarioConfig& c) {
@@ -47,6 +48,7 @@ FdiRun run(const ScenarioConfig& c) {
   (void)sim.run([&](const StepRecord& r) {
     REQUIRE(r.fdi);
     out.any_alarm = out.any_alarm || r.fdi->alarm;
+    out.settle_fire_share = r.fdi->settle_fire_share;
     summary.add(r);
   });
   const io::RunSummary s = summary.finish();
@@ -360,27 +362,44 @@ TEST_CASE("A lagging thruster must be known to the estimator, and the consistenc
   CHECK(*known.metrics.rms_position_error_m < 0.01);
   CHECK(known.fdi.final_estimate.minCoeff() > 0.7);
   CHECK(!known.fdi.inconsistent_s);
-  // Told nothing, the estimator takes the thrust as immediate, charges the lag to the thrusters and drives ê towards
-  // 0; its detector then fires on nearly every step. The guard refuses the estimate (measured at 13.54 s, 3.5 s
-  // after the detector armed) and the allocation falls back to B⁺: the vehicle holds (measured 2.9 mm RMS).
+  CHECK(known.settle_fire_share < 0.25);  // measured 0.09: the start-up guard lets it through
+  // Told nothing, the estimator takes the thrust as immediate and cannot explain even the healthy vehicle: unarmed,
+  // over the settling's last quarter, its detector would have fired on most steps (measured 0.74). The start-up guard
+  // refuses the estimate as the detector arms, at 10 s, and the allocation is B⁺ from then on: the vehicle holds.
   c.thrusters.lag_s = 0.0;
   const FdiRun unknown = run(c);
   REQUIRE(unknown.fdi.inconsistent_s);
-  CHECK(*unknown.fdi.inconsistent_s < 20.0);
+  CHECK(*unknown.fdi.inconsistent_s == Approx(10.0).margin(1e-6));
+  CHECK(unknown.settle_fire_share > 0.5);
   REQUIRE(unknown.metrics.rms_position_error_m);
   CHECK(*unknown.metrics.rms_position_error_m < 0.01);
-  // The positive control, and the hazard the guard stops. At 0.2 s the 27-state filter holds the vehicle even
-  // unguarded (measured 2.9 mm RMS); at 0.3 s unknown, without the guard the active allocation acts on an ê collapsed
-  // towards 0 and loses the vehicle (measured: 2.13 m RMS, min ê 0.005), where the guard keeps it at 0.19 m.
+  // The positive control, and the hazard the guards stop. At 0.3 s unknown, unguarded, the active allocation acts on
+  // an ê collapsed towards 0 and loses the vehicle (measured: 1.51 m RMS, min ê 0.005). Refused at 10 s, the run is
+  // the passive one with the same dither, which the lag alone already takes 0.45 m off the path.
   c.plant.thruster_response.lag_s = 0.3;
   const FdiRun slower = run(c);
   REQUIRE(slower.fdi.inconsistent_s);
+  CHECK(*slower.fdi.inconsistent_s == Approx(10.0).margin(1e-6));
   REQUIRE(slower.metrics.rms_position_error_m);
-  CHECK(*slower.metrics.rms_position_error_m < 0.25);
+  ScenarioConfig passive = c;
+  passive.controller.active_allocation = false;
+  const FdiRun fallback = run(passive);
+  REQUIRE(fallback.metrics.rms_position_error_m);
+  CHECK(*slower.metrics.rms_position_error_m == *fallback.metrics.rms_position_error_m);
+  CHECK(*slower.metrics.rms_position_error_m >= 0.445);  // the README's 0.45 m
+  CHECK(*slower.metrics.rms_position_error_m < 0.455);
   c.fdi.estimator.inconsistent_fire_share = 1.0;
+  c.fdi.estimator.settle_fire_share = 1.0;
   const FdiRun unguarded = run(c);
   CHECK(!unguarded.fdi.inconsistent_s);
   REQUIRE(unguarded.metrics.rms_position_error_m);
   CHECK(*unguarded.metrics.rms_position_error_m > 1.0);
+  CHECK(*unguarded.metrics.rms_position_error_m > 2.0 * *slower.metrics.rms_position_error_m);
   CHECK(unguarded.fdi.final_estimate.minCoeff() < 0.05);
+  // The armed guard alone (the start-up one off) still catches it, 3.5 s after arming (measured 13.53 s).
+  c.fdi.estimator.inconsistent_fire_share = 0.5;
+  const FdiRun late = run(c);
+  REQUIRE(late.fdi.inconsistent_s);
+  CHECK(*late.fdi.inconsistent_s > 11.0);
+  CHECK(*late.fdi.inconsistent_s < 20.0);
 }

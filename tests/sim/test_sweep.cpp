@@ -174,10 +174,12 @@ TEST_CASE("The fdi FTC mode with sensor noise: each run is its configuration run
   CHECK(sweep_csv(r).find("fault1,apism,pseudo_inverse,fdi,0,0.001,1,1,") != std::string::npos);
 }
 
-TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at 16.8 s [8.5, 16.9] with the lag "
+TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at 12.3 s [12.2, 12.4] with the lag "
           "not told and 8.95 s [7.66, 12.8] told, over the grid's seeds 1-3 with 1e-3 noise", "[sim][sweep]") {
   // Each bound is the README's figure widened by its rounding. Told, the estimator raises no false alarm (its weight
-  // state w); not told, its detector fires from 10 s on and the consistency guard refuses ê in every seed.
+  // state w); not told, the start-up guard refuses ê in every seed as the detector arms, at 10 s, so the allocation
+  // never acts on it (measured 12.24, 12.36 and 12.32 s; a median of 16.8 s when only the armed guard caught it,
+  // seconds after the allocation had begun to act on ê).
   std::vector<double> untold, told;
   int refused = 0;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
@@ -197,15 +199,17 @@ TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at
       (tell ? told : untold).push_back(*s.metrics.pose_recovery_time_s);
       if (tell) CHECK_FALSE(s.fdi->false_alarm_s);
       if (!tell) CHECK(s.fdi->false_alarm_s);
-      if (!tell && s.fdi->inconsistent_s) ++refused;
+      if (!tell && s.fdi->inconsistent_s && *s.fdi->inconsistent_s == 10.0) ++refused;
     }
   }
   auto within = [](double v, double lo, double hi) { return v >= lo && v < hi; };
+  INFO("pose back at, seeds 1-3: not told " << untold[0] << ", " << untold[1] << ", " << untold[2] << " s; told "
+                                            << told[0] << ", " << told[1] << ", " << told[2] << " s");
   const auto [umin, umax] = std::minmax_element(untold.begin(), untold.end());
   const auto [tmin, tmax] = std::minmax_element(told.begin(), told.end());
-  CHECK(within(*median(untold), 16.75, 16.85));
-  CHECK(within(*umin, 8.45, 8.55));
-  CHECK(within(*umax, 16.85, 16.95));
+  CHECK(within(*median(untold), 12.25, 12.35));
+  CHECK(within(*umin, 12.15, 12.25));
+  CHECK(within(*umax, 12.35, 12.45));
   CHECK(within(*median(told), 8.945, 8.955));
   CHECK(within(*tmin, 7.655, 7.665));
   CHECK(within(*tmax, 12.75, 12.85));

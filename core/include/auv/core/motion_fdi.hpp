@@ -62,6 +62,11 @@ struct MotionFdiParams {
   /// of the steps (averaged over kFireRateTimeConstantS); 1: never. A model that explains the motion fires for a
   /// second or two after an onset; one that cannot (an unknown lag, a dead band) fires on nearly every step.
   double inconsistent_fire_share = 0.5;
+  /// The start-up guard: the estimate is declared inconsistent as the detector arms when, run unarmed over the
+  /// settling's last quarter, it would have fired on more than this share of the steps; 1: never. Measured on
+  /// fault1-lag: 0.05 with its 0.15 s lag told, 0.12 with 0.2 s told, 0.38-0.39 with 0.15 s not told; 0 with ideal
+  /// thrusters.
+  double settle_fire_share = 0.25;
 };
 
 /// Time constant of the detector's firing rate the consistency guard averages (s).
@@ -75,8 +80,12 @@ struct FdiEstimate {
   std::optional<double> last_detection_s;  ///< time the detector last fired; empty: never yet
   double cusum = 0.0;                 ///< the detector's statistic now
   double fire_rate = 0.0;             ///< share of recent steps on which the detector fired (over ~5 s)
-  /// False once the detector has kept firing (fire_rate above MotionFdiParams::inconsistent_fire_share), for the rest
-  /// of the estimator's life: the model does not explain the motion and ê is not to be acted on.
+  /// Share of the settling's last quarter on which the detector, not yet armed, would have fired.
+  double settle_fire_share = 0.0;
+  /// False, for the rest of the estimator's life, from the arming on when the unarmed detector fired too often while
+  /// settling (settle_fire_share above MotionFdiParams::settle_fire_share), or once the armed one has kept firing
+  /// (fire_rate above MotionFdiParams::inconsistent_fire_share): the model does not explain the motion and ê is not
+  /// to be acted on.
   bool consistent = true;
   Vec6 damping_error = Vec6::Zero();  ///< θ: the nominal damping's relative error it has learnt, per axis
   Vec6 model_error = Vec6::Zero();    ///< d: the lumped model error now (N, N·m)
@@ -117,6 +126,9 @@ class MotionFdi {
   double learn_until_ = -1.0;  // e learns while t < this
   double hold_until_ = -1.0;   // d is held while t < this
   bool learning_ = false;      // the window was open at the last update
+  double settle_cusum_ = 0.0;  // the unarmed detector's statistic, over the settling's last quarter
+  int settle_steps_ = 0, settle_fires_ = 0;  // its steps and firings
+  bool armed_ = false;         // the detector is armed (the settling is over)
   Vec8 thrust_ = Vec8::Zero(); // the thrust the prediction takes as delivered (N): the command through the lag
   FdiEstimate out_;
 };

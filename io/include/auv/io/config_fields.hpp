@@ -296,6 +296,11 @@ void visit_fields(V& v, ScenarioConfig& c) {
                "the estimate is no longer acted on once the detector fires on more than this share of the steps (over "
                "~5 s): the model does not explain the motion; 1: never"},
               e.inconsistent_fire_share);
+      v.field({"settle_fire_share", "", {0.0, 1.0, true, false},
+               "the estimate is refused as the detector arms when, run unarmed over the settling's last quarter, it "
+               "would have fired on more than this share of the steps: the model does not explain the healthy "
+               "vehicle; 1: never"},
+              e.settle_fire_share);
     });
   });
   v.section("metrics", "bands of spec §5", [&] { visit_fields(v, c.metrics); });
