@@ -17,12 +17,17 @@ namespace {
 
 auv::ScenarioConfig paper_config() { return auv::ScenarioConfig{}; }
 
-void BM_ControllerStep(benchmark::State& st) {
+/// Steps the paper's controller along its reference, setup(ctl) once and each(ctl, k) before step k.
+template <class Setup, class Each>
+void controller_steps(benchmark::State& st, Setup setup, Each each) {
   const auv::ScenarioConfig c = paper_config();
   auv::ApismController ctl(auv::nominal_model(c), auv::thruster_matrix(c), auv::controller_params(c));
+  setup(ctl);
   auv::VehicleState x = c.plant.initial;
   double t = 0.0;
+  long k = 0;
   for (auto _ : st) {
+    each(ctl, k++);
     const auv::ReferenceSample ref = auv::sample_reference(c.reference, t);
     x.t = t;
     auv::ControlOutput out = ctl.step(0.01, x, ref);
@@ -31,42 +36,26 @@ void BM_ControllerStep(benchmark::State& st) {
     if (t > 100.0) { t = 0.0; ctl.reset(); }
   }
 }
+
+void BM_ControllerStep(benchmark::State& st) {
+  controller_steps(st, [](auv::ApismController&) {}, [](auv::ApismController&, long) {});
+}
 BENCHMARK(BM_ControllerStep);
 
 void BM_ControllerStepMinMax(benchmark::State& st) {
-  const auv::ScenarioConfig c = paper_config();
-  auv::ApismController ctl(auv::nominal_model(c), auv::thruster_matrix(c), auv::controller_params(c));
-  ctl.allocator().set_strategy(auv::AllocationStrategy::kMinMax);
-  auv::VehicleState x = c.plant.initial;
-  double t = 0.0;
-  for (auto _ : st) {
-    const auv::ReferenceSample ref = auv::sample_reference(c.reference, t);
-    auv::ControlOutput out = ctl.step(0.01, x, ref);
-    benchmark::DoNotOptimize(out);
-    t += 0.01;
-    if (t > 100.0) { t = 0.0; ctl.reset(); }
-  }
+  controller_steps(
+      st, [](auv::ApismController& ctl) { ctl.allocator().set_strategy(auv::AllocationStrategy::kMinMax); },
+      [](auv::ApismController&, long) {});
 }
 BENCHMARK(BM_ControllerStepMinMax);
 
 void BM_ControllerStepMovingEstimate(benchmark::State& st) {
   // Active FTC while the motion estimate learns: a new ê every step, so the allocation is refactorised every step.
-  const auv::ScenarioConfig c = paper_config();
-  auv::ApismController ctl(auv::nominal_model(c), auv::thruster_matrix(c), auv::controller_params(c));
-  auv::VehicleState x = c.plant.initial;
   auv::Vec8 e_hat = auv::Vec8::Ones();
-  double t = 0.0;
-  long k = 0;
-  for (auto _ : st) {
-    e_hat(0) = e_hat(2) = 0.85 + 0.01 * static_cast<double>(k++ % 2);
+  controller_steps(st, [](auv::ApismController&) {}, [&](auv::ApismController& ctl, long k) {
+    e_hat(0) = e_hat(2) = 0.85 + 0.01 * static_cast<double>(k % 2);
     ctl.set_effectiveness_estimate(e_hat);
-    const auv::ReferenceSample ref = auv::sample_reference(c.reference, t);
-    x.t = t;
-    auv::ControlOutput out = ctl.step(0.01, x, ref);
-    benchmark::DoNotOptimize(out);
-    t += 0.01;
-    if (t > 100.0) { t = 0.0; ctl.reset(); }
-  }
+  });
 }
 BENCHMARK(BM_ControllerStepMovingEstimate);
 
