@@ -102,8 +102,10 @@ dds::HealthSample HealthEvaluator::evaluate(const Liveliness& l) {
     h.motion_effectiveness = est.effectiveness;
     h.motion_effectiveness_sigma = est.sigma;
     if (!est.consistent) {
-      raise(dds::kAlarmThrusterFault, fmt::format("motion estimate inconsistent (detector firing on {:.0f}% of steps): "
-                                                  "not acted on", 100.0 * est.fire_rate));
+      // Either guard: the armed detector's recent firing, or the unarmed one's over the settling's last quarter.
+      raise(dds::kAlarmThrusterFault,
+            fmt::format("motion estimate inconsistent (detector firing on {:.0f}% of steps, {:.0f}% while settling): "
+                        "not acted on", 100.0 * est.fire_rate, 100.0 * est.settle_fire_share));
     } else if (est.alarm) {
       std::string weak;
       for (int i = 0; i < kThrusters; ++i)

@@ -218,6 +218,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
 
 void FdiScorer::add(double t, const FdiEstimate& est, const Vec8& truth) {
   m_.final_estimate = est.effectiveness;
+  m_.settle_fire_share = est.settle_fire_share;
   if (!est.consistent && !m_.inconsistent_s) m_.inconsistent_s = t;
   if (est.last_detection_s) {
     const double a = *est.last_detection_s;

@@ -297,6 +297,7 @@ std::string to_json(const RunSummary& s) {
          ", \"isolation_tight_time_s\": " + json_opt(f.isolation_tight_time_s) +
          ", \"false_alarm_s\": " + json_opt(f.false_alarm_s) +
          ", \"inconsistent_s\": " + json_opt(f.inconsistent_s) +
+         ", \"settle_fire_share\": " + json_number(f.settle_fire_share) +
          ", \"isolation_tolerance\": " + json_number(kIsolationTolerance) +
          ", \"isolation_tight_tolerance\": " + json_number(kIsolationTightTolerance) + "}";
   }

@@ -5,6 +5,8 @@
 
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "auv/core/simulation.hpp"
 #include "auv/io/config.hpp"
 #include "fdi_tracker.hpp"
@@ -138,4 +140,31 @@ TEST_CASE("HealthStatus carries the motion estimate and the thruster-fault alarm
   const dds::HealthSample w = without.evaluate(alive);
   CHECK_FALSE(w.motion_effectiveness);
   CHECK((w.alarms & dds::kAlarmThrusterFault) == 0u);
+}
+
+TEST_CASE("HealthStatus says why the start-up guard refused the motion estimate", "[monitor][fdi]") {
+  // fault1-lag with its 0.15 s lag not told: the unarmed detector fires on 38 % of the settling's last quarter, and
+  // the estimate is refused as the detector arms (10 s), while the armed detector's own rate is still near 0.
+  ScenarioConfig c = io::load_run_config("fault1-lag").scenario;
+  c.duration_s = 10.5;
+  c.fdi.enabled = true;
+  const std::vector<Step> steps = offline_steps(c);
+  io::StackParams params;
+  params.alarm_position_error_m = 1e9;
+  monitor::Liveliness alive;
+  alive.controller_alive = alive.plant_alive = alive.faults_alive = true;
+  HealthEvaluator e(params, c);
+  for (const Step& s : steps) {
+    (void)e.observe(s.state);
+    (void)e.observe(s.command);
+  }
+  REQUIRE(e.evaluate(alive).motion_effectiveness);
+  REQUIRE_FALSE(steps.back().offline.consistent);
+  const double share = steps.back().offline.settle_fire_share;
+  CHECK(share > 0.25);
+  const dds::HealthSample h = e.evaluate(alive);
+  CHECK((h.alarms & dds::kAlarmThrusterFault) != 0u);
+  INFO(h.message);
+  CHECK(h.message.find("motion estimate inconsistent") != std::string::npos);
+  CHECK(h.message.find(fmt::format("{:.0f}% while settling", 100.0 * share)) != std::string::npos);
 }

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <string>
 
+#include <fmt/format.h>
+
 #include "auv/core/simulation.hpp"
 #include "sweep.hpp"
 
@@ -200,6 +202,10 @@ TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at
       if (tell) CHECK_FALSE(s.fdi->false_alarm_s);
       if (!tell) CHECK(s.fdi->false_alarm_s);
       if (!tell && s.fdi->inconsistent_s && *s.fdi->inconsistent_s == 10.0) ++refused;
+      // The start-up guard's share, in metrics.json: measured 0.05 told, 0.39 not told (the guard refuses above 0.25).
+      CHECK((s.fdi->settle_fire_share > 0.25) == !tell);
+      CHECK(io::to_json(s).find("\"settle_fire_share\": " + fmt::format("{}", s.fdi->settle_fire_share)) !=
+            std::string::npos);
     }
   }
   auto within = [](double v, double lo, double hi) { return v >= lo && v < hi; };

@@ -151,6 +151,7 @@ struct FdiMetrics {
   std::optional<double> isolation_tight_time_s;  ///< the same within ±0.03 (s)
   std::optional<double> false_alarm_s;     ///< time of an alarm before any fault (s); empty: none
   std::optional<double> inconsistent_s;    ///< first time the consistency guard refused the estimate (s); empty: never
+  double settle_fire_share = 0.0;          ///< the start-up guard's share (FdiEstimate::settle_fire_share) at the end
   double max_error_after_isolation = 0.0;  ///< max |ê_i − e_i| from the isolation to the end (≤ 0.05 by definition)
 };
 
