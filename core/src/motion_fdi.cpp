@@ -29,6 +29,15 @@ constexpr double kAlarmBelow = 0.95;              // ê_i under this keeps the a
 constexpr double kShadowFrom = 0.75;  // the unarmed detector runs over the settling's last quarter
 constexpr int kPredictionSubsteps = 10;           // Euler steps per control period in the prediction
 
+/// One step of the CUSUM of the NIS excess (NIS − 6 − κ, floored at 0); true, with the statistic reset, when it
+/// crosses h. The armed detector and the settling's unarmed one both step this way.
+bool cusum_fires(double& cusum, double nis, const MotionFdiParams& p) {
+  cusum = std::max(0.0, cusum + nis - kHealthyNis - p.cusum_drift);
+  if (cusum <= p.cusum_threshold) return false;
+  cusum = 0.0;
+  return true;
+}
+
 }  // namespace
 
 NullSpaceDither::NullSpaceDither(const Mat68& b, const DitherParams& params) : params_(params) {
@@ -98,21 +107,16 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
       // is refused as the detector arms, before the allocation has acted on anything it learnt. (Earlier in the
       // settling the pull-in's transient misleads it even with the lag told: 0.42 of the second half's steps with
       // 0.2 s told, against 0.12 of the last quarter's.)
-      settle_cusum_ = std::max(0.0, settle_cusum_ + nis - kHealthyNis - params_.cusum_drift);
       ++settle_steps_;
-      if (settle_cusum_ > params_.cusum_threshold) {
-        ++settle_fires_;
-        settle_cusum_ = 0.0;
-      }
+      if (cusum_fires(settle_cusum_, nis, params_)) ++settle_fires_;
       out_.settle_fire_share = static_cast<double>(settle_fires_) / static_cast<double>(settle_steps_);
     }
-    if (since_start >= params_.settle_s && !armed_) {
-      armed_ = true;
-      if (out_.settle_fire_share > params_.settle_fire_share) out_.consistent = false;
-    }
     if (since_start >= params_.settle_s) {
-      out_.cusum = std::max(0.0, out_.cusum + nis - kHealthyNis - params_.cusum_drift);
-      if (out_.cusum > params_.cusum_threshold) {
+      if (!armed_) {
+        armed_ = true;
+        if (out_.settle_fire_share > params_.settle_fire_share) out_.consistent = false;
+      }
+      if (cusum_fires(out_.cusum, nis, params_)) {
         fired = true;
         if (!learning) {
           p_.block<kThrusters, kThrusters>(kE, kE).diagonal().array() += params_.onset_variance;
@@ -120,7 +124,6 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
         }
         out_.last_detection_s = z.t;
         learn_until_ = z.t + params_.learn_window_s;
-        out_.cusum = 0.0;
       }
     }
   }
