@@ -251,6 +251,55 @@ TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.0
   CHECK(*hi < 5.55);
 }
 
+TEST_CASE("Why onset_variance stays 0.01: a narrow prior isolates fault1 within a second but loses fault1-lag") {
+  // docs/fdi.md, "A narrower prior at the onset". The first innovations after a detection still carry the onset's
+  // transient. With (0.1)^2 on each effectiveness they pull fault1's T1 and T3 (truth 0.83) to the clamp at 0 within
+  // 0.2 s, and the way back takes seconds: seed 3 is within 0.05 only after 5.63 s. With (0.045)^2 and a slower walk
+  // (learn_rate 0.002) the first jump lands near the truth: 0.73 s. But where the model is not exact (fault1-lag
+  // with its lag told: the dead band and the curve are not modelled) the narrow prior's later false detections pull
+  // T1 and T3 down again after a window that had found them: seeds 3 and 5 never get back into the pose band in
+  // 150 s, where the shipped prior brings them back in 7.46 and 7.56 s.
+  auto narrow = [](ScenarioConfig c) {
+    c.fdi.estimator.onset_variance = 0.002;
+    c.fdi.estimator.learn_rate = 0.002;
+    return c;
+  };
+  ScenarioConfig f1 = with_fdi("fault1", 60.0);
+  f1.plant.sensor_noise.seed = 3;
+  auto lowest_after_onset = [](const ScenarioConfig& c) {
+    ScenarioConfig first = c;
+    first.duration_s = 21.0;
+    double lowest = 1.0;
+    Simulation sim(first);
+    (void)sim.run([&](const StepRecord& r) {
+      if (r.state.t >= 20.0) lowest = std::min(lowest, r.fdi->effectiveness.minCoeff());
+    });
+    return lowest;
+  };
+  const FdiRun shipped = run(f1);
+  const FdiRun narrowed = run(narrow(f1));
+  REQUIRE(shipped.fdi.isolation_time_s);
+  REQUIRE(narrowed.fdi.isolation_time_s);
+  INFO("fault1 seed 3 within 0.05 after " << *shipped.fdi.isolation_time_s << " s shipped, "
+                                          << *narrowed.fdi.isolation_time_s << " s narrow");
+  CHECK(*shipped.fdi.isolation_time_s > 5.0);
+  CHECK(*narrowed.fdi.isolation_time_s < 1.0);
+  CHECK(lowest_after_onset(f1) < 0.05);
+  CHECK(lowest_after_onset(narrow(f1)) > 0.75);
+  for (const std::uint64_t seed : {3u, 5u}) {
+    ScenarioConfig lag = with_fdi("fault1-lag", 150.0, /*active=*/true);
+    lag.plant.sensor_noise.seed = seed;
+    lag.thrusters.lag_s = lag.plant.thruster_response.lag_s;
+    const FdiRun a = run(lag);
+    const FdiRun b = run(narrow(lag));
+    INFO("fault1-lag told, seed " << seed << ": pose back at " << a.metrics.pose_recovery_time_s.value_or(-1)
+                                  << " s shipped, " << b.metrics.pose_recovery_time_s.value_or(-1) << " s narrow");
+    REQUIRE(a.metrics.pose_recovery_time_s);
+    CHECK(*a.metrics.pose_recovery_time_s < 10.0);
+    CHECK_FALSE(b.metrics.pose_recovery_time_s);
+  }
+}
+
 TEST_CASE("w and the heave of d together find how heavy the true plant is in water, learnt as the attitude moves") {
   // The true mass is 1.10 × the nominal: the vehicle is 0.1 m̄ g heavy in water (122.6 N) where the nominal model
   // thinks it neutral. At a level attitude only the sum w + d_z is seen; the start-up's pitch and roll tell them
