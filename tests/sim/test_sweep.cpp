@@ -221,3 +221,33 @@ TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at
   CHECK(within(*tmax, 12.75, 12.85));
   CHECK(refused == 3);
 }
+
+TEST_CASE("The README's fault1-lag history: with only the armed guard the lag not told took 16.8 s [8.5, 16.9]",
+          "[sim][sweep]") {
+  // The start-up guard off (settle_fire_share 1): the armed guard refuses ê seconds after the allocation has begun to
+  // act on it. The README and docs/fdi.md give this figure as the one the start-up guard replaced.
+  std::vector<double> pose;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    SweepCase c;
+    c.scenario = "fault1-lag";
+    c.ftc = Ftc::kMotion;
+    c.seed = seed;
+    c.sensor_noise = 1e-3;
+    io::RunConfig rc = case_config(c, std::nullopt);
+    rc.scenario.fdi.estimator.settle_fire_share = 1.0;
+    const io::RunSummary s = run_direct(rc);
+    REQUIRE(s.fdi);
+    REQUIRE(s.metrics.pose_recovery_time_s);
+    pose.push_back(*s.metrics.pose_recovery_time_s);
+    REQUIRE(s.fdi->inconsistent_s);
+    CHECK(*s.fdi->inconsistent_s > 10.0);  // refused after arming, not as it armed
+  }
+  INFO("pose back at, seeds 1-3: " << pose[0] << ", " << pose[1] << ", " << pose[2] << " s");
+  const auto [lo, hi] = std::minmax_element(pose.begin(), pose.end());
+  CHECK(*median(pose) >= 16.75);
+  CHECK(*median(pose) < 16.85);
+  CHECK(*lo >= 8.45);
+  CHECK(*lo < 8.55);
+  CHECK(*hi >= 16.85);
+  CHECK(*hi < 16.95);
+}
