@@ -39,6 +39,16 @@ io::RunSummary run_direct(const io::RunConfig& rc) {
   return summary.finish();
 }
 
+/// The grid's fault1-lag case with --active --fdi and 1e-3 noise, of one seed.
+io::RunConfig fault1_lag_motion_config(std::uint64_t seed) {
+  SweepCase c;
+  c.scenario = "fault1-lag";
+  c.ftc = Ftc::kMotion;
+  c.seed = seed;
+  c.sensor_noise = 1e-3;
+  return case_config(c, std::nullopt);
+}
+
 }  // namespace
 
 TEST_CASE("expand: every combination, the seed fastest, every mode when none is named", "[sim][sweep]") {
@@ -185,13 +195,8 @@ TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at
   std::vector<double> untold, told;
   int refused = 0;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    SweepCase c;
-    c.scenario = "fault1-lag";
-    c.ftc = Ftc::kMotion;
-    c.seed = seed;
-    c.sensor_noise = 1e-3;
     for (const bool tell : {false, true}) {
-      io::RunConfig rc = case_config(c, std::nullopt);
+      io::RunConfig rc = fault1_lag_motion_config(seed);
       REQUIRE(rc.scenario.thrusters.lag_s == 0.0);  // as shipped, the lag is the plant's alone
       if (tell) rc.scenario.thrusters.lag_s = rc.scenario.plant.thruster_response.lag_s;
       const io::RunSummary s = run_direct(rc);
@@ -228,12 +233,7 @@ TEST_CASE("The README's fault1-lag history: with only the armed guard the lag no
   // act on it. The README and docs/fdi.md give this figure as the one the start-up guard replaced.
   std::vector<double> pose;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    SweepCase c;
-    c.scenario = "fault1-lag";
-    c.ftc = Ftc::kMotion;
-    c.seed = seed;
-    c.sensor_noise = 1e-3;
-    io::RunConfig rc = case_config(c, std::nullopt);
+    io::RunConfig rc = fault1_lag_motion_config(seed);
     rc.scenario.fdi.estimator.settle_fire_share = 1.0;
     const io::RunSummary s = run_direct(rc);
     REQUIRE(s.fdi);
