@@ -13,6 +13,9 @@ namespace auv {
 
 namespace {
 
+/// The commands u once a dead band of half-width d (N) has taken its share: nothing from a command inside it.
+Vec8 outside_dead_band(const Vec8& u, double d) { return (u.array().abs() <= d).select(Vec8::Zero(), u); }
+
 constexpr int kNu = 0;                 // ν's rows in x
 constexpr int kE = kDof;               // e's rows
 constexpr int kD = kDof + kThrusters;  // d's rows
@@ -69,7 +72,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   bool fired = false;  // the detector fired at this sample
   if (!t0_) {
     t0_ = z.t;
-    thrust_ = u;
+    thrust_ = outside_dead_band(u, params_.thrust_dead_band_n);
     x_.segment<kDof>(kNu) = z.nu;
     p_.setZero();
     p_.block<kDof, kDof>(kNu, kNu).diagonal().setConstant(r);
@@ -158,8 +161,9 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   Mat6 r_theta = Mat6::Zero();
   Mat68 s_e = Mat68::Zero();  // ∂ν⁺/∂e
   Vec6 s_w = Vec6::Zero();    // ∂ν⁺/∂w
+  const Vec8 asked = outside_dead_band(u, params_.thrust_dead_band_n);
   for (int j = 0; j < kPredictionSubsteps; ++j) {
-    thrust_ += lag_gain * (u - thrust_);
+    thrust_ += lag_gain * (asked - thrust_);
     const Mat68 bu = b_ * thrust_.asDiagonal();
     // ∂(D̄(ν)ν)/∂ν_i = 2 d_quad |ν_i| + d_lin (C̄'s part is second order at ODIN's speeds).
     Vec6 dn;

@@ -16,6 +16,7 @@ ApismParams controller_params(const ScenarioConfig& c) {
 MotionFdiParams motion_fdi_params(const ScenarioConfig& c) {
   MotionFdiParams p = c.fdi.estimator;
   p.thrust_lag_s = c.thrusters.lag_s;
+  p.thrust_dead_band_n = c.thrusters.dead_band_n;
   return p;
 }
 

@@ -6,10 +6,12 @@
 # - the null-space dither (fdi.enabled: the motion estimator also runs) keeps the thrusters out of the dead band.
 # Uncompensated this vehicle is lost (RMS 453 mm); in this mode it meets the paper's fault1 figure (recovery 8.5 s).
 # The lag must be the calibrated one: compensating 0.3 s on a thruster without lag loses the vehicle too.
+# thrusters.dead_band_n tells the motion estimator the calibrated dead band (with --active --fdi it allocates on ê).
 scenario: fault1-robust
 duration_s: 150
 thrusters:
   lag_s: 0.3
+  dead_band_n: 5
 plant:
   thruster_response:
     enabled: true

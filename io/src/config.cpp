@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <utility>
 #include <set>
 #include <sstream>
 #include <type_traits>
@@ -733,9 +734,13 @@ void validate(const RunConfig& rc, const std::string& f) {
   require(std::abs(std::cos(c.reference.helix.pitch_rad)) >= 1e-3, f, "reference.helix.pitch_rad",
           "pitch at ±π/2 makes the kinematics singular");
   require(rc.stack.state_rate_hz <= c.plant_rate_hz, f, "stack.state_rate_hz", "must be <= rates.plant_hz");
-  require(c.plant.thruster_response.dead_band_n < c.thrusters.umax_n, f, "plant.thruster_response.dead_band_n",
-          "must be below thrusters.umax_n = " + fmt_double(c.thrusters.umax_n) + " N (got " +
-              fmt_double(c.plant.thruster_response.dead_band_n) + "): no command would deliver thrust");
+  // The dead band the thrusters have and the one the controller is told of.
+  for (const auto& [key, dead_band_n] : {std::pair{"plant.thruster_response.dead_band_n",
+                                                   c.plant.thruster_response.dead_band_n},
+                                         std::pair{"thrusters.dead_band_n", c.thrusters.dead_band_n}})
+    require(dead_band_n < c.thrusters.umax_n, f, key,
+            "must be below thrusters.umax_n = " + fmt_double(c.thrusters.umax_n) + " N (got " +
+                fmt_double(dead_band_n) + "): no command would deliver thrust");
 }
 
 namespace {

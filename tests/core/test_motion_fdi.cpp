@@ -207,10 +207,12 @@ TEST_CASE("fault1 from motion alone: detected within 0.5 s, all eight within ±0
   CHECK(!r.fdi.inconsistent_s);  // the consistency guard leaves a model that explains the motion alone
 }
 
-TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.03 s, within 0.05 in 2.42-5.63 s and "
-          "0.03 in 3.95-8.20 s, and over seeds 1-3 no alarm in 300 s healthy and the active pose back in 4.9-5.5 s") {
+TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.03 s, within 0.05 in 0.11-0.94 s and "
+          "0.03 in 0.24-3.02 s, and over seeds 1-3 no alarm in 300 s healthy and the active pose band never broken") {
   // Each bound is the README's figure widened by its rounding (half a control period), so a change of tuning that
-  // moves any seed outside what the README says fails here. Seed 3 is the one beyond the issue's 5 s target.
+  // moves any seed outside what the README says fails here. With the wide prior at the onset (onset_variance 0.01,
+  // learn_rate 0.003, shipped until 2026-12-24) the same seeds took 2.42-5.63 s and 3.95-8.20 s, and the active pose
+  // came back in 4.9-5.5 s.
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     ScenarioConfig c = with_fdi("fault1", 60.0);
     c.plant.sensor_noise.seed = seed;
@@ -221,14 +223,13 @@ TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.0
     CHECK(*r.fdi.detection_time_s >= 0.015);
     CHECK(*r.fdi.detection_time_s < 0.035);
     REQUIRE(r.fdi.isolation_time_s);
-    CHECK(*r.fdi.isolation_time_s >= 2.415);
-    CHECK(*r.fdi.isolation_time_s < 5.635);
+    CHECK(*r.fdi.isolation_time_s >= 0.105);
+    CHECK(*r.fdi.isolation_time_s < 0.945);
     REQUIRE(r.fdi.isolation_tight_time_s);
-    CHECK(*r.fdi.isolation_tight_time_s >= 3.945);
-    CHECK(*r.fdi.isolation_tight_time_s < 8.205);
+    CHECK(*r.fdi.isolation_tight_time_s >= 0.235);
+    CHECK(*r.fdi.isolation_tight_time_s < 3.025);
     CHECK(!r.fdi.false_alarm_s);
   }
-  std::vector<double> active_pose_s;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     INFO("seed " << seed);
     ScenarioConfig healthy = with_fdi("healthy", 300.0);
@@ -240,28 +241,21 @@ TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.0
     active.plant.sensor_noise.seed = seed;
     const FdiRun a = run(active);
     REQUIRE(a.metrics.pose_recovery_time_s);
-    CHECK(*a.metrics.pose_recovery_time_s <= 6.0);  // the issue's target
-    active_pose_s.push_back(*a.metrics.pose_recovery_time_s);
+    CHECK(*a.metrics.pose_recovery_time_s == 0.0);  // the README's "never leaves the pose band"
   }
-  // The README's "4.9-5.5 s over seeds 1-3" (measured 5.47, 5.51 and 4.94 s).
-  const auto [lo, hi] = std::minmax_element(active_pose_s.begin(), active_pose_s.end());
-  CHECK(*lo >= 4.85);
-  CHECK(*lo < 4.95);
-  CHECK(*hi >= 5.45);
-  CHECK(*hi < 5.55);
 }
 
-TEST_CASE("Why onset_variance stays 0.01: a narrow prior isolates fault1 within a second but loses fault1-lag") {
-  // docs/fdi.md, "A narrower prior at the onset". The first innovations after a detection still carry the onset's
-  // transient. With (0.1)^2 on each effectiveness they pull fault1's T1 and T3 (truth 0.83) to the clamp at 0 within
-  // 0.2 s, and the way back takes seconds: seed 3 is within 0.05 only after 5.63 s. With (0.045)^2 and a slower walk
-  // (learn_rate 0.002) the first jump lands near the truth: 0.73 s. But where the model is not exact (fault1-lag
-  // with its lag told: the dead band and the curve are not modelled) the narrow prior's later false detections pull
-  // T1 and T3 down again after a window that had found them: seeds 3 and 5 never get back into the pose band in
-  // 150 s, where the shipped prior brings them back in 7.46 and 7.56 s.
-  auto narrow = [](ScenarioConfig c) {
-    c.fdi.estimator.onset_variance = 0.002;
-    c.fdi.estimator.learn_rate = 0.002;
+TEST_CASE("The prior at the onset: (0.045)^2 lands fault1's first jump near the truth where (0.1)^2 overshot to 0 "
+          "and it needs the thrusters' dead band told") {
+  // docs/fdi.md, "The prior at the onset". The first innovations after a detection still carry the onset's
+  // transient. With the wide prior (onset_variance 0.01, learn_rate 0.003) they pull fault1's T1 and T3 (truth 0.83)
+  // to the clamp at 0 within 0.2 s, and seed 3 is within 0.05 only after 5.63 s; with the shipped one, 0.73 s.
+  // Where the model is not exact the narrow prior is the more exposed: fault1-lag with its lag told but its 5 N dead
+  // band not, seeds 3 and 5 find T1 and T3 and then lose them to later false detections, and never get back into the
+  // pose band in 150 s (the wide prior: 7.46 and 7.56 s). Told the dead band too: 4.38 and 4.26 s.
+  auto wide = [](ScenarioConfig c) {
+    c.fdi.estimator.onset_variance = 0.01;
+    c.fdi.estimator.learn_rate = 0.003;
     return c;
   };
   ScenarioConfig f1 = with_fdi("fault1", 60.0);
@@ -277,26 +271,35 @@ TEST_CASE("Why onset_variance stays 0.01: a narrow prior isolates fault1 within 
     return lowest;
   };
   const FdiRun shipped = run(f1);
-  const FdiRun narrowed = run(narrow(f1));
+  const FdiRun widened = run(wide(f1));
   REQUIRE(shipped.fdi.isolation_time_s);
-  REQUIRE(narrowed.fdi.isolation_time_s);
+  REQUIRE(widened.fdi.isolation_time_s);
   INFO("fault1 seed 3 within 0.05 after " << *shipped.fdi.isolation_time_s << " s shipped, "
-                                          << *narrowed.fdi.isolation_time_s << " s narrow");
-  CHECK(*shipped.fdi.isolation_time_s > 5.0);
-  CHECK(*narrowed.fdi.isolation_time_s < 1.0);
-  CHECK(lowest_after_onset(f1) < 0.05);
-  CHECK(lowest_after_onset(narrow(f1)) > 0.75);
+                                          << *widened.fdi.isolation_time_s << " s wide");
+  CHECK(*shipped.fdi.isolation_time_s >= 0.725);  // the README's 0.73 s and 5.63 s
+  CHECK(*shipped.fdi.isolation_time_s < 0.735);
+  CHECK(*widened.fdi.isolation_time_s >= 5.625);
+  CHECK(*widened.fdi.isolation_time_s < 5.635);
+  CHECK(lowest_after_onset(f1) > 0.75);
+  CHECK(lowest_after_onset(wide(f1)) < 0.05);
   for (const std::uint64_t seed : {3u, 5u}) {
     ScenarioConfig lag = with_fdi("fault1-lag", 150.0, /*active=*/true);
     lag.plant.sensor_noise.seed = seed;
     lag.thrusters.lag_s = lag.plant.thruster_response.lag_s;
-    const FdiRun a = run(lag);
-    const FdiRun b = run(narrow(lag));
-    INFO("fault1-lag told, seed " << seed << ": pose back at " << a.metrics.pose_recovery_time_s.value_or(-1)
-                                  << " s shipped, " << b.metrics.pose_recovery_time_s.value_or(-1) << " s narrow");
-    REQUIRE(a.metrics.pose_recovery_time_s);
-    CHECK(*a.metrics.pose_recovery_time_s < 10.0);
-    CHECK_FALSE(b.metrics.pose_recovery_time_s);
+    const FdiRun lag_only = run(lag);
+    const FdiRun lag_only_wide = run(wide(lag));
+    lag.thrusters.dead_band_n = lag.plant.thruster_response.dead_band_n;
+    const FdiRun both = run(lag);
+    INFO("fault1-lag, seed " << seed << ", pose back at: lag told "
+                             << lag_only.metrics.pose_recovery_time_s.value_or(-1) << " s, the same, wide prior "
+                             << lag_only_wide.metrics.pose_recovery_time_s.value_or(-1)
+                             << " s, lag and dead band told " << both.metrics.pose_recovery_time_s.value_or(-1)
+                             << " s");
+    CHECK_FALSE(lag_only.metrics.pose_recovery_time_s);
+    REQUIRE(lag_only_wide.metrics.pose_recovery_time_s);
+    CHECK(*lag_only_wide.metrics.pose_recovery_time_s < 10.0);
+    REQUIRE(both.metrics.pose_recovery_time_s);
+    CHECK(*both.metrics.pose_recovery_time_s < 5.0);
   }
 }
 

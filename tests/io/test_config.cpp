@@ -179,6 +179,14 @@ TEST_CASE("rejections name the file, the key and a reason", "[config]") {
     expect_error("thrusters:\n  lag_s: -0.1\n", "thrusters.lag_s");
     expect_error("fdi:\n  estimator:\n    thrust_lag_s: 0.2\n", "fdi.estimator.thrust_lag_s");  // now thrusters.lag_s
   }
+  SECTION("the thrusters' told dead band: non-negative and below the saturation") {
+    expect_error("thrusters:\n  dead_band_n: -1\n", "thrusters.dead_band_n");
+    const ConfigError e = expect_error("thrusters:\n  dead_band_n: 150\n", "thrusters.dead_band_n");
+    CHECK(e.reason().find("below thrusters.umax_n = 150 N") != std::string::npos);
+    const io::RunConfig rc = io::load_run_config("fault1-robust");
+    CHECK(rc.scenario.thrusters.dead_band_n == 5.0);  // the calibrated dead band, told
+    CHECK(motion_fdi_params(rc.scenario).thrust_dead_band_n == 5.0);
+  }
   SECTION("effectiveness 1.5") {
     const ConfigError e =
         expect_error("faults:\n  - {thruster: 1, kind: effectiveness, value: 1.5, start_s: 20}\n", "faults[0].value");

@@ -187,7 +187,8 @@ TEST_CASE("The fdi FTC mode with sensor noise: each run is its configuration run
 }
 
 TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at 12.3 s [12.2, 12.4] with the lag "
-          "not told and 8.95 s [7.66, 12.8] told, over the grid's seeds 1-3 with 1e-3 noise", "[sim][sweep]") {
+          "not told and 4.36 s [4.25, 4.40] told lag and dead band, over the grid's seeds 1-3 with 1e-3 noise",
+          "[sim][sweep]") {
   // Each bound is the README's figure widened by its rounding. Told, the estimator raises no false alarm (its weight
   // state w); not told, the start-up guard refuses ê in every seed as the detector arms, at 10 s, so the allocation
   // never acts on it (measured 12.24, 12.36 and 12.32 s; a median of 16.8 s when only the armed guard caught it,
@@ -198,7 +199,10 @@ TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at
     for (const bool tell : {false, true}) {
       io::RunConfig rc = fault1_lag_motion_config(seed);
       REQUIRE(rc.scenario.thrusters.lag_s == 0.0);  // as shipped, the lag is the plant's alone
-      if (tell) rc.scenario.thrusters.lag_s = rc.scenario.plant.thruster_response.lag_s;
+      if (tell) {  // the thrusters' calibration: their lag and their dead band
+        rc.scenario.thrusters.lag_s = rc.scenario.plant.thruster_response.lag_s;
+        rc.scenario.thrusters.dead_band_n = rc.scenario.plant.thruster_response.dead_band_n;
+      }
       const io::RunSummary s = run_direct(rc);
       REQUIRE(s.fdi);
       REQUIRE(s.metrics.pose_recovery_time_s);
@@ -221,9 +225,9 @@ TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at
   CHECK(within(*median(untold), 12.25, 12.35));
   CHECK(within(*umin, 12.15, 12.25));
   CHECK(within(*umax, 12.35, 12.45));
-  CHECK(within(*median(told), 8.945, 8.955));
-  CHECK(within(*tmin, 7.655, 7.665));
-  CHECK(within(*tmax, 12.75, 12.85));
+  CHECK(within(*median(told), 4.355, 4.365));  // 8.95 s [7.66, 12.8] with the wide prior and the lag alone told
+  CHECK(within(*tmin, 4.245, 4.255));
+  CHECK(within(*tmax, 4.395, 4.405));
   CHECK(refused == 3);
 }
 
@@ -235,6 +239,8 @@ TEST_CASE("The README's fault1-lag history: with only the armed guard the lag no
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     io::RunConfig rc = fault1_lag_motion_config(seed);
     rc.scenario.fdi.estimator.settle_fire_share = 1.0;
+    rc.scenario.fdi.estimator.onset_variance = 0.01;  // and the prior at the onset of that time
+    rc.scenario.fdi.estimator.learn_rate = 0.003;
     const io::RunSummary s = run_direct(rc);
     REQUIRE(s.fdi);
     REQUIRE(s.metrics.pose_recovery_time_s);

@@ -46,14 +46,22 @@ struct MotionFdiParams {
   double settle_s = 10.0;            ///< the detector arms this long after the first sample (start-up transient)
   double disturbance_rate = 0.3;     ///< random-walk rate of d's forces (N/√s): how fast the model error drifts
   double disturbance_moment_rate = 0.05;  ///< and of its moments (N·m/√s)
-  double learn_rate = 0.003;         ///< random-walk rate of e while learning (1/√s)
+  /// Random-walk rate of e while learning (1/√s): over the 15 s window it adds σ 0.008 to each ê. With 0.003, 1–3
+  /// of 12 fault1 seeds ended the window outside ±0.03 (docs/fdi.md, "The prior at the onset").
+  double learn_rate = 0.002;
   double learn_window_s = 15.0;      ///< how long e learns after a detection (s)
   double hold_s = 0.3;               ///< d is held this long after a detection: the residual's jump is e's
-  double onset_variance = 0.01;      ///< added to each ê_i's variance at a detection: (0.1)², how far it may jump
+  /// Added to each ê_i's variance at a detection, (0.045)²: how far the first innovations may push it. They still
+  /// carry the onset's transient: with (0.1)² fault1's T1 and T3 (0.83) fell to 0 within 0.2 s, and all eight took
+  /// 2.4–5.7 s to be within ±0.05. It needs the thrusters' dead band told (thrusters.dead_band_n): docs/fdi.md.
+  double onset_variance = 0.002;
   double cusum_drift = 4.0;          ///< κ: CUSUM of (NIS − 6 − κ); NIS of a healthy step has mean 6
   double cusum_threshold = 150.0;    ///< h: alarm when the CUSUM exceeds it
   /// The thrusters' lag the prediction assumes (s); motion_fdi_params() sets it from thrusters.lag_s.
   double thrust_lag_s = 0.0;
+  /// The thrusters' dead band the prediction assumes (N): commands of magnitude up to it deliver nothing (before the
+  /// lag, as the emulator applies it); motion_fdi_params() sets it from thrusters.dead_band_n.
+  double thrust_dead_band_n = 0.0;
   double damping_error_sigma = 0.3;  ///< prior σ of θ, the nominal rotational damping's relative error; 0: trust it
   /// Prior σ of w, the error of the nominal net weight W − B (N); 0: trust it. ODIN's true plant is about 125 N heavy
   /// where the nominal model thinks it neutral.

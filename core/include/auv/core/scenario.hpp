@@ -27,6 +27,9 @@ struct ThrusterParams {
   double vertical_radius_m = 0.381;    ///< L, vertical thrusters' distance from the centre (m)
   double horizontal_radius_m = 0.508;  ///< Lz, horizontal thrusters' radial distance (m)
   double lag_s = 0.0;  ///< [project] their first-order lag as calibrated (s): the controller's knowledge; 0: none
+  /// [project] their dead band as calibrated (N): commands of magnitude up to it deliver nothing. The controller's
+  /// knowledge, for the motion estimator's prediction; 0: none.
+  double dead_band_n = 0.0;
 };
 
 /// The [project] true plant: nominal hull scaled, a disturbance and the initial state.

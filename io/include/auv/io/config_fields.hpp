@@ -81,6 +81,10 @@ void visit_fields(V& v, ThrusterParams& t) {
            "[project] their first-order lag as calibrated (the controller's knowledge: lag compensation, the motion "
            "estimator's prediction); 0: none"},
           t.lag_s);
+  v.field({"dead_band_n", "N", non_negative(),
+           "[project] their dead band as calibrated (the controller's knowledge: the motion estimator's prediction); "
+           "0: none"},
+          t.dead_band_n);
 }
 
 template <class V>
