@@ -303,6 +303,29 @@ TEST_CASE("The prior at the onset: (0.045)^2 lands fault1's first jump near the 
   }
 }
 
+TEST_CASE("fault1-robust with --active --fdi: 0.3 s of lag compensated and the dead band told keep the pose band") {
+  // The README's robust-mode row. Passive, the same scenario is back in the band in 8.5 s; allocating on the motion
+  // estimate it never leaves it without noise, and with 1e-3 noise it is back within 1.5 s (measured 0, 0, 1.46 s).
+  ScenarioConfig c = with_fdi("fault1-robust", 150.0, /*active=*/true);
+  REQUIRE(c.thrusters.dead_band_n == c.plant.thruster_response.dead_band_n);
+  c.plant.sensor_noise.stddev = 0.0;
+  const FdiRun clean = run(c);
+  REQUIRE(clean.metrics.pose_recovery_time_s);
+  CHECK(*clean.metrics.pose_recovery_time_s == 0.0);
+  REQUIRE(clean.fdi.isolation_time_s);
+  CHECK(*clean.fdi.isolation_time_s < 0.5);
+  c.plant.sensor_noise.stddev = kNoise;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    c.plant.sensor_noise.seed = seed;
+    const FdiRun r = run(c);
+    INFO("seed " << seed << ": pose back at " << r.metrics.pose_recovery_time_s.value_or(-1) << " s");
+    REQUIRE(r.metrics.pose_recovery_time_s);
+    CHECK(*r.metrics.pose_recovery_time_s < 1.5);
+    CHECK(!r.fdi.false_alarm_s);
+    CHECK(!r.fdi.inconsistent_s);
+  }
+}
+
 TEST_CASE("w and the heave of d together find how heavy the true plant is in water, learnt as the attitude moves") {
   // The true mass is 1.10 × the nominal: the vehicle is 0.1 m̄ g heavy in water (122.6 N) where the nominal model
   // thinks it neutral. At a level attitude only the sum w + d_z is seen; the start-up's pitch and roll tell them
