@@ -8,13 +8,16 @@
 #include <Eigen/SVD>
 
 #include "auv/core/angles.hpp"
+#include "auv/core/thruster_response.hpp"
 
 namespace auv {
 
 namespace {
 
-/// The commands u once a dead band of half-width d (N) has taken its share: nothing from a command inside it.
-Vec8 outside_dead_band(const Vec8& u, double d) { return (u.array().abs() <= d).select(Vec8::Zero(), u); }
+/// Each command of u once a dead band of half-width d (N) has taken its share (after_dead_band).
+Vec8 outside_dead_band(const Vec8& u, double d) {
+  return u.unaryExpr([d](double x) { return after_dead_band(x, d); });
+}
 
 constexpr int kNu = 0;                 // ν's rows in x
 constexpr int kE = kDof;               // e's rows

@@ -29,8 +29,7 @@ Vec8 ThrusterResponse::step(const Vec8& command_n, double h) noexcept {
   Vec8 applied;
   for (int i = 0; i < kThrusters; ++i) {
     const double u = command_n(i);
-    // Dead band (and a non-finite command, which no width can carry): nothing.
-    const double u1 = (!std::isfinite(u) || std::abs(u) <= dead_band_n_) ? 0.0 : u;
+    const double u1 = after_dead_band(u, dead_band_n_);
     double u2 = u1;
     if (curve_) {
       const ThrusterCalibration& c = cal_[static_cast<std::size_t>(i)];

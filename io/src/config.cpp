@@ -9,10 +9,10 @@
 #include <limits>
 #include <map>
 #include <optional>
-#include <utility>
 #include <set>
 #include <sstream>
 #include <type_traits>
+#include <utility>
 #include <variant>
 #include <vector>
 

@@ -18,12 +18,20 @@
 /// τ = 0 switch their stage off. The plant's fault model and saturation act on ȳ afterwards.
 /// Pure math: no I/O, fixed size, no allocation or exceptions in step().
 #include <array>
+#include <cmath>
 #include <optional>
 
 #include "auv/core/thruster_curve.hpp"
 #include "auv/core/types.hpp"
 
 namespace auv {
+
+/// A command u (N) once a dead band of half-width d (N) has taken its share: nothing from a command inside it, and
+/// nothing from a non-finite one, which no width can carry. The emulated thrusters and the motion estimator's
+/// prediction (told thrusters.dead_band_n) both apply it.
+inline double after_dead_band(double u, double d) noexcept {
+  return (!std::isfinite(u) || std::abs(u) <= d) ? 0.0 : u;
+}
 
 /// The emulated thrusters' parameters (the config's `plant.thruster_response`).
 struct ThrusterResponseParams {
