@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   return auv::io::run_checked([&] {
     auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     overrides.apply(rc);
+    auv::io::warn_thruster_knowledge(rc.scenario);
     auv::io::validate(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
     auv::dds::DomainParticipant participant(domain);
     auv::controller::ControllerNode node(

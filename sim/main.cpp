@@ -154,6 +154,7 @@ int main(int argc, char** argv) {
     if (*check) {
       auv::io::RunConfig rc = auv::io::load_run_config(check_scenario);
       check_overrides.apply(rc);
+      auv::io::warn_thruster_knowledge(rc.scenario);
       if (!check_write.empty()) auv::io::write_text_file(check_write, auv::io::to_yaml(rc));
       // One machine-readable line for scripts.
       std::printf("ok scenario=%s duration_s=%g faults=%d controller=%s allocation=%s active=%d\n",
@@ -165,6 +166,7 @@ int main(int argc, char** argv) {
     if (*run) {
       auv::io::RunConfig rc = auv::io::load_run_config(scenario);
       run_overrides.apply(rc);
+      auv::io::warn_thruster_knowledge(rc.scenario);
       spdlog::info("running {} with {} ({}), {:.0f} s at {:.0f} Hz", rc.scenario.name,
                    auv::to_string(rc.scenario.controller.mode), auv::to_string(rc.scenario.allocation),
                    rc.scenario.duration_s, rc.scenario.controller_rate_hz);

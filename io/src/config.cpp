@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <Eigen/Eigenvalues>
+#include <spdlog/spdlog.h>
 #include <yaml-cpp/eventhandler.h>
 
 #include "auv/core/rigid_body.hpp"
@@ -741,6 +742,31 @@ void validate(const RunConfig& rc, const std::string& f) {
     require(dead_band_n < c.thrusters.umax_n, f, key,
             "must be below thrusters.umax_n = " + fmt_double(c.thrusters.umax_n) + " N (got " +
                 fmt_double(dead_band_n) + "): no command would deliver thrust");
+}
+
+std::vector<std::string> thruster_knowledge_notes(const ScenarioConfig& c) {
+  std::vector<std::string> notes;
+  const ThrusterResponseParams& emulated = c.plant.thruster_response;
+  if (!emulated.enabled) return notes;
+  const auto note = [&](const char* what, const char* unit, double truth, double told, const std::string& users) {
+    if (told == truth || users.empty()) return;
+    notes.push_back(fmt::format("plant.thruster_response.{0} is {1} {3} but thrusters.{0}, what the controller is told, "
+                                "is {2} {3}: the wrong value reaches {4} (set thrusters.{0} to the thrusters' "
+                                "calibrated one)",
+                                what, truth, told, unit, users));
+  };
+  const std::string fdi = c.fdi.enabled ? "the motion estimator (fdi.enabled)" : "";
+  const std::string lag_users =
+      c.controller.lag_compensation.enabled
+          ? (fdi.empty() ? std::string() : fdi + " and ") + "the lag compensation (controller.lag_compensation)"
+          : fdi;
+  note("lag_s", "s", emulated.lag_s, c.thrusters.lag_s, lag_users);
+  note("dead_band_n", "N", emulated.dead_band_n, c.thrusters.dead_band_n, fdi);
+  return notes;
+}
+
+void warn_thruster_knowledge(const ScenarioConfig& c) {
+  for (const std::string& n : thruster_knowledge_notes(c)) spdlog::warn("{}", n);
 }
 
 namespace {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <sys/wait.h>
 
@@ -88,6 +89,42 @@ TEST_CASE("thruster response: fault1-lag loads ODIN's calibration relative to th
   const ThrustLimits lim = thrust_limits(r.calibration->thrusters[0]);
   CHECK(lim.forward_n == 150.0);  // scaled to ODIN's saturation …
   CHECK(lim.reverse_n == -117.16);  // … keeping the T200's asymmetry
+}
+
+TEST_CASE("thruster response: a lag or dead band the controller is not told of is noted when something uses it",
+          "[config][thruster_response]") {
+  io::RunConfig rc = io::load_run_config("fault1-lag");  // 0.15 s and 5 N emulated, nothing told
+  CHECK(io::thruster_knowledge_notes(rc.scenario).empty());  // no estimator, no lag compensation: nothing uses them
+  rc.scenario.fdi.enabled = true;
+  std::vector<std::string> notes = io::thruster_knowledge_notes(rc.scenario);
+  REQUIRE(notes.size() == 2);
+  CHECK(notes[0] ==
+        "plant.thruster_response.lag_s is 0.15 s but thrusters.lag_s, what the controller is told, is 0 s: the wrong "
+        "value reaches the motion estimator (fdi.enabled) (set thrusters.lag_s to the thrusters' calibrated one)");
+  CHECK(notes[1].find("plant.thruster_response.dead_band_n is 5 N but thrusters.dead_band_n") == 0);
+  rc.scenario.thrusters.lag_s = 0.15;
+  rc.scenario.controller.lag_compensation.enabled = true;
+  notes = io::thruster_knowledge_notes(rc.scenario);
+  REQUIRE(notes.size() == 1);  // the lag told: only the dead band is left
+  CHECK(notes[0].find("thrusters.dead_band_n, what the controller is told, is 0 N") != std::string::npos);
+  rc.scenario.thrusters.dead_band_n = 4.0;  // told, but not what the thrusters have
+  notes = io::thruster_knowledge_notes(rc.scenario);
+  REQUIRE(notes.size() == 1);
+  CHECK(notes[0].find("is 4 N: the wrong value reaches the motion estimator") != std::string::npos);
+  rc.scenario.thrusters.dead_band_n = 5.0;
+  CHECK(io::thruster_knowledge_notes(rc.scenario).empty());
+  rc.scenario.fdi.enabled = false;  // the lag compensation alone uses the lag
+  rc.scenario.thrusters.lag_s = 0.3;
+  notes = io::thruster_knowledge_notes(rc.scenario);
+  REQUIRE(notes.size() == 1);
+  CHECK(notes[0].find("reaches the lag compensation (controller.lag_compensation)") != std::string::npos);
+  // Without emulation the told values may describe real thrusters: nothing to compare them with.
+  rc.scenario.plant.thruster_response.enabled = false;
+  CHECK(io::thruster_knowledge_notes(rc.scenario).empty());
+  // fault1-robust tells its thrusters as they are.
+  io::RunConfig robust = io::load_run_config("fault1-robust");
+  robust.scenario.fdi.enabled = true;
+  CHECK(io::thruster_knowledge_notes(robust.scenario).empty());
 }
 
 TEST_CASE("thruster response: a relative calibration path is the config file's, not the working directory's",

@@ -134,6 +134,14 @@ YAML::Node load_yaml_string(const std::string& yaml, const std::string& file);
 /// Semantic checks on a whole configuration; throws ConfigError naming the key.
 void validate(const RunConfig& config, const std::string& file);
 
+/// Where what the controller is told of its thrusters (thrusters.lag_s, thrusters.dead_band_n) differs from the
+/// thrusters the plant emulates (plant.thruster_response, when enabled) while something uses it (fdi.enabled, and
+/// for the lag controller.lag_compensation.enabled): one sentence each, naming both keys and both values. Not
+/// errors: an untold lag is an experiment (fault1-lag). Without emulation the told values may describe real thrusters.
+std::vector<std::string> thruster_knowledge_notes(const ScenarioConfig& c);
+/// Logs each of thruster_knowledge_notes(c) as a warning (auv-sim run and check, auv-controller).
+void warn_thruster_knowledge(const ScenarioConfig& c);
+
 /// The complete resolved configuration as YAML (loadable again with load_run_config).
 std::string to_yaml(const RunConfig& config);
 
