@@ -40,6 +40,9 @@ VirtualVelocity virtual_velocity_and_rate(const EulerTrig& trig, const Vec6& nu,
   return {nu_c, j_inv * (a_dot - j_dot * nu_c)};
 }
 
+/// The least share of ż a heave velocity must have (cos θ cos φ, 60° of tilt) for heave to take up a lost surge's.
+constexpr double kHeaveReachMin = 0.5;
+
 }  // namespace
 
 Vec6 virtual_velocity(const Vec6& eta, const ReferenceSample& ref, const Vec6& eta_err, const Vec6& eta_err_int,
@@ -138,6 +141,16 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
       virtual_velocity_and_rate(trig, x.nu, ref, eta_err, eta_err_int_.cwiseProduct(mask), k1, k2);
   out.nu_c = vc.nu_c;  // (12)
   out.nu_c_dot = vc.nu_c_dot;
+  if (mask(2) != 0.0 && (mask(0) == 0.0 || mask(1) == 0.0)) {
+    // Depth first: a lost surge or sway moves as it will, and on a pitched or rolled vehicle it moves the depth
+    // (ż = J(2,0)u + J(2,1)v + J(2,2)w). Heave takes up what the lost velocity's departure from ν_c adds to ż.
+    const Mat6 j = kinematics_matrix(trig);
+    double dz = 0.0;
+    for (int l = 0; l < 2; ++l)
+      if (mask(l) == 0.0) dz += j(2, l) * (x.nu(l) - vc.nu_c(l));
+    // Heave's share of ż is cos θ cos φ: beyond 60° of tilt it is too small to take anything up.
+    if (std::abs(j(2, 2)) >= kHeaveReachMin) out.nu_c(2) -= dz / j(2, 2);
+  }
   out.nu_err = x.nu - out.nu_c;                                                         // (13)
   const Vec6 nu_err = out.nu_err.cwiseProduct(mask);
   out.s = nu_err_int_.cwiseProduct(mask) + k3.cwiseProduct(nu_err);                    // (14)
