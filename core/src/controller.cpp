@@ -43,6 +43,20 @@ VirtualVelocity virtual_velocity_and_rate(const EulerTrig& trig, const Vec6& nu,
 /// The least share of ż a heave velocity must have (cos θ cos φ, 60° of tilt) for heave to take up a lost surge's.
 constexpr double kHeaveReachMin = 0.5;
 
+/// Depth first, when the rank guard gave surge or sway up (mask(i) = 0): a lost velocity moves as it will, and on a
+/// pitched or rolled vehicle it moves the depth (ż = J(2,0)u + J(2,1)v + J(2,2)w; along the helix θ ≈ −0.31 rad,
+/// so ż gets −sin θ·u). Heave takes up what the lost velocities' departure from ν_c adds to ż, in ν_c(2); without
+/// it only the depth error's feedback answered (dead-pair: 8.25 cm, now 2.2 mm). Nothing changes with every axis kept.
+void depth_first(const EulerTrig& trig, const Vec6& nu, const Vec6& mask, VirtualVelocity& vc) {
+  if (mask(2) == 0.0 || (mask(0) != 0.0 && mask(1) != 0.0)) return;
+  const Mat6 j = kinematics_matrix(trig);
+  double dz = 0.0;
+  for (int l = 0; l < 2; ++l)
+    if (mask(l) == 0.0) dz += j(2, l) * (nu(l) - vc.nu_c(l));
+  // Heave's share of ż is cos θ cos φ: beyond 60° of tilt it is too small to take anything up.
+  if (std::abs(j(2, 2)) >= kHeaveReachMin) vc.nu_c(2) -= dz / j(2, 2);
+}
+
 }  // namespace
 
 Vec6 virtual_velocity(const Vec6& eta, const ReferenceSample& ref, const Vec6& eta_err, const Vec6& eta_err_int,
@@ -137,20 +151,11 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
   // Axes the rank guard gave up are taken out of the errors the law corrects (all ones otherwise: exact).
   const Vec6 mask = law_mask();
   const Vec6 eta_err = out.eta_err.cwiseProduct(mask);
-  const VirtualVelocity vc =
-      virtual_velocity_and_rate(trig, x.nu, ref, eta_err, eta_err_int_.cwiseProduct(mask), k1, k2);
+  VirtualVelocity vc = virtual_velocity_and_rate(trig, x.nu, ref, eta_err, eta_err_int_.cwiseProduct(mask), k1, k2);
+  depth_first(trig, x.nu, mask, vc);
   out.nu_c = vc.nu_c;  // (12)
   out.nu_c_dot = vc.nu_c_dot;
-  if (mask(2) != 0.0 && (mask(0) == 0.0 || mask(1) == 0.0)) {
-    // Depth first: a lost surge or sway moves as it will, and on a pitched or rolled vehicle it moves the depth
-    // (ż = J(2,0)u + J(2,1)v + J(2,2)w). Heave takes up what the lost velocity's departure from ν_c adds to ż.
-    const Mat6 j = kinematics_matrix(trig);
-    double dz = 0.0;
-    for (int l = 0; l < 2; ++l)
-      if (mask(l) == 0.0) dz += j(2, l) * (x.nu(l) - vc.nu_c(l));
-    // Heave's share of ż is cos θ cos φ: beyond 60° of tilt it is too small to take anything up.
-    if (std::abs(j(2, 2)) >= kHeaveReachMin) out.nu_c(2) -= dz / j(2, 2);
-  }
+
   out.nu_err = x.nu - out.nu_c;                                                         // (13)
   const Vec6 nu_err = out.nu_err.cwiseProduct(mask);
   out.s = nu_err_int_.cwiseProduct(mask) + k3.cwiseProduct(nu_err);                    // (14)
@@ -286,8 +291,9 @@ void ApismController::smc_law(const VehicleState& x, const ReferenceSample& ref,
   const EulerTrig trig(x.eta);
   // ν_r = J⁻¹(η̇d − Λη̃) is the APISM virtual velocity (12) with K1 = Λ and K2 = 0.
   const Vec6 mask = law_mask();
-  const VirtualVelocity vr = virtual_velocity_and_rate(trig, x.nu, ref, out.eta_err.cwiseProduct(mask), Vec6::Zero(),
-                                                       smc.lambda, Vec6::Zero());
+  VirtualVelocity vr = virtual_velocity_and_rate(trig, x.nu, ref, out.eta_err.cwiseProduct(mask), Vec6::Zero(),
+                                                 smc.lambda, Vec6::Zero());
+  depth_first(trig, x.nu, mask, vr);
   out.nu_c = vr.nu_c;
   out.nu_c_dot = vr.nu_c_dot;
   out.nu_err = x.nu - vr.nu_c;
