@@ -16,6 +16,7 @@
 #include "auv/core/simulation.hpp"
 #include "auv/io/config.hpp"
 #include "auv/io/run_folder.hpp"
+#include "../support/wide_prior.hpp"
 
 using namespace auv;
 
@@ -254,8 +255,7 @@ TEST_CASE("The prior at the onset: (0.045)^2 lands fault1's first jump near the 
   // band not, seeds 3 and 5 find T1 and T3 and then lose them to later false detections, and never get back into the
   // pose band in 150 s (the wide prior: 7.46 and 7.56 s). Told the dead band too: 4.38 and 4.26 s.
   auto wide = [](ScenarioConfig c) {
-    c.fdi.estimator.onset_variance = 0.01;
-    c.fdi.estimator.learn_rate = 0.003;
+    test::use_wide_prior(c.fdi.estimator);
     return c;
   };
   ScenarioConfig f1 = with_fdi("fault1", 60.0);

@@ -10,6 +10,7 @@
 
 #include "auv/core/simulation.hpp"
 #include "sweep.hpp"
+#include "../support/wide_prior.hpp"
 
 using namespace auv;
 using namespace auv::sim;
@@ -239,8 +240,7 @@ TEST_CASE("The README's fault1-lag history: with only the armed guard the lag no
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     io::RunConfig rc = fault1_lag_motion_config(seed);
     rc.scenario.fdi.estimator.settle_fire_share = 1.0;
-    rc.scenario.fdi.estimator.onset_variance = 0.01;  // and the prior at the onset of that time
-    rc.scenario.fdi.estimator.learn_rate = 0.003;
+    test::use_wide_prior(rc.scenario.fdi.estimator);  // and the prior at the onset of that time
     const io::RunSummary s = run_direct(rc);
     REQUIRE(s.fdi);
     REQUIRE(s.metrics.pose_recovery_time_s);
