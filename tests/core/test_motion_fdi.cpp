@@ -391,6 +391,36 @@ TEST_CASE("T1 dead at 20 s: isolated from motion, and --active --fdi keeps the p
   CHECK(!a.fdi.inconsistent_s);
 }
 
+TEST_CASE("T1 and T2 dead from motion alone: the rank guard declares x and yaw within 1 s and keeps depth and "
+          "attitude") {
+  // dead-pair with --active --fdi under 1e-3 noise (issue 12 item 2 on the motion estimate). Measured (seed 1):
+  // declared 0.09 s after the deaths; from 30 s the measured depth error within 4.9 mm and roll and pitch within
+  // 9.5 mrad (noise included; the true errors 2.3 mm and 6.7 mrad); the dead thrusters get only the dither (at most
+  // 10.08 N: it is not allocated, it is added).
+  ScenarioConfig c = with_fdi("dead-pair", 60.0, /*active=*/true);
+  c.plant.sensor_noise.seed = 1;
+  Simulation sim(c);
+  std::optional<double> declared;
+  double dead_after = 0.0, depth = 0.0, roll_pitch = 0.0;
+  (void)sim.run([&](const StepRecord& r) {
+    if (r.state.t < 20.0) return;
+    if (r.control.unreachable_axes != 0 && !declared) declared = r.state.t;
+    if (declared && r.state.t > *declared + 1.0)
+      dead_after = std::max({dead_after, std::abs(r.control.u(0)), std::abs(r.control.u(1))});
+    if (r.state.t >= 30.0) {
+      depth = std::max(depth, std::abs(r.control.eta_err(2)));
+      roll_pitch = std::max(roll_pitch, r.control.eta_err.segment<2>(3).cwiseAbs().maxCoeff());
+    }
+  });
+  INFO("declared at " << declared.value_or(-1.0) << " s; dead thrusters after it at most " << dead_after
+                      << " N; from 30 s depth within " << depth << " m, roll and pitch within " << roll_pitch);
+  REQUIRE(declared);
+  CHECK(*declared - 20.0 <= 1.0);
+  CHECK(dead_after <= c.fdi.dither.amplitude_n + 0.5);  // nothing beyond the dither reaches the dead thrusters
+  CHECK(depth < 0.01);
+  CHECK(roll_pitch < 0.015);
+}
+
 TEST_CASE("fault1 with --active --fdi: back in the pose band within 6 s under 1e-3 sensor noise") {
   const FdiRun r = run(with_fdi("fault1", 60.0, /*active=*/true));
   REQUIRE(r.metrics.pose_recovery_time_s);
