@@ -750,9 +750,9 @@ std::vector<std::string> thruster_knowledge_notes(const ScenarioConfig& c) {
   if (!emulated.enabled) return notes;
   const auto note = [&](const char* what, const char* unit, double truth, double told, const std::string& users) {
     if (told == truth || users.empty()) return;
-    notes.push_back(fmt::format("plant.thruster_response.{0} is {1} {3} but thrusters.{0}, what the controller is told, "
-                                "is {2} {3}: the wrong value reaches {4} (set thrusters.{0} to the thrusters' "
-                                "calibrated one)",
+    notes.push_back(fmt::format("plant.thruster_response.{0} is {1} {3} but thrusters.{0}, what the controller is "
+                                "told, is {2} {3}: the wrong value reaches {4} (set thrusters.{0} to the "
+                                "thrusters' calibrated one)",
                                 what, truth, told, unit, users));
   };
   const std::string fdi = c.fdi.enabled ? "the motion estimator (fdi.enabled)" : "";

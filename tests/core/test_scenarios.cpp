@@ -211,14 +211,15 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
           "commanding the dead", "[scenario][rank]") {
   // Measured on dead-pair (60 s): declared 0.62 s after the deaths; after it, T1 and T2 get at most 0.54 N
   // (passive: 150 N for the rest of the run) and 0.13 % of all commands saturate (passive: 25 %); from 30 s roll and
-  // pitch stay at RMS 4.1 and 0.7 mrad (passive 162 and 149 mrad: the yaw error leaks into them through J⁻¹), and
-  // depth within 2.2 mm (8.25 cm before heave took up what the pitched vehicle's lost surge adds to ż).
+  // pitch stay at RMS 4.5 and 0.7 mrad (passive 162 and 149 mrad: the yaw error leaks into them through J⁻¹), depth
+  // within 2.2 mm (8.25 cm before heave took up what the pitched vehicle's lost surge adds to ż), sway within 6.2 mm
+  // and x within 12.9 cm (14 cm and 8.4 m while the law dropped the velocity errors of the axes given up).
   auto run = [](bool active) {
     io::RunConfig rc = io::load_run_config("dead-pair");
     rc.scenario.controller.active_allocation = active;
     Simulation sim(rc.scenario);
     std::optional<double> declared;
-    double dead_max = 0.0, dead_max_after = 0.0, roll_pitch_sq = 0.0, depth_max = 0.0;
+    double dead_max = 0.0, dead_max_after = 0.0, roll_pitch_sq = 0.0, depth_max = 0.0, sway_max = 0.0, x_max = 0.0;
     std::size_t saturated = 0, commands = 0, late = 0;
     (void)sim.run([&](const StepRecord& r) {
       if (r.state.t < 20.0) return;
@@ -231,21 +232,30 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
       if (r.state.t >= 30.0) {
         roll_pitch_sq += r.control.eta_err.segment<2>(3).squaredNorm();
         depth_max = std::max(depth_max, std::abs(r.control.eta_err(2)));
+        sway_max = std::max(sway_max, std::abs(r.control.eta_err(1)));
+        x_max = std::max(x_max, std::abs(r.control.eta_err(0)));
         ++late;
       }
     });
     struct Out {
       std::optional<double> declared;
-      double dead_max, dead_max_after, saturated_share, roll_pitch_rms, depth_max;
+      double dead_max, dead_max_after, saturated_share, roll_pitch_rms, depth_max, sway_max, x_max;
     };
-    return Out{declared, dead_max, dead_max_after, static_cast<double>(saturated) / static_cast<double>(commands),
-               std::sqrt(roll_pitch_sq / static_cast<double>(late)), depth_max};
+    return Out{declared,
+               dead_max,
+               dead_max_after,
+               static_cast<double>(saturated) / static_cast<double>(commands),
+               std::sqrt(roll_pitch_sq / static_cast<double>(late)),
+               depth_max,
+               sway_max,
+               x_max};
   };
   const auto passive = run(false);
   const auto active = run(true);
   INFO("active: declared at " << (active.declared ? *active.declared : -1.0) << " s, dead thrusters' command max "
                               << active.dead_max_after << " N after it, saturated share " << active.saturated_share
                               << ", roll-pitch RMS " << active.roll_pitch_rms << " rad, depth max " << active.depth_max
+                              << " m, sway max " << active.sway_max << " m, x max " << active.x_max
                               << " m; passive: dead max "
                               << passive.dead_max << " N, saturated share " << passive.saturated_share
                               << ", roll-pitch RMS " << passive.roll_pitch_rms << " rad");
@@ -259,7 +269,9 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
   // The axes left are kept: the vehicle stays upright.
   CHECK(active.roll_pitch_rms < 0.01);
   CHECK(passive.roll_pitch_rms > 0.1);
-  CHECK(active.depth_max < 0.01);  // and depth inside the 1 cm band
+  CHECK(active.depth_max < 0.01);  // depth and sway inside the 1 cm band
+  CHECK(active.sway_max < 0.01);
+  CHECK(active.x_max < 0.3);  // and x, given up as a position, follows its reference's velocity
 }
 
 TEST_CASE("authority check: when the vertical four come back the give-up ends at once and the declaration once "

@@ -232,10 +232,12 @@ TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at
   CHECK(refused == 3);
 }
 
-TEST_CASE("The README's fault1-lag history: with only the armed guard the lag not told takes 16.8 s [4.4, 16.9]",
+TEST_CASE("The README's fault1-lag history: with only the armed guard the lag not told now takes 4.3 s [4.28, 4.50]",
           "[sim][sweep]") {
-  // The start-up guard off (settle_fire_share 1): the armed guard refuses ê seconds after the allocation has begun to
-  // act on it. The README and docs/fdi.md give this figure as the one the start-up guard replaced.
+  // The start-up guard off (settle_fire_share 1) and the wide prior: when the start-up guard came, the armed guard
+  // refused ê seconds after the allocation had acted on it, and this took 16.8 s [8.5, 16.9]. That ê leaves the rank
+  // guard giving surge and yaw up; since the rank guard keeps the velocity errors of the axes it gives up and holds
+  // depth first (2026-12-24), the same runs are back in the pose band in 4.28, 4.50 and 4.28 s, never refused.
   std::vector<double> pose;
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     io::RunConfig rc = fault1_lag_motion_config(seed);
@@ -245,21 +247,13 @@ TEST_CASE("The README's fault1-lag history: with only the armed guard the lag no
     REQUIRE(s.fdi);
     REQUIRE(s.metrics.pose_recovery_time_s);
     pose.push_back(*s.metrics.pose_recovery_time_s);
-    // Seed 3's ê left the rank guard giving surge up; since heave takes up what the lost surge adds to the depth
-    // (2026-12-24) that run is back in 4.44 s and never refused (8.5 s, refused after arming, before).
-    if (seed == 3) {
-      CHECK_FALSE(s.fdi->inconsistent_s);
-      continue;
-    }
-    REQUIRE(s.fdi->inconsistent_s);
-    CHECK(*s.fdi->inconsistent_s > 10.0);  // refused after arming, not as it armed
+    CHECK_FALSE(s.fdi->inconsistent_s);
   }
   INFO("pose back at, seeds 1-3: " << pose[0] << ", " << pose[1] << ", " << pose[2] << " s");
   const auto [lo, hi] = std::minmax_element(pose.begin(), pose.end());
-  CHECK(*median(pose) >= 16.75);
-  CHECK(*median(pose) < 16.85);
-  CHECK(*lo >= 4.40);
-  CHECK(*lo < 4.50);
-  CHECK(*hi >= 16.85);
-  CHECK(*hi < 16.95);
+  CHECK(*median(pose) >= 4.25);
+  CHECK(*median(pose) < 4.35);
+  CHECK(*lo >= 4.25);
+  CHECK(*hi >= 4.45);
+  CHECK(*hi < 4.55);
 }
