@@ -36,13 +36,16 @@ start_stack() {  # scenario duration launch-args...: starts the stack in the bac
   launcher=$!
 }
 wait_sim_time() {  # T: until the plant's state says t >= T (exit the test if the stack ends first)
-  local t
-  for _ in $(seq 1 600); do
+  # Bounded by the wall clock (T plus 120 s for start-up and stalls), not by a count of reads: a read returns as
+  # soon as one state arrives, so 600 quick reads (about 30 ms each) ran out before a realtime run reached 20 s.
+  local t deadline=$((SECONDS + ${1%.*} + 120)) last=""
+  while [ "$SECONDS" -lt "$deadline" ]; do
     kill -0 "$launcher" 2>/dev/null || { echo "FAIL the stack ended before t = $1 s"; cat "$work/launch.out"; failed=$((failed + 1)); exit 1; }
     t=$("$bin/auv-tap" echo state --count 1 --timeout 5 --domain "$domain" 2>/dev/null | grep -oE '(^| )t=[-+0-9.eE]+' | head -n 1 | cut -d= -f2)
+    [ -n "$t" ] && last=$t
     [ -n "$t" ] && awk -v t="$t" -v w="$1" 'BEGIN { exit !(t >= w) }' && return 0
   done
-  echo "FAIL t = $1 s never came"; failed=$((failed + 1)); exit 1
+  echo "FAIL t = $1 s never came within $((${1%.*} + 120)) s (last state: t = ${last:-none})"; failed=$((failed + 1)); exit 1
 }
 wait_new_pid() {  # name old-pid: until the launcher has started the named process again
   for _ in $(seq 1 300); do
