@@ -23,6 +23,7 @@ namespace {
 struct VirtualVelocity {
   Vec6 nu_c;
   Vec6 nu_c_dot;
+  Mat6 j;  ///< J(η) they were built with, kept for depth_first()
 };
 
 VirtualVelocity virtual_velocity_and_rate(const EulerTrig& trig, const Vec6& nu, const ReferenceSample& ref,
@@ -37,7 +38,7 @@ VirtualVelocity virtual_velocity_and_rate(const EulerTrig& trig, const Vec6& nu,
   const Vec6 a_dot = ref.eta_ddot - k1.cwiseProduct(j * nu - ref.eta_dot) - k2.cwiseProduct(eta_err);
   const Vec6 nu_c = j_inv * a;
   // d/dt(J⁻¹a) = −J⁻¹J̇J⁻¹a + J⁻¹ȧ
-  return {nu_c, j_inv * (a_dot - j_dot * nu_c)};
+  return {nu_c, j_inv * (a_dot - j_dot * nu_c), j};
 }
 
 /// The least share of ż a heave velocity must have (cos θ cos φ, 60° of tilt) for heave to take up a lost surge's.
@@ -46,10 +47,10 @@ constexpr double kHeaveReachMin = 0.5;
 /// Depth first, when the rank guard gave surge or sway up (mask(i) = 0): a lost velocity moves as it will, and on a
 /// pitched or rolled vehicle it moves the depth (ż = J(2,0)u + J(2,1)v + J(2,2)w; along the helix θ ≈ −0.31 rad,
 /// so ż gets −sin θ·u). Heave takes up what the lost velocities' departure from ν_c adds to ż, in ν_c(2); without
-/// it only the depth error's feedback answered (dead-pair: 8.25 cm, now 2.2 mm). Nothing changes with every axis kept.
-void depth_first(const EulerTrig& trig, const Vec6& nu, const Vec6& mask, VirtualVelocity& vc) {
+/// it only the depth error's feedback answers. Nothing changes with every axis kept.
+void depth_first(const Vec6& nu, const Vec6& mask, VirtualVelocity& vc) {
   if (mask(2) == 0.0 || (mask(0) != 0.0 && mask(1) != 0.0)) return;
-  const Mat6 j = kinematics_matrix(trig);
+  const Mat6& j = vc.j;
   double dz = 0.0;
   for (int l = 0; l < 2; ++l)
     if (mask(l) == 0.0) dz += j(2, l) * (nu(l) - vc.nu_c(l));
@@ -152,7 +153,7 @@ ControlOutput ApismController::step(double dt, const VehicleState& x, const Refe
   const Vec6 mask = law_mask();
   const Vec6 eta_err = out.eta_err.cwiseProduct(mask);
   VirtualVelocity vc = virtual_velocity_and_rate(trig, x.nu, ref, eta_err, eta_err_int_.cwiseProduct(mask), k1, k2);
-  depth_first(trig, x.nu, mask, vc);
+  depth_first(x.nu, mask, vc);
   out.nu_c = vc.nu_c;  // (12)
   out.nu_c_dot = vc.nu_c_dot;
 
@@ -300,7 +301,7 @@ void ApismController::smc_law(const VehicleState& x, const ReferenceSample& ref,
   const Vec6 mask = law_mask();
   VirtualVelocity vr = virtual_velocity_and_rate(trig, x.nu, ref, out.eta_err.cwiseProduct(mask), Vec6::Zero(),
                                                  smc.lambda, Vec6::Zero());
-  depth_first(trig, x.nu, mask, vr);
+  depth_first(x.nu, mask, vr);
   out.nu_c = vr.nu_c;
   out.nu_c_dot = vr.nu_c_dot;
   out.nu_err = x.nu - vr.nu_c;

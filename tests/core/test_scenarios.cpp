@@ -212,8 +212,9 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
   // Measured on dead-pair (60 s): declared 0.62 s after the deaths; after it, T1 and T2 get at most 0.54 N
   // (passive: 150 N for the rest of the run) and 0.13 % of all commands saturate (passive: 25 %); from 30 s roll and
   // pitch stay at RMS 4.5 and 0.7 mrad (passive 162 and 149 mrad: the yaw error leaks into them through J⁻¹), depth
-  // within 2.2 mm (8.25 cm before heave took up what the pitched vehicle's lost surge adds to ż), sway within 6.2 mm
-  // and x within 12.9 cm (14 cm and 8.4 m while the law dropped the velocity errors of the axes given up).
+  // within 2.2 mm (3.2 mm without depth_first, heave taking up what the pitched vehicle's lost surge adds to ż),
+  // sway within 6.2 mm and x within 12.9 cm (14 cm and 8.4 m while the law dropped the velocity errors of the axes
+  // given up).
   auto run = [](bool active) {
     io::RunConfig rc = io::load_run_config("dead-pair");
     rc.scenario.controller.active_allocation = active;
@@ -270,6 +271,7 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
   CHECK(active.roll_pitch_rms < 0.01);
   CHECK(passive.roll_pitch_rms > 0.1);
   CHECK(active.depth_max < 0.01);  // depth and sway inside the 1 cm band
+  CHECK(active.depth_max < 0.0027);  // and depth first: 3.2 mm without it
   CHECK(active.sway_max < 0.01);
   CHECK(active.x_max < 0.3);  // and x, given up as a position, follows its reference's velocity
 }

@@ -41,9 +41,10 @@ io::RunSummary run_direct(const io::RunConfig& rc) {
 }
 
 /// The grid's fault1-lag case with --active --fdi and 1e-3 noise, of one seed.
-io::RunConfig fault1_lag_motion_config(std::uint64_t seed) {
+io::RunConfig fault1_lag_motion_config(std::uint64_t seed, ControllerMode controller = ControllerMode::kApism) {
   SweepCase c;
   c.scenario = "fault1-lag";
+  c.controller = controller;
   c.ftc = Ftc::kMotion;
   c.seed = seed;
   c.sensor_noise = 1e-3;
@@ -256,4 +257,25 @@ TEST_CASE("The README's fault1-lag history: with only the armed guard the lag no
   CHECK(*lo >= 4.25);
   CHECK(*hi >= 4.45);
   CHECK(*hi < 4.55);
+}
+
+TEST_CASE("docs/fdi.md's smc row: --controller smc --active --fdi on fault1-lag holds 23.5 mm RMS [21.7 24.6] and "
+          "never comes back in the band", "[sim][sweep]") {
+  // The wrong ê of seeds 1 and 2 engages the rank guard; before it kept the velocity errors of the axes it gives up
+  // (2026-12-24) these two runs held 119 and 142 mm RMS. Each bound is the figure widened by its rounding.
+  std::vector<double> rms;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    const io::RunSummary s = run_direct(fault1_lag_motion_config(seed, ControllerMode::kSmc));
+    REQUIRE(s.metrics.rms_position_error_m);
+    rms.push_back(*s.metrics.rms_position_error_m);
+    CHECK_FALSE(s.metrics.pose_recovery_time_s);
+  }
+  INFO("RMS position, seeds 1-3: " << rms[0] << ", " << rms[1] << ", " << rms[2] << " m");
+  const auto [lo, hi] = std::minmax_element(rms.begin(), rms.end());
+  CHECK(*median(rms) >= 0.02345);  // docs/fdi.md said 24.6 mm, the highest seed's, untested until this case
+  CHECK(*median(rms) < 0.02355);
+  CHECK(*lo >= 0.02165);
+  CHECK(*lo < 0.02175);
+  CHECK(*hi >= 0.02455);
+  CHECK(*hi < 0.02465);
 }
