@@ -10,8 +10,8 @@
 #                  [--bin DIR]
 #
 # --duration: simulated = wall seconds per N (default 20); --domain: default 199; --json: default
-# bench/fleet.json; --priority P: every controller's control thread at SCHED_FIFO P
-# (stack.realtime, as on a vehicle's computer) and cyclictest at the same, its like for like (default:
+# bench/fleet.json; --priority P: every controller's and plant's thread at SCHED_FIFO P
+# (stack.realtime, DDS's receive threads normal) and cyclictest at the same, its like for like (default:
 # both at normal priority). max_vehicles_100hz_no_miss is the largest N (of those run, all smaller ones too)
 # with no cross-talk whose worst vehicle's misses do not exceed cyclictest's late periods at that load
 # (a VM stall delays every loop at once, as it does the one cyclictest thread);
@@ -61,7 +61,10 @@ cpu_ticks() {  # pid: utime+stime (clock ticks), or nothing once it is gone
 scenarios=""
 for k in $(seq 1 "$(tr ' ' '\n' <<< "$fleets" | sort -n | tail -n 1)"); do
   printf 'scenario: healthy-seed-%s\nduration_s: 150\nfaults: []\ncontroller: {seed: %s}\n' "$k" "$k" > "$work/vehicle$k.yaml"
-  [ -z "$priority" ] || printf 'stack: {realtime: {policy: fifo, priority: %s}}\n' "$priority" >> "$work/vehicle$k.yaml"
+  # 32 processes' DDS receive threads at SCHED_FIFO starve the rest (N = 16: 37 and 46 overruns, 2 and 3 with
+  # dds_receive false, bench/README.md): a machine shared by many vehicles keeps them normal.
+  [ -z "$priority" ] || printf 'stack: {realtime: {policy: fifo, priority: %s, dds_receive: false}}\n' "$priority" \
+    >> "$work/vehicle$k.yaml"
   scenarios+="${scenarios:+,}$work/vehicle$k.yaml"
 done
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The realtime controller at 1 kHz against the plant (rates.controller_hz and stack.state_rate_hz
 # 1000, stack.realtime fifo), then cyclictest at the same rate, priority and CPU in the same
-# minutes: the loop's timing figures (auv-controller --timing-out) beside the kernel's floor.
+# minutes: the loop's timing figures (auv-controller --timing-out) beside the kernel's floor. The
+# plant's thread and both processes' DDS receive threads run SCHED_FIFO too (stack.realtime.dds_receive).
 # With --load, `stress-ng --cpu 2` runs beside both. Prints both and writes OUT/rt_loop.json.
 #   bench/rt_loop.sh [--seconds S] [--load] [--priority P] [--cpu K] [--domain D] [--out DIR] [--bin DIR]
 # The loop's period error is |period between law steps − 1 ms|, steps triggered by the plant's

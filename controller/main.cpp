@@ -8,6 +8,7 @@
 #include "auv/io/cli.hpp"
 #include "auv/io/overrides.hpp"
 #include "auv/io/run_checked.hpp"
+#include "auv/node/realtime.hpp"
 #include "auv/node/runtime.hpp"
 #include "controller_node.hpp"
 
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
     overrides.apply(rc);
     auv::io::warn_thruster_knowledge(rc.scenario);
     auv::io::validate(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
+    (void)auv::node::use_dds_receive_realtime(rc.stack.realtime);  // before the participant starts the thread
     auv::dds::DomainParticipant participant(domain);
     auv::controller::ControllerNode node(
         rc, participant,

@@ -5,6 +5,7 @@
 #include "auv/io/cli.hpp"
 #include "auv/io/overrides.hpp"
 #include "auv/io/run_checked.hpp"
+#include "auv/node/realtime.hpp"
 #include "auv/node/runtime.hpp"
 #include "plant_node.hpp"
 
@@ -36,6 +37,11 @@ int main(int argc, char** argv) {
     spdlog::info("{} on domain {}, {} mode, {:.0f} s at {:.0f} Hz (state at {:.0f} Hz)", rc.scenario.name, domain,
                  mode, rc.scenario.duration_s, rc.scenario.plant_rate_hz,
                  opt.mode == auv::plant::TimingMode::kLockstep ? rc.scenario.controller_rate_hz : rc.stack.state_rate_hz);
+    // A realtime plant's thread gets stack.realtime (PlantNode::run), and so does the thread that takes its commands.
+    if (opt.mode == auv::plant::TimingMode::kRealtime) {
+      auv::io::validate(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
+      (void)auv::node::use_dds_receive_realtime(rc.stack.realtime);
+    }
     auv::dds::DomainParticipant participant(domain);
     auv::plant::PlantNode node(rc, participant, opt);
     return node.run();

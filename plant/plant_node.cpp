@@ -14,6 +14,7 @@
 
 #include "auv/dds/conversion.hpp"
 #include "auv/dds/take_valid.hpp"
+#include "auv/node/realtime.hpp"
 #include "auv/node/runtime.hpp"
 
 namespace auv::plant {
@@ -226,6 +227,9 @@ bool PlantNode::wait_for_peers() {
 int PlantNode::run() {
   // A stop before the run started is a clean stop, not a failure.
   if (!wait_for_peers()) return node::stop_requested() ? 0 : 1;
+  // The plant's timer drives a realtime loop's states, as a hardware bridge's would: its thread gets the
+  // controller's scheduling. Lockstep has no timer; its spin-wait must not run SCHED_FIFO.
+  if (options_.mode == TimingMode::kRealtime) (void)node::apply_realtime(config_.stack.realtime);
   const int rc = options_.mode == TimingMode::kLockstep ? run_lockstep() : run_realtime();
   flush();
   spdlog::info("plant done at t = {:.3f} s: {} steps, {} states, {} commands applied, {} rejected, {} failsafe "

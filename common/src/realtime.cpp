@@ -9,6 +9,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "auv/node/runtime.hpp"
+
 namespace auv::node {
 namespace {
 
@@ -32,6 +34,34 @@ std::string RealtimeOutcome::warning() const {
                      : "");
 }
 
+std::string dds_receive_config(const io::RealtimeParams& r) {
+  if (r.policy != io::RealtimePolicy::kFifo || !r.dds_receive) return {};
+  return "<CycloneDDS><Domain Id=\"any\"><Internal><MultipleReceiveThreads>false</MultipleReceiveThreads>"
+         "</Internal><Threads><Thread name=\"recv\"><Scheduling><Class>realtime</Class><Priority>" +
+         std::to_string(r.priority) + "</Priority></Scheduling></Thread></Threads></Domain></CycloneDDS>";
+}
+
+bool use_dds_receive_realtime(const io::RealtimeParams& r) {
+  const std::string config = dds_receive_config(r);
+  if (config.empty()) return false;
+  // Cyclone creates the thread with an explicit SCHED_FIFO: ask for one the same way first.
+  pthread_attr_t attr;
+  if (pthread_attr_init(&attr) != 0) return false;
+  sched_param sp{};
+  sp.sched_priority = r.priority;
+  pthread_t probe{};
+  const bool granted = pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED) == 0 &&
+                       pthread_attr_setschedpolicy(&attr, SCHED_FIFO) == 0 &&
+                       pthread_attr_setschedparam(&attr, &sp) == 0 &&
+                       pthread_create(&probe, &attr, [](void*) -> void* { return nullptr; }, nullptr) == 0;
+  pthread_attr_destroy(&attr);
+  if (!granted) return false;
+  pthread_join(probe, nullptr);
+  append_dds_config(config);
+  spdlog::info("DDS receive thread: SCHED_FIFO {} (one receive thread)", r.priority);
+  return true;
+}
+
 RealtimeOutcome apply_realtime(const io::RealtimeParams& r) {
   RealtimeOutcome o;
   std::string running;
@@ -40,7 +70,7 @@ RealtimeOutcome apply_realtime(const io::RealtimeParams& r) {
     sched_param sp{};
     sp.sched_priority = r.priority;
     // pthread_setschedparam: this thread only (sched_setscheduler(0) would be the same on Linux,
-    // but says less); DDS's threads, created with the participant, keep SCHED_OTHER.
+    // but says less); DDS's threads, created with the participant, keep their own (use_dds_receive_realtime).
     const int e = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
     o.fifo = e == 0;
     if (e != 0) append(o.refused, "SCHED_FIFO refused: " + errno_text(e));

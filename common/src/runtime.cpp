@@ -97,6 +97,12 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->check(auv::io::cli::range(-3600.0, 3600.0));
 }
 
+void append_dds_config(const std::string& item) {
+  const char* base = std::getenv(kDdsConfigVariable);
+  const std::string uri = (base && *base ? std::string(base) + "," : std::string()) + item;
+  setenv(kDdsConfigVariable, uri.c_str(), 1);
+}
+
 bool use_security_config(const std::string& secure_dir, const std::string& identity) {
   const std::filesystem::path fragment = std::filesystem::path(secure_dir) / identity / "security.xml";
   if (!std::filesystem::exists(fragment)) {
@@ -105,10 +111,7 @@ bool use_security_config(const std::string& secure_dir, const std::string& ident
                   secure_dir, fragment.string(), identity);
     return false;
   }
-  const char* base = std::getenv(kDdsConfigVariable);
-  std::string uri = base && *base ? std::string(base) + "," : std::string();
-  uri += "file://" + std::filesystem::absolute(fragment).string();
-  setenv(kDdsConfigVariable, uri.c_str(), 1);
+  append_dds_config("file://" + std::filesystem::absolute(fragment).string());
   spdlog::info("DDS Security: identity '{}' from {}", identity, secure_dir);
   return true;
 }

@@ -1,15 +1,22 @@
-// stack.realtime (config, validation, the fallback) and the --timing-out figures: no DDS.
+// stack.realtime (config, validation, the fallback, DDS's receive thread) and the --timing-out figures.
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
 #include <string>
 #include <thread>
 
 #include <catch2/catch.hpp>
 
+#include "auv/dds/participant.hpp"
 #include "auv/io/config.hpp"
 #include "auv/node/realtime.hpp"
+#include "auv/node/runtime.hpp"
 #include "timing_figures.hpp"
 
 namespace auv {
@@ -31,6 +38,56 @@ io::ConfigError realtime_error(const std::string& yaml, const std::string& key) 
   return io::ConfigError("", "", "");
 }
 
+/// Runs body in a child process (its environment and DDS domain its own); returns what it wrote, or "exit N".
+std::string in_child(const std::function<std::string()>& body) {
+  int fds[2];
+  REQUIRE(pipe(fds) == 0);
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    close(fds[0]);
+    const std::string line = body();
+    if (write(fds[1], line.data(), line.size()) != static_cast<ssize_t>(line.size())) _exit(4);
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string got;
+  char buf[512];
+  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return "exit " + std::to_string(WEXITSTATUS(status));
+  return got;
+}
+
+/// The scheduling of this process's threads named `name`: "FIFO 80", "OTHER", one per line.
+std::string thread_policies(const std::string& name) {
+  std::string out;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::ifstream comm(task.path() / "comm");
+    std::string n;
+    std::getline(comm, n);
+    if (n != name) continue;
+    const pid_t tid = std::atoi(task.path().filename().c_str());
+    sched_param sp{};
+    const int policy = sched_getscheduler(tid);
+    (void)sched_getparam(tid, &sp);
+    out += policy == SCHED_FIFO ? "FIFO " + std::to_string(sp.sched_priority) + "\n" : std::string("OTHER\n");
+  }
+  return out;
+}
+
+/// A participant on a domain no test uses at the same time (218: controller_plant_restart, RUN_SERIAL).
+constexpr int kQuietDomain = 218;
+
+io::RealtimeParams fifo80() {
+  io::RealtimeParams r;
+  r.policy = io::RealtimePolicy::kFifo;
+  r.priority = 80;
+  return r;
+}
+
 }  // namespace
 
 TEST_CASE("stack.realtime: defaults other, 0, false, -1, fifo with priority, memory and CPU on request",
@@ -40,6 +97,7 @@ TEST_CASE("stack.realtime: defaults other, 0, false, -1, fifo with priority, mem
   CHECK(d.priority == 0);
   CHECK_FALSE(d.lock_memory);
   CHECK(d.cpu == -1);
+  CHECK(d.dds_receive);  // with fifo only
   const io::RunConfig rc = io::load_run_config_from_string(
       "stack:\n  realtime:\n    policy: fifo\n    priority: 80\n    lock_memory: true\n    cpu: 1\n", "rt.yaml");
   CHECK(rc.stack.realtime.policy == io::RealtimePolicy::kFifo);
@@ -61,6 +119,7 @@ TEST_CASE("stack.realtime: bad values name the file, the key and the reason", "[
   realtime_error("stack:\n  realtime:\n    cpu: -2\n", "stack.realtime.cpu");
   realtime_error("stack:\n  realtime:\n    lock_memory: 3\n", "stack.realtime.lock_memory");
   realtime_error("stack:\n  realtime:\n    colour: red\n", "stack.realtime.colour");
+  realtime_error("stack:\n  realtime:\n    dds_receive: 2\n", "stack.realtime.dds_receive");
   // The rule joining two fields.
   CHECK_THAT(realtime_error("stack:\n  realtime:\n    policy: fifo\n", "stack.realtime.priority").reason(),
              Catch::Contains("1..99 with policy fifo"));
@@ -172,6 +231,50 @@ TEST_CASE("timing figures: period error and misses, states seen by seq span, ans
     CHECK_THAT(j, Catch::Contains(key));
   CHECK(j.front() == '{');
   CHECK(j.substr(j.size() - 2) == "}\n");
+}
+
+TEST_CASE("dds_receive: Cyclone's one receive thread at the control thread's SCHED_FIFO priority and only with fifo",
+          "[realtime]") {
+  io::RealtimeParams r = fifo80();
+  const std::string config = node::dds_receive_config(r);
+  CHECK_THAT(config, Catch::Contains("<MultipleReceiveThreads>false</MultipleReceiveThreads>"));
+  CHECK_THAT(config, Catch::Contains("<Thread name=\"recv\"><Scheduling><Class>realtime</Class>"
+                                     "<Priority>80</Priority>"));
+  r.dds_receive = false;
+  CHECK(node::dds_receive_config(r).empty());
+  CHECK(node::dds_receive_config(io::RealtimeParams{}).empty());  // other: nothing
+}
+
+TEST_CASE("dds_receive: a participant made after use_dds_receive_realtime receives on one SCHED_FIFO thread and "
+          "when refused it is made as before",
+          "[realtime]") {
+  // Granted (root here, and in CI): Cyclone's "recv" thread runs SCHED_FIFO 80 and no "recvUC" is started.
+  const std::string granted = in_child([] {
+    node::use_default_dds_config();
+    if (!node::use_dds_receive_realtime(fifo80())) return std::string("refused");
+    dds::DomainParticipant p(kQuietDomain);
+    return "recv: " + thread_policies("recv") + "recvUC: " + thread_policies("recvUC");
+  });
+  INFO(granted);
+  if (granted == "refused") {
+    WARN("SCHED_FIFO is not permitted here: the granted case is not checked");
+  } else {
+    CHECK(granted == "recv: FIFO 80\nrecvUC: ");
+  }
+  // Refused (a child without privileges): CYCLONEDDS_URI is left as it was and the participant is made.
+  const std::string refused = in_child([] {
+    const rlimit zero{0, 0};
+    setrlimit(RLIMIT_RTPRIO, &zero);
+    if (getuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(3);
+    node::use_default_dds_config();
+    const std::string before = std::getenv("CYCLONEDDS_URI");
+    const bool used = node::use_dds_receive_realtime(fifo80());
+    const bool same = before == std::getenv("CYCLONEDDS_URI");
+    dds::DomainParticipant p(kQuietDomain);
+    return std::to_string(used) + std::to_string(same) + " recv: " + thread_policies("recv") +
+           "recvUC: " + thread_policies("recvUC");
+  });
+  CHECK(refused == "01 recv: OTHER\nrecvUC: OTHER\n");
 }
 
 }  // namespace auv

@@ -1,8 +1,8 @@
 #pragma once
-/// stack.realtime applied to the calling thread: SCHED_FIFO (this thread only: DDS's own threads,
-/// made before, keep the normal policy, which measured better than a whole-process chrt, see
-/// /work/shared/docs/dds-notes.md), mlockall and CPU affinity. What the kernel refuses falls back
-/// to the normal setting with ONE warning: what was asked, the errno, what runs instead.
+/// stack.realtime applied to the calling thread: SCHED_FIFO, mlockall and CPU affinity, and to DDS's
+/// receive thread (dds_receive) through Cyclone's own <Threads> configuration. DDS's other threads keep
+/// the normal policy: a whole-process chrt measured worse (dds-notes.md). What the kernel refuses falls
+/// back to the normal setting with ONE warning: what was asked, the errno, what runs instead.
 #include <string>
 
 #include "auv/io/config.hpp"
@@ -21,6 +21,16 @@ struct RealtimeOutcome {
   /// The one warning line to log ("" when nothing was refused).
   std::string warning() const;
 };
+
+/// The Cyclone configuration that runs DDS's receive thread SCHED_FIFO at r.priority, for CYCLONEDDS_URI; "" unless
+/// r asks fifo with dds_receive. Cyclone 0.10.2 configures only the thread named "recv", not the per-socket
+/// "recvUC" it starts by default, so it asks for one receive thread (Internal/MultipleReceiveThreads false).
+std::string dds_receive_config(const io::RealtimeParams& r);
+
+/// Appends dds_receive_config(r) to CYCLONEDDS_URI when the kernel grants SCHED_FIFO at r.priority, probed on a
+/// thread of its own (refused, Cyclone could not start the thread and the participant would fail; apply_realtime()
+/// then warns once). Returns whether it did. Call before the first DDS entity.
+bool use_dds_receive_realtime(const io::RealtimeParams& r);
 
 /// Applies `r` to the calling thread (and mlockall to the process); logs one info line when
 /// something was asked and granted, one warning when something was refused. Never throws.

@@ -47,6 +47,10 @@ void add_common_options(CLI::App& app, CommonOptions& options);
 /// a hint. Call before the first DDS entity.
 void use_default_dds_config();
 
+/// Appends one item (file://PATH or inline <CycloneDDS> XML) to CYCLONEDDS_URI, which Cyclone merges in order.
+/// Call before the first DDS entity.
+void append_dds_config(const std::string& item);
+
 /// With credentials (--secure DIR): appends DIR/<identity>/security.xml, the <Security> fragment
 /// make-credentials.sh wrote for this process's identity, to CYCLONEDDS_URI (Cyclone merges a
 /// comma-separated list). Returns false (and logs why) when the fragment is missing.

@@ -42,7 +42,7 @@ constexpr const auto& enum_names(ControlQos) { return kControlQosNames; }
 /// How a process's control thread is scheduled (`stack.realtime.policy`).
 enum class RealtimePolicy {
   kOther,  ///< SCHED_OTHER: the kernel's normal time sharing
-  kFifo,   ///< SCHED_FIFO at stack.realtime.priority: the control thread only, never DDS's own threads
+  kFifo,   ///< SCHED_FIFO at stack.realtime.priority: the control thread, and DDS's receive thread (dds_receive)
 };
 /// Realtime policy names as written in configs.
 inline constexpr std::array<EnumName<RealtimePolicy>, 2> kRealtimePolicyNames{
@@ -61,6 +61,8 @@ struct RealtimeParams {
   int priority = 0;           ///< SCHED_FIFO priority 1..99 (fifo); 0 with other
   bool lock_memory = false;   ///< mlockall(MCL_CURRENT | MCL_FUTURE): no page fault in a step
   int cpu = -1;               ///< pin the control thread to this CPU; -1: any
+  /// With fifo: DDS's receive thread, which hands the thread its samples, at the same priority (one receive thread).
+  bool dds_receive = true;
 };
 
 /// The rule joining stack.realtime's fields (each field's range is in config_fields.hpp): fifo needs

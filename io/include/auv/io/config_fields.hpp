@@ -130,13 +130,17 @@ void visit_fields(V& v, FaultEvent& e) {
 template <class V>
 void visit_fields(V& v, RealtimeParams& r) {
   v.field({"policy", "", any_number(),
-           "control thread scheduling: other (normal), fifo (SCHED_FIFO; DDS's own threads stay normal)"},
+           "control thread scheduling: other (normal), fifo (SCHED_FIFO; DDS's other threads stay normal)"},
           r.policy);
   v.field({"priority", "", within(0, kMaxRealtimePriority), "SCHED_FIFO priority, 1..99 with fifo, 0 with other"},
           r.priority);
   v.field({"lock_memory", "", any_number(), "mlockall the process's memory (no page fault in a step)"},
           r.lock_memory);
   v.field({"cpu", "", within(-1, kMaxCpuIndex), "pin the control thread to this CPU; -1: any"}, r.cpu);
+  v.field({"dds_receive", "", any_number(),
+           "with fifo: DDS's receive thread at the same priority (one receive thread): under load its samples would "
+           "wait behind normal tasks"},
+          r.dds_receive);
 }
 
 template <class V>
@@ -178,7 +182,9 @@ void visit_fields(V& v, StackParams& k) {
            "realtime VehicleState/ThrusterCommand delivery; sensor_data: best-effort, a lost sample is skipped and the "
            "failsafes judge freshness; lockstep is always reliable"},
           k.control_qos);
-  v.section("realtime", "the controller's control thread (without the permission: one warning, normal scheduling)",
+  v.section("realtime",
+            "the control thread of the controller and of a realtime plant (without the permission: one warning, "
+            "normal scheduling)",
             [&] { visit_fields(v, k.realtime); });
 }
 
