@@ -439,7 +439,8 @@ def markdown(r, a):
                 f"bench/fleet.sh: N vehicles at 100 Hz on one domain (launch.sh --vehicles N, each vehicle in its "
                 f"own DDS partition; healthy with controller.seed K for vehicle K; realtime, "
                 f"{fl.get('duration_s', '?')} s each), cyclictest at 100 Hz beside them, "
-                + (f"both at SCHED_FIFO {fl['fifo_priority']} (each controller's control thread, stack.realtime). "
+                + (f"both at SCHED_FIFO {fl['fifo_priority']} (each controller's and plant's thread, stack.realtime; "
+                   "DDS's receive threads normal, dds_receive false). "
                    if fl.get("fifo_priority") else "both at normal priority. ")
                 + "A miss is a loop overrun (a "
                 "step's work longer than a period), a deadline miss of the vehicle's own states or a failsafe trip. "

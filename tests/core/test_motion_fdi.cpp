@@ -315,12 +315,16 @@ TEST_CASE("fault1-robust with --active --fdi: 0.3 s of lag compensated and the d
   REQUIRE(clean.fdi.isolation_time_s);
   CHECK(*clean.fdi.isolation_time_s < 0.5);
   c.plant.sensor_noise.stddev = kNoise;
+  // The README's figures, each widened by its rounding: seeds 1 and 2 never leave the band, seed 3 is back at 1.46 s.
+  const double lo[] = {0.0, 0.0, 1.455}, hi[] = {0.0, 0.0, 1.465};
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     c.plant.sensor_noise.seed = seed;
     const FdiRun r = run(c);
     INFO("seed " << seed << ": pose back at " << r.metrics.pose_recovery_time_s.value_or(-1) << " s");
     REQUIRE(r.metrics.pose_recovery_time_s);
     CHECK(*r.metrics.pose_recovery_time_s < 1.5);
+    CHECK(*r.metrics.pose_recovery_time_s >= lo[seed - 1]);
+    CHECK(*r.metrics.pose_recovery_time_s <= hi[seed - 1]);
     CHECK(!r.fdi.false_alarm_s);
     CHECK(!r.fdi.inconsistent_s);
   }
