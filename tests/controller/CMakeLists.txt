@@ -15,3 +15,10 @@ add_test(NAME controller_realtime_cli
          COMMAND ${CMAKE_COMMAND} -DBIN_DIR=${CMAKE_BINARY_DIR}/bin -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/realtime_cli_work
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/test_realtime_cli.cmake)
 set_tests_properties(controller_realtime_cli PROPERTIES LABELS controller TIMEOUT 60)
+
+# A realtime controller and plant at SCHED_FIFO 80: their threads and DDS receive threads as asked, the loop
+# answering (DDS domain 218, shared with controller_plant_restart: both run alone).
+add_test(NAME controller_realtime_fifo
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/realtime_fifo_test.sh ${CMAKE_BINARY_DIR}/bin 218
+                 ${CMAKE_CURRENT_BINARY_DIR}/work_realtime_fifo)
+set_tests_properties(controller_realtime_fifo PROPERTIES LABELS stack TIMEOUT 120 RUN_SERIAL TRUE)
