@@ -8,11 +8,7 @@
 set -uo pipefail
 bin=$1 domain=$2 work=$3
 rm -rf "$work"; mkdir -p "$work"
-passed=0 failed=0
-check() {  # description, command...
-  local what=$1; shift
-  if "$@"; then passed=$((passed + 1)); echo "PASS $what"; else failed=$((failed + 1)); echo "FAIL $what"; fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../support/checks.sh"
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done; wait 2>/dev/null; }
 trap cleanup EXIT
@@ -80,5 +76,4 @@ echo "states seen, answered: ${answered:-none}"
 check "the controller answered most of the plant's 800 states" \
   awk -v a="${answered:-0 0}" 'BEGIN { split(a, x, " "); exit !(x[1] >= 700 && x[2] >= 0.9 * x[1]) }'
 
-echo "passed $passed, failed $failed"
-[ "$failed" = 0 ]
+checks_summary

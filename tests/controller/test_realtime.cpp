@@ -61,6 +61,14 @@ std::string in_child(const std::function<std::string()>& body) {
   return got;
 }
 
+/// In a child: without privileges (nobody, RLIMIT_RTPRIO and RLIMIT_MEMLOCK 0), so the kernel refuses.
+void drop_privileges() {
+  const rlimit zero{0, 0};
+  setrlimit(RLIMIT_RTPRIO, &zero);
+  setrlimit(RLIMIT_MEMLOCK, &zero);
+  if (getuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(3);
+}
+
 /// The scheduling of this process's threads named `name`: "FIFO 80", "OTHER", one per line.
 std::string thread_policies(const std::string& name) {
   std::string out;
@@ -136,37 +144,17 @@ TEST_CASE("apply_realtime: nothing asked, nothing done, no warning", "[realtime]
 
 TEST_CASE("apply_realtime without the permission: one warning with what was asked, the errno and what runs",
           "[realtime]") {
-  // In a child without privileges (nobody, RLIMIT_RTPRIO and RLIMIT_MEMLOCK 0): the kernel refuses.
-  int fds[2];
-  REQUIRE(pipe(fds) == 0);
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    close(fds[0]);
-    const rlimit zero{0, 0};
-    setrlimit(RLIMIT_RTPRIO, &zero);
-    setrlimit(RLIMIT_MEMLOCK, &zero);
-    if (getuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(3);
+  const std::string got = in_child([] {
+    drop_privileges();
     io::RealtimeParams r;
     r.policy = io::RealtimePolicy::kFifo;
     r.priority = 80;
     r.lock_memory = true;
     r.cpu = 0;  // allowed: pinning needs no privilege
     const node::RealtimeOutcome o = node::apply_realtime(r);
-    const std::string line = std::to_string(o.fifo) + std::to_string(o.memory_locked) + std::to_string(o.pinned) +
-                             "\n" + o.warning();
-    if (write(fds[1], line.data(), line.size()) != static_cast<ssize_t>(line.size())) _exit(4);
-    _exit(0);
-  }
-  close(fds[1]);
-  std::string got;
-  char buf[512];
-  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) got.append(buf, static_cast<std::size_t>(n));
-  close(fds[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  REQUIRE(WIFEXITED(status));
-  REQUIRE(WEXITSTATUS(status) == 0);
+    return std::to_string(o.fifo) + std::to_string(o.memory_locked) + std::to_string(o.pinned) + "\n" +
+           o.warning();
+  });
   INFO(got);
   CHECK(got.rfind("001\n", 0) == 0);  // neither SCHED_FIFO nor mlockall, but the CPU
   CHECK_THAT(got, Catch::Contains("asked SCHED_FIFO 80, mlockall, CPU 0"));
@@ -263,9 +251,7 @@ TEST_CASE("dds_receive: a participant made after use_dds_receive_realtime receiv
   }
   // Refused (a child without privileges): CYCLONEDDS_URI is left as it was and the participant is made.
   const std::string refused = in_child([] {
-    const rlimit zero{0, 0};
-    setrlimit(RLIMIT_RTPRIO, &zero);
-    if (getuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(3);
+    drop_privileges();
     node::use_default_dds_config();
     const std::string before = std::getenv("CYCLONEDDS_URI");
     const bool used = node::use_dds_receive_realtime(fifo80());
