@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -84,6 +85,22 @@ std::string thread_policies(const std::string& name) {
     out += policy == SCHED_FIFO ? "FIFO " + std::to_string(sp.sched_priority) + "\n" : std::string("OTHER\n");
   }
   return out;
+}
+
+/// thread_policies(name) once a thread of that name shows (a new thread names itself: poll up to 1 s); "" if none does.
+std::string named_thread_policies(const std::string& name) {
+  std::string out;
+  for (int i = 0; i < 100 && (out = thread_policies(name)).empty(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  return out;
+}
+
+/// How many of this process's threads run SCHED_FIFO.
+int fifo_threads() {
+  int n = 0;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task"))
+    n += sched_getscheduler(std::atoi(task.path().filename().c_str())) == SCHED_FIFO ? 1 : 0;
+  return n;
 }
 
 /// A participant on a domain no test uses at the same time (218: controller_plant_restart, RUN_SERIAL).
@@ -241,7 +258,8 @@ TEST_CASE("dds_receive: a participant made after use_dds_receive_realtime receiv
     node::use_default_dds_config();
     if (!node::use_dds_receive_realtime(fifo80())) return std::string("refused");
     dds::DomainParticipant p(kQuietDomain);
-    return "recv: " + thread_policies("recv") + "recvUC: " + thread_policies("recvUC");
+    const std::string recv = named_thread_policies("recv");
+    return "recv: " + recv + "recvUC: " + thread_policies("recvUC");
   });
   INFO(granted);
   if (granted == "refused") {
@@ -257,10 +275,10 @@ TEST_CASE("dds_receive: a participant made after use_dds_receive_realtime receiv
     const bool used = node::use_dds_receive_realtime(fifo80());
     const bool same = before == std::getenv("CYCLONEDDS_URI");
     dds::DomainParticipant p(kQuietDomain);
-    return std::to_string(used) + std::to_string(same) + " recv: " + thread_policies("recv") +
-           "recvUC: " + thread_policies("recvUC");
+    (void)named_thread_policies("recv");
+    return std::to_string(used) + std::to_string(same) + " FIFO threads: " + std::to_string(fifo_threads());
   });
-  CHECK(refused == "01 recv: OTHER\nrecvUC: OTHER\n");
+  CHECK(refused == "01 FIFO threads: 0");
 }
 
 }  // namespace auv
