@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <system_error>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -41,7 +42,8 @@ void use_default_dds_config() {
     spdlog::debug("DDS configuration: {} (from {})", chosen, kDdsConfigVariable);
     return;
   }
-  if (!std::filesystem::exists(kDefaultDdsConfig)) {
+  std::error_code unreadable;  // a folder this user may not enter reads as missing, never throws
+  if (!std::filesystem::exists(kDefaultDdsConfig, unreadable)) {
     spdlog::warn("{} is unset and {} is missing: Cyclone DDS uses its own defaults (set {} to the stack's)",
                  kDdsConfigVariable, kDefaultDdsConfig, kDdsConfigVariable);
     return;

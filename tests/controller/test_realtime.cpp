@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 #include <thread>
 
@@ -269,8 +270,14 @@ TEST_CASE("dds_receive: a participant made after use_dds_receive_realtime receiv
   }
   // Refused (a child without privileges): CYCLONEDDS_URI is left as it was and the participant is made.
   const std::string refused = in_child([] {
-    drop_privileges();
+    // The configuration's text, read as root: nobody may not reach the file (a CI's clone in a 0700 folder).
     node::use_default_dds_config();
+    const std::string uri = std::getenv("CYCLONEDDS_URI");
+    std::ifstream file(uri.rfind("file://", 0) == 0 ? uri.substr(7) : uri);
+    const std::string xml((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+    if (xml.empty()) _exit(5);
+    setenv("CYCLONEDDS_URI", xml.c_str(), 1);
+    drop_privileges();
     const std::string before = std::getenv("CYCLONEDDS_URI");
     const bool used = node::use_dds_receive_realtime(fifo80());
     const bool same = before == std::getenv("CYCLONEDDS_URI");
