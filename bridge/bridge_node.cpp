@@ -10,6 +10,7 @@
 
 #include "auv/dds/conversion.hpp"
 #include "auv/dds/take_valid.hpp"
+#include "auv/node/realtime.hpp"
 
 namespace auv::bridge {
 namespace {
@@ -181,6 +182,7 @@ int BridgeNode::run() {
   device_alive_ = device_->alive(node::monotonic_ns());
   publish_status();
   if (!wait_for_readers()) return node::stop_requested() ? 0 : 1;
+  (void)node::apply_realtime(config_.stack.realtime);  // the fixed-rate loop below is this thread's
   const std::int64_t t_start = node::monotonic_ns();
   device_->send(lifecycle_.neutral(), t_start);
   device_alive_ = device_->alive(t_start);

@@ -15,6 +15,7 @@
 #include "auv/dds/take_valid.hpp"
 #include "auv/io/cli.hpp"
 #include "auv/io/run_checked.hpp"
+#include "auv/node/realtime.hpp"
 #include "auv/node/runtime.hpp"
 #include "bridge_node.hpp"
 
@@ -146,6 +147,9 @@ int main(int argc, char** argv) {
     spdlog::info("vehicle {} on domain {}: {} device, calibration {}, {:.0f} Hz, command timeout {:.3f} s",
                  rc.stack.vehicle_id, domain, bc.protocol, bc.calibration.source, bc.params.rate_hz,
                  bc.params.command_timeout_s);
+    // The bridge's loop and the thread that takes its commands get stack.realtime, as the plant's do.
+    auv::io::validate(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
+    (void)auv::node::use_dds_receive_realtime(rc.stack.realtime);
     auv::dds::DomainParticipant participant(domain);
     auv::bridge::BridgeNode node(rc, bc, participant, opt);
     return node.run();

@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
-# A realtime controller and plant with stack.realtime fifo (SCHED_FIFO 80, dds_receive): each process
-# steps on a SCHED_FIFO thread and receives on Cyclone's one "recv" thread at SCHED_FIFO 80 (no
-# "recvUC"), read from /proc while they run, and the loop still answers its states (the controller's
-# --timing-out figures). Without the permission for SCHED_FIFO the scheduling checks are skipped and
+# A realtime controller and plant, then the hardware bridge (mock device), with stack.realtime fifo
+# (SCHED_FIFO 80, dds_receive): each process steps on a SCHED_FIFO thread and receives on Cyclone's
+# one "recv" thread at SCHED_FIFO 80 (no "recvUC"), read from /proc while they run, and the loop
+# still answers its states (the controller's --timing-out figures). Without the permission for SCHED_FIFO the scheduling checks are skipped and
 # the loop must run all the same. Waits poll with deadlines.
 #   realtime_fifo_test.sh BIN_DIR DOMAIN WORK_DIR
 set -uo pipefail
 bin=$1 domain=$2 work=$3
 rm -rf "$work"; mkdir -p "$work"
-source "$(dirname "${BASH_SOURCE[0]}")/../support/checks.sh"
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+source "$here/../support/checks.sh"
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done; wait 2>/dev/null; }
 trap cleanup EXIT
@@ -53,15 +54,19 @@ plant=$!
 pids+=("$plant")
 
 # Granted? A throw-away SCHED_FIFO 80 process says so (chrt, util-linux).
-if chrt -f 80 true 2> /dev/null; then
-  for p in controller plant; do
-    pid=${!p}
-    seen=$(wait_fifo "$pid" recv)
-    check "the $p receives on one SCHED_FIFO 80 thread (recv: $seen)" test "$seen" = "1 80"
-    check "the $p starts no recvUC thread" test -z "$(policies "$pid" recvUC)"
-    main=$(wait_fifo "$pid" main)
-    check "the $p's main thread runs SCHED_FIFO 80 ($main)" test "$main" = "1 80"
-  done
+granted=0
+chrt -f 80 true 2> /dev/null && granted=1
+# The scheduling checks of PROCESS (a variable holding its pid).
+check_fifo() {
+  local p=$1 pid=${!1} seen main
+  seen=$(wait_fifo "$pid" recv)
+  check "the $p receives on one SCHED_FIFO 80 thread (recv: $seen)" test "$seen" = "1 80"
+  check "the $p starts no recvUC thread" test -z "$(policies "$pid" recvUC)"
+  main=$(wait_fifo "$pid" main)
+  check "the $p's main thread runs SCHED_FIFO 80 ($main)" test "$main" = "1 80"
+}
+if [ "$granted" = 1 ]; then
+  for p in controller plant; do check_fifo "$p"; done
 else
   echo "SKIP SCHED_FIFO is not permitted here: the scheduling checks"
 fi
@@ -75,5 +80,14 @@ answered=$(python3 -c 'import json, sys; t = json.load(open(sys.argv[1])); print
 echo "states seen, answered: ${answered:-none}"
 check "the controller answered most of the plant's 800 states" \
   awk -v a="${answered:-0 0}" 'BEGIN { split(a, x, " "); exit !(x[1] >= 700 && x[2] >= 0.9 * x[1]) }'
+
+# The bridge in the plant's place, its mock device behind it: the same scheduling.
+"$bin/auv-bridge" run --bridge-config "$here/../../bridge/config/mock.yaml" --scenario "$work/config.yaml" \
+  --domain "$domain" --expect-readers 0 --duration 4 > "$work/bridge.log" 2>&1 &
+bridge=$!
+pids+=("$bridge")
+[ "$granted" = 1 ] && check_fifo bridge
+wait "$bridge"; bridge_rc=$?
+check "the bridge ran its 4 s (exit $bridge_rc)" test "$bridge_rc" = 0
 
 checks_summary
