@@ -148,8 +148,7 @@ int main(int argc, char** argv) {
                  rc.stack.vehicle_id, domain, bc.protocol, bc.calibration.source, bc.params.rate_hz,
                  bc.params.command_timeout_s);
     // The bridge's loop and the thread that takes its commands get stack.realtime, as the plant's do.
-    auv::io::validate(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
-    (void)auv::node::use_dds_receive_realtime(rc.stack.realtime);
+    auv::node::prepare_realtime(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
     auv::dds::DomainParticipant participant(domain);
     auv::bridge::BridgeNode node(rc, bc, participant, opt);
     return node.run();

@@ -33,8 +33,7 @@ int main(int argc, char** argv) {
     auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     overrides.apply(rc);
     auv::io::warn_thruster_knowledge(rc.scenario);
-    auv::io::validate(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
-    (void)auv::node::use_dds_receive_realtime(rc.stack.realtime);  // before the participant starts the thread
+    auv::node::prepare_realtime(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
     auv::dds::DomainParticipant participant(domain);
     auv::controller::ControllerNode node(
         rc, participant,

@@ -38,10 +38,8 @@ int main(int argc, char** argv) {
                  mode, rc.scenario.duration_s, rc.scenario.plant_rate_hz,
                  opt.mode == auv::plant::TimingMode::kLockstep ? rc.scenario.controller_rate_hz : rc.stack.state_rate_hz);
     // A realtime plant's thread gets stack.realtime (PlantNode::run), and so does the thread that takes its commands.
-    if (opt.mode == auv::plant::TimingMode::kRealtime) {
-      auv::io::validate(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
-      (void)auv::node::use_dds_receive_realtime(rc.stack.realtime);
-    }
+    if (opt.mode == auv::plant::TimingMode::kRealtime)
+      auv::node::prepare_realtime(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
     auv::dds::DomainParticipant participant(domain);
     auv::plant::PlantNode node(rc, participant, opt);
     return node.run();

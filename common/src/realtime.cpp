@@ -62,6 +62,11 @@ bool use_dds_receive_realtime(const io::RealtimeParams& r) {
   return true;
 }
 
+void prepare_realtime(const io::RealtimeParams& r, const std::string& file) {
+  io::validate(r, file);
+  (void)use_dds_receive_realtime(r);
+}
+
 RealtimeOutcome apply_realtime(const io::RealtimeParams& r) {
   RealtimeOutcome o;
   std::string running;

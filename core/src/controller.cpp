@@ -29,16 +29,19 @@ struct VirtualVelocity {
 VirtualVelocity virtual_velocity_and_rate(const EulerTrig& trig, const Vec6& nu, const ReferenceSample& ref,
                                           const Vec6& eta_err, const Vec6& eta_err_int, const Vec6& k1,
                                           const Vec6& k2) {
-  const Mat6 j = kinematics_matrix(trig);
+  VirtualVelocity v;
+  v.j = kinematics_matrix(trig);  // built where it is kept: the control step copies no matrix
+  const Mat6& j = v.j;
   const Mat6 j_inv = kinematics_matrix_inverse(trig);
   const Mat6 j_dot = kinematics_matrix_derivative(trig, nu);
   // a = η̇d − K1η̃ − K2∫η̃, so ν_c = J⁻¹a (12)
   const Vec6 a = ref.eta_dot - k1.cwiseProduct(eta_err) - k2.cwiseProduct(eta_err_int);
   // ȧ = η̈d − K1(Jν − η̇d) − K2η̃, since dη̃/dt = Jν − η̇d
   const Vec6 a_dot = ref.eta_ddot - k1.cwiseProduct(j * nu - ref.eta_dot) - k2.cwiseProduct(eta_err);
-  const Vec6 nu_c = j_inv * a;
+  v.nu_c = j_inv * a;
   // d/dt(J⁻¹a) = −J⁻¹J̇J⁻¹a + J⁻¹ȧ
-  return {nu_c, j_inv * (a_dot - j_dot * nu_c), j};
+  v.nu_c_dot = j_inv * (a_dot - j_dot * v.nu_c);
+  return v;
 }
 
 /// The least share of ż a heave velocity must have (cos θ cos φ, 60° of tilt) for heave to take up a lost surge's.

@@ -32,6 +32,10 @@ std::string dds_receive_config(const io::RealtimeParams& r);
 /// then warns once). Returns whether it did. Call before the first DDS entity.
 bool use_dds_receive_realtime(const io::RealtimeParams& r);
 
+/// What each process that takes stack.realtime does before its participant: validates `r` (ConfigError naming
+/// `file`), then use_dds_receive_realtime(r).
+void prepare_realtime(const io::RealtimeParams& r, const std::string& file);
+
 /// Applies `r` to the calling thread (and mlockall to the process); logs one info line when
 /// something was asked and granted, one warning when something was refused. Never throws.
 RealtimeOutcome apply_realtime(const io::RealtimeParams& r);
