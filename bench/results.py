@@ -347,7 +347,7 @@ def markdown(r, a):
     fdi_ns = e.get("fdi_update_ns_median")
     out.append(f"| motion estimator update (`--fdi`; not an issue key) | {fmt(rnd(fdi_ns, 1), ' ns')} | — | "
                f"{fmt(rnd(ratio(fdi_ns, v['control_step_ns_median']), 1), '×')} the control step | "
-               "the 27-state Kalman filter's covariance, on the control thread in --active --fdi |")
+               "the 28-state Kalman filter's covariance, on the control thread in --active --fdi |")
     row("control_step_heap_allocations", "", "0", f"over {e.get('allocation_steps', '?')} steps", "operator new counted around the steps")
     row("loop_rtt_us_median", " µs", "≤ 1.5× ddsperf median", f"{fmt(lr_med, '×')} ddsperf",
         "Cyclone's own round trip plus the controller's take, step and two writes (command, status)")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -24,9 +25,12 @@ constexpr int kE = kDof;               // e's rows
 constexpr int kD = kDof + kThrusters;  // d's rows
 constexpr int kTheta = kD + kDof;      // θ's rows
 constexpr int kW = kTheta + kDof;      // w's row
+constexpr int kC = kW + 1;             // c's row
+constexpr double kMaxCommonFactor = 1.0;  // effectiveness is a loss: c is clamped at 1, as each ê is
 constexpr int kN = MotionFdi::kStates;
 constexpr double kHealthyNis = kDof;   // mean of a χ²₆ normalised innovation squared
 constexpr double kSecondFrequencyRatio = 1.41421356237309515;  // √2: the two tones never share a period
+constexpr double kThirdFrequencyRatio = 1.73205080756887719;   // √3: the felt yaw moment's tone
 constexpr double kInitialEffectivenessSigma = 0.0;              // a new vehicle's thrusters are known to ±2 %
 constexpr double kInitialForceSigmaN = 200.0;     // d before the first samples: ODIN's 125 N trim error and more
 constexpr double kInitialMomentSigmaNm = 50.0;
@@ -49,21 +53,35 @@ bool cusum_fires(double& cusum, double nis, const MotionFdiParams& p) {
 NullSpaceDither::NullSpaceDither(const Mat68& b, const DitherParams& params) : params_(params) {
   const Eigen::JacobiSVD<Mat68> svd(b, Eigen::ComputeFullV);
   basis_ = svd.matrixV().rightCols<2>();
-  // Both tones may peak together: scale so the sum of their magnitudes stays within A on every thruster.
-  const double peak = basis_.cwiseAbs().rowwise().sum().maxCoeff();
-  basis_ *= peak > 0.0 ? params_.amplitude_n / peak : 0.0;
+  // The felt yaw moment: B⁺'s yaw column. Yaw has no restoring moment, and its tone leaves roll and pitch alone (felt
+  // roll and pitch moments of 0.5 N·m broke the paper's rate band on fault1-robust: recovery 124 s against 8.5 s).
+  felt_ = b.transpose() * (b * b.transpose()).ldlt().solve(Vec6::Unit(5)) * params_.felt_yaw_moment_nm;  // B⁺ = Bᵀ(BBᵀ)⁻¹
+  // All tones may peak together: scale the null-space ones so the sum of every magnitude stays within A on every
+  // thruster (issue 12's 10 N), the felt moment's share first.
+  const Vec8 felt_peak = felt_.cwiseAbs();
+  const Vec8 null_peak = basis_.cwiseAbs().rowwise().sum();
+  double scale = 0.0;
+  if (null_peak.maxCoeff() > 0.0) {
+    scale = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < kThrusters; ++i)
+      if (null_peak(i) > 0.0) scale = std::min(scale, std::max(0.0, params_.amplitude_n - felt_peak(i)) / null_peak(i));
+  }
+  basis_ *= scale;
 }
 
 Vec8 NullSpaceDither::at(double t) const {
-  if (params_.amplitude_n <= 0.0) return Vec8::Zero();
+  if (params_.amplitude_n <= 0.0 && params_.felt_yaw_moment_nm <= 0.0) return Vec8::Zero();
   const double w = 2.0 * kPi * params_.frequency_hz;
-  return basis_.col(0) * std::sin(w * t) + basis_.col(1) * std::sin(kSecondFrequencyRatio * w * t);
+  Vec8 u = basis_.col(0) * std::sin(w * t) + basis_.col(1) * std::sin(kSecondFrequencyRatio * w * t);
+  if (params_.felt_yaw_moment_nm > 0.0) u += felt_ * std::sin(kThirdFrequencyRatio * w * t);
+  return u;
 }
 
 MotionFdi::MotionFdi(const RigidBodyParams& nominal, const Mat68& b, const MotionFdiParams& params)
     : nominal_(nominal), b_(b), params_(params) {
   m_inv_ = mass_matrix(nominal_).inverse();
   x_.segment<kThrusters>(kE).setOnes();
+  x_(kC) = 1.0;
 }
 
 void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
@@ -120,6 +138,13 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     if (since_start >= params_.settle_s) {
       if (!armed_) {
         armed_ = true;
+        if (params_.common_rate > 0.0) {
+          // θ is taken as calibrated from here on: the felt yaw moment's response is c / (1 + θ_r) (yaw is damping-
+          // dominated at its tone), and with both free c would trade against the damping along their ratio (measured:
+          // a healthy run's c ended at 0.982 where θ_r had settled 2 % short of the truth).
+          p_.block<kDof, kN>(kTheta, 0).setZero();
+          p_.block<kN, kDof>(0, kTheta).setZero();
+        }
         if (out_.settle_fire_share > params_.settle_fire_share) out_.consistent = false;
       }
       if (cusum_fires(out_.cusum, nis, params_)) {
@@ -142,6 +167,8 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   learning_ = z.t < learn_until_;
   Vec8 e = x_.segment<kThrusters>(kE).cwiseMax(0.0).cwiseMin(1.0);
   x_.segment<kThrusters>(kE) = e;
+  const double c = std::clamp(x_(kC), 0.0, kMaxCommonFactor);
+  x_(kC) = c;
 
   // Predict to the next sample with the command held over dt, in kPredictionSubsteps Euler steps: ODIN's angular
   // damping over its inertia (230 / 4.6 ≈ 50 /s) is faster than a 10 ms control period, so one Euler step would
@@ -163,6 +190,8 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   Mat6 s_force = Mat6::Zero();
   Mat6 r_theta = Mat6::Zero();
   Mat68 s_e = Mat68::Zero();  // ∂ν⁺/∂e
+  Vec6 s_c = Vec6::Zero();    // ∂ν⁺/∂c
+  const Vec8 ce = c * e;
   Vec6 s_w = Vec6::Zero();    // ∂ν⁺/∂w
   const Vec8 asked = outside_dead_band(u, params_.thrust_dead_band_n);
   for (int j = 0; j < kPredictionSubsteps; ++j) {
@@ -179,10 +208,11 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     const Vec6 damping = damping_force(nominal_, nu);
     const Vec6 n = coriolis_force(nominal_, nu) + damping + theta.cwiseProduct(damping) +
                    restoring_force(nominal_, trig);
-    nu += h_m_inv * (bu * e + d - n - w * r_w);
+    nu += h_m_inv * (bu * ce + d - n - w * r_w);
     t_nu = g * t_nu;
     s_force = g * s_force + h_m_inv;
-    s_e = g * s_e + h_m_inv * bu;
+    s_e = g * s_e + c * (h_m_inv * bu);
+    s_c = g * s_c + h_m_inv * (bu * e);
     r_theta = g * r_theta - h_m_inv * damping.asDiagonal();
     s_w = g * s_w - h_m_inv * r_w;
   }
@@ -197,6 +227,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   f_nu.block<kDof, kDof>(0, kD) = s_force;
   f_nu.block<kDof, kDof>(0, kTheta) = r_theta;
   f_nu.block<kDof, 1>(0, kW) = s_w;
+  f_nu.block<kDof, 1>(0, kC) = s_c;
   const Eigen::Matrix<double, kDof, kN> fp = f_nu * p_;
   const Mat6 p_nu = fp * f_nu.transpose();
   p_.block<kDof, kDof>(kNu, kNu) = 0.5 * (p_nu + p_nu.transpose());
@@ -206,6 +237,9 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   // Outside a window ê does not move at all: a filter that learns all the time drifts with the model error
   // (measured: a healthy run's ê sank to 0.93 in 100 s with a walk of 0.003/√s).
   if (learning) p_.block<kThrusters, kThrusters>(kE, kE).diagonal().array() += params_.learn_rate * params_.learn_rate * dt;
+  // The common factor walks once armed, outside the windows too: a uniform loss (fault2's ramp) has no onset to
+  // detect, and the felt moment makes c observable where e's pattern is not.
+  if (params_.common_rate > 0.0 && armed_) p_(kC, kC) += params_.common_rate * params_.common_rate * dt;
   if (z.t >= hold_until_) {
     const double qf = params_.disturbance_rate * params_.disturbance_rate * dt;
     const double qm = params_.disturbance_moment_rate * params_.disturbance_moment_rate * dt;
@@ -213,12 +247,17 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   }
   predicted_ = true;
 
-  out_.effectiveness = e;
+  out_.effectiveness = ce.cwiseMin(1.0);
+  out_.common_factor = c;
   out_.damping_error = x_.segment<kDof>(kTheta);
   out_.model_error = x_.segment<kDof>(kD);
   out_.weight_error_n = x_(kW);
-  out_.sigma = p_.block<kThrusters, kThrusters>(kE, kE).diagonal().cwiseMax(0.0).cwiseSqrt();
-  out_.alarm = learning || (e.array() < kAlarmBelow).any();
+  // σ of c·ê_i to first order: c² P_ee + ê² P_cc + 2 c ê P_ec.
+  out_.sigma = (c * c * p_.block<kThrusters, kThrusters>(kE, kE).diagonal() + p_(kC, kC) * e.cwiseAbs2() +
+                2.0 * c * e.cwiseProduct(p_.block<kThrusters, 1>(kE, kC)))
+                   .cwiseMax(0.0)
+                   .cwiseSqrt();
+  out_.alarm = learning || (out_.effectiveness.array() < kAlarmBelow).any();
   // The consistency guard: a detector that keeps firing says the model cannot explain the motion, whatever ê. It
   // latches: released, the allocation would act on ê again, break the motion and trip it again (measured: with an
   // unknown 0.2 s lag it flipped five times in 150 s and ended at 0.2 m of error).
@@ -240,6 +279,7 @@ void FdiScorer::add(double t, const FdiEstimate& est, const Vec8& truth) {
   }
   if (!onset_ || t < *onset_) return;
   const double err = (est.effectiveness - truth).cwiseAbs().maxCoeff();
+  m_.max_error_after_onset = std::max(m_.max_error_after_onset.value_or(0.0), err);
   if (err > kIsolationTolerance) {
     good_since_.reset();
   } else if (!good_since_) {

@@ -20,6 +20,7 @@
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/eventhandler.h>
 
+#include "auv/core/motion_fdi.hpp"
 #include "auv/core/rigid_body.hpp"
 #include "auv/io/calibration.hpp"
 #include "auv/io/config_fields.hpp"
@@ -732,6 +733,16 @@ void validate(const RunConfig& rc, const std::string& f) {
           "the paper's law is passive FTC: use mode apism for the active allocation");
   require(!(p.lag_compensation.enabled && !(c.thrusters.lag_s > 0.0)), f, "controller.lag_compensation.enabled",
           "there is no lag to compensate: set thrusters.lag_s to the thrusters' calibrated lag (s)");
+  require(!(c.fdi.estimator.common_rate > 0.0 && !(c.fdi.dither.felt_yaw_moment_nm > 0.0)), f,
+          "fdi.estimator.common_rate",
+          "needs a felt excitation (fdi.dither.felt_yaw_moment_nm > 0): without one the thrusters' common factor is "
+          "unobservable and drifts with the model error (docs/fdi.md)");
+  if (c.fdi.dither.felt_yaw_moment_nm > 0.0) {
+    const double felt_n = NullSpaceDither(thruster_matrix(c), c.fdi.dither).felt_peak_n();
+    require(felt_n < c.fdi.dither.amplitude_n, f, "fdi.dither.felt_yaw_moment_nm",
+            "takes up to " + fmt_double(felt_n) + " N of a thruster, which leaves the null-space tones nothing "
+            "within fdi.dither.amplitude_n = " + fmt_double(c.fdi.dither.amplitude_n) + " N");
+  }
   require(std::abs(std::cos(c.reference.helix.pitch_rad)) >= 1e-3, f, "reference.helix.pitch_rad",
           "pitch at ±π/2 makes the kinematics singular");
   require(rc.stack.state_rate_hz <= c.plant_rate_hz, f, "stack.state_rate_hz", "must be <= rates.plant_hz");

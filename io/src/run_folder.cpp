@@ -295,6 +295,7 @@ std::string to_json(const RunSummary& s) {
     o += ",\n  \"fdi\": {\"effectiveness_estimate\": " + est + "], \"detection_time_s\": " +
          json_opt(f.detection_time_s) + ", \"isolation_time_s\": " + json_opt(f.isolation_time_s) +
          ", \"isolation_tight_time_s\": " + json_opt(f.isolation_tight_time_s) +
+         ", \"max_error_after_onset\": " + json_opt(f.max_error_after_onset) +
          ", \"false_alarm_s\": " + json_opt(f.false_alarm_s) +
          ", \"inconsistent_s\": " + json_opt(f.inconsistent_s) +
          ", \"settle_fire_share\": " + json_number(f.settle_fire_share) +

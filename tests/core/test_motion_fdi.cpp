@@ -39,6 +39,8 @@ struct FdiRun {
   FdiMetrics fdi;
   RunMetrics metrics;
   bool any_alarm = false;
+  double lowest_estimate = 1.0;    // the smallest ê_i of any step
+  double lowest_at_s = 0.0;        // and when
   double settle_fire_share = 0.0;  // the estimator's, at the end
 };
 
@@ -49,6 +51,10 @@ FdiRun run(const ScenarioConfig& c) {
   (void)sim.run([&](const StepRecord& r) {
     REQUIRE(r.fdi);
     out.any_alarm = out.any_alarm || r.fdi->alarm;
+    if (r.fdi->effectiveness.minCoeff() < out.lowest_estimate) {
+      out.lowest_estimate = r.fdi->effectiveness.minCoeff();
+      out.lowest_at_s = r.state.t;
+    }
     out.settle_fire_share = r.fdi->settle_fire_share;
     summary.add(r);
   });
@@ -57,6 +63,42 @@ FdiRun run(const ScenarioConfig& c) {
   out.fdi = *s.fdi;
   out.metrics = s.metrics;
   return out;
+}
+
+/// The uniform-loss mode on a shipped scenario: the felt yaw moment and the walking common factor, both taken from
+/// deploy/scenarios/fault2-felt.yaml.
+ScenarioConfig with_felt(const std::string& scenario, double duration_s, bool active = false) {
+  ScenarioConfig c = with_fdi(scenario, duration_s, active);
+  const ScenarioConfig felt = io::load_run_config("fault2-felt").scenario;
+  c.fdi.dither = felt.fdi.dither;
+  c.fdi.estimator = felt.fdi.estimator;
+  return c;
+}
+
+/// [lo, hi): a figure's range widened by its rounding.
+struct Range {
+  double lo, hi;
+};
+
+/// fault1 (as configured in c) over noise seeds 1-6: detected in 0.02-0.03 s, and within ±0.05 and ±0.03 of the truth
+/// after times inside `loose` and `tight`, with no false alarm.
+void check_fault1_seeds(ScenarioConfig c, Range loose, Range tight) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    c.plant.sensor_noise.seed = seed;
+    const FdiRun r = run(c);
+    INFO("seed " << seed << ": detection " << r.fdi.detection_time_s.value_or(-1) << " s, isolation "
+                 << r.fdi.isolation_time_s.value_or(-1) << " s, tight " << r.fdi.isolation_tight_time_s.value_or(-1));
+    REQUIRE(r.fdi.detection_time_s);
+    CHECK(*r.fdi.detection_time_s >= 0.015);
+    CHECK(*r.fdi.detection_time_s < 0.035);
+    REQUIRE(r.fdi.isolation_time_s);
+    CHECK(*r.fdi.isolation_time_s >= loose.lo);
+    CHECK(*r.fdi.isolation_time_s < loose.hi);
+    REQUIRE(r.fdi.isolation_tight_time_s);
+    CHECK(*r.fdi.isolation_tight_time_s >= tight.lo);
+    CHECK(*r.fdi.isolation_tight_time_s < tight.hi);
+    CHECK(!r.fdi.false_alarm_s);
+  }
 }
 
 FaultEvent dead(int thruster, double at) {
@@ -83,6 +125,30 @@ TEST_CASE("The null-space dither pushes no healthy vehicle and stays within its 
   CHECK(peak <= 10.0 + 1e-12);
   CHECK(peak > 9.0);  // the two tones do reach the bound
   CHECK(NullSpaceDither(b, DitherParams{0.0, 1.3}).at(1.234).isZero());
+}
+
+TEST_CASE("The felt yaw moment: B u_d is a pure yaw moment of its peak and every thruster stays within 10 N") {
+  const ScenarioConfig c;
+  const Mat68 b = thruster_matrix(c);
+  const NullSpaceDither dither(b, DitherParams{10.0, 1.3, 0.5});
+  double peak = 0.0, yaw_peak = 0.0;
+  for (double t = 0.0; t < 40.0; t += 0.001) {
+    const Vec8 u = dither.at(t);
+    const Vec6 w = b * u;
+    CHECK(w.head<5>().norm() < 1e-9);  // no force, no roll or pitch moment
+    yaw_peak = std::max(yaw_peak, std::abs(w(5)));
+    peak = std::max(peak, u.cwiseAbs().maxCoeff());
+  }
+  CHECK(yaw_peak <= 0.5 + 1e-12);
+  CHECK(yaw_peak > 0.499);
+  CHECK(peak <= 10.0 + 1e-12);  // the null-space tones make room for the felt moment's thrust
+  CHECK(peak > 9.0);
+  CHECK(dither.felt_peak_n() == Approx(0.246).margin(0.001));
+  CHECK(NullSpaceDither(b, DitherParams{10.0, 1.3, 1.0}).felt_peak_n() == Approx(0.492).margin(0.001));  // docs/fdi.md
+  // Off, the dither is the null-space one exactly.
+  const NullSpaceDither plain(b, DitherParams{10.0, 1.3});
+  CHECK(plain.felt_peak_n() == 0.0);
+  CHECK(plain.at(1.234) == NullSpaceDither(b, DitherParams{10.0, 1.3, 0.0}).at(1.234));
 }
 
 TEST_CASE("The controller adds the dither only when fdi is enabled") {
@@ -119,6 +185,8 @@ TEST_CASE("The scorer: detection from the onset, isolation once every estimate h
   CHECK(*m.isolation_tight_time_s == Approx(6.0));
   CHECK(!m.false_alarm_s);
   CHECK(m.final_estimate(0) == Approx(0.835));
+  REQUIRE(m.max_error_after_onset);
+  CHECK(*m.max_error_after_onset == Approx(0.17));  // at 21 s; the sample at 19 s is before the onset
 
   FdiScorer healthy_run(std::nullopt);
   e.last_detection_s = 40.0;
@@ -128,6 +196,7 @@ TEST_CASE("The scorer: detection from the onset, isolation once every estimate h
   CHECK(*h.false_alarm_s == 40.0);
   CHECK(!h.detection_time_s);
   CHECK(!h.isolation_time_s);
+  CHECK(!h.max_error_after_onset);
 }
 
 TEST_CASE("The motion estimator skips non-finite input and allocates nothing in an update") {
@@ -214,23 +283,7 @@ TEST_CASE("The README's ranges over noise seeds 1-6: fault1 detected in 0.02-0.0
   // moves any seed outside what the README says fails here. With the wide prior at the onset (onset_variance 0.01,
   // learn_rate 0.003, shipped until 2026-12-24) the same seeds took 2.42-5.63 s and 3.95-8.20 s, and the active pose
   // came back in 4.9-5.5 s.
-  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
-    ScenarioConfig c = with_fdi("fault1", 60.0);
-    c.plant.sensor_noise.seed = seed;
-    const FdiRun r = run(c);
-    INFO("seed " << seed << ": detection " << r.fdi.detection_time_s.value_or(-1) << " s, isolation "
-                 << r.fdi.isolation_time_s.value_or(-1) << " s, tight " << r.fdi.isolation_tight_time_s.value_or(-1));
-    REQUIRE(r.fdi.detection_time_s);
-    CHECK(*r.fdi.detection_time_s >= 0.015);
-    CHECK(*r.fdi.detection_time_s < 0.035);
-    REQUIRE(r.fdi.isolation_time_s);
-    CHECK(*r.fdi.isolation_time_s >= 0.105);
-    CHECK(*r.fdi.isolation_time_s < 0.945);
-    REQUIRE(r.fdi.isolation_tight_time_s);
-    CHECK(*r.fdi.isolation_tight_time_s >= 0.235);
-    CHECK(*r.fdi.isolation_tight_time_s < 3.025);
-    CHECK(!r.fdi.false_alarm_s);
-  }
+  check_fault1_seeds(with_fdi("fault1", 60.0), {0.105, 0.945}, {0.235, 3.025});
   for (std::uint64_t seed = 1; seed <= 3; ++seed) {
     INFO("seed " << seed);
     ScenarioConfig healthy = with_fdi("healthy", 300.0);
@@ -514,4 +567,73 @@ TEST_CASE("A lagging thruster must be known to the estimator, and the consistenc
   REQUIRE(late.fdi.inconsistent_s);
   CHECK(*late.fdi.inconsistent_s > 11.0);
   CHECK(*late.fdi.inconsistent_s < 20.0);
+}
+
+TEST_CASE("fault2's uniform loss: tracked within 0.08 with the felt yaw moment (docs/fdi.md: 0.025-0.028) and not "
+          "at all without it") {
+  // The issue's target: the ramp tracked within ±0.08. Each bound is docs/fdi.md's figure widened by its rounding.
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    for (const bool active : {false, true}) {
+      INFO("seed " << seed << (active ? ", --active" : ""));
+      ScenarioConfig c = with_felt("fault2", 150.0, active);
+      c.plant.sensor_noise.seed = seed;
+      const FdiRun r = run(c);
+      INFO("max error " << r.fdi.max_error_after_onset.value_or(-1) << ", final " << r.fdi.final_estimate.transpose());
+      REQUIRE(r.fdi.max_error_after_onset);
+      CHECK(*r.fdi.max_error_after_onset <= 0.08);
+      CHECK(*r.fdi.max_error_after_onset >= 0.0245);
+      CHECK(*r.fdi.max_error_after_onset < 0.0285);
+      CHECK((r.fdi.final_estimate.array() - (1.0 - 130.0 / 600.0)).abs().maxCoeff() < 0.03);  // truth 0.783 at 150 s
+      CHECK(!r.fdi.false_alarm_s);
+      CHECK(!r.fdi.inconsistent_s);
+    }
+  }
+  // The positive control: without the felt moment (the shipped --fdi) nothing sees the loss: ê stays at 1.
+  const FdiRun plain = run(with_fdi("fault2", 150.0));
+  REQUIRE(plain.fdi.max_error_after_onset);
+  CHECK(*plain.fdi.max_error_after_onset > 0.2);
+  CHECK(plain.fdi.final_estimate.isApprox(Vec8::Ones(), 1e-12));
+}
+
+TEST_CASE("The felt mode keeps fault1's targets over seeds 1-6 and raises no alarm in 300 s healthy over seeds 1-3") {
+  // docs/fdi.md's figures: detection 0.02-0.03 s, ±0.05 in 0.11-0.97 s, ±0.03 in 0.98-3.12 s; in the healthy run ê
+  // never below 0.978 and 0.999 at the end.
+  check_fault1_seeds(with_felt("fault1", 60.0), {0.105, 0.975}, {0.975, 3.125});
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    INFO("seed " << seed);
+    ScenarioConfig healthy = with_felt("healthy", 300.0);
+    healthy.plant.sensor_noise.seed = seed;
+    const FdiRun h = run(healthy);
+    CHECK(!h.any_alarm);
+    CHECK(!h.fdi.false_alarm_s);
+    INFO("lowest " << h.lowest_estimate << " at " << h.lowest_at_s << " s");
+    CHECK(h.lowest_estimate >= 0.975);
+    CHECK(h.fdi.final_estimate.minCoeff() >= 0.9985);
+    if (seed == 1) {
+      // What the vehicle feels: the README's "about 5 % of attitude RMS" (1.44 against 1.38 mrad, passive).
+      ScenarioConfig plain = with_fdi("healthy", 300.0);
+      plain.plant.sensor_noise.seed = seed;
+      const FdiRun p = run(plain);
+      REQUIRE(h.metrics.rms_attitude_error_rad);
+      REQUIRE(p.metrics.rms_attitude_error_rad);
+      const double ratio = *h.metrics.rms_attitude_error_rad / *p.metrics.rms_attitude_error_rad;
+      INFO("attitude RMS " << *h.metrics.rms_attitude_error_rad << " against " << *p.metrics.rms_attitude_error_rad);
+      CHECK(ratio > 1.035);
+      CHECK(ratio < 1.055);
+    }
+  }
+}
+
+TEST_CASE("Positive control of the felt mode: without the felt moment the common factor drifts in a healthy run") {
+  // Why the configuration refuses common_rate without felt_yaw_moment_nm: along the steady helix the common factor
+  // is unobservable, and its walk alone moves it (measured: 0.938 after 300 s, the alarm raised).
+  ScenarioConfig no_felt = with_felt("healthy", 300.0);
+  no_felt.fdi.dither.felt_yaw_moment_nm = 0.0;
+  const FdiRun a = run(no_felt);
+  INFO("without the felt moment: final " << a.fdi.final_estimate.transpose());
+  CHECK(a.fdi.final_estimate.maxCoeff() < 0.95);
+  CHECK(a.any_alarm);
+  // The felt mode's healthy run, for comparison: its lowest estimate stays above 0.975 (the test above).
+  const FdiRun b = run(with_felt("healthy", 300.0));
+  CHECK(b.lowest_estimate > a.fdi.final_estimate.maxCoeff() + 0.03);
 }

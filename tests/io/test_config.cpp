@@ -170,6 +170,20 @@ TEST_CASE("rejections name the file, the key and a reason", "[config]") {
     expect_error("fdi:\n  estimator:\n    learn_window_s: 0\n", "fdi.estimator.learn_window_s");
     expect_error("plant:\n  sensor_noise:\n    stddev: -0.001\n", "plant.sensor_noise.stddev");
   }
+  SECTION("fdi: the common factor walks only with the felt yaw moment, whose thrust leaves the null-space tones room") {
+    const ConfigError e = expect_error("fdi:\n  estimator:\n    common_rate: 0.001\n", "fdi.estimator.common_rate");
+    CHECK(e.reason().find("felt_yaw_moment_nm") != std::string::npos);
+    // 3 N·m asks 1.48 N of one thruster: more than a 1 N dither.
+    const ConfigError big = expect_error("fdi:\n  dither:\n    amplitude_n: 1\n    felt_yaw_moment_nm: 3\n",
+                                         "fdi.dither.felt_yaw_moment_nm");
+    CHECK(big.reason().find("amplitude_n = 1 N") != std::string::npos);
+    expect_error("fdi:\n  dither:\n    felt_yaw_moment_nm: -1\n", "fdi.dither.felt_yaw_moment_nm");
+    const io::RunConfig rc = io::load_run_config("fault2-felt");
+    CHECK(rc.scenario.fdi.enabled);
+    CHECK(rc.scenario.fdi.dither.felt_yaw_moment_nm == 1.0);
+    CHECK(rc.scenario.fdi.estimator.common_rate == 0.001);
+    CHECK(io::load_run_config("fault2").scenario.fdi.estimator.common_rate == 0.0);  // off by default
+  }
   SECTION("lag compensation: needs the thrusters' calibrated lag, its lead ratio in (0, 1)") {
     const ConfigError e =
         expect_error("controller:\n  lag_compensation:\n    enabled: true\n", "controller.lag_compensation.enabled");

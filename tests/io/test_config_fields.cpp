@@ -74,7 +74,10 @@ class Perturb {
   void hit(T& x, const std::string& k) {
     if (count++ != target_) return;
     key = k;
-    if (const std::optional<T> v = candidate(x)) {
+    const std::optional<T> v = candidate(x);
+    bool same = false;  // 2·0 is no new value
+    if constexpr (std::is_arithmetic_v<T>) same = v && *v == x;
+    if (v && !same) {
       x = *v;
       changed = true;
     }
@@ -124,6 +127,7 @@ io::RunConfig rich_config() {
   REQUIRE(rc.scenario.faults.add(e));
   REQUIRE(rc.scenario.faults.size() == 2);
   rc.scenario.thrusters.lag_s = 0.1;  // a calibrated lag, so controller.lag_compensation.enabled may be switched on
+  rc.scenario.fdi.dither.felt_yaw_moment_nm = 0.5;  // so fdi.estimator.common_rate may walk
   io::validate(rc, "rich");
   return rc;
 }

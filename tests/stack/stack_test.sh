@@ -161,6 +161,16 @@ for r in csv.DictReader(open(sys.argv[1]))) else 1)" "$work/stack/topics/control
     check "--active --fdi --sensor-noise: back in the pose band (0.01) within 6 s of the fault" /usr/bin/python3 -c \
       "import json,sys; m=json.load(open(sys.argv[1])); print('   pose recovery', m['pose_recovery_time_s']); sys.exit(0 if m['pose_recovery_time_s'] is not None and m['pose_recovery_time_s'] <= 6 else 1)" \
       "$work/stack/metrics.json"
+    # The uniform-loss mode (fault2-felt: the controller commands the felt yaw moment, the monitor's estimator walks
+    # the thrusters' common factor), still byte for byte the offline run.
+    rm -rf "$work/stack" "$work/offline" "$work/offline_named" "$work/export" "$work/from_mcap"
+    lockstep_vs_offline fault2-felt 60 1 --active --sensor-noise 0.001
+    check "fault2-felt: every motion estimate within 0.08 of the truth from the onset to 60 s" /usr/bin/python3 -c \
+      "import json,sys; f=json.load(open(sys.argv[1]))['fdi']; print('  ', f['max_error_after_onset']); sys.exit(0 if f['max_error_after_onset'] is not None and f['max_error_after_onset'] <= 0.08 and f['false_alarm_s'] is None else 1)" \
+      "$work/stack/metrics.json"
+    check "HealthStatus: the last motion estimate has all eight within 0.03 of the truth (0.933 at 60 s)" /usr/bin/python3 -c \
+      "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if x['e_motion1']][-1]; e=[float(r['e_motion%d' % i]) for i in range(1, 9)]; print('  ', e); sys.exit(0 if all(abs(x - (1 - 40 / 600)) < 0.03 for x in e) else 1)" \
+      "$work/stack/topics/health_status.csv"
     ;;
   lockstep_fault1)
     lockstep_vs_offline fault1 150 2

@@ -23,9 +23,14 @@ namespace auv {
 struct DitherParams {
   double amplitude_n = 0.0;   ///< peak dither per thruster (N); 0: off
   double frequency_hz = 1.3;  ///< frequency of the first null-space direction (Hz); the second runs at √2 × it
+  /// Peak of a felt yaw moment (N·m), through B⁺, at √3 × frequency_hz; 0: off. It makes a uniform loss of every
+  /// thruster observable (the null-space tones cannot see it); its thrust is taken from the amplitude's 10 N.
+  double felt_yaw_moment_nm = 0.0;
 };
 
-/// u_d(t) = A (n₁ sin 2πf t + n₂ sin 2π√2 f t), n₁, n₂ a basis of null(B) scaled so |u_d,i| ≤ A on every thruster.
+/// u_d(t) = A (n₁ sin 2πf t + n₂ sin 2π√2 f t) + B⁺ [0; m(t)], n₁, n₂ a basis of null(B) scaled so |u_d,i| ≤ A on
+/// every thruster (with the felt moment's share taken first), m(t) = [0, 0, M sin 2π√3 f t] the felt yaw moment (off
+/// unless M > 0).
 class NullSpaceDither {
  public:
   /// The basis from B's singular vectors; B must have nullity 2 (ODIN: one pattern per thruster ring).
@@ -34,10 +39,13 @@ class NullSpaceDither {
   Vec8 at(double t) const;
   /// The two null-space directions (columns), each scaled as used.
   const Eigen::Matrix<double, kThrusters, 2>& basis() const { return basis_; }
+  /// The most the felt yaw moment asks of one thruster (N).
+  double felt_peak_n() const { return felt_.cwiseAbs().maxCoeff(); }
 
  private:
   DitherParams params_;
   Eigen::Matrix<double, kThrusters, 2> basis_;
+  Vec8 felt_;  ///< B⁺'s yaw column, scaled by felt_yaw_moment_nm (N)
 };
 
 /// Tuning of the motion estimator.
@@ -57,6 +65,10 @@ struct MotionFdiParams {
   double onset_variance = 0.002;
   double cusum_drift = 4.0;          ///< κ: CUSUM of (NIS − 6 − κ); NIS of a healthy step has mean 6
   double cusum_threshold = 150.0;    ///< h: alarm when the CUSUM exceeds it
+  /// Random-walk rate of the thrusters' common factor c once armed (1/√s), outside the windows too; 0: off (c stays
+  /// 1). Only with the felt yaw moment (DitherParams::felt_yaw_moment_nm): without it c is unobservable along the
+  /// helix and drifts with the model error (a healthy run's sank to 0.938 in 300 s). It also freezes θ once armed.
+  double common_rate = 0.0;
   /// The thrusters' lag the prediction assumes (s); motion_fdi_params() sets it from thrusters.lag_s.
   double thrust_lag_s = 0.0;
   /// The thrusters' dead band the prediction assumes (N): commands of magnitude up to it deliver nothing (before the
@@ -98,9 +110,10 @@ struct FdiEstimate {
   Vec6 damping_error = Vec6::Zero();  ///< θ: the nominal damping's relative error it has learnt, per axis
   Vec6 model_error = Vec6::Zero();    ///< d: the lumped model error now (N, N·m)
   double weight_error_n = 0.0;        ///< w: how much heavier in water than the nominal model the vehicle is (N)
+  double common_factor = 1.0;         ///< c ∈ [0, 1]: the thrusters' common factor (effectiveness is c·ê)
 };
 
-/// Kalman filter on x = [ν; e; d; θ; w] (27): ν̇ = M̄⁻¹(B diag(u) e + d − C̄(ν)ν − (I + diag θ)D̄(ν)ν − ḡ(η) − w r(η))
+/// Kalman filter on x = [ν; e; d; θ; w; c] (28): ν̇ = M̄⁻¹(B diag(u) c e + d − C̄(ν)ν − (I + diag θ)D̄(ν)ν − ḡ(η) − w r(η))
 /// over each period, measuring ν; a CUSUM on its innovation opens a learning window for e. θ, learnt all the time
 /// from the vehicle's own motion, keeps a wrong nominal damping (the true plant's is 20 % higher) from biasing ê.
 /// w is the net weight's error, a force along the world's vertical: r(η) = −R(η)ᵀ e_z, ḡ's force rows per newton of
@@ -109,8 +122,9 @@ struct FdiEstimate {
 /// fault1-lag before any fault).
 class MotionFdi {
  public:
-  /// x = [ν (6); e (8); d (6); θ (6); w (1)], θ_i the relative error of the nominal damping on axis i.
-  static constexpr int kStates = kDof + kThrusters + kDof + kDof + 1;
+  /// x = [ν (6); e (8); d (6); θ (6); w (1); c (1)], θ_i the relative error of the nominal damping on axis i, c the
+  /// thrusters' common factor (1 and certain unless MotionFdiParams::common_rate walks it).
+  static constexpr int kStates = kDof + kThrusters + kDof + kDof + 1 + 1;
   using VecX = Eigen::Matrix<double, kStates, 1>;
   using MatX = Eigen::Matrix<double, kStates, kStates>;
 
@@ -161,6 +175,8 @@ struct FdiMetrics {
   std::optional<double> inconsistent_s;    ///< first time the consistency guard refused the estimate (s); empty: never
   double settle_fire_share = 0.0;          ///< the start-up guard's share (FdiEstimate::settle_fire_share) at the end
   double max_error_after_isolation = 0.0;  ///< max |ê_i − e_i| from the isolation to the end (≤ 0.05 by definition)
+  /// max |ê_i − e_i| from the onset to the end: how well a gradual loss (fault2's ramp) is tracked; empty: no fault
+  std::optional<double> max_error_after_onset;
 };
 
 /// Scores an estimator's run against the truth, one sample at a time, in bounded memory.

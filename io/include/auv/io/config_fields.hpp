@@ -281,8 +281,12 @@ void visit_fields(V& v, ScenarioConfig& c) {
       v.field({"amplitude_n", "N", non_negative(kDitherMaxN), "peak per thruster; 0: none"}, f.dither.amplitude_n);
       v.field({"frequency_hz", "Hz", within(0.05, 10.0), "first tone; the second at √2 × it"},
               f.dither.frequency_hz);
+      v.field({"felt_yaw_moment_nm", "N·m", within(0.0, 20.0),
+               "peak of a felt yaw moment at √3 × frequency_hz, through B⁺, its thrust within amplitude_n; 0: none. "
+               "It lets the estimator see a uniform loss of every thruster (fdi.estimator.common_rate)"},
+              f.dither.felt_yaw_moment_nm);
     });
-    v.section("estimator", "the Kalman filter on [ν, e, d, θ, w] and its CUSUM detector", [&] {
+    v.section("estimator", "the Kalman filter on [ν, e, d, θ, w, c] and its CUSUM detector", [&] {
       MotionFdiParams& e = f.estimator;
       v.field({"sensor_noise", "m/s, rad/s", positive(1.0), "σ of the measured ν it assumes"}, e.sensor_noise);
       v.field({"settle_s", "s", non_negative(kMaxDurationS), "the detector arms this long after the first sample"},
@@ -296,6 +300,10 @@ void visit_fields(V& v, ScenarioConfig& c) {
               e.onset_variance);
       v.field({"cusum_drift", "", non_negative(), "κ: CUSUM of (NIS − 6 − κ)"}, e.cusum_drift);
       v.field({"cusum_threshold", "", positive(), "h: the alarm level"}, e.cusum_threshold);
+      v.field({"common_rate", "1/√s", non_negative(1.0),
+               "random-walk rate of the thrusters' common factor once armed, outside the windows too (θ then "
+               "frozen); 0: off. Only with fdi.dither.felt_yaw_moment_nm: without it the common factor drifts"},
+              e.common_rate);
       v.field({"damping_error_sigma", "", non_negative(1.0),
                "prior σ of θ, the nominal rotational damping's relative error; 0: trust the nominal"},
               e.damping_error_sigma);
