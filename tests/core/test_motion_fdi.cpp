@@ -479,6 +479,17 @@ TEST_CASE("T1 and T2 dead from motion alone: the rank guard declares x and yaw w
   CHECK(depth < 0.01);
   CHECK(sway < 0.015);
   CHECK(roll_pitch < 0.015);
+  // The README's figures as it states them, widened by their rounding.
+  CHECK(*declared - 20.0 >= 0.085);
+  CHECK(*declared - 20.0 < 0.095);
+  CHECK(dead_after >= 10.615);
+  CHECK(dead_after < 10.625);
+  CHECK(depth >= 0.00535);
+  CHECK(depth < 0.00545);
+  CHECK(sway >= 0.00855);
+  CHECK(sway < 0.00865);
+  CHECK(roll_pitch >= 0.00975);
+  CHECK(roll_pitch < 0.00985);
 }
 
 TEST_CASE("fault1 with --active --fdi: back in the pose band within 6 s under 1e-3 sensor noise") {

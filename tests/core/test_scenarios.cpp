@@ -209,7 +209,7 @@ TEST_CASE("fault2 beyond the physical limit with active FTC: giving lost axes up
 
 TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw unreachable within 1 s and stops "
           "commanding the dead", "[scenario][rank]") {
-  // Measured on dead-pair (60 s): declared 0.62 s after the deaths; after it, T1 and T2 get at most 0.54 N
+  // Measured on dead-pair (60 s): declared 0.62 s after the deaths; after it, T1 and T2 get at most 1.27 N
   // (passive: 150 N for the rest of the run) and 0.13 % of all commands saturate (passive: 25 %); from 30 s roll and
   // pitch stay at RMS 4.5 and 0.7 mrad (passive 162 and 149 mrad: the yaw error leaks into them through J⁻¹), depth
   // within 2.2 mm (3.2 mm without depth_first, heave taking up what the pitched vehicle's lost surge adds to ż),
@@ -267,6 +267,16 @@ TEST_CASE("rank guard: T1 and T2 dead, the active controller declares x and yaw 
   CHECK(*active.declared - 20.0 >= kShortDeclareS);  // beyond for 0.5 s on end first: no step alone declares
   CHECK(active.dead_max_after < 10.0);
   CHECK(active.saturated_share < passive.saturated_share / 4.0);
+  // The README's figures as it states them, each widened by its rounding: declared 0.62 s after the deaths, at most
+  // 1.27 N to the dead after it, 0.13 % of the commands saturated against 25 %.
+  CHECK(*active.declared - 20.0 >= 0.615);
+  CHECK(*active.declared - 20.0 < 0.625);
+  CHECK(active.dead_max_after >= 1.265);
+  CHECK(active.dead_max_after < 1.275);
+  CHECK(active.saturated_share >= 0.00125);
+  CHECK(active.saturated_share < 0.00135);
+  CHECK(passive.saturated_share >= 0.245);
+  CHECK(passive.saturated_share < 0.255);
   // The axes left are kept: the vehicle stays upright.
   CHECK(active.roll_pitch_rms < 0.01);
   CHECK(passive.roll_pitch_rms > 0.1);
