@@ -55,7 +55,8 @@ NullSpaceDither::NullSpaceDither(const Mat68& b, const DitherParams& params) : p
   basis_ = svd.matrixV().rightCols<2>();
   // The felt yaw moment: B⁺'s yaw column. Yaw has no restoring moment, and its tone leaves roll and pitch alone (felt
   // roll and pitch moments of 0.5 N·m broke the paper's rate band on fault1-robust: recovery 124 s against 8.5 s).
-  felt_ = b.transpose() * (b * b.transpose()).ldlt().solve(Vec6::Unit(5)) * params_.felt_yaw_moment_nm;  // B⁺ = Bᵀ(BBᵀ)⁻¹
+  // B⁺ = Bᵀ(BBᵀ)⁻¹: B has full row rank.
+  felt_ = b.transpose() * (b * b.transpose()).ldlt().solve(Vec6::Unit(5)) * params_.felt_yaw_moment_nm;
   // All tones may peak together: scale the null-space ones so the sum of every magnitude stays within A on every
   // thruster (issue 12's 10 N), the felt moment's share first.
   const Vec8 felt_peak = felt_.cwiseAbs();

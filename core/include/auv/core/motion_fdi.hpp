@@ -113,7 +113,8 @@ struct FdiEstimate {
   double common_factor = 1.0;         ///< c ∈ [0, 1]: the thrusters' common factor (effectiveness is c·ê)
 };
 
-/// Kalman filter on x = [ν; e; d; θ; w; c] (28): ν̇ = M̄⁻¹(B diag(u) c e + d − C̄(ν)ν − (I + diag θ)D̄(ν)ν − ḡ(η) − w r(η))
+/// Kalman filter on x = [ν; e; d; θ; w; c] (28):
+/// ν̇ = M̄⁻¹(B diag(u) c e + d − C̄(ν)ν − (I + diag θ)D̄(ν)ν − ḡ(η) − w r(η))
 /// over each period, measuring ν; a CUSUM on its innovation opens a learning window for e. θ, learnt all the time
 /// from the vehicle's own motion, keeps a wrong nominal damping (the true plant's is 20 % higher) from biasing ê.
 /// w is the net weight's error, a force along the world's vertical: r(η) = −R(η)ᵀ e_z, ḡ's force rows per newton of

@@ -277,7 +277,8 @@ void visit_fields(V& v, ScenarioConfig& c) {
              "estimate each thruster's effectiveness from the motion; with controller.active_allocation, allocate "
              "with it instead of telemetry"},
             f.enabled);
-    v.section("dither", "excitation in B's null space, commanded only while enabled", [&] {
+    v.section("dither", "excitation in B's null space and, opt-in, a felt yaw moment; commanded only while enabled",
+              [&] {
       v.field({"amplitude_n", "N", non_negative(kDitherMaxN), "peak per thruster; 0: none"}, f.dither.amplitude_n);
       v.field({"frequency_hz", "Hz", within(0.05, 10.0), "first tone; the second at √2 × it"},
               f.dither.frequency_hz);
