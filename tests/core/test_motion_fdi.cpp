@@ -618,7 +618,8 @@ TEST_CASE("The felt mode keeps fault1's targets over seeds 1-6 and raises no ala
     CHECK(!h.any_alarm);
     CHECK(!h.fdi.false_alarm_s);
     INFO("lowest " << h.lowest_estimate << " at " << h.lowest_at_s << " s");
-    CHECK(h.lowest_estimate >= 0.975);
+    CHECK(h.lowest_estimate >= 0.9775);  // the README's "lowest ê 0.978"
+    CHECK(h.lowest_estimate < 0.9805);
     CHECK(h.fdi.final_estimate.minCoeff() >= 0.9985);
     if (seed == 1) {
       // What the vehicle feels: the README's "about 5 % of attitude RMS" (1.44 against 1.38 mrad, passive).
@@ -631,6 +632,10 @@ TEST_CASE("The felt mode keeps fault1's targets over seeds 1-6 and raises no ala
       INFO("attitude RMS " << *h.metrics.rms_attitude_error_rad << " against " << *p.metrics.rms_attitude_error_rad);
       CHECK(ratio > 1.035);
       CHECK(ratio < 1.055);
+      CHECK(*h.metrics.rms_attitude_error_rad >= 1.435e-3);
+      CHECK(*h.metrics.rms_attitude_error_rad < 1.445e-3);  // the README's 1.44 against 1.38 mrad
+      CHECK(*p.metrics.rms_attitude_error_rad >= 1.375e-3);
+      CHECK(*p.metrics.rms_attitude_error_rad < 1.385e-3);
     }
   }
 }
