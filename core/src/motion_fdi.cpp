@@ -10,6 +10,7 @@
 
 #include "auv/core/angles.hpp"
 #include "auv/core/thruster_response.hpp"
+#include "auv/core/thrusters.hpp"
 
 namespace auv {
 
@@ -50,13 +51,16 @@ bool cusum_fires(double& cusum, double nis, const MotionFdiParams& p) {
 
 }  // namespace
 
+Vec8 felt_yaw_thrust(const Mat68& b, double moment_nm) { return pseudo_inverse(b).col(5) * moment_nm; }
+
+double felt_peak_n(const Mat68& b, double moment_nm) { return felt_yaw_thrust(b, moment_nm).cwiseAbs().maxCoeff(); }
+
 NullSpaceDither::NullSpaceDither(const Mat68& b, const DitherParams& params) : params_(params) {
   const Eigen::JacobiSVD<Mat68> svd(b, Eigen::ComputeFullV);
   basis_ = svd.matrixV().rightCols<2>();
   // The felt yaw moment: B⁺'s yaw column. Yaw has no restoring moment, and its tone leaves roll and pitch alone (felt
   // roll and pitch moments of 0.5 N·m broke the paper's rate band on fault1-robust: recovery 124 s against 8.5 s).
-  // B⁺ = Bᵀ(BBᵀ)⁻¹: B has full row rank.
-  felt_ = b.transpose() * (b * b.transpose()).ldlt().solve(Vec6::Unit(5)) * params_.felt_yaw_moment_nm;
+  felt_ = felt_yaw_thrust(b, params_.felt_yaw_moment_nm);
   // All tones may peak together: scale the null-space ones so the sum of every magnitude stays within A on every
   // thruster (issue 12's 10 N), the felt moment's share first.
   const Vec8 felt_peak = felt_.cwiseAbs();

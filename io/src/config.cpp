@@ -738,7 +738,7 @@ void validate(const RunConfig& rc, const std::string& f) {
           "needs a felt excitation (fdi.dither.felt_yaw_moment_nm > 0): without one the thrusters' common factor is "
           "unobservable and drifts with the model error (docs/fdi.md)");
   if (c.fdi.dither.felt_yaw_moment_nm > 0.0) {
-    const double felt_n = NullSpaceDither(thruster_matrix(c), c.fdi.dither).felt_peak_n();
+    const double felt_n = felt_peak_n(thruster_matrix(c), c.fdi.dither.felt_yaw_moment_nm);
     require(felt_n < c.fdi.dither.amplitude_n, f, "fdi.dither.felt_yaw_moment_nm",
             "takes up to " + fmt_double(felt_n) + " N of a thruster, which leaves the null-space tones nothing "
             "within fdi.dither.amplitude_n = " + fmt_double(c.fdi.dither.amplitude_n) + " N");

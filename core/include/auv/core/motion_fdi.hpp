@@ -28,6 +28,13 @@ struct DitherParams {
   double felt_yaw_moment_nm = 0.0;
 };
 
+/// The thrust that gives a yaw moment of M (N·m) and nothing else, B⁺'s yaw column × M (N per thruster): the felt
+/// moment's share of the dither.
+Vec8 felt_yaw_thrust(const Mat68& b, double moment_nm);
+
+/// The most the felt yaw moment M asks of one thruster (N), max_i |felt_yaw_thrust(B, M)_i|.
+double felt_peak_n(const Mat68& b, double moment_nm);
+
 /// u_d(t) = A (n₁ sin 2πf t + n₂ sin 2π√2 f t) + B⁺ [0; m(t)], n₁, n₂ a basis of null(B) scaled so |u_d,i| ≤ A on
 /// every thruster (with the felt moment's share taken first), m(t) = [0, 0, M sin 2π√3 f t] the felt yaw moment (off
 /// unless M > 0).
