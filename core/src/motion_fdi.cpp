@@ -145,8 +145,8 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
         armed_ = true;
         if (params_.common_rate > 0.0) {
           // θ is taken as calibrated from here on: the felt yaw moment's response is c / (1 + θ_r) (yaw is damping-
-          // dominated at its tone), and with both free c would trade against the damping along their ratio (measured:
-          // a healthy run's c ended at 0.982 where θ_r had settled 2 % short of the truth).
+          // dominated at its tone), and with both free c trades against the damping along their ratio (measured with
+          // an earlier variant, 2 N·m about each axis: a healthy run's ê ended at 0.982 with θ free, 0.995 frozen).
           p_.block<kDof, kN>(kTheta, 0).setZero();
           p_.block<kN, kDof>(0, kTheta).setZero();
         }
@@ -213,11 +213,12 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     const Vec6 damping = damping_force(nominal_, nu);
     const Vec6 n = coriolis_force(nominal_, nu) + damping + theta.cwiseProduct(damping) +
                    restoring_force(nominal_, trig);
-    nu += h_m_inv * (bu * ce + d - n - w * r_w);
+    const Mat68 hbu = h_m_inv * bu;  // Δν per unit of each thruster's effectiveness over the substep
+    nu += hbu * ce + h_m_inv * (d - n - w * r_w);
     t_nu = g * t_nu;
     s_force = g * s_force + h_m_inv;
-    s_e = g * s_e + c * (h_m_inv * bu);
-    s_c = g * s_c + h_m_inv * (bu * e);
+    s_e = g * s_e + c * hbu;
+    s_c = g * s_c + hbu * e;
     r_theta = g * r_theta - h_m_inv * damping.asDiagonal();
     s_w = g * s_w - h_m_inv * r_w;
   }
