@@ -761,10 +761,10 @@ def write_comparison(runs, out_path):
 # ----------------------------------------------------------------------------- sweep
 
 SWEEP_KEY = ["scenario", "controller", "allocation", "ftc", "lag_s", "sensor_noise"]
-SWEEP_NUMERIC = ["valid", "settle_time_s", "hold_until_s", "recovery_time_s", "pose_recovery_time_s",
-                 "rms_position_error_m", "rms_attitude_error_rad", "saturation_fraction", "fdi_detection_time_s",
-                 "fdi_isolation_time_s", "fdi_isolation_tight_time_s", "wall_s"]
-SWEEP_COLUMNS = SWEEP_KEY + ["seed"] + SWEEP_NUMERIC + ["skipped"]
+# The figures the report reads. auv-sim sweep names its columns (sim/sweep.cpp): every one besides the key, the
+# seed and the skip reason is a number or null, and is parsed so, whether the report reads it or not.
+SWEEP_USED = ["valid", "pose_recovery_time_s", "rms_position_error_m", "fdi_isolation_time_s"]
+SWEEP_COLUMNS = SWEEP_KEY + ["seed"] + SWEEP_USED + ["skipped"]
 # sweep.md's table columns the report relies on: the combination key and the fault flag ("—" when no fault).
 SWEEP_MD_COLUMNS = ["scenario", "controller", "allocation", "FTC", "thrust lag", "sensor noise", "pose recovery"]
 SWEEP_FIGURES = [
@@ -840,6 +840,7 @@ def load_sweep_csv(path):
             missing = [c for c in SWEEP_COLUMNS if c not in header]
             if missing:
                 raise ReportError("%s: header lacks column(s) %s" % (path, ", ".join(missing)))
+            numeric = [c for c in header if c not in SWEEP_KEY + ["seed", "skipped"]]
             rows = []
             for cells in reader:
                 line = reader.line_num
@@ -859,7 +860,7 @@ def load_sweep_csv(path):
                 if r["skipped"]:
                     rows.append(r)  # a refused combination: no metrics to read
                     continue
-                for c in SWEEP_NUMERIC:
+                for c in numeric:
                     r[c] = _sweep_number(path, line, c, raw[c])
                 for c in ("lag_s", "sensor_noise"):
                     if _sweep_number(path, line, c, r[c]) is None:

@@ -1,6 +1,7 @@
 #include "sweep.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <map>
@@ -140,30 +141,58 @@ std::vector<SweepResult> run_sweep(const SweepGrid& grid, int jobs,
   return results;
 }
 
+namespace {
+
+/// One of sweep.csv's figures of a run that was not skipped (null when it does not exist).
+struct MetricColumn {
+  const char* name;
+  std::optional<double> (*get)(const io::RunSummary&);
+};
+
+/// sweep.csv's figures between `valid` and `wall_s`, each named once: the header and every row come from here.
+const std::array kMetricColumns{
+    MetricColumn{"settle_time_s", [](const io::RunSummary& s) { return s.metrics.settle_time_s; }},
+    MetricColumn{"hold_until_s", [](const io::RunSummary& s) { return s.metrics.hold_until_s; }},
+    MetricColumn{"recovery_time_s", [](const io::RunSummary& s) { return s.metrics.recovery_time_s; }},
+    MetricColumn{"pose_recovery_time_s", [](const io::RunSummary& s) { return s.metrics.pose_recovery_time_s; }},
+    MetricColumn{"rms_position_error_m",
+                 [](const io::RunSummary& s) -> std::optional<double> { return s.metrics.rms_position_error_m; }},
+    MetricColumn{"rms_attitude_error_rad",
+                 [](const io::RunSummary& s) -> std::optional<double> { return s.metrics.rms_attitude_error_rad; }},
+    MetricColumn{"saturation_fraction",
+                 [](const io::RunSummary& s) -> std::optional<double> { return s.metrics.saturation_fraction; }},
+    MetricColumn{"fdi_detection_time_s",
+                 [](const io::RunSummary& s) { return s.fdi ? s.fdi->detection_time_s : std::nullopt; }},
+    MetricColumn{"fdi_isolation_time_s",
+                 [](const io::RunSummary& s) { return s.fdi ? s.fdi->isolation_time_s : std::nullopt; }},
+    MetricColumn{"fdi_isolation_tight_time_s",
+                 [](const io::RunSummary& s) { return s.fdi ? s.fdi->isolation_tight_time_s : std::nullopt; }},
+    MetricColumn{"fdi_max_error_after_onset",
+                 [](const io::RunSummary& s) { return s.fdi ? s.fdi->max_error_after_onset : std::nullopt; }},
+};
+
+}  // namespace
+
 std::string sweep_csv(const std::vector<SweepResult>& results) {
-  std::string out =
-      "scenario,controller,allocation,ftc,lag_s,sensor_noise,seed,valid,settle_time_s,hold_until_s,recovery_time_s,"
-      "pose_recovery_time_s,rms_position_error_m,rms_attitude_error_rad,saturation_fraction,fdi_detection_time_s,"
-      "fdi_isolation_time_s,fdi_isolation_tight_time_s,wall_s,skipped\n";
+  std::string out = "scenario,controller,allocation,ftc,lag_s,sensor_noise,seed,valid,";
+  for (const MetricColumn& col : kMetricColumns) out += std::string(col.name) + ",";
+  out += "wall_s,skipped\n";
   for (const SweepResult& r : results) {
     const SweepCase& c = r.run;
     out += fmt::format("{},{},{},{},{},{},{},", c.scenario, to_string(c.controller), to_string(c.allocation),
                        enum_name(c.ftc), r.summary ? fmt::format("{:g}", r.lag_s) : num(c.lag_s),
                        r.summary ? fmt::format("{:g}", r.sensor_noise) : num(c.sensor_noise), c.seed);
     if (r.summary) {
-      const RunMetrics& m = r.summary->metrics;
-      const std::optional<FdiMetrics>& f = r.summary->fdi;
-      out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{:.3f},\n", r.summary->failure ? 0 : 1,
-                         num(m.settle_time_s), num(m.hold_until_s), num(m.recovery_time_s),
-                         num(m.pose_recovery_time_s), num(m.rms_position_error_m), num(m.rms_attitude_error_rad),
-                         num(m.saturation_fraction), num(f ? f->detection_time_s : std::nullopt),
-                         num(f ? f->isolation_time_s : std::nullopt), num(f ? f->isolation_tight_time_s : std::nullopt),
-                         r.wall_s);
+      out += r.summary->failure ? "0," : "1,";
+      for (const MetricColumn& col : kMetricColumns) out += num(col.get(*r.summary)) + ",";
+      out += fmt::format("{:.3f},\n", r.wall_s);
     } else {
       std::string why = r.skipped;
       std::replace(why.begin(), why.end(), ',', ';');
       std::replace(why.begin(), why.end(), '\n', ' ');
-      out += "0,null,null,null,null,null,null,null,null,null,null,0," + why + "\n";
+      out += "0,";
+      for (std::size_t k = 0; k < kMetricColumns.size(); ++k) out += "null,";
+      out += "0," + why + "\n";
     }
   }
   return out;

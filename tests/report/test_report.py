@@ -126,7 +126,7 @@ SWEEP_KEY = ("scenario", "controller", "allocation", "ftc", "lag_s", "sensor_noi
 SWEEP_HEADER = ("scenario,controller,allocation,ftc,lag_s,sensor_noise,seed,valid,settle_time_s,hold_until_s,"
                 "recovery_time_s,pose_recovery_time_s,rms_position_error_m,rms_attitude_error_rad,"
                 "saturation_fraction,fdi_detection_time_s,fdi_isolation_time_s,fdi_isolation_tight_time_s,"
-                "wall_s,skipped")
+                "fdi_max_error_after_onset,wall_s,skipped")
 SWEEP_MD_HEADER = ("| scenario | controller | allocation | FTC | thrust lag | sensor noise | recovery after fault | "
                    "pose recovery | band held until | RMS position | RMS attitude | FDI isolation | diverged | "
                    "paper |")
@@ -151,11 +151,11 @@ def make_synthetic_sweep(folder, runs, skipped=()):
         lines.append(",".join([sc, ctrl, "pseudo_inverse", ftc, "0", "0.001", str(seed), str(valid),
                                "null" if rms is None else "10", "null" if rms is None else "30", num(rec),
                                num(rec), num(rms), num(rms), num(0.01 if valid else None), "null", num(iso),
-                               "null", "0.020", ""]))
+                               "null", "null", "0.020", ""]))
         combos.setdefault((sc, ctrl, ftc), []).append(valid)
     for sc, ctrl, ftc, seed, why in skipped:
         lines.append(",".join([sc, ctrl, "pseudo_inverse", ftc, "null", "null", str(seed), "0"]
-                              + ["null"] * 10 + ["0", why]))
+                              + ["null"] * (len(SWEEP_HEADER.split(",")) - 10) + ["0", why]))
     with open(os.path.join(folder, "sweep.csv"), "w") as f:
         f.write("\n".join(lines) + "\n")
     md = ["# Sweep: %d runs (%d combinations the configuration refuses skipped)" % (len(runs), len(skipped)), "",

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -30,6 +31,31 @@ std::string without_wall_time(const std::string& csv) {
     start = end + 1;
   }
   return out;
+}
+
+/// The cell of sweep.csv's column `name` in data row `row` (0: the first after the header).
+std::string csv_cell(const std::string& csv, std::size_t row, const std::string& name) {
+  std::vector<std::vector<std::string>> lines;
+  std::size_t start = 0;
+  while (start < csv.size()) {
+    const std::size_t end = csv.find('\n', start);
+    std::vector<std::string> cells;
+    for (std::size_t a = start;;) {
+      const std::size_t b = csv.find(',', a);
+      if (b == std::string::npos || b > end) {
+        cells.push_back(csv.substr(a, end - a));
+        break;
+      }
+      cells.push_back(csv.substr(a, b - a));
+      a = b + 1;
+    }
+    lines.push_back(cells);
+    start = end + 1;
+  }
+  const auto col = std::find(lines.at(0).begin(), lines.at(0).end(), name) - lines.at(0).begin();
+  REQUIRE(static_cast<std::size_t>(col) < lines.at(0).size());
+  REQUIRE(lines.at(row + 1).size() == lines.at(0).size());
+  return lines.at(row + 1).at(col);
 }
 
 /// The summary of rc's scenario run directly, without the sweep: what each sweep run must equal.
@@ -185,7 +211,16 @@ TEST_CASE("The fdi FTC mode with sensor noise: each run is its configuration run
   const std::string md = sweep_markdown(r);
   INFO(md);
   CHECK(md.find("| fault1 | apism | pseudo_inverse | fdi | 0 s | 0.001 |") != std::string::npos);
-  CHECK(sweep_csv(r).find("fault1,apism,pseudo_inverse,fdi,0,0.001,1,1,") != std::string::npos);
+  const std::string csv = sweep_csv(r);
+  CHECK(csv.find("fault1,apism,pseudo_inverse,fdi,0,0.001,1,1,") != std::string::npos);
+  // The motion estimate's figures, as metrics.json has them; none for the passive run.
+  REQUIRE(r[2].summary->fdi->max_error_after_onset);
+  CHECK(std::stod(csv_cell(csv, 2, "fdi_max_error_after_onset")) ==
+        Approx(*r[2].summary->fdi->max_error_after_onset).epsilon(1e-5));
+  CHECK(std::stod(csv_cell(csv, 2, "fdi_isolation_time_s")) ==
+        Approx(*r[2].summary->fdi->isolation_time_s).epsilon(1e-5));
+  CHECK(csv_cell(csv, 0, "fdi_max_error_after_onset") == "null");
+  CHECK(csv_cell(csv, 0, "wall_s") != "null");
 }
 
 TEST_CASE("The README's fault1-lag rows: --active --fdi back in the pose band at 12.3 s [12.2, 12.4] with the lag "
