@@ -147,6 +147,17 @@ void Allocator::rebuild(const Mat68& b_eff) {
   separable_ = SeparableMinMax(b_eff, null_);
 }
 
+void Allocator::rebuild(const Mat68& b_eff, const Eigen::JacobiSVD<Mat68>& svd) {
+  // One factorisation for the guard, B⁺ and the null space: a moving ê (--active --fdi while it learns) refactors
+  // every step.
+  unreachable_axes_ = 0;
+  reachable_.setIdentity();
+  pinv_ = svd.matrixV().leftCols<kDof>() * svd.singularValues().cwiseInverse().asDiagonal() *
+          svd.matrixU().transpose();
+  null_ = svd.matrixV().rightCols<2>();
+  separable_ = SeparableMinMax(b_eff, null_);
+}
+
 bool Allocator::set_effectiveness(const std::optional<Vec8>& e_hat) {
   if (!e_hat) {
     weighted_ = false;
@@ -167,7 +178,7 @@ bool Allocator::set_effectiveness(const std::optional<Vec8>& e_hat) {
   const Eigen::JacobiSVD<Mat68> svd(b_eff, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const auto& sigma = svd.singularValues();
   if (sigma.minCoeff() >= kMinAuthority * min_singular_) {
-    rebuild(b_eff);
+    rebuild(b_eff, svd);
     return true;
   }
   // The rank guard: keep the directions the thrusters can still push along, give the others up.

@@ -5,6 +5,8 @@
 #include <limits>
 #include <optional>
 
+#include <Eigen/SVD>
+
 #include "auv/core/types.hpp"
 
 namespace auv {
@@ -114,6 +116,8 @@ class Allocator {
 
  private:
   void rebuild(const Mat68& b_eff);
+  /// rebuild from b_eff's full SVD, already computed: B⁺ = V Σ⁻¹ Uᵀ and null(B) = V's last two columns.
+  void rebuild(const Mat68& b_eff, const Eigen::JacobiSVD<Mat68>& svd);
   /// The min-max u with (BÊ)u = τ.
   Vec8 minmax(const Vec6& tau) const;
   /// kPrioritized.
