@@ -140,16 +140,13 @@ Allocator::Allocator(const Mat68& b, AllocationStrategy strategy)
 }
 
 void Allocator::rebuild(const Mat68& b_eff) {
-  unreachable_axes_ = 0;
-  reachable_.setIdentity();
-  pinv_ = pseudo_inverse(b_eff);
-  null_ = null_space_basis(b_eff);
-  separable_ = SeparableMinMax(b_eff, null_);
+  rebuild(b_eff, Eigen::JacobiSVD<Mat68>(b_eff, Eigen::ComputeFullU | Eigen::ComputeFullV));
 }
 
 void Allocator::rebuild(const Mat68& b_eff, const Eigen::JacobiSVD<Mat68>& svd) {
   // One factorisation for the guard, B⁺ and the null space: a moving ê (--active --fdi while it learns) refactors
-  // every step.
+  // every step. Every path builds from it, so Ê = 1 allocates bit for bit as no Ê does (the lockstep stack sets an
+  // estimate at other steps than the offline run, and must still equal it byte for byte).
   unreachable_axes_ = 0;
   reachable_.setIdentity();
   pinv_ = svd.matrixV().leftCols<kDof>() * svd.singularValues().cwiseInverse().asDiagonal() *

@@ -7,6 +7,7 @@
 #include <Eigen/SVD>
 
 #include "auv/core/allocation.hpp"
+#include "auv/core/scenario.hpp"
 #include "auv/core/thrusters.hpp"
 #include "test_helpers.hpp"
 
@@ -336,4 +337,24 @@ TEST_CASE("authority check: the axes no command within the limit delivers, level
   tau << 0, 0, 5000, 0, 0, 0;
   CHECK(beside(tau) == 0);
   CHECK(alone(tau) == 0);
+}
+
+TEST_CASE("Allocator: an estimate of all ones allocates bit for bit as no estimate", "[allocation]") {
+  // The lockstep stack hands the allocator an estimate at other steps than the offline run does (before the first
+  // telemetry, for one): both must give the same command to the last bit, for every strategy.
+  const Mat68 b = odin_b();
+  Vec6 tau;
+  tau << 40, -25, 60, 3, -2, 5;
+  for (const auto& n : enum_names(AllocationStrategy{})) {
+    Allocator none(b, n.value), ones(b, n.value);
+    REQUIRE(ones.set_effectiveness(Vec8::Ones()));
+    CHECK(ones.allocate(tau) == none.allocate(tau));
+    CHECK(ones.allocate(3.0 * tau) == none.allocate(3.0 * tau));  // beyond the limit too (scaled, prioritized)
+    // And back: a weighted estimate, then none again.
+    Vec8 e = Vec8::Ones();
+    e(2) = 0.6;
+    REQUIRE(ones.set_effectiveness(e));
+    REQUIRE(ones.set_effectiveness(std::nullopt));
+    CHECK(ones.allocate(tau) == none.allocate(tau));
+  }
 }
