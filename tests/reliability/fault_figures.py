@@ -35,6 +35,15 @@ def first(items, pred):
     return next((x for x in items if pred(x)), None)
 
 
+def wake_late_s(status, z, window=100):
+    """How late the plant woke for the step of status row z (s). Its steps are due at start + t on its monotonic
+    clock, so stamp − t is that start plus each step's lateness; its least over the rows of the last second
+    (every state period's, at 100 Hz) is the start."""
+    i = status.index(z)
+    offsets = [int(r["stamp_ns"]) - round(float(r["t"]) * 1e9) for r in status[max(0, i - window):i + 1]]
+    return (offsets[-1] - min(offsets)) * 1e-9
+
+
 def max_abs_eta_err(r):
     return max(abs(float(r["eta_err%d" % i])) for i in range(1, 7))
 
@@ -80,6 +89,10 @@ def main():
     if args.kind in ("controller-kill", "controller-stop"):
         z = first(status, lambda r: int(r["stamp_ns"]) > k and r["failsafe"] == "1")
         fig["zero_thrust_latency_s"] = (int(z["stamp_ns"]) - k) * 1e-9 if z else None
+        # Judged at the step's due time: a VM that wakes the plant 10 µs late is the kernel's jitter (cyclictest's
+        # floor, bench/), not a later failsafe.
+        fig["plant_wake_late_s"] = wake_late_s(status, z) if z else None
+        fig["zero_thrust_step_due_s"] = (fig["zero_thrust_latency_s"] - fig["plant_wake_late_s"]) if z else None
         if z:
             fig["zero_thrust_applied_max_n"] = max(abs(float(z["applied%d" % i])) for i in range(1, 9))
         lost = first(health, lambda r: int(r["stamp_ns"]) > k and r["controller_alive"] == "0")
