@@ -143,7 +143,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     if (since_start >= params_.settle_s) {
       if (!armed_) {
         armed_ = true;
-        if (params_.common_rate > 0.0) {
+        if (params_.freeze_damping) {
           // θ is taken as calibrated from here on: the felt yaw moment's response is c / (1 + θ_r) (yaw is damping-
           // dominated at its tone), and with both free c trades against the damping along their ratio (measured with
           // an earlier variant, 2 N·m about each axis: a healthy run's ê ended at 0.982 with θ free, 0.995 frozen).

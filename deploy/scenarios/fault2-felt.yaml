@@ -9,6 +9,6 @@ duration_s: 150
 fdi:
   enabled: true
   dither: {felt_yaw_moment_nm: 1.0}
-  estimator: {common_rate: 0.001}
+  estimator: {common_rate: 0.001, freeze_damping: true}
 faults:
   - {thruster: all, kind: effectiveness, value: 0.0, start_s: 20, ramp_s: 600}

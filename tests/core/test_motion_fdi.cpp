@@ -656,3 +656,24 @@ TEST_CASE("Positive control of the felt mode: without the felt moment the common
   const FdiRun b = run(with_felt("healthy", 300.0));
   CHECK(b.lowest_estimate > a.fdi.final_estimate.maxCoeff() + 0.03);
 }
+
+TEST_CASE("freeze_damping: θ keeps its value from the arming on, and moves without it") {
+  // Its own key, apart from the common factor's walk: θ alone may be frozen, or c walked with θ free.
+  auto theta_after_arming = [](bool freeze) {
+    ScenarioConfig c = with_fdi("fault1", 30.0);
+    c.fdi.estimator.freeze_damping = freeze;
+    std::optional<Vec6> at_arming;
+    Vec6 last = Vec6::Zero();
+    Simulation sim(c);
+    (void)sim.run([&](const StepRecord& r) {
+      REQUIRE(r.fdi);
+      if (r.state.t < c.fdi.estimator.settle_s + 0.5) return;  // the arming step itself may still update θ
+      if (!at_arming) at_arming = r.fdi->damping_error;
+      last = r.fdi->damping_error;
+    });
+    REQUIRE(at_arming);
+    return (last - *at_arming).cwiseAbs().maxCoeff();
+  };
+  CHECK(theta_after_arming(true) == 0.0);
+  CHECK(theta_after_arming(false) > 1e-4);  // fault1 at 20 s: the learning window moves θ with ê
+}

@@ -182,6 +182,8 @@ TEST_CASE("rejections name the file, the key and a reason", "[config]") {
     CHECK(rc.scenario.fdi.enabled);
     CHECK(rc.scenario.fdi.dither.felt_yaw_moment_nm == 1.0);
     CHECK(rc.scenario.fdi.estimator.common_rate == 0.001);
+    CHECK(rc.scenario.fdi.estimator.freeze_damping);
+    CHECK_FALSE(io::load_run_config("fault2").scenario.fdi.estimator.freeze_damping);
     CHECK(io::load_run_config("fault2").scenario.fdi.estimator.common_rate == 0.0);  // off by default
   }
   SECTION("lag compensation: needs the thrusters' calibrated lag, its lead ratio in (0, 1)") {

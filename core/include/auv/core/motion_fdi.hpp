@@ -74,8 +74,12 @@ struct MotionFdiParams {
   double cusum_threshold = 150.0;    ///< h: alarm when the CUSUM exceeds it
   /// Random-walk rate of the thrusters' common factor c once armed (1/√s), outside the windows too; 0: off (c stays
   /// 1). Only with the felt yaw moment (DitherParams::felt_yaw_moment_nm): without it c is unobservable along the
-  /// helix and drifts with the model error (a healthy run's sank to 0.938 in 300 s). It also freezes θ once armed.
+  /// helix and drifts with the model error (a healthy run's sank to 0.938 in 300 s). Set freeze_damping with it.
   double common_rate = 0.0;
+  /// θ is taken as calibrated once the detector arms (its covariance zeroed, its value kept). The common factor's
+  /// companion: at the felt moment's tone yaw is damping-dominated, the response c / (1 + θ_r), so with both free c
+  /// trades against θ along their ratio.
+  bool freeze_damping = false;
   /// The thrusters' lag the prediction assumes (s); motion_fdi_params() sets it from thrusters.lag_s.
   double thrust_lag_s = 0.0;
   /// The thrusters' dead band the prediction assumes (N): commands of magnitude up to it deliver nothing (before the

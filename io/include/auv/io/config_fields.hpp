@@ -302,9 +302,12 @@ void visit_fields(V& v, ScenarioConfig& c) {
       v.field({"cusum_drift", "", non_negative(), "κ: CUSUM of (NIS − 6 − κ)"}, e.cusum_drift);
       v.field({"cusum_threshold", "", positive(), "h: the alarm level"}, e.cusum_threshold);
       v.field({"common_rate", "1/√s", non_negative(1.0),
-               "random-walk rate of the thrusters' common factor once armed, outside the windows too (θ then "
-               "frozen); 0: off. Only with fdi.dither.felt_yaw_moment_nm: without it the common factor drifts"},
+               "random-walk rate of the thrusters' common factor once armed, outside the windows too; 0: off. Only "
+               "with fdi.dither.felt_yaw_moment_nm: without it the common factor drifts"},
               e.common_rate);
+      v.field({"freeze_damping", "", any_number(),
+               "θ taken as calibrated once the detector arms; with common_rate, else c trades against θ"},
+              e.freeze_damping);
       v.field({"damping_error_sigma", "", non_negative(1.0),
                "prior σ of θ, the nominal rotational damping's relative error; 0: trust the nominal"},
               e.damping_error_sigma);
