@@ -15,4 +15,7 @@ find_package(Python3 COMPONENTS Interpreter QUIET)
 if(Python3_Interpreter_FOUND)
   add_test(NAME bench_results COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_results.py)
   set_tests_properties(bench_results PROPERTIES LABELS "bench" TIMEOUT 30)
+  # README.md's Speed paragraph quotes the committed results.md: each figure as results.md gives it.
+  add_test(NAME bench_readme_figures COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_readme.py)
+  set_tests_properties(bench_readme_figures PROPERTIES LABELS "bench" TIMEOUT 30)
 endif()
