@@ -440,7 +440,8 @@ TEST_CASE("T1 dead at 20 s: isolated from motion, and --active --fdi keeps the p
 
   // Active on the motion estimate (issue 12 item 2: recovered within 10 s, peak |η̃| ≤ 0.05). Under 1e-3 noise the
   // controller's jitter breaks the 0.01 rad/s velocity band whatever the allocation, so the pose alone is judged.
-  // Once T1 is allocated nothing, its ê can no longer be seen and stays where it was (0.06 here).
+  // Once T1 is allocated nothing, its ê stays where the window left it (0.06 here); its dither alone still excites
+  // it, which is how its return is seen (the test below).
   c.controller.active_allocation = true;
   const FdiRun a = run(c);
   REQUIRE(a.fdi.detection_time_s);
@@ -676,4 +677,29 @@ TEST_CASE("freeze_damping: θ keeps its value from the arming on, and moves with
   };
   CHECK(theta_after_arming(true) == 0.0);
   CHECK(theta_after_arming(false) > 1e-4);  // fault1 at 20 s: the learning window moves θ with ê
+}
+
+TEST_CASE("A dead T1 that comes back is seen again from the motion: within 0.05 of the truth under a second after") {
+  // Why a thruster declared dead keeps its dither (10 N, added, not allocated) under --active --fdi: once the
+  // allocation gives it nothing, the dither is what still excites it, so its return makes a residual, the detector
+  // fires and a new window learns it back. Measured over seeds 1-3 (T1 dead from 20 to 50 s, 1e-3 noise): all eight
+  // within ±0.05 of the truth 0.68, 0.46 and 0.42 s after the return, no false alarm, no inconsistency.
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    ScenarioConfig c = with_fdi("healthy", 90.0, /*active=*/true);
+    c.controller.seed = seed;
+    c.plant.sensor_noise.seed = seed;
+    c.faults.clear();
+    FaultEvent e = dead(1, 20.0);
+    e.duration_s = 30.0;
+    REQUIRE(c.faults.add(e));
+    const FdiRun r = run(c);
+    INFO("seed " << seed << ": final " << r.fdi.final_estimate.transpose());
+    REQUIRE(r.fdi.isolation_time_s);
+    // isolation_time_s runs from the onset (20 s) until all eight are within ±0.05 for good: after the return at 50 s.
+    CHECK(*r.fdi.isolation_time_s > 30.0);
+    CHECK(*r.fdi.isolation_time_s < 30.0 + 1.0);
+    CHECK(!r.fdi.false_alarm_s);
+    CHECK(!r.fdi.inconsistent_s);
+    CHECK(r.fdi.final_estimate.minCoeff() > 0.95);
+  }
 }
