@@ -199,9 +199,10 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   const Vec8 ce = c * e;
   Vec6 s_w = Vec6::Zero();    // ∂ν⁺/∂w
   const Vec8 asked = outside_dead_band(u, params_.thrust_dead_band_n);
+  const Mat68 h_m_inv_b = h_m_inv * b_;   // Δν per newton of each thruster over a substep: the same in all of them
+  const Vec6 h_m_inv_r_w = h_m_inv * r_w;
   for (int j = 0; j < kPredictionSubsteps; ++j) {
     thrust_ += lag_gain * (asked - thrust_);
-    const Mat68 bu = b_ * thrust_.asDiagonal();
     // ∂(D̄(ν)ν)/∂ν_i = 2 d_quad |ν_i| + d_lin (C̄'s part is second order at ODIN's speeds).
     Vec6 dn;
     for (int i = 0; i < kDof; ++i) {
@@ -213,14 +214,14 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     const Vec6 damping = damping_force(nominal_, nu);
     const Vec6 n = coriolis_force(nominal_, nu) + damping + theta.cwiseProduct(damping) +
                    restoring_force(nominal_, trig);
-    const Mat68 hbu = h_m_inv * bu;  // Δν per unit of each thruster's effectiveness over the substep
-    nu += hbu * ce + h_m_inv * (d - n - w * r_w);
+    const Mat68 hbu = h_m_inv_b * thrust_.asDiagonal();  // Δν per unit of each thruster's effectiveness
+    nu += hbu * ce + h_m_inv * (d - n) - w * h_m_inv_r_w;
     t_nu = g * t_nu;
     s_force = g * s_force + h_m_inv;
     s_e = g * s_e + c * hbu;
     s_c = g * s_c + hbu * e;
     r_theta = g * r_theta - h_m_inv * damping.asDiagonal();
-    s_w = g * s_w - h_m_inv * r_w;
+    s_w = g * s_w - h_m_inv_r_w;
   }
   x_.segment<kDof>(kNu) = nu;
   // P ← F P Fᵀ, where F is the identity but for ν's rows (the other states keep their values over a prediction).
