@@ -143,14 +143,13 @@ TEST_CASE("The felt yaw moment: B u_d is a pure yaw moment of its peak and every
   CHECK(yaw_peak > 0.499);
   CHECK(peak <= 10.0 + 1e-12);  // the null-space tones make room for the felt moment's thrust
   CHECK(peak > 9.0);
-  CHECK(dither.felt_peak_n() == Approx(0.246).margin(0.001));
-  CHECK(NullSpaceDither(b, DitherParams{10.0, 1.3, 1.0}).felt_peak_n() == Approx(0.492).margin(0.001));  // docs/fdi.md
-  CHECK(felt_peak_n(b, 1.0) == NullSpaceDither(b, DitherParams{10.0, 1.3, 1.0}).felt_peak_n());  // what validate reads
+  CHECK(felt_peak_n(b, 0.5) == Approx(0.246).margin(0.001));
+  CHECK(felt_peak_n(b, 1.0) == Approx(0.492).margin(0.001));  // docs/fdi.md
   // The felt thrust is a pure yaw moment: B·felt = [0 0 0 0 0 M].
   CHECK((b * felt_yaw_thrust(b, 0.5) - 0.5 * Vec6::Unit(5)).cwiseAbs().maxCoeff() < 1e-12);
   // Off, the dither is the null-space one exactly.
   const NullSpaceDither plain(b, DitherParams{10.0, 1.3});
-  CHECK(plain.felt_peak_n() == 0.0);
+  CHECK(felt_peak_n(b, 0.0) == 0.0);
   CHECK(plain.at(1.234) == NullSpaceDither(b, DitherParams{10.0, 1.3, 0.0}).at(1.234));
 }
 

@@ -46,8 +46,6 @@ class NullSpaceDither {
   Vec8 at(double t) const;
   /// The two null-space directions (columns), each scaled as used.
   const Eigen::Matrix<double, kThrusters, 2>& basis() const { return basis_; }
-  /// The most the felt yaw moment asks of one thruster (N).
-  double felt_peak_n() const { return felt_.cwiseAbs().maxCoeff(); }
 
  private:
   DitherParams params_;
