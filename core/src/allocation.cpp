@@ -133,10 +133,10 @@ Vec8 SeparableMinMax::solve(const Vec8& u0) const {
   return u;
 }
 
-Allocator::Allocator(const Mat68& b, AllocationStrategy strategy)
-    : b_(b), separable_(b, null_space_basis(b)), strategy_(strategy) {
-  rebuild(b);
-  min_singular_ = Eigen::JacobiSVD<Mat68>(b).singularValues().minCoeff();
+Allocator::Allocator(const Mat68& b, AllocationStrategy strategy) : b_(b), strategy_(strategy) {
+  const Eigen::JacobiSVD<Mat68> svd(b, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  min_singular_ = svd.singularValues().minCoeff();
+  rebuild(b, svd);
 }
 
 void Allocator::rebuild(const Mat68& b_eff) {
