@@ -702,3 +702,39 @@ TEST_CASE("A dead T1 that comes back is seen again from the motion: within 0.05 
     CHECK(r.fdi.final_estimate.minCoeff() > 0.95);
   }
 }
+
+TEST_CASE("The felt mode with θ free: c walks without freeze_damping and the figures stay near the frozen ones") {
+  // docs/fdi.md's figures, seeds 1-3, 1e-3 noise: a healthy 300 s run raises no alarm with θ free, its lowest ê
+  // 0.975-0.977 (frozen 0.978-0.980) and its final ê at least 0.993 (0.999); fault2's ramp tracked within
+  // 0.026-0.028 either way. Freezing θ is what keeps c from trading against it: the frozen run's lowest ê is above the
+  // free one's in every seed.
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    INFO("seed " << seed);
+    auto healthy = [&](bool freeze) {
+      ScenarioConfig h = with_felt("healthy", 300.0);
+      h.fdi.estimator.freeze_damping = freeze;
+      h.plant.sensor_noise.seed = seed;
+      return run(h);
+    };
+    const FdiRun free = healthy(false);
+    const FdiRun frozen = healthy(true);
+    INFO("lowest " << free.lowest_estimate << " (frozen " << frozen.lowest_estimate << "), final "
+                   << free.fdi.final_estimate.transpose());
+    CHECK(!free.any_alarm);
+    CHECK(!free.fdi.false_alarm_s);
+    CHECK(free.lowest_estimate >= 0.9745);
+    CHECK(free.lowest_estimate < 0.9775);
+    CHECK(free.fdi.final_estimate.minCoeff() >= 0.9925);
+    CHECK(frozen.lowest_estimate > free.lowest_estimate);
+    ScenarioConfig f = with_felt("fault2", 150.0);
+    f.fdi.estimator.freeze_damping = false;
+    f.plant.sensor_noise.seed = seed;
+    const FdiRun ramp = run(f);
+    REQUIRE(ramp.fdi.max_error_after_onset);
+    INFO("fault2 max error " << *ramp.fdi.max_error_after_onset);
+    CHECK(*ramp.fdi.max_error_after_onset >= 0.0255);
+    CHECK(*ramp.fdi.max_error_after_onset < 0.0285);
+    CHECK(!ramp.fdi.false_alarm_s);
+    CHECK(!ramp.fdi.inconsistent_s);
+  }
+}
