@@ -9,6 +9,7 @@
 #include <Eigen/SVD>
 
 #include "auv/core/angles.hpp"
+#include "auv/core/covariance.hpp"
 #include "auv/core/thruster_response.hpp"
 #include "auv/core/thrusters.hpp"
 
@@ -224,9 +225,8 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
     s_w = g * s_w - h_m_inv_r_w;
   }
   x_.segment<kDof>(kNu) = nu;
-  // P ← F P Fᵀ, where F is the identity but for ν's rows (the other states keep their values over a prediction).
-  // With F's ν rows F_ν = [T S] and P symmetric: P_νν ← F_ν P F_νᵀ, P_νr ← F_ν P_·r, P_rr unchanged. That is a
-  // sixth of the full 27 × 27 product's work, on the control thread in --active --fdi.
+  // P ← F P Fᵀ, where F is the identity but for ν's rows F_ν = [T S] (the other states keep their values over a
+  // prediction): a fifth of the dense product's work, on the control thread in --active --fdi.
   static_assert(kNu == 0, "ν leads x");
   Eigen::Matrix<double, kDof, kN> f_nu;
   f_nu.block<kDof, kDof>(0, kNu) = t_nu;
@@ -235,11 +235,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   f_nu.block<kDof, kDof>(0, kTheta) = r_theta;
   f_nu.block<kDof, 1>(0, kW) = s_w;
   f_nu.block<kDof, 1>(0, kC) = s_c;
-  const Eigen::Matrix<double, kDof, kN> fp = f_nu * p_;
-  const Mat6 p_nu = fp * f_nu.transpose();
-  p_.block<kDof, kDof>(kNu, kNu) = 0.5 * (p_nu + p_nu.transpose());
-  p_.block<kDof, kN - kDof>(kNu, kDof) = fp.rightCols<kN - kDof>();
-  p_.block<kN - kDof, kDof>(kDof, kNu) = fp.rightCols<kN - kDof>().transpose();
+  predict_leading_rows(p_, f_nu);
   p_.block<kDof, kDof>(kNu, kNu).diagonal().array() += kVelocityProcessSigma * kVelocityProcessSigma;
   // Outside a window ê does not move at all: a filter that learns all the time drifts with the model error
   // (measured: a healthy run's ê sank to 0.93 in 100 s with a walk of 0.003/√s).

@@ -16,6 +16,7 @@ add_executable(core_tests
   test_effectiveness_estimator.cpp
   test_thruster_response.cpp
   test_lag_compensator.cpp
+  test_covariance.cpp
 )
 target_link_libraries(core_tests PRIVATE auv_core Catch2::Catch2)
 auv_catch_discover_tests(core_tests PROPERTIES LABELS core)
