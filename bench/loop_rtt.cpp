@@ -33,7 +33,6 @@ namespace {
 using std::chrono::nanoseconds;
 
 constexpr dds_attach_t kCommandToken = 1;
-constexpr std::int64_t kSpinNs = 300'000;  // as the plant: yield-poll this long before blocking
 
 /// What the command line asks.
 struct Options {
@@ -109,7 +108,7 @@ int run(const auv::io::RunConfig& rc, int domain, const Options& opt) {
         break;
       }
       if (now - sent >= wait_ns) break;
-      if (now - sent < kSpinNs) {
+      if (now - sent < auv::node::kLockstepPollNs) {
         std::this_thread::yield();
         continue;
       }

@@ -8,13 +8,13 @@
 
 #include "auv/dds/take_valid.hpp"
 #include "auv/node/realtime.hpp"
+#include "auv/node/runtime.hpp"
 #include "loop_timing.hpp"
 
 namespace auv::controller {
 namespace {
 
 constexpr dds_attach_t kStateToken = 1;
-constexpr std::int64_t kSpinNs = 300'000;  // lockstep: poll this long before blocking
 
 const char* status_text(ControlStatus s) {
   switch (s) {
@@ -191,9 +191,9 @@ int ControllerNode::run_lockstep() {
   while (!node::stop_requested()) {
     std::optional<StateInput> s = take_state();  // lockstep: simulated time, wall age is meaningless
     if (!s) {
-      // The next state usually follows within ~100 µs of our command: yield-poll that long
-      // before blocking on the waitset (a wake-up costs as much again).
-      if (node::monotonic_ns() - last_state_ns < kSpinNs) {
+      // The next state usually follows within ~100 µs of our command: yield-poll a while before
+      // blocking on the waitset (a wake-up costs as much again).
+      if (node::monotonic_ns() - last_state_ns < node::kLockstepPollNs) {
         std::this_thread::yield();
         continue;
       }

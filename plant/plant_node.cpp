@@ -23,7 +23,6 @@ namespace {
 using std::chrono::nanoseconds;
 
 constexpr dds_attach_t kCommandToken = 1;
-constexpr std::int64_t kSpinNs = 300'000;  // lockstep: poll this long before blocking
 // Every wait outside the loop is cut into slices this long so that it sees a stop request: the
 // signal handler only sets a flag, and a wait that never looks at it ignores SIGTERM.
 constexpr nanoseconds kStopCheck = std::chrono::milliseconds(20);
@@ -277,8 +276,8 @@ int PlantNode::run_lockstep() {
       const std::int64_t now = node::monotonic_ns();
       const std::int64_t left = until - now;
       if (left <= 0) break;
-      // The answer usually comes within ~100 µs: yield-polling that long beats a waitset wake-up.
-      if (now - waited_from < kSpinNs) {
+      // The answer usually comes within ~100 µs: yield-polling a while beats a waitset wake-up.
+      if (now - waited_from < node::kLockstepPollNs) {
         std::this_thread::yield();
         continue;
       }

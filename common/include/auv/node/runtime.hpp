@@ -27,6 +27,11 @@ void set_wall_clock_offset_ns(std::int64_t offset_ns);
 /// Sleeps until the absolute CLOCK_MONOTONIC time (ns); returns early on a signal.
 void sleep_until_monotonic(std::int64_t deadline_ns);
 
+/// Lockstep: how long a process yield-polls for the other end's answer before it blocks on its waitset (ns). The
+/// answer usually comes within ~100 µs, and a waitset wake-up costs as much again (bench/README.md, "The lockstep
+/// yield-poll": in the four-process stack it neither helps nor hurts).
+inline constexpr std::int64_t kLockstepPollNs = 300'000;
+
 /// Options every process takes.
 struct CommonOptions {
   std::string scenario = "fault1";  ///< scenario name or YAML file
