@@ -226,7 +226,7 @@ void MotionFdi::update(const VehicleState& z, const Vec8& u, double dt) {
   }
   x_.segment<kDof>(kNu) = nu;
   // P ← F P Fᵀ, where F is the identity but for ν's rows F_ν = [T S] (the other states keep their values over a
-  // prediction): a fifth of the dense product's work, on the control thread in --active --fdi.
+  // prediction): an eighth of the dense product's work, on the control thread in --active --fdi.
   static_assert(kNu == 0, "ν leads x");
   Eigen::Matrix<double, kDof, kN> f_nu;
   f_nu.block<kDof, kDof>(0, kNu) = t_nu;

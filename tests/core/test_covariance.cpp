@@ -18,7 +18,8 @@ Square random_covariance(std::mt19937_64& rng) {
   Square a;
   for (int i = 0; i < kStates; ++i)
     for (int j = 0; j < kStates; ++j) a(i, j) = n(rng);
-  return a * a.transpose() + 1e-3 * Square::Identity();  // symmetric positive definite
+  const Square p = a * a.transpose() + 1e-3 * Square::Identity();  // positive definite
+  return 0.5 * (p + p.transpose());  // and exactly symmetric, as the filter keeps P
 }
 
 }  // namespace

@@ -7,8 +7,8 @@
 namespace auv {
 
 /// P ← F P Fᵀ with F = [F_r; 0 I], F_r = f_rows (R × N, its leading R × R block the rows' own part). With P
-/// symmetric: P_rr ← F_r P F_rᵀ (symmetrised), P_r· ← F_r P_·(rest), P_rest,rest unchanged. R/N of the dense
-/// product's work (R = 6 of N = 28 for the estimator).
+/// symmetric: P_rr ← F_r P F_rᵀ (symmetrised), P_r· ← F_r P_·(rest), P_rest,rest unchanged. R·N·(N + R)
+/// multiply-adds against the dense product's 2·N³: an eighth for the estimator (R = 6, N = 28).
 template <int R, int N>
 void predict_leading_rows(Eigen::Matrix<double, N, N>& p, const Eigen::Matrix<double, R, N>& f_rows) {
   static_assert(R > 0 && R < N, "the transition moves some states, not all");
