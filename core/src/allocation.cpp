@@ -156,17 +156,19 @@ void Allocator::rebuild(const Mat68& b_eff, const Eigen::JacobiSVD<Mat68>& svd) 
 }
 
 bool Allocator::set_effectiveness(const std::optional<Vec8>& e_hat) {
+  // Back to B: built once. A motion estimate found inconsistent hands no Ê every step from then on, and a full SVD
+  // per step would redo the same B⁺ on the control thread.
   if (!e_hat) {
+    if (weighted_) rebuild(b_);
     weighted_ = false;
-    rebuild(b_);
     return true;
   }
   // An estimate that moved by less than 1e-4 changes nothing worth a refactorisation.
   if (weighted_ && e_hat->allFinite() && (*e_hat - last_e_).cwiseAbs().maxCoeff() < 1e-4)
     return unreachable_axes_ == 0;
   if (!e_hat->allFinite()) {
+    if (weighted_) rebuild(b_);
     weighted_ = false;
-    rebuild(b_);
     return false;
   }
   weighted_ = true;
