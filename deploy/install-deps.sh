@@ -3,7 +3,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config cyclonedds-dev cyclonedds-tools libeigen3-dev libspdlog-dev
       catch2 libyaml-cpp-dev libcli11-dev libbenchmark-dev python3 python3-matplotlib python3-numpy
-      clang-14 libclang-rt-14-dev nftables iproute2 ccache libzstd-dev chromium openssl
+      clang-14 libclang-rt-14-dev nftables iproute2 ccache libzstd-dev zlib1g-dev chromium openssl
       rt-tests stress-ng linux-perf)  # the last three: bench/run.sh (cyclictest, a CPU load, profiles)
 # The npm test peers need Node.js with npm. A machine that has them (Debian's nodejs + npm, or a
 # repacked nodejs that carries npm) keeps its own; otherwise Debian's are installed.
