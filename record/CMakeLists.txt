@@ -3,10 +3,11 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
 add_library(auv_record STATIC src/crc32.cpp src/mcap_writer.cpp src/mcap_reader.cpp)
 add_library(auv::record ALIAS auv_record)
 target_include_directories(auv_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(auv_record PRIVATE PkgConfig::ZSTD ZLIB::ZLIB auv_warnings)
+target_link_libraries(auv_record PRIVATE PkgConfig::ZSTD ZLIB::ZLIB Threads::Threads auv_warnings)
 
 # auv_run_recording: a run's topics in run.mcap (one JSON channel per IDL type, from its description).
 # It needs the IDL's generated header (the struct layouts), not the DDS runtime.

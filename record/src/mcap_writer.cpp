@@ -9,9 +9,14 @@
 #include <zstd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
+#include <condition_variable>
 #include <cstring>
+#include <exception>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 #include "auv/record/mcap.hpp"
@@ -79,7 +84,7 @@ struct McapWriter::Impl {
   std::string path;
   McapWriterOptions options;
   int fd = -1;
-  std::uint64_t offset = 0;     ///< bytes written so far
+  std::atomic<std::uint64_t> offset{0};  ///< bytes written so far (read by bytes_written() on the caller's thread)
   std::uint32_t data_crc = 0;   ///< "Data End": CRC32 of every byte written before the Data End record
   std::vector<McapSchema> schemas;
   std::vector<McapChannel> channels;  ///< channel id = index
@@ -117,29 +122,109 @@ struct McapWriter::Impl {
     offset += bytes.size();
   }
 
-  /// Closes the open chunk: one write() of the Chunk record and a Message Index per channel in it.
+  /// The chunk a background writer compresses and writes while the caller fills the next: the
+  /// caller's buffers swap with these, so neither side allocates once both have grown.
+  struct PendingChunk {
+    std::string records;
+    std::uint64_t start = 0, end = 0;
+    std::vector<std::vector<std::pair<std::uint64_t, std::uint64_t>>> index;
+    std::vector<std::uint16_t> channels;
+  };
+  // The background writer (options.background): while `pending_full`, `pending`, `out`, `offset`, `data_crc`,
+  // the spool and the zstd context are the worker's; the caller waits (`drain`) before it touches them.
+  std::thread worker;
+  std::mutex mutex;
+  std::condition_variable changed;
+  PendingChunk pending;
+  bool pending_full = false;  ///< a chunk handed to the worker and not yet in the file
+  bool stopping = false;
+  std::exception_ptr worker_error;  ///< the worker's failure, thrown to the caller from then on
+
+  /// Closes the open chunk and writes it, or hands it to the background writer.
   void write_chunk() {
     if (chunk.empty()) return;
-    const std::uint32_t crc = crc32(chunk);
-    std::string_view records = chunk;
+    drain();
+    pending.records.swap(chunk);
+    pending.start = chunk_start;
+    pending.end = chunk_end;
+    pending.index.swap(chunk_index);
+    pending.channels.swap(chunk_channels);
+    chunk_index.resize(channels.size());  // the last chunk's, emptied: room for every channel
+    if (!worker.joinable()) {
+      write_pending();
+      return;
+    }
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      pending_full = true;
+    }
+    changed.notify_all();
+  }
+
+  /// Waits until the background writer has written every chunk handed to it; throws its failure.
+  void drain() {
+    if (!worker.joinable()) return;
+    std::unique_lock<std::mutex> lock(mutex);
+    changed.wait(lock, [&] { return !pending_full; });
+    if (worker_error) std::rethrow_exception(worker_error);
+  }
+
+  void start_worker() {
+    worker = std::thread([this] {
+      std::unique_lock<std::mutex> lock(mutex);
+      for (;;) {
+        changed.wait(lock, [&] { return pending_full || stopping; });
+        if (!pending_full) return;
+        lock.unlock();
+        std::exception_ptr error;
+        try {
+          if (!worker_error) write_pending();
+        } catch (...) {
+          error = std::current_exception();
+        }
+        lock.lock();
+        if (error) worker_error = error;
+        pending_full = false;
+        changed.notify_all();
+      }
+    });
+  }
+
+  /// Stops the background writer once it has written what it holds (no error thrown: drain() throws them).
+  void stop_worker() {
+    if (!worker.joinable()) return;
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      stopping = true;
+    }
+    changed.notify_all();
+    worker.join();
+  }
+
+  /// Writes the pending chunk: one write() of the Chunk record and a Message Index per channel in it. Leaves
+  /// its buffers empty, their capacity kept.
+  void write_pending() {
+    PendingChunk& p = pending;
+    const std::uint32_t crc = crc32(p.records);
+    std::string_view records = p.records;
     if (options.compress) {
-      compressed.resize(ZSTD_compressBound(chunk.size()));
-      const std::size_t n = ZSTD_compressCCtx(zstd, compressed.data(), compressed.size(), chunk.data(), chunk.size(),
-                                              options.zstd_level);
+      compressed.resize(ZSTD_compressBound(p.records.size()));
+      const std::size_t n = ZSTD_compressCCtx(zstd, compressed.data(), compressed.size(), p.records.data(),
+                                              p.records.size(), options.zstd_level);
       if (ZSTD_isError(n)) fail(std::string("zstd compression failed: ") + ZSTD_getErrorName(n));
       records = std::string_view(compressed.data(), n);
     }
     ChunkIndex index;
-    index.start_time = chunk_start;
-    index.end_time = chunk_end;
+    index.start_time = p.start;
+    index.end_time = p.end;
     index.offset = offset;
     index.compressed_size = records.size();
-    index.uncompressed_size = chunk.size();
+    index.uncompressed_size = p.records.size();
     out.clear();
     f::put_record(out, f::kChunk, [&](std::string& o) {
-      f::put_u64(o, chunk_start);
-      f::put_u64(o, chunk_end);
-      f::put_u64(o, chunk.size());
+      f::put_u64(o, p.start);
+      f::put_u64(o, p.end);
+      f::put_u64(o, p.records.size());
       f::put_u32(o, crc);
       f::put_string(o, options.compress ? "zstd" : "");
       f::put_u64(o, records.size());
@@ -147,26 +232,26 @@ struct McapWriter::Impl {
     });
     index.length = out.size();
     // "Message Index": one per channel of the chunk, right after it; offsets into the uncompressed records.
-    std::sort(chunk_channels.begin(), chunk_channels.end());
-    index.message_index_offsets.reserve(chunk_channels.size());
-    for (const std::uint16_t id : chunk_channels) {
+    std::sort(p.channels.begin(), p.channels.end());
+    index.message_index_offsets.reserve(p.channels.size());
+    for (const std::uint16_t id : p.channels) {
       index.message_index_offsets.emplace_back(id, offset + out.size());
       f::put_record(out, f::kMessageIndex, [&](std::string& o) {
         f::put_u16(o, id);
         f::put_sized32(o, [&](std::string& a) {
-          for (const auto& [time, at] : chunk_index[id]) {
+          for (const auto& [time, at] : p.index[id]) {
             f::put_u64(a, time);
             f::put_u64(a, at);
           }
         });
       });
-      chunk_index[id].clear();
+      p.index[id].clear();
     }
     index.message_index_length = out.size() - index.length;
     write_all(out);
     spool_chunk_index(index);
-    chunk.clear();
-    chunk_channels.clear();
+    p.records.clear();
+    p.channels.clear();
   }
 
   /// Creates the spool of Chunk Index records: an unnamed file in the recording's folder (O_TMPFILE), else a
@@ -333,6 +418,7 @@ McapWriter::~McapWriter() {
     }
   }
   if (impl_) {
+    impl_->stop_worker();
     if (impl_->fd >= 0) ::close(impl_->fd);
     if (impl_->index_fd >= 0) ::close(impl_->index_fd);
     ZSTD_freeCCtx(impl_->zstd);
@@ -355,6 +441,7 @@ void McapWriter::open(const std::string& path, const McapWriterOptions& options)
   impl_->fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (impl_->fd < 0) impl_->fail(std::string("cannot create: ") + std::strerror(errno));
   impl_->chunk.reserve(options.chunk_size + 1024);
+  impl_->pending.records.reserve(options.chunk_size + 1024);
   impl_->out.reserve(64 * 1024);
   std::string& out = impl_->out;
   out.assign(f::kMagic);
@@ -364,10 +451,12 @@ void McapWriter::open(const std::string& path, const McapWriterOptions& options)
   });
   impl_->write_all(out);
   impl_->open_index_spool();
+  if (options.background) impl_->start_worker();
 }
 
 std::uint16_t McapWriter::add_schema(const std::string& name, const std::string& encoding, const std::string& data) {
   if (!is_open()) throw std::runtime_error("McapWriter::add_schema: no file open");
+  impl_->drain();
   if (impl_->schemas.size() >= 0xFFFFu) impl_->fail("too many schemas (65535)");
   McapSchema s{static_cast<std::uint16_t>(impl_->schemas.size() + 1), name, encoding, data};
   impl_->out.clear();
@@ -381,6 +470,7 @@ std::uint16_t McapWriter::add_channel(std::uint16_t schema_id, const std::string
                                       const std::string& message_encoding,
                                       const std::map<std::string, std::string>& metadata) {
   if (!is_open()) throw std::runtime_error("McapWriter::add_channel: no file open");
+  impl_->drain();
   if (schema_id > impl_->schemas.size()) impl_->fail("add_channel '" + topic + "': no schema " + std::to_string(schema_id));
   if (impl_->channels.size() > 0xFFFFu) impl_->fail("too many channels (65536)");
   McapChannel c{static_cast<std::uint16_t>(impl_->channels.size()), schema_id, topic, message_encoding, metadata};
@@ -421,6 +511,7 @@ void McapWriter::write(std::uint16_t channel_id, std::uint32_t sequence, std::ui
 
 void McapWriter::add_attachment(const McapAttachment& a) {
   if (!is_open()) throw std::runtime_error("McapWriter::add_attachment: no file open");
+  impl_->drain();
   AttachmentIndex index{impl_->offset, 0, a.log_time, a.create_time, a.data.size(), a.name, a.media_type};
   index.length = impl_->write_record(f::kAttachment, [&](std::string& o) {
     const std::size_t fields = o.size();
@@ -437,6 +528,7 @@ void McapWriter::add_attachment(const McapAttachment& a) {
 
 void McapWriter::add_metadata(const McapMetadata& metadata) {
   if (!is_open()) throw std::runtime_error("McapWriter::add_metadata: no file open");
+  impl_->drain();
   MetadataIndex index{impl_->offset, 0, metadata.name};
   index.length = impl_->write_record(f::kMetadata, [&](std::string& o) {
     f::put_string(o, metadata.name);
@@ -448,12 +540,20 @@ void McapWriter::add_metadata(const McapMetadata& metadata) {
 void McapWriter::flush() {
   if (!is_open()) throw std::runtime_error("McapWriter::flush: no file open");
   impl_->write_chunk();
+  impl_->drain();
+}
+
+void McapWriter::end_chunk() {
+  if (!is_open()) throw std::runtime_error("McapWriter::end_chunk: no file open");
+  impl_->write_chunk();
 }
 
 void McapWriter::close() {
   if (!is_open()) return;
   Impl& m = *impl_;
   m.write_chunk();
+  m.drain();
+  m.stop_worker();
   const std::uint32_t data_crc = m.data_crc;
   m.write_record(f::kDataEnd, [&](std::string& o) { f::put_u32(o, data_crc); });
   m.put_summary_and_footer();
@@ -465,7 +565,7 @@ void McapWriter::close() {
 }
 
 bool McapWriter::is_open() const { return impl_ && impl_->fd >= 0; }
-std::uint64_t McapWriter::bytes_written() const { return impl_ ? impl_->offset : 0; }
+std::uint64_t McapWriter::bytes_written() const { return impl_ ? impl_->offset.load() : 0; }
 std::uint64_t McapWriter::message_count() const { return impl_ ? impl_->message_count : 0; }
 
 }  // namespace auv::record

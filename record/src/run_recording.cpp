@@ -39,6 +39,7 @@ void RunRecording::write_encoded(std::size_t topic, double sim_time_s, std::int6
 }
 
 void RunRecording::flush() { writer_.flush(); }
+void RunRecording::end_chunk() { writer_.end_chunk(); }
 
 void RunRecording::close() { writer_.close(); }
 

@@ -1,6 +1,7 @@
 // The MCAP writer and reader (record/): round trips, the byte layout of the spec, damaged files.
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <csignal>
 #include <sstream>
 #include <sys/resource.h>
 #include <stdexcept>
@@ -296,8 +297,10 @@ TEST_CASE("mcap with a byte flipped inside a compressed chunk: that chunk is rep
 
 TEST_CASE("mcap flushed but not closed (a killed writer): every flushed message recovered, footer missing", "[record]") {
   const bool compress = GENERATE(true, false);
+  const bool background = GENERATE(false, true);  // flush() waits for the writer's thread too
   rec::McapWriterOptions options;
   options.compress = compress;
+  options.background = background;
   const std::string path = tmp_path("killed.mcap");
   rec::McapWriter writer;
   writer.open(path, options);
@@ -322,6 +325,89 @@ TEST_CASE("mcap flushed but not closed (a killed writer): every flushed message 
   CHECK(f.channels.at(0).topic == "t");
   writer.close();
   CHECK(rec::read_mcap(path).messages.size() == 600);
+}
+
+namespace {
+
+/// Messages on two channels with every kind of chunk boundary: full chunks, end_chunk(), flush(), an attachment,
+/// metadata and a channel added between chunks.
+void write_every_boundary(const std::string& path, const rec::McapWriterOptions& options) {
+  rec::McapWriter w;
+  w.open(path, options);
+  const std::uint16_t s = w.add_schema("S", "jsonschema", "{}");
+  w.add_channel(s, "a", "json");
+  for (std::uint32_t i = 0; i < 3000; ++i) {
+    if (i == 1000) w.add_channel(s, "b", "json");
+    const auto ch = static_cast<std::uint16_t>(i < 1000 ? 0 : i % 2);
+    w.write(ch, i, 10 * i, 10 * i + 1, payload(i));
+    if (i % 250 == 249) w.end_chunk();
+    if (i == 1500) w.flush();
+    if (i == 2000) w.add_attachment({1, 2, "config.yaml", "application/yaml", "a: 1\n"});
+    if (i == 2500) w.add_metadata({"run", {{"k", "v"}}});
+  }
+  w.close();
+  CHECK(w.bytes_written() == read_bytes(path).size());
+}
+
+/// Lowers the file size limit (and ignores SIGXFSZ, so a write past it fails with EFBIG) while in scope.
+struct FileSizeLimit {
+  explicit FileSizeLimit(rlim_t bytes) : old_handler(std::signal(SIGXFSZ, SIG_IGN)) {
+    getrlimit(RLIMIT_FSIZE, &old);
+    rlimit lowered = old;
+    lowered.rlim_cur = bytes;
+    setrlimit(RLIMIT_FSIZE, &lowered);
+  }
+  ~FileSizeLimit() {
+    setrlimit(RLIMIT_FSIZE, &old);
+    std::signal(SIGXFSZ, old_handler);
+  }
+  FileSizeLimit(const FileSizeLimit&) = delete;
+  FileSizeLimit& operator=(const FileSizeLimit&) = delete;
+  rlimit old{};
+  void (*old_handler)(int);
+};
+
+}  // namespace
+
+TEST_CASE("mcap background writer: the same bytes as writing each chunk in line", "[record]") {
+  rec::McapWriterOptions options;
+  options.compress = GENERATE(true, false);
+  options.chunk_size = 8192;  // dozens of full chunks between the explicit boundaries
+  const std::string in_line = tmp_path("in_line.mcap"), background = tmp_path("background.mcap");
+  write_every_boundary(in_line, options);
+  options.background = true;
+  write_every_boundary(background, options);
+  const std::string expected = read_bytes(in_line);
+  CHECK(read_bytes(background) == expected);
+  const rec::McapFile f = rec::read_mcap(background);
+  CHECK(f.report.complete);
+  CHECK(f.report.chunks > 30);
+  CHECK(f.messages.size() == 3000);
+}
+
+TEST_CASE("mcap background writer: a write that fails on its thread throws to the caller, naming the file",
+          "[record]") {
+  const std::string path = tmp_path("too_large.mcap");
+  rec::McapWriterOptions options;
+  options.compress = false;
+  options.background = true;
+  options.chunk_size = 4096;
+  rec::McapWriter w;
+  {
+    const FileSizeLimit limit(64 * 1024);
+    w.open(path, options);
+    const std::uint16_t ch = w.add_channel(0, "t", "json");
+    auto write_past_the_limit = [&] {
+      for (std::uint32_t i = 0; i < 2000; ++i) w.write(ch, i, i, i, payload(i));  // about 120 KB
+      w.flush();
+    };
+    CHECK_THROWS_WITH(write_past_the_limit(), Catch::Contains(path) && Catch::Contains("write failed"));
+    CHECK_THROWS_WITH(w.close(), Catch::Contains(path) && Catch::Contains("write failed"));  // and from then on
+  }
+  const rec::McapFile f = rec::read_mcap(path);  // what reached the file before the limit reads back
+  CHECK_FALSE(f.report.complete);
+  CHECK(f.messages.size() > 100);
+  for (std::size_t i = 0; i < f.messages.size(); ++i) CHECK(f.messages[i].data == payload(i));
 }
 
 TEST_CASE("mcap reader skips records of unknown opcodes", "[record]") {

@@ -62,9 +62,13 @@ struct McapWriterOptions {
   std::size_t chunk_size = 1u << 20;        ///< uncompressed bytes after which a chunk is closed
   bool compress = true;                     ///< zstd chunks (false: "" compression, for tests)
   int zstd_level = 3;                       ///< zstd compression level
+  /// Compress and write each closed chunk on a thread of the writer's own while the caller fills the next
+  /// (one chunk in flight). The file's bytes are the same; flush() and close() still return only once
+  /// every chunk is in the file.
+  bool background = false;
 };
 
-/// Writes one MCAP file. Not thread-safe. Every error throws std::runtime_error naming the file.
+/// Writes one MCAP file. Not thread-safe (with options.background it runs one thread of its own). Every error throws std::runtime_error naming the file.
 /// Schema and channel records go into the data section (outside chunks) when added, so a file cut
 /// anywhere after them still declares every channel its chunks use.
 class McapWriter {
@@ -92,12 +96,15 @@ class McapWriter {
   /// Closes the current chunk (if it holds anything) and writes it, with its message indexes, in
   /// one write(): once flush() returns, a SIGKILL of this process leaves every message so far readable.
   void flush();
+  /// Closes the current chunk (if it holds anything) and writes it, or with options.background hands it to
+  /// the writer's thread without waiting: the chunks fall where flush() would put them.
+  void end_chunk();
   /// flush(), then the data end, the summary section, the summary offsets, the footer and the
   /// closing magic. The file is complete once this returns.
   void close();
   /// Whether open() was called and close() not yet.
   bool is_open() const;
-  /// Bytes written to the file so far.
+  /// Bytes written to the file so far (with options.background, not the chunk its thread is writing).
   std::uint64_t bytes_written() const;
   /// Messages written so far.
   std::uint64_t message_count() const;

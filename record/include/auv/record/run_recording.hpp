@@ -89,6 +89,8 @@ class RunRecording {
   }
   /// Writes everything so far (a whole chunk): a SIGKILL after this loses nothing written before it.
   void flush();
+  /// Ends the chunk here; with options.background its thread writes it while the run goes on.
+  void end_chunk();
   /// Completes the file (summary, footer).
   void close();
   /// Whether open() was called and close() not yet.
