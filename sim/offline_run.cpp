@@ -3,6 +3,8 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <cmath>
 #include <exception>
 #include <thread>
@@ -26,6 +28,8 @@ namespace {
 
 /// Steps in flight between the loop and the writer thread (about 3 MB).
 constexpr std::size_t kRingRows = 4096;
+/// Rows the loop hands over before it wakes a sleeping writer: one wake-up per batch, not per row.
+constexpr std::size_t kWakeRows = 256;
 /// Steps per recording flush (one MCAP chunk each, about 10 s of simulated time).
 constexpr std::size_t kStepsPerFlush = 1000;
 
@@ -42,7 +46,11 @@ class OfflineRecording {
   OfflineRecording(const io::RunConfig& rc, const std::string& path) : rc_(rc) {
     std::vector<record::RunAttachment> attachments;
     for (const io::RunConfigFile& f : io::run_config_files(rc)) attachments.push_back({f.name, "application/yaml", f.text});
-    mcap_.open(path, "auv-sim", attachments);
+    // Each chunk's CRC, zstd and write on a thread of the recording's own: the writer thread keeps the JSON and
+    // the CSV (in bench_offline its CPU time fell from 215 to 131 ms a run, 2026-12-25).
+    record::McapWriterOptions options = record::RunRecording::run_writer_options();
+    options.background = true;
+    mcap_.open(path, "auv-sim", attachments, options);
     const FaultSchedule& faults = rc.scenario.faults;
     for (int i = 0; i < faults.size(); ++i) {  // the fault service's timeline, event ids from 1
       dds::FaultSample f;
@@ -70,7 +78,7 @@ class OfflineRecording {
                                     noisy ? std::optional<VehicleState>(rec.truth) : std::nullopt, now),
         t, now);
     mcap_.write<auv_msgs_ControllerStatus>(dds::controller_status_sample(rec.control, {}, vid, seq, t), t, now);
-    if (seq % kStepsPerFlush == 0) mcap_.flush();
+    if (seq % kStepsPerFlush == 0) mcap_.end_chunk();
   }
   /// Completes the file.
   void close() { mcap_.close(); }
@@ -119,29 +127,45 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
 
   // The CSV and the recording are written on the second core while the loop runs. Rows pass through a ring of
   // kRingRows (memory does not grow with the run): each is written once, in order, only after
-  // `produced` says it is complete, and its slot is reused only after `consumed` has passed it
-  // (release/acquire both ways). The metrics are accumulated on the loop's side.
+  // `produced` says it is complete, and its slot is reused only after `consumed` has passed it. The metrics are
+  // accumulated on the loop's side. A side that finds nothing to do sleeps on `wake` instead of spinning, since the
+  // recording's own thread needs the core too. The other side notifies only when it sees that side's flag set;
+  // flags and counters are seq_cst, so of "set my flag, then check the counter" and "move the counter, then check
+  // the flag", one always sees the other's store.
   std::vector<StepRecord> ring(kRingRows);
   std::atomic<std::size_t> produced{0}, consumed{0};
-  std::atomic<bool> finished{false}, writer_failed{false};
+  std::atomic<bool> finished{false}, writer_failed{false}, loop_sleeps{false}, writer_sleeps{false};
+  std::mutex wake_mutex;
+  std::condition_variable wake;
+  auto sleep_until = [&](std::atomic<bool>& flag, auto ready) {
+    if (ready()) return;
+    std::unique_lock<std::mutex> lock(wake_mutex);
+    flag.store(true);
+    wake.wait(lock, ready);
+    flag.store(false);
+  };
+  auto wake_if = [&](const std::atomic<bool>& flag) {
+    if (!flag.load()) return;
+    { const std::lock_guard<std::mutex> lock(wake_mutex); }  // the sleeper is in wait(), or past its check
+    wake.notify_all();
+  };
   std::exception_ptr writer_error;
   std::thread writer([&] {
     try {
       std::size_t done = 0;
       for (;;) {
-        const std::size_t ready = produced.load(std::memory_order_acquire);
-        if (ready == done) {
-          if (finished.load(std::memory_order_acquire) && produced.load(std::memory_order_acquire) == done) break;
-          std::this_thread::yield();
-          continue;
-        }
+        sleep_until(writer_sleeps, [&] { return produced.load() - done >= kWakeRows || finished.load(); });
+        const std::size_t ready = produced.load();
+        if (ready == done) break;  // finished, and every row written
         for (; done < ready; ++done) files.write(ring[done % kRingRows], done);
-        consumed.store(done, std::memory_order_release);
+        consumed.store(done);
+        wake_if(loop_sleeps);
       }
       files.close();
     } catch (...) {
       writer_error = std::current_exception();
-      writer_failed.store(true, std::memory_order_release);
+      writer_failed.store(true);
+      wake_if(loop_sleeps);
     }
   });
 
@@ -154,12 +178,11 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
     Simulation sim(c);
     failure = sim.run([&](const StepRecord& rec) {
       summary.add(rec);
-      while (k - consumed.load(std::memory_order_acquire) >= kRingRows) {
-        if (writer_failed.load(std::memory_order_acquire)) throw std::runtime_error("the CSV writer stopped");
-        std::this_thread::yield();
-      }
+      sleep_until(loop_sleeps, [&] { return k - consumed.load() < kRingRows || writer_failed.load(); });
+      if (writer_failed.load()) throw std::runtime_error("the CSV writer stopped");
       ring[k % kRingRows] = rec;
-      produced.store(++k, std::memory_order_release);
+      produced.store(++k);
+      if (k - consumed.load() >= kWakeRows) wake_if(writer_sleeps);
       if (rec.control.status != ControlStatus::kOk) ++bad_steps;
       if (progress && rec.state.t >= next_report) {
         spdlog::info("progress: t = {:.0f} / {:.0f} s, max |η̃| = {:.4f}", rec.state.t, c.duration_s,
@@ -168,12 +191,14 @@ io::RunSummary run_offline(const io::RunConfig& rc, const std::string& out_dir, 
       }
     });
   } catch (...) {
-    finished.store(true, std::memory_order_release);
+    finished.store(true);
+    wake_if(writer_sleeps);
     writer.join();
     if (writer_error) std::rethrow_exception(writer_error);
     throw;
   }
-  finished.store(true, std::memory_order_release);
+  finished.store(true);
+  wake_if(writer_sleeps);
   const io::RunSummary result = summary.finish();
   writer.join();
   if (writer_error) std::rethrow_exception(writer_error);
