@@ -1,7 +1,8 @@
 // The whole offline fault1 run (simulation, metrics, physical limits, run-folder files: with and
 // without run.mcap), the simulation alone, and the files alone (written on one thread from the
 // run's steps held in memory, as the writer thread does), printed as real-time factors. The files
-// alone is the figure to watch on a loaded machine: its CPU time does not depend on the other core.
+// alone is the figure to watch on a loaded machine: its CPU time does not depend on the other core. The runs
+// with several threads report the process's CPU time (every thread's), the work a schedule must fit on the cores.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -27,7 +28,14 @@ void BM_OfflineFault1(benchmark::State& st) {
   st.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_OfflineFault1)->ArgName("recording")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_OfflineFault1)
+    ->ArgName("recording")
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_SimulationOnly(benchmark::State& st) {
   const auv::io::RunConfig rc = auv::io::load_run_config("fault1");
@@ -60,7 +68,14 @@ void BM_FilesOnly(benchmark::State& st) {
   st.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_FilesOnly)->ArgName("recording")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_FilesOnly)
+    ->ArgName("recording")
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 

@@ -215,11 +215,15 @@ def lockstep_offline(r):
     r.extra["offline_wall_s"] = wall
     r.extra["duration_s"] = duration
     j = read_json(r.path("bench_offline.json"))
-    bo = {}
+    bo, times = {}, {}
     for b in (j or {}).get("benchmarks", []):
         if "realtime_factor" in b:
-            bo[b["name"]] = b["realtime_factor"]
+            name = re.sub(r"/(process_time|real_time)", "", b["name"])  # the suffixes of the threaded runs
+            bo[name] = b["realtime_factor"]
+            if b.get("time_unit") == "ms":
+                times[name] = {"wall_ms": b["real_time"], "cpu_ms": b["cpu_time"]}
     r.extra["bench_offline"] = bo
+    r.extra["bench_offline_ms"] = times
 
 
 def fleet(r):
@@ -272,18 +276,39 @@ def pct(x):
 
 
 def offline_summary(p):
+    writer, recording = inclusive(p, r'RunFilesWriter::write'), inclusive(p, r'McapWriter::Impl::write_pending')
+    loop = inclusive(p, r'Simulation::run')
+    busiest = max((("the writer thread", writer or 0), ("the recording's thread", recording or 0),
+                   ("the simulation thread", loop or 0)), key=lambda x: x[1])[0]
     return ("Where the time goes (% of the process's samples, inclusive): the writer thread "
-            f"(`RunFilesWriter::write`: timeseries.csv and run.mcap) {pct(inclusive(p, r'RunFilesWriter::write'))}, of which zstd "
-            f"{pct(inclusive(p, r'ZSTD_compressCCtx'))} and the JSON encoding of the samples "
-            f"{pct(inclusive(p, r'append_json<auv_msgs_ControllerStatus'))} (ControllerStatus) + "
-            f"{pct(inclusive(p, r'append_json<auv_msgs_ThrusterStatus'))} (ThrusterStatus); timeseries.csv "
-            f"{pct(inclusive(p, r'TimeseriesWriter::write'))}; the simulation thread (`Simulation::run`) "
-            f"{pct(inclusive(p, r'Simulation::run'))}, of which stepping the plant "
-            f"{pct(inclusive(p, r'PlantSimulator::step'))} and `sched_yield` {pct(inclusive(p, r'sched_yield'))} "
-            "(the loop waiting for the writer: its ring of rows is full). "
-            + ("The run is as fast as its writer thread: the recording, not the physics, bounds the offline factor; "
-               if (inclusive(p, r'sched_yield') or 0) > 10 else "The simulation thread bounds the run; ")
-            + "the plain plant loop above is the floor without any file.")
+            f"(`RunFilesWriter::write`: timeseries.csv and the JSON of run.mcap) {pct(writer)}, of which the JSON "
+            f"of ControllerStatus {pct(inclusive(p, r'append_json<auv_msgs_ControllerStatus'))} and of "
+            f"ThrusterStatus {pct(inclusive(p, r'append_json<auv_msgs_ThrusterStatus'))}, timeseries.csv "
+            f"{pct(inclusive(p, r'TimeseriesWriter::write'))}; the recording's own thread "
+            f"(`McapWriter::Impl::write_pending`: each chunk's CRC, zstd and write) {pct(recording)}, of which zstd "
+            f"{pct(inclusive(p, r'ZSTD_compressCCtx'))}; the simulation thread (`Simulation::run`) {pct(loop)}, of "
+            f"which stepping the plant {pct(inclusive(p, r'PlantSimulator::step'))}. A thread with nothing to do "
+            f"sleeps and takes no samples; {busiest} is the busiest, and the CPU budget above bounds any schedule "
+            "of the three. The plain plant loop above is the floor without any file.")
+
+
+def offline_budget(times, duration, cores):
+    """What bounds the offline factor, from bench_offline's times: the work of a whole run against the cores."""
+    run = next((t for k, t in times.items() if k.startswith("BM_OfflineFault1/recording:1")), None)
+    sim = next((t for k, t in times.items() if k.startswith("BM_SimulationOnly")), None)
+    files = next((t for k, t in times.items() if k.startswith("BM_FilesOnly/recording:1")), None)
+    if not (run and sim and files and duration and cores):
+        return "No CPU budget: bench_offline reported no times."
+    best = run["cpu_ms"] / cores
+    target_ms = duration / 3000.0 * 1e3
+    return (f"The bound, in CPU time (each run's process CPU, every thread): a whole run with its files takes "
+            f"{run['cpu_ms']:.0f} ms of CPU for {run['wall_ms']:.0f} ms of wall time; the files alone "
+            f"{files['cpu_ms']:.0f} ms; the simulation alone {sim['cpu_ms']:.0f} ms on its one thread. On {cores} cores "
+            f"no schedule of the run's work ends in less than {best:.0f} ms ({duration / best * 1e3:.0f}×). "
+            f"3 000× leaves {target_ms:.0f} ms for the whole run: "
+            + ("less than the simulation alone takes, so no way of writing the files reaches it."
+               if sim["cpu_ms"] > target_ms else
+               f"the files would have to cost at most {cores * target_ms - sim['cpu_ms']:.0f} ms of CPU."))
 
 
 def lockstep_summary(p):
@@ -422,6 +447,7 @@ def markdown(r, a):
                    f"times incl. process start: {', '.join(f'{x * 1e3:.0f} ms' for x in e['offline_wall_s'])}.")
     if e.get("bench_offline"):
         out.append("bench_offline (in process): " + ", ".join(f"{k} {x:.0f}×" for k, x in e["bench_offline"].items()) + ".")
+        out.append(offline_budget(e.get("bench_offline_ms") or {}, e.get("duration_s"), mc["nproc"]))
     if plant_floor:
         out.append(f"The floor: the true plant's step alone, {v['plant_step_ns_median']} ns per 1 ms step = {plant_floor:.0f}× "
                    f"(bare RK4 of the model: {fmt(rk4, ' ns')}).")

@@ -68,6 +68,14 @@ def full_fixture(d):
     write(d, "lockstep_factors.txt", "100\n60\n80\n")
     write(d, "offline1/config.yaml", "scenario:\n  duration_s: 150\n")
     write(d, "offline_wall_ns.txt", "100000000\n50000000\n75000000\n")
+    # bench_offline's JSON: the threaded runs carry the suffixes of process CPU time and real time.
+    write(d, "bench_offline.json", json.dumps({"benchmarks": [
+        {"name": "BM_OfflineFault1/recording:1/min_time:2.000/process_time/real_time", "real_time": 180.0,
+         "cpu_time": 260.0, "time_unit": "ms", "realtime_factor": 833.3},
+        {"name": "BM_SimulationOnly/min_time:2.000", "real_time": 55.0, "cpu_time": 54.0, "time_unit": "ms",
+         "realtime_factor": 2727.3},
+        {"name": "BM_FilesOnly/recording:1/min_time:2.000/process_time/real_time", "real_time": 136.0,
+         "cpu_time": 200.0, "time_unit": "ms", "realtime_factor": 1102.9}]}))
     write(d, "rss.tsv", "1\tplant\t10240\t9000\n2\tplant\t12288\t9100\n1\tmonitor\t15360\t15000\n")
     write(d, "rt_unloaded.json", json.dumps({"periods": 10000, "period_error_us": {"p50": 40, "p99": 120, "max": 5000},
                                              "misses": 2, "states_seen": 1000, "states_answered": 500,
@@ -102,6 +110,15 @@ with tempfile.TemporaryDirectory() as d:
     check("| plant | 12.0 MB | 8.8 → 8.8 → 8.9 MB | — | — | — | 2 |" in md, "results.md lists each process's peak RSS")
     check("max 12000 µs, 2 later than one period" in md, "results.md gives loaded cyclictest's misses")
     check("## Not measured" not in md, "nothing is reported missing when every output is there")
+    check("BM_OfflineFault1/recording:1/min_time:2.000 833×, BM_SimulationOnly/min_time:2.000 2727×" in md,
+          "results.md names bench_offline's runs without the threaded runs' suffixes")
+    # 260 ms of CPU on the fixture machine's cores; 3 000× of 150 s is 50 ms, less than the simulation's 54 ms.
+    cores = os.cpu_count()
+    check(f"takes 260 ms of CPU for 180 ms of wall time; the files alone 200 ms; the simulation alone 54 ms" in md
+          and f"On {cores} cores no schedule of the run's work ends in less than {260 / cores:.0f} ms "
+              f"({150 / (260 / cores) * 1e3:.0f}×)" in md
+          and "3 000× leaves 50 ms for the whole run: less than the simulation alone takes" in md,
+          "results.md gives the offline run's CPU budget against the cores")
     check("cyclictest at 100 Hz beside them, both at SCHED_FIFO 80" in md and "| 16 | 1 |" in md,
           "results.md says the fleet ran at SCHED_FIFO 80 and gives its runs")
 
