@@ -276,20 +276,21 @@ def pct(x):
 
 
 def offline_summary(p):
-    writer, recording = inclusive(p, r'RunFilesWriter::write'), inclusive(p, r'McapWriter::Impl::write_pending')
-    loop = inclusive(p, r'Simulation::run')
-    busiest = max((("the writer thread", writer or 0), ("the recording's thread", recording or 0),
+    json_part, csv_part = inclusive(p, r'OfflineRecording::write'), inclusive(p, r'TimeseriesWriter::write')
+    writer = (json_part or 0) + (csv_part or 0)  # the writer thread's two jobs, disjoint
+    recording, loop = inclusive(p, r'McapWriter::Impl::write_pending'), inclusive(p, r'Simulation::run')
+    busiest = max((("the writer thread", writer), ("the recording's thread", recording or 0),
                    ("the simulation thread", loop or 0)), key=lambda x: x[1])[0]
     return ("Where the time goes (% of the process's samples, inclusive): the writer thread "
-            f"(`RunFilesWriter::write`: timeseries.csv and the JSON of run.mcap) {pct(writer)}, of which the JSON "
-            f"of ControllerStatus {pct(inclusive(p, r'append_json<auv_msgs_ControllerStatus'))} and of "
-            f"ThrusterStatus {pct(inclusive(p, r'append_json<auv_msgs_ThrusterStatus'))}, timeseries.csv "
-            f"{pct(inclusive(p, r'TimeseriesWriter::write'))}; the recording's own thread "
-            f"(`McapWriter::Impl::write_pending`: each chunk's CRC, zstd and write) {pct(recording)}, of which zstd "
-            f"{pct(inclusive(p, r'ZSTD_compressCCtx'))}; the simulation thread (`Simulation::run`) {pct(loop)}, of "
-            f"which stepping the plant {pct(inclusive(p, r'PlantSimulator::step'))}. A thread with nothing to do "
-            f"sleeps and takes no samples; {busiest} is the busiest, and the CPU budget above bounds any schedule "
-            "of the three. The plain plant loop above is the floor without any file.")
+            f"{pct(writer or None)}, of which the JSON of run.mcap's samples (`OfflineRecording::write`) "
+            f"{pct(json_part)} (ControllerStatus {pct(inclusive(p, r'append_json<auv_msgs_ControllerStatus'))}, "
+            f"ThrusterStatus {pct(inclusive(p, r'append_json<auv_msgs_ThrusterStatus'))}) and timeseries.csv "
+            f"{pct(csv_part)}; the recording's own thread (`McapWriter::Impl::write_pending`: each chunk's CRC, "
+            f"zstd and write) {pct(recording)}, of which zstd {pct(inclusive(p, r'ZSTD_compressCCtx'))}; the "
+            f"simulation thread (`Simulation::run`) {pct(loop)}, of which stepping the plant "
+            f"{pct(inclusive(p, r'PlantSimulator::step'))}. A thread with nothing to do sleeps and takes no samples; "
+            f"{busiest} is the busiest, and the CPU budget above bounds any schedule of the three. The plain plant "
+            "loop above is the floor without any file.")
 
 
 def offline_budget(times, duration, cores):

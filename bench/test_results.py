@@ -68,6 +68,14 @@ def full_fixture(d):
     write(d, "lockstep_factors.txt", "100\n60\n80\n")
     write(d, "offline1/config.yaml", "scenario:\n  duration_s: 150\n")
     write(d, "offline_wall_ns.txt", "100000000\n50000000\n75000000\n")
+    write(d, "perf_offline.txt", "by process (% of all samples):\n  100.00%  auv-sim\n"
+                                 "the project's functions, inclusive time: children %, self %:\n"
+                                 "  29.77%  0.33%  [.] auv::record::McapWriter::Impl::write_pending\n"
+                                 "  28.76%  0.00%  [.] auv::sim::(anonymous namespace)::OfflineRecording::write\n"
+                                 "  25.75%  0.00%  [.] ZSTD_compressCCtx\n"
+                                 "  19.40%  0.00%  [.] auv::Simulation::run\n"
+                                 "  12.71%  0.67%  [.] auv::PlantSimulator::step\n"
+                                 "  12.71%  0.33%  [.] auv::io::TimeseriesWriter::write\n")
     # bench_offline's JSON: the threaded runs carry the suffixes of process CPU time and real time.
     write(d, "bench_offline.json", json.dumps({"benchmarks": [
         {"name": "BM_OfflineFault1/recording:1/min_time:2.000/process_time/real_time", "real_time": 180.0,
@@ -119,6 +127,10 @@ with tempfile.TemporaryDirectory() as d:
               f"({150 / (260 / cores) * 1e3:.0f}×)" in md
           and "3 000× leaves 50 ms for the whole run: less than the simulation alone takes" in md,
           "results.md gives the offline run's CPU budget against the cores")
+    # The writer thread is its two jobs together: 28.76 + 12.71 = 41 %, the busiest of the three.
+    check("the writer thread 41 %, of which the JSON of run.mcap's samples (`OfflineRecording::write`) 29 %" in md
+          and "timeseries.csv 13 %; the recording's own thread" in md and "zstd 26 %" in md
+          and "the writer thread is the busiest" in md, "results.md's offline profile sums the writer thread's jobs")
     check("cyclictest at 100 Hz beside them, both at SCHED_FIFO 80" in md and "| 16 | 1 |" in md,
           "results.md says the fleet ran at SCHED_FIFO 80 and gives its runs")
 
