@@ -304,7 +304,8 @@ def offline_budget(times, duration, cores):
     target_ms = duration / 3000.0 * 1e3
     return (f"The bound, in CPU time (each run's process CPU, every thread): a whole run with its files takes "
             f"{run['cpu_ms']:.0f} ms of CPU for {run['wall_ms']:.0f} ms of wall time; the files alone "
-            f"{files['cpu_ms']:.0f} ms; the simulation alone {sim['cpu_ms']:.0f} ms on its one thread. On {cores} cores "
+            f"{files['cpu_ms']:.0f} ms; the simulation alone {sim['cpu_ms']:.0f} ms on its one thread. "
+            f"On {cores} cores "
             f"no schedule of the run's work ends in less than {best:.0f} ms ({duration / best * 1e3:.0f}×). "
             f"3 000× leaves {target_ms:.0f} ms for the whole run: "
             + ("less than the simulation alone takes, so no way of writing the files reaches it."

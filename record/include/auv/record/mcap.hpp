@@ -68,9 +68,9 @@ struct McapWriterOptions {
   bool background = false;
 };
 
-/// Writes one MCAP file. Not thread-safe (with options.background it runs one thread of its own). Every error throws std::runtime_error naming the file.
-/// Schema and channel records go into the data section (outside chunks) when added, so a file cut
-/// anywhere after them still declares every channel its chunks use.
+/// Writes one MCAP file. Not thread-safe (with options.background it runs one thread of its own). Every
+/// error throws std::runtime_error naming the file. Schema and channel records go into the data section
+/// (outside chunks) when added, so a file cut anywhere after them still declares every channel its chunks use.
 class McapWriter {
  public:
   McapWriter() = default;
