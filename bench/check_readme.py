@@ -27,6 +27,7 @@ def main():
         return re.search(r"([\d.]+)× " + floor, text).group(1)
 
     offline = dict(re.findall(r"(BM_\w+(?:/recording:\d)?)/min_time:[\d.]+ (\d+)×", md))
+    budget = re.search(r"a whole run with its files takes (\d+) ms of CPU.*?ends in less than \d+ ms \((\d+)×\)", md)
     want = {
         "the run's date": re.search(r"Run started (\d{4}-\d\d-\d\d)", md).group(1),
         "controller step": "controller step %.2f µs" % (number(row("control_step_ns_median")[1]) / 1e3),
@@ -36,6 +37,8 @@ def main():
         "bench_offline": "%s× in process and %s× without" % (offline["BM_OfflineFault1/recording:1"],
                                                            offline["BM_OfflineFault1/recording:0"]),
         "bare plant loop": "against %d× for the bare plant loop" % round(number(row("offline_realtime_factor")[3])),
+        "simulation alone": "the simulation alone runs at %s×" % offline["BM_SimulationOnly"],
+        "CPU budget": "take %s ms of CPU, so no schedule of them beats %s×" % budget.groups(),
         "lockstep factor": "lockstep fault1 run %d×" % round(number(row("lockstep_realtime_factor")[1])),
         "round trip": "p50 %s µs, %s× ddsperf's" % (row("loop_rtt_us_median")[1].split()[0],
                                                     ratio(row("loop_rtt_us_median")[3], "ddsperf")),
