@@ -14,6 +14,12 @@
 
 namespace {
 
+/// With and without run.mcap, timed against wall time, with the process's CPU time (every thread's).
+void recording_both_ways(benchmark::internal::Benchmark* b) {
+  b->ArgName("recording")->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(2.0)->MeasureProcessCPUTime();
+  b->UseRealTime();
+}
+
 void BM_OfflineFault1(benchmark::State& st) {
   const bool record = st.range(0) != 0;
   spdlog::set_level(spdlog::level::warn);
@@ -28,14 +34,7 @@ void BM_OfflineFault1(benchmark::State& st) {
   st.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_OfflineFault1)
-    ->ArgName("recording")
-    ->Arg(1)
-    ->Arg(0)
-    ->Unit(benchmark::kMillisecond)
-    ->MinTime(2.0)
-    ->MeasureProcessCPUTime()
-    ->UseRealTime();
+BENCHMARK(BM_OfflineFault1)->Apply(recording_both_ways);
 
 void BM_SimulationOnly(benchmark::State& st) {
   const auv::io::RunConfig rc = auv::io::load_run_config("fault1");
@@ -68,14 +67,7 @@ void BM_FilesOnly(benchmark::State& st) {
   st.counters["realtime_factor"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_FilesOnly)
-    ->ArgName("recording")
-    ->Arg(1)
-    ->Arg(0)
-    ->Unit(benchmark::kMillisecond)
-    ->MinTime(2.0)
-    ->MeasureProcessCPUTime()
-    ->UseRealTime();
+BENCHMARK(BM_FilesOnly)->Apply(recording_both_ways);
 
 }  // namespace
 
