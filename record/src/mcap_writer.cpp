@@ -3,7 +3,8 @@
 //   Data End, summary (Schemas, Channels, Statistics, Chunk Indexes, Attachment Indexes,
 //   Metadata Indexes: grouped by opcode), one Summary Offset per group, Footer, Magic.
 // Messages are buffered in one chunk buffer (reused); a chunk goes out with its message indexes in
-// one write(), so a process killed after flush() leaves a file whose data section reads whole.
+// one write(), so a process killed after flush() leaves a file whose data section reads whole. With
+// options.background a second buffer takes the closed chunk to the writer's own thread (CRC, zstd, write).
 #include <fcntl.h>
 #include <unistd.h>
 #include <zstd.h>
