@@ -337,8 +337,11 @@ int PlantNode::run_realtime() {
     if (s.command_age_ns) report_.command_age.add(*s.command_age_ns);
     if (s.tripped) {
       ++report_.failsafe_trips;
-      spdlog::warn("commands stale for more than {:.3f} s at t = {:.3f} s: zero thrust (failsafe)",
-                   config_.stack.command_timeout_s, plant_.state().t);
+      // The newest command's age at the step's due instant: the timeout counts from its receipt, not its send.
+      spdlog::warn("commands stale for more than {:.3f} s at t = {:.3f} s: zero thrust (failsafe; the newest command "
+                   "was taken {:.3f} ms before this step was due)",
+                   config_.stack.command_timeout_s, plant_.state().t,
+                   static_cast<double>(s.command_age_ns.value_or(0)) * 1e-6);
     } else if (s.failsafe_changed && !s.failsafe) {
       spdlog::info("commands arriving at t = {:.3f} s: failsafe cleared", plant_.state().t);
     }

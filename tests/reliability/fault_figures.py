@@ -11,6 +11,7 @@ KIND: controller-kill | controller-stop | plant-kill. FAULT_NS: CLOCK_REALTIME n
 import argparse
 import csv
 import os
+import re
 import sys
 
 
@@ -42,6 +43,19 @@ def wake_late_s(status, z, window=100):
     i = status.index(z)
     offsets = [int(r["stamp_ns"]) - round(float(r["t"]) * 1e9) for r in status[max(0, i - window):i + 1]]
     return (offsets[-1] - min(offsets)) * 1e-9
+
+
+def trip_command_age_s(run):
+    """The newest command's age (s) at the plant's first failsafe trip, from its log; None if it logged none."""
+    try:
+        with open(os.path.join(run, "logs", "plant.log"), encoding="utf-8", errors="replace") as f:
+            for line in f:
+                m = re.search(r"zero thrust \(failsafe; the newest command was taken ([0-9.]+) ms before", line)
+                if m:
+                    return float(m.group(1)) * 1e-3
+    except OSError:
+        pass
+    return None
 
 
 def max_abs_eta_err(r):
@@ -99,6 +113,12 @@ def main():
         fig["controller_lost_latency_s"] = (int(lost["stamp_ns"]) - k) * 1e-9 if lost else None
         fig["command_timeout_s"] = timeout_s
         fig["zero_thrust_bound_s"] = timeout_s + 1.0 / plant_hz  # the issue's bound: timeout plus one plant period
+        # The plant judges the timeout from the newest command it took, which its log gives at the trip. A command
+        # sent just before the kill is still delivered after it: from the kill, the step is due that much later.
+        age = trip_command_age_s(args.run)
+        fig["zero_thrust_command_age_s"] = age
+        fig["last_command_taken_after_kill_s"] = (fig["zero_thrust_step_due_s"] - age
+                                                  if z and age is not None else None)
     if args.kind == "controller-kill":
         back = band_back_after(cs, fig["fault_sim_time_s"], 0.01)
         fig["pose_band_back_after_s"] = back - fig["fault_sim_time_s"] if back is not None else None

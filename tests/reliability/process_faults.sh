@@ -67,7 +67,8 @@ show() { echo "--- figures"; cat "$1"; echo "---"; }
 case "$case_name" in
   kill_controller)
     # kill -9 of the controller in a healthy realtime run: the plant zeroes the thrusters within
-    # stack.command_timeout_s plus one plant period, the monitor reports the controller lost within
+    # stack.command_timeout_s plus one plant period of the newest command it took (one in flight at the kill
+    # arrives within 5 ms of it), the monitor reports the controller lost within
     # 250 ms, the launcher respawns it, and the new controller brings |η̃ᵢ| back under 0.01 within 15 s.
     start_stack healthy 50 --respawn controller
     wait_sim_time 20
@@ -77,7 +78,8 @@ case "$case_name" in
     check "the run ends well (exit 0) with the controller restarted" end_stack
     check "the launcher says it restarted the controller once" grep -q 'restarts: controller 1' "$work/launch.out"
     check "the figures meet their bounds" python3 "$figures" "$run" controller-kill "$k" \
-      --bound zero_thrust_step_due_s=zero_thrust_bound_s --bound zero_thrust_applied_max_n=0 \
+      --bound zero_thrust_command_age_s=zero_thrust_bound_s --bound last_command_taken_after_kill_s=0.005 \
+      --bound zero_thrust_applied_max_n=0 \
       --bound controller_lost_latency_s=0.25 --bound pose_band_back_after_s=15 > "$work/figures.txt"
     show "$work/figures.txt"
     ;;
@@ -93,7 +95,8 @@ case "$case_name" in
     stamp e; kill -CONT "$victim"
     check "the run ends well (exit 0)" end_stack
     check "the figures meet their bounds" python3 "$figures" "$run" controller-stop "$k" "$e" \
-      --bound zero_thrust_step_due_s=zero_thrust_bound_s --bound controller_lost_latency_s=0.25 \
+      --bound zero_thrust_command_age_s=zero_thrust_bound_s --bound last_command_taken_after_kill_s=0.005 \
+      --bound controller_lost_latency_s=0.25 \
       --bound stale_commands_after_resume=0 --bound commands_resumed_after_s=3 > "$work/figures.txt"
     show "$work/figures.txt"
     check "the thrusters were zeroed while it hung" grep -q '^thrust_zeroed_while_hung 1$' "$work/figures.txt"
