@@ -34,6 +34,8 @@ int main(int argc, char** argv) {
     overrides.apply(rc);
     auv::io::warn_thruster_knowledge(rc.scenario);
     auv::node::prepare_realtime(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
+    // Before the participant: the threads Cyclone starts inherit it.
+    if (mode == "lockstep") (void)auv::node::share_lockstep_cpu(rc.stack.lockstep_cpu);
     auv::dds::DomainParticipant participant(domain);
     auv::controller::ControllerNode node(
         rc, participant,

@@ -110,4 +110,36 @@ RealtimeOutcome apply_realtime(const io::RealtimeParams& r) {
   return o;
 }
 
+LockstepCpuOutcome share_lockstep_cpu(io::LockstepCpu how) {
+  LockstepCpuOutcome o;
+  if (how == io::LockstepCpu::kAny) return o;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) {
+    o.message = "stack.lockstep_cpu shared: the CPU mask is unreadable (" + errno_text(errno) + "); running on any CPU";
+    spdlog::warn("{}", o.message);
+    return o;
+  }
+  int last = -1;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &set)) last = c;
+  if (last < 0) return o;
+  if (CPU_COUNT(&set) > 1) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(static_cast<unsigned>(last), &one);
+    if (sched_setaffinity(0, sizeof one, &one) != 0) {
+      o.message = "stack.lockstep_cpu shared: CPU " + std::to_string(last) + " refused (" + errno_text(errno) +
+                  "); running on any CPU";
+      spdlog::warn("{}", o.message);
+      return o;
+    }
+  }
+  o.cpu = last;
+  o.message = "lockstep: every thread on CPU " + std::to_string(last) +
+              ", shared with the other end of the lockstep pair (stack.lockstep_cpu shared)";
+  spdlog::info("{}", o.message);
+  return o;
+}
+
 }  // namespace auv::node

@@ -104,6 +104,29 @@ int fifo_threads() {
   return n;
 }
 
+/// The CPUs thread `tid` (0: the caller) may run on, as "0,1"; "?" when unreadable.
+std::string cpus_of(pid_t tid) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(tid, sizeof set, &set) != 0) return "?";
+  std::string out;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &set)) out += (out.empty() ? "" : ",") + std::to_string(c);
+  return out;
+}
+
+/// cpus_of() of every thread of this process but the caller, the distinct answers joined by " | ".
+std::string other_threads_cpus() {
+  std::string out;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    const pid_t tid = std::atoi(task.path().filename().c_str());
+    if (tid == gettid()) continue;
+    const std::string c = cpus_of(tid);
+    if (out.find(c) == std::string::npos) out += (out.empty() ? "" : " | ") + c;
+  }
+  return out;
+}
+
 /// A participant on a domain no test uses at the same time (218: controller_plant_restart, RUN_SERIAL).
 constexpr int kQuietDomain = 218;
 
@@ -286,6 +309,61 @@ TEST_CASE("dds_receive: a participant made after use_dds_receive_realtime receiv
     return std::to_string(used) + std::to_string(same) + " FIFO threads: " + std::to_string(fifo_threads());
   });
   CHECK(refused == "01 FIFO threads: 0");
+}
+
+TEST_CASE("stack.lockstep_cpu: shared by default, any on request, anything else names the key", "[realtime][config]") {
+  CHECK(io::load_run_config("fault1").stack.lockstep_cpu == io::LockstepCpu::kShared);
+  const io::RunConfig rc = io::load_run_config_from_string("stack:\n  lockstep_cpu: any\n", "ls.yaml");
+  CHECK(rc.stack.lockstep_cpu == io::LockstepCpu::kAny);
+  CHECK(io::to_yaml(rc).find("\n  lockstep_cpu: any\n") != std::string::npos);
+  try {
+    (void)io::load_run_config_from_string("stack:\n  lockstep_cpu: 3\n", "ls.yaml");
+    FAIL("lockstep_cpu: 3 was accepted");
+  } catch (const io::ConfigError& e) {
+    CHECK(e.file() == "ls.yaml");
+    CHECK(e.key() == "stack.lockstep_cpu");
+    CHECK_THAT(e.reason(), Catch::Contains("shared") && Catch::Contains("any"));
+  }
+}
+
+TEST_CASE("share_lockstep_cpu: the last CPU of the mask for the caller and every thread a participant starts after",
+          "[realtime]") {
+  if (std::thread::hardware_concurrency() < 2) {
+    WARN("one CPU: nothing to share");
+    return;
+  }
+  // In a child: the test process keeps its mask. Two CPUs of its own first, so the pick is known.
+  const std::string shared = in_child([] {
+    cpu_set_t two;
+    CPU_ZERO(&two);
+    CPU_SET(0, &two);
+    CPU_SET(1, &two);
+    if (sched_setaffinity(0, sizeof two, &two) != 0) return std::string("no two CPUs");
+    const node::LockstepCpuOutcome o = node::share_lockstep_cpu(io::LockstepCpu::kShared);
+    dds::DomainParticipant p(kQuietDomain);
+    (void)named_thread_policies("recvUC");  // the receive thread is up
+    return std::to_string(o.cpu) + " caller " + cpus_of(0) + " others " + other_threads_cpus() + " / " + o.message;
+  });
+  CHECK(shared == "1 caller 1 others 1 / lockstep: every thread on CPU 1, shared with the other end of the lockstep "
+                  "pair (stack.lockstep_cpu shared)");
+  // any: the mask stays as it was, for the caller and Cyclone's threads.
+  const std::string any = in_child([] {
+    const std::string before = cpus_of(0);
+    const node::LockstepCpuOutcome o = node::share_lockstep_cpu(io::LockstepCpu::kAny);
+    dds::DomainParticipant p(kQuietDomain);
+    (void)named_thread_policies("recvUC");
+    return std::to_string(o.cpu) + (cpus_of(0) == before && other_threads_cpus() == before ? " unchanged" : " changed");
+  });
+  CHECK(any == "-1 unchanged");
+  // A mask of one CPU is already shared: that CPU, with nothing to set.
+  const std::string one = in_child([] {
+    cpu_set_t only;
+    CPU_ZERO(&only);
+    CPU_SET(0, &only);
+    if (sched_setaffinity(0, sizeof only, &only) != 0) return std::string("no CPU 0");
+    return std::to_string(node::share_lockstep_cpu(io::LockstepCpu::kShared).cpu) + " " + cpus_of(0);
+  });
+  CHECK(one == "0 0");
 }
 
 }  // namespace auv

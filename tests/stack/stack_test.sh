@@ -31,11 +31,20 @@ finish() {
   exit $?
 }
 
+same_lockstep_cpu() {  # run folder: the plant's and the controller's logs name one same CPU (stack.lockstep_cpu shared)
+  local p c
+  p=$(sed -n 's/.*lockstep: every thread on CPU \([0-9]*\), shared.*/\1/p' "$1/logs/plant.log")
+  c=$(sed -n 's/.*lockstep: every thread on CPU \([0-9]*\), shared.*/\1/p' "$1/logs/controller.log")
+  echo "  plant on CPU ${p:-none}, controller on CPU ${c:-none}"
+  [ -n "$p" ] && [ "$p" = "$c" ]
+}
+
 lockstep_vs_offline() {  # scenario duration events [--active]: events = the scenario's timeline size
   local sc=$1 dur=$2 events=$3 extra=("${@:4}")
   check "launch.sh runs $sc ${extra[*]} in lockstep and exits 0" \
     "$launch" --csv-topics --scenario "$sc" --mode lockstep --duration "$dur" --out "$work/stack" --domain "$domain" --bin "$bin" "${extra[@]}"
   check "no process is left behind" no_process_left "$work/stack"
+  check "the plant and the controller ran every thread on one same CPU" same_lockstep_cpu "$work/stack"
   for f in run.mcap metrics.json timeseries.csv config.yaml logs/controller.log logs/plant.log logs/faults.log logs/monitor.log \
            topics/vehicle_state.csv topics/fault_command.csv topics/thruster_status.csv; do
     check "run folder has $f" test -s "$work/stack/$f"

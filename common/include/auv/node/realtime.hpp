@@ -40,4 +40,16 @@ void prepare_realtime(const io::RealtimeParams& r, const std::string& file);
 /// something was asked and granted, one warning when something was refused. Never throws.
 RealtimeOutcome apply_realtime(const io::RealtimeParams& r);
 
+/// What share_lockstep_cpu() did.
+struct LockstepCpuOutcome {
+  int cpu = -1;           ///< the CPU every thread started from now on runs on; -1: not pinned
+  std::string message;    ///< the one line it logged
+};
+
+/// stack.lockstep_cpu applied to the calling thread before its participant, so that every thread Cyclone starts
+/// inherits it: `shared` pins it to the highest-numbered CPU of its affinity mask, the one a plant and a
+/// controller started alike pick. A mask of one CPU is already shared, `any` leaves it. Logs one line (info, or a
+/// warning when the kernel refuses); never throws.
+LockstepCpuOutcome share_lockstep_cpu(io::LockstepCpu how);
+
 }  // namespace auv::node

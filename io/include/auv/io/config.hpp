@@ -50,6 +50,17 @@ inline constexpr std::array<EnumName<RealtimePolicy>, 2> kRealtimePolicyNames{
 /// The name table of RealtimePolicy (enum_names overload, found by argument-dependent lookup).
 constexpr const auto& enum_names(RealtimePolicy) { return kRealtimePolicyNames; }
 
+/// Where a lockstep plant and controller run (`stack.lockstep_cpu`).
+enum class LockstepCpu {
+  kShared,  ///< every thread of both on one CPU, the last one the process may use (node::share_lockstep_cpu)
+  kAny,     ///< wherever the kernel puts them
+};
+/// Lockstep CPU names as written in configs.
+inline constexpr std::array<EnumName<LockstepCpu>, 2> kLockstepCpuNames{
+    {{LockstepCpu::kShared, "shared"}, {LockstepCpu::kAny, "any"}}};
+/// The name table of LockstepCpu (enum_names overload, found by argument-dependent lookup).
+constexpr const auto& enum_names(LockstepCpu) { return kLockstepCpuNames; }
+
 /// Highest SCHED_FIFO priority on Linux (sched_get_priority_max(SCHED_FIFO)).
 inline constexpr int kMaxRealtimePriority = 99;
 /// Highest CPU index accepted for stack.realtime.cpu (CPU_SETSIZE − 1 in glibc).
@@ -96,6 +107,9 @@ struct StackParams {
   double liveliness_lease_s = 0.2;     ///< controller's manual liveliness lease (s)
   double deadline_periods = 5.0;       ///< state/command topic deadline, in controller periods
   double lockstep_timeout_s = 2.0;     ///< plant's bounded wait for the answering command (s)
+  /// Lockstep: the plant and the controller take turns, so one CPU for both costs no parallelism and spares
+  /// every hand-off between them a wake-up across CPUs (bench/README.md, "One CPU for the lockstep pair").
+  LockstepCpu lockstep_cpu = LockstepCpu::kShared;
   double alarm_position_error_m = 0.1;     ///< monitor: tracking alarm when ‖η̃₁..₃‖ exceeds this (m)
   double alarm_saturation_fraction = 0.5;  ///< monitor: alarm when this share of a 1 s window saturates
   double health_rate_hz = 10.0;        ///< HealthStatus publication rate (Hz)

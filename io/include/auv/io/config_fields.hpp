@@ -173,6 +173,10 @@ void visit_fields(V& v, StackParams& k) {
           k.deadline_periods);
   v.field({"lockstep_timeout_s", "s", positive(kMaxTimeoutS), "plant's bounded wait for the answering command"},
           k.lockstep_timeout_s);
+  v.field({"lockstep_cpu", "", any_number(),
+           "lockstep: shared runs every thread of the plant and of the controller on one CPU, the last one they may "
+           "use (they take turns: no parallelism lost, no wake-up across CPUs); any: wherever the kernel puts them"},
+          k.lockstep_cpu);
   v.field({"alarm_position_error_m", "m", positive(), "monitor: tracking alarm when ‖η̃₁..₃‖ exceeds this"},
           k.alarm_position_error_m);
   v.field({"alarm_saturation_fraction", "", positive(1.0), "monitor: alarm when this share of a 1 s window saturates"},
