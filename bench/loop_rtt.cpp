@@ -26,6 +26,7 @@
 #include "auv/io/cli.hpp"
 #include "auv/io/config.hpp"
 #include "auv/io/run_checked.hpp"
+#include "auv/node/realtime.hpp"
 #include "auv/node/runtime.hpp"
 
 namespace {
@@ -52,6 +53,8 @@ double quantile(const std::vector<double>& sorted, double q) {
 
 int run(const auv::io::RunConfig& rc, int domain, const Options& opt) {
   namespace dds = auv::dds;
+  // As the lockstep plant does: every thread on the CPU the controller shares (stack.lockstep_cpu).
+  (void)auv::node::share_lockstep_cpu(rc.stack.lockstep_cpu);
   dds::DomainParticipant participant(domain);
   const dds::StackProfiles qos(rc, true);  // lockstep: the profiles the lockstep plant uses
   dds::Topic<auv_msgs_VehicleState> state_topic(participant, dds::kVehicleStateTopic);

@@ -119,6 +119,7 @@ def round_trip(r):
     r.set("loop_rtt_us_median", rnd(j["rtt_us"]["p50"]) if j else None, why)
     r.set("loop_rtt_us_p99", rnd(j["rtt_us"]["p99"]) if j else None, why)
     r.extra["loop_rtt"] = j
+    r.extra["loop_rtt_any_cpu"] = read_json(r.path("loop_rtt_any_cpu.json"))
     # ddsperf prints one line per second; the first holds discovery: leave it out when there are
     # more. The run's figure is the count-weighted mean of the intervals' quantiles.
     lines = ddsperf_intervals(read(r.path("ddsperf_ping.txt")) or "")
@@ -203,6 +204,7 @@ def lockstep_offline(r):
     r.set("lockstep_realtime_factor", rnd(statistics.median(f), 1) if f else None,
           r.notes.get("lockstep", "no lockstep run reported its factor"))
     r.extra["lockstep_factors"] = f
+    r.extra["lockstep_any_cpu_factors"] = [float(x) for x in (read(r.path("lockstep_any_factors.txt")) or "").split()]
     cfg = read(r.path("offline1/config.yaml")) or ""
     m = re.search(r"^\s*duration_s:\s*([\d.]+)", cfg, re.M)
     duration = float(m.group(1)) if m else None
@@ -322,8 +324,23 @@ def lockstep_summary(p):
             f"{pct(inclusive(p, r'sched_yield', 'auv-plant'))} (plant), the monitor's recording "
             f"{pct(inclusive(p, r'Recorder::flush', 'auv-monitor'))}. A control period costs the DDS round trip "
             "(state out, command back, each through the kernel's loopback and Cyclone's receive thread) plus two "
-            "more writes per period (ThrusterStatus, ControllerStatus) that the monitor must receive and record, "
-            "on two shared cores.")
+            "more writes per period (ThrusterStatus, ControllerStatus) that the monitor must receive and record; "
+            "the plant and the controller on one CPU (stack.lockstep_cpu shared), the monitor on the other.")
+
+
+def lockstep_budget(v, waitset):
+    """What a lockstep period costs at least on the pair's one CPU, from the same run's ddsperf figures."""
+    listener, hand_off = v.get("ddsperf_rtt_us_median"), (waitset or {}).get("p50")
+    if not listener or not hand_off or not v.get("lockstep_realtime_factor"):
+        return "No estimate of a lockstep period's floor: ddsperf or the lockstep run gave no figure."
+    floor_us = hand_off + 4 * listener / 2
+    period_us = 1e6 / (100.0 * v["lockstep_realtime_factor"])
+    return (f"A period's work, roughly, on the pair's one CPU where it runs in series: a round trip with "
+            f"a hand-off to the application thread at each end (ddsperf with waitset triggering, p50 {hand_off:.1f} µs), "
+            f"and the four samples of the period the monitor records (VehicleState, ThrusterCommand, ThrusterStatus, "
+            f"ControllerStatus), each a send through the loopback, at half of ddsperf's listener round trip "
+            f"({listener / 2:.1f} µs) each: about {floor_us:.0f} µs, {1e4 / floor_us:.0f}× at 100 Hz, before the plant's "
+            f"steps and the control step. The stack's period: {period_us:.0f} µs. 200× leaves 50 µs.")
 
 
 def ratio(a, b):
@@ -409,7 +426,15 @@ def markdown(r, a):
         out.append(f"loop_rtt (bench/loop_rtt.cpp) played the plant against `auv-controller --mode lockstep` with the "
                    f"stack's topics and lockstep QoS: {lj['samples']} round trips after {lj['warmup']} untimed, "
                    f"{lj['timeouts']} lost; min {q['min']} µs, mean {q['mean']} µs, p50 {q['p50']}, p90 {q['p90']}, "
-                   f"p99 {q['p99']}, max {q['max']} µs. VehicleState sample: {lj['state_sample_bytes']} B.")
+                   f"p99 {q['p99']}, max {q['max']} µs. VehicleState sample: {lj['state_sample_bytes']} B. "
+                   "Both processes ran every thread on one CPU, as the stack's lockstep pair does "
+                   "(stack.lockstep_cpu shared).")
+    la = e.get("loop_rtt_any_cpu")
+    if la:
+        q = la["rtt_us"]
+        out.append(f"The same with stack.lockstep_cpu any (each process wherever the kernel puts it): p50 {q['p50']}, "
+                   f"p99 {q['p99']} µs. Alone, two processes on two cores may wake each other faster than one CPU "
+                   "switches between them; beside the monitor they do not (the lockstep factor below).")
     d = e.get("ddsperf")
     if d:
         out.append(f"ddsperf ping/pong, size {d['size']}: {d['roundtrips']} round trips over {d['intervals']} intervals "
@@ -422,8 +447,8 @@ def markdown(r, a):
         out.append(f"The loop's median exceeds Cyclone's listener round trip by "
                    f"{v['loop_rtt_us_median'] - v['ddsperf_rtt_us_median']:.1f} µs; the control step itself takes "
                    f"{fmt(v['control_step_ns_median'], ' ns')}. The rest is the two hand-offs per round trip from the receive "
-                   "thread to the process's own loop (the plant's and the controller's yield-poll, then the waitset) "
-                   "and the controller's ControllerStatus write, which shares the two cores with the command's delivery.")
+                   "thread to the process's own loop (the plant's and the controller's yield-poll, then the waitset), "
+                   "each a switch between threads on the one CPU, and the controller's ControllerStatus write.")
     out += ["", "## Real time", ""]
     c = e.get("cyclictest")
     if c:
@@ -444,6 +469,11 @@ def markdown(r, a):
     if e.get("lockstep_factors"):
         out.append(f"Lockstep fault1, four processes (launch.sh), the plant's own loop figure: "
                    f"{', '.join(f'{x:g}×' for x in e['lockstep_factors'])}.")
+        if e.get("lockstep_any_cpu_factors"):
+            out.append(f"The same stack with stack.lockstep_cpu any, in turn with those runs (the plant and the controller "
+                       f"wherever the kernel puts them, not on one shared CPU): "
+                       f"{', '.join(f'{x:g}×' for x in e['lockstep_any_cpu_factors'])}.")
+        out.append(lockstep_budget(v, e.get("ddsperf_waitset")))
     if e.get("offline_wall_s"):
         out.append(f"Offline `auv-sim run --scenario fault1` with its files ({e.get('duration_s')} s simulated), wall "
                    f"times incl. process start: {', '.join(f'{x * 1e3:.0f} ms' for x in e['offline_wall_s'])}.")

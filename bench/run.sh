@@ -86,11 +86,21 @@ ddsperf -i "$domain" -D $((ddsperf_s / 2 + 5)) pong waitset > "$work/ddsperf_pon
 pong=$!
 ddsperf -i "$domain" -D $((ddsperf_s / 2)) ping size "$state_bytes" waitset > "$work/ddsperf_ping_waitset.txt" 2>&1
 stop_pid "$pong"
-"$bin/auv-controller" --mode lockstep --scenario fault1 --domain "$domain" --log-level warn > "$work/loop_controller.log" 2>&1 &
-ctl=$!
-"$bb/loop_rtt" --scenario fault1 --domain "$domain" --samples "$rtt_samples" --json "$work/loop_rtt.json" \
-  > /dev/null 2> "$work/loop_rtt.err" || note loop_rtt "loop_rtt failed: $(tail -1 "$work/loop_rtt.err")"
-stop_pid "$ctl"
+# fault1 with stack.lockstep_cpu any: the lockstep pair wherever the kernel puts it, beside the stack's own
+# (shared: one CPU for both), for the round trip and the lockstep factor (results.md only).
+any_cpu="$work/fault1_any_cpu.yaml"
+"$bin/auv-sim" check --scenario fault1 --write "$any_cpu" > /dev/null 2>&1 \
+  && sed -i 's/^  lockstep_cpu: shared$/  lockstep_cpu: any/' "$any_cpu" && grep -qx '  lockstep_cpu: any' "$any_cpu" \
+  || { note lockstep_any "no fault1 configuration with stack.lockstep_cpu any: the comparison is left out"; any_cpu=""; }
+loop_rtt_run() {  # scenario json-name
+  "$bin/auv-controller" --mode lockstep --scenario "$1" --domain "$domain" --log-level warn > "$work/loop_controller.log" 2>&1 &
+  local ctl=$!
+  "$bb/loop_rtt" --scenario "$1" --domain "$domain" --samples "$rtt_samples" --json "$work/$2.json" \
+    > /dev/null 2> "$work/$2.err" || note "$2" "loop_rtt failed: $(tail -1 "$work/$2.err")"
+  stop_pid "$ctl"
+}
+loop_rtt_run fault1 loop_rtt
+[ -z "$any_cpu" ] || loop_rtt_run "$any_cpu" loop_rtt_any_cpu
 
 # ---- 3. real time against the kernel's floor ---------------------------------------------------
 log "cyclictest: $cyc_loops loops at 1 kHz"
@@ -178,6 +188,12 @@ for i in $(seq 1 "$lockstep_runs"); do
   "$repo/deploy/launch.sh" --scenario fault1 --mode lockstep --out "$work/lockstep$i" --bin "$bin" --domain "$domain" \
     --quiet > "$work/lockstep$i.log" 2>&1 || note lockstep "lockstep run $i failed: $(tail -1 "$work/lockstep$i.log")"
   sed -n 's/.*lockstep: .* (\([0-9.]*\)× real time).*/\1/p' "$work/lockstep$i/logs/plant.log" 2>/dev/null >> "$work/lockstep_factors.txt"
+  [ -n "$any_cpu" ] || continue
+  # In turn with the same stack on any CPU (stack.lockstep_cpu any): the same minutes' noise for both.
+  "$repo/deploy/launch.sh" --scenario "$any_cpu" --mode lockstep --out "$work/lockstep_any$i" --bin "$bin" \
+    --domain "$domain" --quiet > "$work/lockstep_any$i.log" 2>&1 || note lockstep_any "run $i failed: $(tail -1 "$work/lockstep_any$i.log")"
+  sed -n 's/.*lockstep: .* (\([0-9.]*\)× real time).*/\1/p' "$work/lockstep_any$i/logs/plant.log" 2>/dev/null \
+    >> "$work/lockstep_any_factors.txt"
 done
 if [ "$perf_ok" -eq 1 ]; then
   log "perf: lockstep fault1"

@@ -66,6 +66,13 @@ def full_fixture(d):
     # Loaded: 1 wake-up at 1.2 ms and 1 beyond the histogram are the 2 later than one period.
     write(d, "cyclictest_loaded.txt", "000030 000098\n001200 000001\n# Max Latencies: 12000\n# Histogram Overflows: 00001\n")
     write(d, "lockstep_factors.txt", "100\n60\n80\n")
+    write(d, "lockstep_any_factors.txt", "70\n55\n")
+    write(d, "loop_rtt_any_cpu.json", json.dumps({"samples": 100, "warmup": 10, "timeouts": 0, "state_sample_bytes": 136,
+                                                  "rtt_us": {"min": 20, "mean": 40, "p50": 35.5, "p90": 50, "p99": 99.5,
+                                                             "max": 900}}))
+    write(d, "ddsperf_ping_waitset.txt",
+          "[1] 1.000  vm:2 size 136 mean 99us min 9us 50% 500.0us 90% 600us 99% 900.0us max 999us cnt 5\n"
+          "[1] 2.000  vm:2 size 136 mean 26us min 19us 50% 25.0us 90% 30us 99% 40.0us max 200us cnt 1000\n")
     write(d, "offline1/config.yaml", "scenario:\n  duration_s: 150\n")
     write(d, "offline_wall_ns.txt", "100000000\n50000000\n75000000\n")
     write(d, "perf_offline.txt", "by process (% of all samples):\n  100.00%  auv-sim\n"
@@ -131,6 +138,14 @@ with tempfile.TemporaryDirectory() as d:
     check("the writer thread 41 %, of which the JSON of run.mcap's samples (`OfflineRecording::write`) 29 %" in md
           and "timeseries.csv 13 %; the recording's own thread" in md and "zstd 26 %" in md
           and "the writer thread is the busiest" in md, "results.md's offline profile sums the writer thread's jobs")
+    check("as the stack's lockstep pair does (stack.lockstep_cpu shared)" in md
+          and "The same with stack.lockstep_cpu any (each process wherever the kernel puts it): p50 35.5, p99 99.5 µs" in md,
+          "results.md gives the round trip on the pair's one CPU and on any CPU")
+    check("The same stack with stack.lockstep_cpu any, in turn with those runs" in md and "kernel puts them, not on one "
+          "shared CPU): 70×, 55×." in md, "results.md gives the lockstep factors on any CPU beside the stack's")
+    # 25 µs (waitset round trip) + 4 × 17.5 / 2 µs = 60 µs, 167× at 100 Hz; the stack's 80× is 125 µs a period.
+    check("p50 25.0 µs), and the four samples" in md and "(8.8 µs) each: about 60 µs, 167× at 100 Hz" in md
+          and "The stack's period: 125 µs. 200× leaves 50 µs." in md, "results.md estimates a lockstep period's work")
     check("cyclictest at 100 Hz beside them, both at SCHED_FIFO 80" in md and "| 16 | 1 |" in md,
           "results.md says the fleet ran at SCHED_FIFO 80 and gives its runs")
 
