@@ -325,7 +325,8 @@ def lockstep_summary(p):
             f"{pct(inclusive(p, r'Recorder::flush', 'auv-monitor'))}. A control period costs the DDS round trip "
             "(state out, command back, each through the kernel's loopback and Cyclone's receive thread) plus two "
             "more writes per period (ThrusterStatus, ControllerStatus) that the monitor must receive and record; "
-            "the plant and the controller on one CPU (stack.lockstep_cpu shared), the monitor on the other.")
+            "the plant and the controller on one CPU (stack.lockstep_cpu shared), the monitor and the fault service "
+            "wherever the kernel puts them.")
 
 
 def lockstep_budget(v, waitset):
