@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Benchmark: lockstep fault1 over the four processes, in simulated seconds per wall second
-# (target ≥ 100×). Prints each run's figure (the plant's own wall-clock measurement of the loop)
+# (target ≥ 200×, issue 10). Prints each run's figure (the plant's own wall-clock measurement of the loop)
 # and the median. Usage: bench/stack_lockstep.sh [RUNS] [BIN_DIR]
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
