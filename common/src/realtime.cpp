@@ -116,7 +116,8 @@ LockstepCpuOutcome share_lockstep_cpu(io::LockstepCpu how) {
   cpu_set_t set;
   CPU_ZERO(&set);
   if (sched_getaffinity(0, sizeof set, &set) != 0) {
-    o.message = "stack.lockstep_cpu shared: the CPU mask is unreadable (" + errno_text(errno) + "); running on any CPU";
+    const int e = errno;
+    o.message = "stack.lockstep_cpu shared: the CPU mask is unreadable (" + errno_text(e) + "); running on any CPU";
     spdlog::warn("{}", o.message);
     return o;
   }
@@ -129,7 +130,8 @@ LockstepCpuOutcome share_lockstep_cpu(io::LockstepCpu how) {
     CPU_ZERO(&one);
     CPU_SET(static_cast<unsigned>(last), &one);
     if (sched_setaffinity(0, sizeof one, &one) != 0) {
-      o.message = "stack.lockstep_cpu shared: CPU " + std::to_string(last) + " refused (" + errno_text(errno) +
+      const int e = errno;  // before any allocation below
+      o.message = "stack.lockstep_cpu shared: CPU " + std::to_string(last) + " refused (" + errno_text(e) +
                   "); running on any CPU";
       spdlog::warn("{}", o.message);
       return o;
