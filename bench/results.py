@@ -330,7 +330,7 @@ def lockstep_summary(p):
 
 
 def lockstep_budget(v, waitset):
-    """What a lockstep period costs at least on the pair's one CPU, from the same run's ddsperf figures."""
+    """Roughly what a lockstep period's work takes on the pair's one CPU, from the same run's ddsperf figures."""
     listener, hand_off = v.get("ddsperf_rtt_us_median"), (waitset or {}).get("p50")
     if not listener or not hand_off or not v.get("lockstep_realtime_factor"):
         return "No estimate of a lockstep period's floor: ddsperf or the lockstep run gave no figure."
@@ -396,7 +396,7 @@ def markdown(r, a):
     row("control_step_heap_allocations", "", "0", f"over {e.get('allocation_steps', '?')} steps", "operator new counted around the steps")
     row("loop_rtt_us_median", " µs", "≤ 1.5× ddsperf median", f"{fmt(lr_med, '×')} ddsperf",
         "Cyclone's own round trip plus the controller's take, step and two writes (command, status)")
-    row("loop_rtt_us_p99", " µs", "≤ 2× ddsperf p99", f"{fmt(lr_p99, '×')} ddsperf", "scheduling of 2 processes on 2 shared cores")
+    row("loop_rtt_us_p99", " µs", "≤ 2× ddsperf p99", f"{fmt(lr_p99, '×')} ddsperf", "scheduling of the 2 processes' threads on the one CPU they share")
     row("ddsperf_rtt_us_median", " µs", "(floor)", f"payload {e.get('ddsperf', {}).get('size', a.state_bytes)} B",
         "Cyclone over loopback, listener-triggered ping/pong")
     row("ddsperf_rtt_us_p99", " µs", "(floor)", "count-weighted mean of 1 s intervals", "as above")
