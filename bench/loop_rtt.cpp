@@ -54,7 +54,7 @@ double quantile(const std::vector<double>& sorted, double q) {
 int run(const auv::io::RunConfig& rc, int domain, const Options& opt) {
   namespace dds = auv::dds;
   // As the lockstep plant does: every thread on the CPU the controller shares (stack.lockstep_cpu).
-  (void)auv::node::share_lockstep_cpu(rc.stack.lockstep_cpu);
+  (void)auv::node::share_lockstep_cpu(rc.stack.lockstep_cpu, domain);
   dds::DomainParticipant participant(domain);
   const dds::StackProfiles qos(rc, true);  // lockstep: the profiles the lockstep plant uses
   dds::Topic<auv_msgs_VehicleState> state_topic(participant, dds::kVehicleStateTopic);

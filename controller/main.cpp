@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     auv::io::warn_thruster_knowledge(rc.scenario);
     auv::node::prepare_realtime(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
     // Before the participant: the threads Cyclone starts inherit it.
-    if (mode == "lockstep") (void)auv::node::share_lockstep_cpu(rc.stack.lockstep_cpu);
+    if (mode == "lockstep") (void)auv::node::share_lockstep_cpu(rc.stack.lockstep_cpu, domain);
     auv::dds::DomainParticipant participant(domain);
     auv::controller::ControllerNode node(
         rc, participant,

@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
     // A realtime plant's thread gets stack.realtime (PlantNode::run), and so does the thread that takes its commands.
     if (opt.mode == auv::plant::TimingMode::kRealtime)
       auv::node::prepare_realtime(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
-    else
-      (void)auv::node::share_lockstep_cpu(rc.stack.lockstep_cpu);  // before the participant: its threads inherit it
+    else  // before the participant: the threads Cyclone starts inherit it
+      (void)auv::node::share_lockstep_cpu(rc.stack.lockstep_cpu, domain);
     auv::dds::DomainParticipant participant(domain);
     auv::plant::PlantNode node(rc, participant, opt);
     return node.run();

@@ -110,7 +110,7 @@ RealtimeOutcome apply_realtime(const io::RealtimeParams& r) {
   return o;
 }
 
-LockstepCpuOutcome share_lockstep_cpu(io::LockstepCpu how) {
+LockstepCpuOutcome share_lockstep_cpu(io::LockstepCpu how, int domain) {
   LockstepCpuOutcome o;
   if (how == io::LockstepCpu::kAny) return o;
   cpu_set_t set;
@@ -121,25 +121,28 @@ LockstepCpuOutcome share_lockstep_cpu(io::LockstepCpu how) {
     spdlog::warn("{}", o.message);
     return o;
   }
-  int last = -1;
-  for (int c = 0; c < CPU_SETSIZE; ++c)
-    if (CPU_ISSET(c, &set)) last = c;
-  if (last < 0) return o;
-  if (CPU_COUNT(&set) > 1) {
+  const int n = CPU_COUNT(&set);
+  if (n < 1) return o;
+  const int pick = ((domain % n) + n) % n;  // the pick-th CPU of the mask, counting from 0
+  int cpu = -1;
+  for (int c = 0, seen = 0; c < CPU_SETSIZE && cpu < 0; ++c)
+    if (CPU_ISSET(c, &set) && seen++ == pick) cpu = c;
+  if (n > 1) {
     cpu_set_t one;
     CPU_ZERO(&one);
-    CPU_SET(static_cast<unsigned>(last), &one);
+    CPU_SET(static_cast<unsigned>(cpu), &one);
     if (sched_setaffinity(0, sizeof one, &one) != 0) {
       const int e = errno;  // before any allocation below
-      o.message = "stack.lockstep_cpu shared: CPU " + std::to_string(last) + " refused (" + errno_text(e) +
+      o.message = "stack.lockstep_cpu shared: CPU " + std::to_string(cpu) + " refused (" + errno_text(e) +
                   "); running on any CPU";
       spdlog::warn("{}", o.message);
       return o;
     }
   }
-  o.cpu = last;
-  o.message = "lockstep: every thread on CPU " + std::to_string(last) +
-              ", shared with the other end of the lockstep pair (stack.lockstep_cpu shared)";
+  o.cpu = cpu;
+  o.message = "lockstep: every thread on CPU " + std::to_string(cpu) +
+              ", shared with the other end of the lockstep pair (stack.lockstep_cpu shared; CPU " +
+              std::to_string(pick + 1) + " of " + std::to_string(n) + " by domain " + std::to_string(domain) + ")";
   spdlog::info("{}", o.message);
   return o;
 }

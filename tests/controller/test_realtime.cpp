@@ -326,44 +326,57 @@ TEST_CASE("stack.lockstep_cpu: shared by default, any on request, anything else 
   }
 }
 
-TEST_CASE("share_lockstep_cpu: the last CPU of the mask for the caller and every thread a participant starts after",
-          "[realtime]") {
+TEST_CASE("share_lockstep_cpu: CPU (domain mod n) of the mask for the caller and every thread a participant starts "
+          "after", "[realtime]") {
   if (std::thread::hardware_concurrency() < 2) {
     WARN("one CPU: nothing to share");
     return;
   }
   // In a child: the test process keeps its mask. Two CPUs of its own first, so the pick is known.
-  const std::string shared = in_child([] {
+  const auto two_cpus = [] {
     cpu_set_t two;
     CPU_ZERO(&two);
     CPU_SET(0, &two);
     CPU_SET(1, &two);
-    if (sched_setaffinity(0, sizeof two, &two) != 0) return std::string("no two CPUs");
-    const node::LockstepCpuOutcome o = node::share_lockstep_cpu(io::LockstepCpu::kShared);
+    return sched_setaffinity(0, sizeof two, &two) == 0;
+  };
+  // Domain 7: the second of the two CPUs, for the caller and for every thread Cyclone starts after it.
+  const std::string odd = in_child([&] {
+    if (!two_cpus()) return std::string("no two CPUs");
+    const node::LockstepCpuOutcome o = node::share_lockstep_cpu(io::LockstepCpu::kShared, 7);
     dds::DomainParticipant p(kQuietDomain);
     (void)named_thread_policies("recvUC");  // the receive thread is up
     return std::to_string(o.cpu) + " caller " + cpus_of(0) + " others " + other_threads_cpus() + " / " + o.message;
   });
-  CHECK(shared == "1 caller 1 others 1 / lockstep: every thread on CPU 1, shared with the other end of the lockstep "
-                  "pair (stack.lockstep_cpu shared)");
+  CHECK(odd == "1 caller 1 others 1 / lockstep: every thread on CPU 1, shared with the other end of the lockstep "
+               "pair (stack.lockstep_cpu shared; CPU 2 of 2 by domain 7)");
+  // Domain 218: the first; a stack on another domain takes another CPU.
+  const std::string even = in_child([&] {
+    if (!two_cpus()) return std::string("no two CPUs");
+    const node::LockstepCpuOutcome o = node::share_lockstep_cpu(io::LockstepCpu::kShared, 218);
+    dds::DomainParticipant p(kQuietDomain);
+    (void)named_thread_policies("recvUC");
+    return std::to_string(o.cpu) + " caller " + cpus_of(0) + " others " + other_threads_cpus();
+  });
+  CHECK(even == "0 caller 0 others 0");
   // any: the mask stays as it was, for the caller and Cyclone's threads.
   const std::string any = in_child([] {
     const std::string before = cpus_of(0);
-    const node::LockstepCpuOutcome o = node::share_lockstep_cpu(io::LockstepCpu::kAny);
+    const node::LockstepCpuOutcome o = node::share_lockstep_cpu(io::LockstepCpu::kAny, 7);
     dds::DomainParticipant p(kQuietDomain);
     (void)named_thread_policies("recvUC");
     return std::to_string(o.cpu) + (cpus_of(0) == before && other_threads_cpus() == before ? " unchanged" : " changed");
   });
   CHECK(any == "-1 unchanged");
-  // A mask of one CPU is already shared: that CPU, with nothing to set.
+  // A mask of one CPU is already shared: that CPU, with nothing to set, whatever the domain.
   const std::string one = in_child([] {
     cpu_set_t only;
     CPU_ZERO(&only);
-    CPU_SET(0, &only);
-    if (sched_setaffinity(0, sizeof only, &only) != 0) return std::string("no CPU 0");
-    return std::to_string(node::share_lockstep_cpu(io::LockstepCpu::kShared).cpu) + " " + cpus_of(0);
+    CPU_SET(1, &only);
+    if (sched_setaffinity(0, sizeof only, &only) != 0) return std::string("no CPU 1");
+    return std::to_string(node::share_lockstep_cpu(io::LockstepCpu::kShared, 218).cpu) + " " + cpus_of(0);
   });
-  CHECK(one == "0 0");
+  CHECK(one == "1 1");
 }
 
 }  // namespace auv

@@ -47,9 +47,10 @@ struct LockstepCpuOutcome {
 };
 
 /// stack.lockstep_cpu applied to the calling thread before its participant, so that every thread Cyclone starts
-/// inherits it: `shared` pins it to the highest-numbered CPU of its affinity mask, the one a plant and a
-/// controller started alike pick. A mask of one CPU is already shared, `any` leaves it. Logs one line (info, or a
-/// warning when the kernel refuses); never throws.
-LockstepCpuOutcome share_lockstep_cpu(io::LockstepCpu how);
+/// inherits it: `shared` pins it to CPU number (domain mod n) of the n in its affinity mask. A plant and a
+/// controller started alike on one domain pick the same one without a word between them, and stacks on other
+/// domains (a sweep, the tests) spread over the others. A mask of one CPU is already shared, `any` leaves it.
+/// Logs one line (info, or a warning when the kernel refuses); never throws.
+LockstepCpuOutcome share_lockstep_cpu(io::LockstepCpu how, int domain);
 
 }  // namespace auv::node

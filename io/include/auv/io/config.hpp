@@ -52,7 +52,7 @@ constexpr const auto& enum_names(RealtimePolicy) { return kRealtimePolicyNames; 
 
 /// Where a lockstep plant and controller run (`stack.lockstep_cpu`).
 enum class LockstepCpu {
-  kShared,  ///< every thread of both on one CPU, the last one the process may use (node::share_lockstep_cpu)
+  kShared,  ///< every thread of both on one CPU, picked by the DDS domain (node::share_lockstep_cpu)
   kAny,     ///< wherever the kernel puts them
 };
 /// Lockstep CPU names as written in configs.

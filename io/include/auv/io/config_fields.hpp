@@ -174,8 +174,9 @@ void visit_fields(V& v, StackParams& k) {
   v.field({"lockstep_timeout_s", "s", positive(kMaxTimeoutS), "plant's bounded wait for the answering command"},
           k.lockstep_timeout_s);
   v.field({"lockstep_cpu", "", any_number(),
-           "lockstep: shared runs every thread of the plant and of the controller on one CPU, the last one they may "
-           "use (they take turns: no parallelism lost, no wake-up across CPUs); any: wherever the kernel puts them"},
+           "lockstep: shared runs every thread of the plant and of the controller on one CPU of those they may use, "
+           "picked by the domain id (they take turns: no parallelism lost, no wake-up across CPUs; stacks on other "
+           "domains spread over the others); any: wherever the kernel puts them"},
           k.lockstep_cpu);
   v.field({"alarm_position_error_m", "m", positive(), "monitor: tracking alarm when ‖η̃₁..₃‖ exceeds this"},
           k.alarm_position_error_m);
