@@ -28,9 +28,11 @@ def main():
 
     offline = dict(re.findall(r"(BM_\w+(?:/recording:\d)?)/min_time:[\d.]+ (\d+)×", md))
     budget = re.search(r"a whole run with its files takes (\d+) ms of CPU.*?ends in less than \d+ ms \((\d+)×\)", md)
-    lockstep_any = re.search(r"The same stack with stack\.lockstep_cpu any, in turn with those runs .*?: ([\d., ×]+)\.", md)
+    lockstep_any = re.search(r"The same stack with stack\.lockstep_cpu any, in turn with those runs .*?: ([\d., ×]+)\.",
+                             md)
     any_factors = [float(x) for x in re.findall(r"([\d.]+)×", lockstep_any.group(1))]
-    rtt_any = re.search(r"The same with stack\.lockstep_cpu any \(each process wherever the kernel puts it\): p50 ([\d.]+)", md)
+    rtt_any = float(re.search(r"The same with stack\.lockstep_cpu any \(each process wherever the kernel puts it\): "
+                              r"p50 ([\d.]+)", md).group(1))
     ddsperf_p50 = number(row("ddsperf_rtt_us_median")[1])
     want = {
         "the run's date": re.search(r"Run started (\d{4}-\d\d-\d\d)", md).group(1),
@@ -46,7 +48,7 @@ def main():
         "lockstep factor": "lockstep fault1 run %d×" % round(number(row("lockstep_realtime_factor")[1])),
         "lockstep factor, any CPU": "%d× in turn with them wherever the kernel puts them" %
                                     round(sorted(any_factors)[len(any_factors) // 2]),
-        "round trip, any CPU": "%.1f µs (%.1f×) on any CPU" % (float(rtt_any.group(1)), float(rtt_any.group(1)) / ddsperf_p50),
+        "round trip, any CPU": "%.1f µs (%.1f×) on any CPU" % (rtt_any, rtt_any / ddsperf_p50),
         "round trip": "p50 %s µs, %s× ddsperf's" % (row("loop_rtt_us_median")[1].split()[0],
                                                     ratio(row("loop_rtt_us_median")[3], "ddsperf")),
         "realtime p99": "p99 %s µs, %s× cyclictest's" % (row("rt_1khz_period_error_us_p99")[1].split()[0],
