@@ -28,8 +28,8 @@ def main():
 
     offline = dict(re.findall(r"(BM_\w+(?:/recording:\d)?)/min_time:[\d.]+ (\d+)×", md))
     budget = re.search(r"a whole run with its files takes (\d+) ms of CPU.*?ends in less than \d+ ms \((\d+)×\)", md)
-    lockstep_any = re.search(r"The same stack with stack\.lockstep_cpu any, in turn with those runs .*?: ([\d., ×]+)\.",
-                             md)
+    lockstep_any = re.search(r"The same stack with stack\.lockstep_cpu any, in turn with those runs "
+                             r".*?: ([\d., ×]+)\.", md)
     any_factors = [float(x) for x in re.findall(r"([\d.]+)×", lockstep_any.group(1))]
     rtt_any = float(re.search(r"The same with stack\.lockstep_cpu any \(each process wherever the kernel puts it\): "
                               r"p50 ([\d.]+)", md).group(1))
