@@ -337,10 +337,12 @@ def lockstep_budget(v, waitset):
     floor_us = hand_off + 4 * listener / 2
     period_us = 1e6 / (100.0 * v["lockstep_realtime_factor"])
     return (f"A period's work, roughly, on the pair's one CPU where it runs in series: a round trip with "
-            f"a hand-off to the application thread at each end (ddsperf with waitset triggering, p50 {hand_off:.1f} µs), "
+            f"a hand-off to the application thread at each end (ddsperf with waitset triggering, "
+            f"p50 {hand_off:.1f} µs), "
             f"and the four samples of the period the monitor records (VehicleState, ThrusterCommand, ThrusterStatus, "
             f"ControllerStatus), each a send through the loopback, at half of ddsperf's listener round trip "
-            f"({listener / 2:.1f} µs) each: about {floor_us:.0f} µs, {1e4 / floor_us:.0f}× at 100 Hz, before the plant's "
+            f"({listener / 2:.1f} µs) each: about {floor_us:.0f} µs, {1e4 / floor_us:.0f}× at 100 Hz, "
+            "before the plant's "
             f"steps and the control step. The stack's period: {period_us:.0f} µs. 200× leaves 50 µs.")
 
 
@@ -396,7 +398,8 @@ def markdown(r, a):
     row("control_step_heap_allocations", "", "0", f"over {e.get('allocation_steps', '?')} steps", "operator new counted around the steps")
     row("loop_rtt_us_median", " µs", "≤ 1.5× ddsperf median", f"{fmt(lr_med, '×')} ddsperf",
         "Cyclone's own round trip plus the controller's take, step and two writes (command, status)")
-    row("loop_rtt_us_p99", " µs", "≤ 2× ddsperf p99", f"{fmt(lr_p99, '×')} ddsperf", "scheduling of the 2 processes' threads on the one CPU they share")
+    row("loop_rtt_us_p99", " µs", "≤ 2× ddsperf p99", f"{fmt(lr_p99, '×')} ddsperf",
+        "scheduling of the 2 processes' threads on the one CPU they share")
     row("ddsperf_rtt_us_median", " µs", "(floor)", f"payload {e.get('ddsperf', {}).get('size', a.state_bytes)} B",
         "Cyclone over loopback, listener-triggered ping/pong")
     row("ddsperf_rtt_us_p99", " µs", "(floor)", "count-weighted mean of 1 s intervals", "as above")
