@@ -474,8 +474,8 @@ def markdown(r, a):
         out.append(f"Lockstep fault1, four processes (launch.sh), the plant's own loop figure: "
                    f"{', '.join(f'{x:g}×' for x in e['lockstep_factors'])}.")
         if e.get("lockstep_any_cpu_factors"):
-            out.append(f"The same stack with stack.lockstep_cpu any, in turn with those runs (the plant and the controller "
-                       f"wherever the kernel puts them, not on one shared CPU): "
+            out.append(f"The same stack with stack.lockstep_cpu any, in turn with those runs (the plant and the "
+                       f"controller wherever the kernel puts them, not on one shared CPU): "
                        f"{', '.join(f'{x:g}×' for x in e['lockstep_any_cpu_factors'])}.")
         out.append(lockstep_budget(v, e.get("ddsperf_waitset")))
     if e.get("offline_wall_s"):

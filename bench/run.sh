@@ -91,9 +91,10 @@ stop_pid "$pong"
 any_cpu="$work/fault1_any_cpu.yaml"
 "$bin/auv-sim" check --scenario fault1 --write "$any_cpu" > /dev/null 2>&1 \
   && sed -i 's/^  lockstep_cpu: shared$/  lockstep_cpu: any/' "$any_cpu" && grep -qx '  lockstep_cpu: any' "$any_cpu" \
-  || { note lockstep_any "no fault1 configuration with stack.lockstep_cpu any: the comparison is left out"; any_cpu=""; }
+  || { note lockstep_any "no fault1 configuration with stack.lockstep_cpu any: no comparison"; any_cpu=""; }
 loop_rtt_run() {  # scenario json-name
-  "$bin/auv-controller" --mode lockstep --scenario "$1" --domain "$domain" --log-level warn > "$work/loop_controller.log" 2>&1 &
+  "$bin/auv-controller" --mode lockstep --scenario "$1" --domain "$domain" --log-level warn \
+    > "$work/loop_controller.log" 2>&1 &
   local ctl=$!
   "$bb/loop_rtt" --scenario "$1" --domain "$domain" --samples "$rtt_samples" --json "$work/$2.json" \
     > /dev/null 2> "$work/$2.err" || note "$2" "loop_rtt failed: $(tail -1 "$work/$2.err")"
@@ -191,7 +192,8 @@ for i in $(seq 1 "$lockstep_runs"); do
   [ -n "$any_cpu" ] || continue
   # In turn with the same stack on any CPU (stack.lockstep_cpu any): the same minutes' noise for both.
   "$repo/deploy/launch.sh" --scenario "$any_cpu" --mode lockstep --out "$work/lockstep_any$i" --bin "$bin" \
-    --domain "$domain" --quiet > "$work/lockstep_any$i.log" 2>&1 || note lockstep_any "run $i failed: $(tail -1 "$work/lockstep_any$i.log")"
+    --domain "$domain" --quiet > "$work/lockstep_any$i.log" 2>&1 \
+    || note lockstep_any "run $i failed: $(tail -1 "$work/lockstep_any$i.log")"
   sed -n 's/.*lockstep: .* (\([0-9.]*\)× real time).*/\1/p' "$work/lockstep_any$i/logs/plant.log" 2>/dev/null \
     >> "$work/lockstep_any_factors.txt"
 done

@@ -67,7 +67,8 @@ def full_fixture(d):
     write(d, "cyclictest_loaded.txt", "000030 000098\n001200 000001\n# Max Latencies: 12000\n# Histogram Overflows: 00001\n")
     write(d, "lockstep_factors.txt", "100\n60\n80\n")
     write(d, "lockstep_any_factors.txt", "70\n55\n")
-    write(d, "loop_rtt_any_cpu.json", json.dumps({"samples": 100, "warmup": 10, "timeouts": 0, "state_sample_bytes": 136,
+    write(d, "loop_rtt_any_cpu.json", json.dumps({"samples": 100, "warmup": 10, "timeouts": 0,
+                                                  "state_sample_bytes": 136,
                                                   "rtt_us": {"min": 20, "mean": 40, "p50": 35.5, "p90": 50, "p99": 99.5,
                                                              "max": 900}}))
     write(d, "ddsperf_ping_waitset.txt",
@@ -139,9 +140,11 @@ with tempfile.TemporaryDirectory() as d:
           and "timeseries.csv 13 %; the recording's own thread" in md and "zstd 26 %" in md
           and "the writer thread is the busiest" in md, "results.md's offline profile sums the writer thread's jobs")
     check("as the stack's lockstep pair does (stack.lockstep_cpu shared)" in md
-          and "The same with stack.lockstep_cpu any (each process wherever the kernel puts it): p50 35.5, p99 99.5 µs" in md,
+          and "The same with stack.lockstep_cpu any (each process wherever the kernel puts it): "
+              "p50 35.5, p99 99.5 µs" in md,
           "results.md gives the round trip on the pair's one CPU and on any CPU")
-    check("The same stack with stack.lockstep_cpu any, in turn with those runs" in md and "kernel puts them, not on one "
+    check("The same stack with stack.lockstep_cpu any, in turn with those runs" in md
+          and "kernel puts them, not on one "
           "shared CPU): 70×, 55×." in md, "results.md gives the lockstep factors on any CPU beside the stack's")
     # 25 µs (waitset round trip) + 4 × 17.5 / 2 µs = 60 µs, 167× at 100 Hz; the stack's 80× is 125 µs a period.
     check("p50 25.0 µs), and the four samples" in md and "(8.8 µs) each: about 60 µs, 167× at 100 Hz" in md
