@@ -66,8 +66,10 @@ int ControllerNode::run() {
                to_string(config_.scenario.controller.mode), to_string(config_.scenario.allocation),
                mode_ == TimingMode::kLockstep ? "lockstep" : "realtime", config_.scenario.controller_rate_hz,
                config_.stack.state_max_age_s * 1e3, config_.stack.missing_state_periods);
-  // After the participant made DDS's threads: SCHED_FIFO and the CPU are this thread's alone.
-  (void)node::apply_realtime(config_.stack.realtime);
+  // After the participant made DDS's threads: SCHED_FIFO and the CPU are this thread's alone. Realtime only, as the
+  // plant's: lockstep keeps no clock, and at SCHED_FIFO its yield-poll would hold off the plant that shares its CPU
+  // (stack.lockstep_cpu) for the whole poll, since sched_yield gives way to no normal thread.
+  if (mode_ == TimingMode::kRealtime) (void)node::apply_realtime(config_.stack.realtime);
   const int rc = mode_ == TimingMode::kLockstep ? run_lockstep() : run_realtime();
   const dds_return_t ack = dds_wait_for_acks(command_writer_.handle(), DDS_SECS(2));
   if (ack != DDS_RETCODE_OK) spdlog::warn("not every command was acknowledged: {}", dds_strretcode(ack));

@@ -33,9 +33,15 @@ int main(int argc, char** argv) {
     auv::io::RunConfig rc = auv::io::load_run_config(common.scenario);
     overrides.apply(rc);
     auv::io::warn_thruster_knowledge(rc.scenario);
-    auv::node::prepare_realtime(rc.stack.realtime, auv::io::resolve_scenario_path(common.scenario));
-    // Before the participant: the threads Cyclone starts inherit it.
-    if (mode == "lockstep") (void)auv::node::share_lockstep_cpu(rc.stack.lockstep_cpu, domain);
+    // stack.realtime is validated in both modes but applied in realtime only (ControllerNode::run), as the plant
+    // does. Lockstep instead shares one CPU with the plant, before the participant so Cyclone's threads inherit it.
+    const std::string file = auv::io::resolve_scenario_path(common.scenario);
+    if (mode == "lockstep") {
+      auv::io::validate(rc.stack.realtime, file);
+      (void)auv::node::share_lockstep_cpu(rc.stack.lockstep_cpu, domain);
+    } else {
+      auv::node::prepare_realtime(rc.stack.realtime, file);
+    }
     auv::dds::DomainParticipant participant(domain);
     auv::controller::ControllerNode node(
         rc, participant,

@@ -90,4 +90,19 @@ pids+=("$bridge")
 wait "$bridge"; bridge_rc=$?
 check "the bridge ran its 4 s (exit $bridge_rc)" test "$bridge_rc" = 0
 
+# Lockstep with the same configuration: stack.realtime is for realtime loops only. A lockstep controller at
+# SCHED_FIFO would yield-poll ahead of the plant that shares its CPU (stack.lockstep_cpu), so after a whole
+# lockstep run (the plant's end) its main thread still runs normal ("0 0": SCHED_OTHER, priority 0).
+lockstep=(--scenario "$work/config.yaml" --domain "$domain" --mode lockstep)
+"$bin/auv-controller" "${lockstep[@]}" > "$work/lockstep_controller.log" 2>&1 &
+lcontroller=$!
+pids+=("$lcontroller")
+"$bin/auv-plant" "${lockstep[@]}" --duration 2 --expect-readers 1 > "$work/lockstep_plant.log" 2>&1
+lplant_rc=$?
+check "the lockstep plant ran its 2 s (exit $lplant_rc)" test "$lplant_rc" = 0
+lmain=$(policies "$lcontroller" main)
+check "the lockstep controller's main thread runs SCHED_OTHER after the run (${lmain:-none})" test "$lmain" = "0 0"
+kill -INT "$lcontroller"; wait "$lcontroller"; lcontroller_rc=$?
+check "the lockstep controller stopped cleanly (exit $lcontroller_rc)" test "$lcontroller_rc" = 0
+
 checks_summary

@@ -114,7 +114,7 @@ struct StackParams {
   double alarm_saturation_fraction = 0.5;  ///< monitor: alarm when this share of a 1 s window saturates
   double health_rate_hz = 10.0;        ///< HealthStatus publication rate (Hz)
   ControlQos control_qos = ControlQos::kSensorData;  ///< realtime VehicleState/ThrusterCommand delivery
-  RealtimeParams realtime;             ///< the controller's control thread: policy, priority, memory, CPU
+  RealtimeParams realtime;             ///< a realtime control thread: policy, priority, memory, CPU (not lockstep)
 };
 
 /// A complete run configuration: the scenario and the stack settings.

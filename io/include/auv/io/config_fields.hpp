@@ -188,8 +188,8 @@ void visit_fields(V& v, StackParams& k) {
            "failsafes judge freshness; lockstep is always reliable"},
           k.control_qos);
   v.section("realtime",
-            "the control thread of the controller, of a realtime plant and of auv-bridge (without the permission: "
-            "one warning, normal scheduling)",
+            "the control thread of a realtime controller, of a realtime plant and of auv-bridge (without the "
+            "permission: one warning, normal scheduling)",
             [&] { visit_fields(v, k.realtime); });
 }
 
