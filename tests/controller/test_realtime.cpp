@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 #include <iterator>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -115,15 +116,15 @@ std::string cpus_of(pid_t tid) {
   return out;
 }
 
-/// cpus_of() of every thread of this process but the caller, the distinct answers joined by " | ".
+/// cpus_of() of every thread of this process but the caller, the distinct answers (compared whole) joined by " | ".
 std::string other_threads_cpus() {
-  std::string out;
+  std::set<std::string> distinct;
   for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
     const pid_t tid = std::atoi(task.path().filename().c_str());
-    if (tid == gettid()) continue;
-    const std::string c = cpus_of(tid);
-    if (out.find(c) == std::string::npos) out += (out.empty() ? "" : " | ") + c;
+    if (tid != gettid()) distinct.insert(cpus_of(tid));
   }
+  std::string out;
+  for (const std::string& c : distinct) out += (out.empty() ? "" : " | ") + c;
   return out;
 }
 
